@@ -1,0 +1,383 @@
+/*
+ * cloudsky: real-time volumetric clouds and sky for Vulkan engines.
+ *
+ * This header is plain C99 and does not include vulkan.h; the Vulkan-specific
+ * parts (context creation, image descriptions, command recording) are in
+ * cloudsky_vulkan.h.
+ *
+ * Conventions used throughout
+ * - Every exported name starts with csk_ / CSK_.
+ * - Every call returns a csk_result: CSK_SUCCESS (0), a positive status, or a
+ *   negative error. Errors are also reported, with a stable message ID, through
+ *   the log callback given at context creation.
+ * - Structs start with `type` (a csk_structure_type, or 0 for the struct's own
+ *   type) and `next` (a chain of extension structs; NULL). Released layouts
+ *   never change: new fields come in new chained structs.
+ * - Units: metres, seconds, radians, unless a field's name says otherwise
+ *   (`_deg` for degrees, `_m` for metres, `_mps` for metres per second).
+ * - World axes: Y is up. Yaw and azimuths are measured in the horizontal plane
+ *   from -Z toward +X.
+ * - Thread safety: calls on one context (and its views) must not run
+ *   concurrently; different contexts are independent. csk_get_version,
+ *   csk_result_to_string, csk_settings_default, csk_settings_validate and the
+ *   csk_param_* reflection calls are thread-safe.
+ */
+#ifndef CLOUDSKY_H
+#define CLOUDSKY_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- export macro -------------------------------------------------------- */
+#if defined(CSK_SHARED_LIBRARY)
+#if defined(_WIN32)
+#if defined(CSK_BUILDING_LIBRARY)
+#define CSK_API __declspec(dllexport)
+#else
+#define CSK_API __declspec(dllimport)
+#endif
+#else
+#define CSK_API __attribute__((visibility("default")))
+#endif
+#else
+#define CSK_API
+#endif
+
+/* ---- versions ------------------------------------------------------------ */
+/* Packed like VK_MAKE_API_VERSION without the variant: major 7 bits, minor 10, patch 12. */
+#define CSK_MAKE_VERSION(major, minor, patch)                                                      \
+    ((((uint32_t)(major)) << 22U) | (((uint32_t)(minor)) << 12U) | ((uint32_t)(patch)))
+#define CSK_VERSION_MAJOR(version) (((uint32_t)(version) >> 22U) & 0x7FU)
+#define CSK_VERSION_MINOR(version) (((uint32_t)(version) >> 12U) & 0x3FFU)
+#define CSK_VERSION_PATCH(version) ((uint32_t)(version)&0xFFFU)
+
+#define CSK_HEADER_VERSION_MAJOR 0
+#define CSK_HEADER_VERSION_MINOR 1
+#define CSK_HEADER_VERSION_PATCH 0
+/* The version of the headers the host compiled against; pass it at context creation. */
+#define CSK_HEADER_VERSION                                                                          \
+    CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
+
+/* The version of the library that is linked. */
+CSK_API uint32_t csk_get_version(void);
+
+/* ---- results ------------------------------------------------------------- */
+typedef enum csk_result {
+    CSK_SUCCESS = 0,
+    /* Not an error: the data asked for is not available yet (e.g. GPU timings of a
+     * frame the GPU has not finished). */
+    CSK_NOT_READY = 1,
+    /* A pointer that must not be NULL was NULL, or a struct's type tag is wrong. */
+    CSK_ERROR_INVALID_ARGUMENT = -1,
+    /* A numeric field is NaN, infinite or outside its documented range. */
+    CSK_ERROR_OUT_OF_RANGE = -2,
+    /* An image format the library cannot write or read for this purpose. */
+    CSK_ERROR_UNSUPPORTED_FORMAT = -3,
+    /* Image dimensions disagree with the view, or are zero or too large. */
+    CSK_ERROR_SIZE_MISMATCH = -4,
+    /* The host's Vulkan device lacks a feature or limit the library needs. */
+    CSK_ERROR_UNSUPPORTED_DEVICE = -5,
+    /* The host compiled against headers of another major version. */
+    CSK_ERROR_INCOMPATIBLE_VERSION = -6,
+    /* A call out of order (e.g. a frame index that does not increase). */
+    CSK_ERROR_INVALID_STATE = -7,
+    CSK_ERROR_OUT_OF_HOST_MEMORY = -8,
+    CSK_ERROR_OUT_OF_DEVICE_MEMORY = -9,
+    /* A Vulkan call failed for another reason; the log message names it. */
+    CSK_ERROR_VULKAN = -10,
+    CSK_RESULT_MAX_ENUM = 0x7FFFFFFF
+} csk_result;
+
+/* A static, human-readable name of a result ("CSK_ERROR_OUT_OF_RANGE"). Never NULL. */
+CSK_API const char* csk_result_to_string(csk_result result);
+
+/* ---- struct type tags ---------------------------------------------------- */
+typedef enum csk_structure_type {
+    CSK_STRUCTURE_TYPE_DEFAULT = 0, /* accepted in place of the struct's own type */
+    CSK_STRUCTURE_TYPE_SETTINGS = 1,
+    CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO = 2,
+    CSK_STRUCTURE_TYPE_FRAME = 3,
+    CSK_STRUCTURE_TYPE_TIMINGS = 4,
+    CSK_STRUCTURE_TYPE_MEMORY_USAGE = 5,
+    CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO = 100,
+    CSK_STRUCTURE_TYPE_VK_IMAGE = 101,
+    CSK_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
+} csk_structure_type;
+
+/* ---- logging ------------------------------------------------------------- */
+typedef enum csk_log_level {
+    CSK_LOG_LEVEL_ERROR = 1,
+    CSK_LOG_LEVEL_WARNING = 2,
+    CSK_LOG_LEVEL_INFO = 3,
+    CSK_LOG_LEVEL_MAX_ENUM = 0x7FFFFFFF
+} csk_log_level;
+
+/* Stable message IDs: tests and hosts match on these, never on message text.
+ * New IDs are appended; existing values never change. */
+typedef enum csk_log_id {
+    CSK_LOG_ID_NONE = 0,
+    CSK_LOG_ID_NULL_POINTER = 1,           /* a required pointer or handle is NULL */
+    CSK_LOG_ID_WRONG_STRUCTURE_TYPE = 2,   /* a struct's type tag is not the expected one */
+    CSK_LOG_ID_INCOMPATIBLE_VERSION = 3,   /* header major version differs from the library */
+    CSK_LOG_ID_SETTING_NOT_FINITE = 4,     /* a settings field is NaN or infinite */
+    CSK_LOG_ID_SETTING_OUT_OF_RANGE = 5,   /* a settings field is outside its range */
+    CSK_LOG_ID_SETTING_INCONSISTENT = 6,   /* fields disagree (e.g. layer top below bottom) */
+    CSK_LOG_ID_UNKNOWN_ENUM_VALUE = 7,     /* an enum field holds an undefined value */
+    CSK_LOG_ID_FRAME_NOT_FINITE = 8,       /* camera, matrices, sun or time hold NaN/inf */
+    CSK_LOG_ID_FRAME_DEGENERATE = 9,       /* zero-length sun vector, singular projection */
+    CSK_LOG_ID_FRAME_INDEX_NOT_INCREASING = 10,
+    CSK_LOG_ID_IMAGE_SIZE_MISMATCH = 11,   /* an image's size differs from the view's */
+    CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT = 12,
+    CSK_LOG_ID_IMAGE_MISSING_USAGE = 13,   /* an image lacks a usage flag the library needs */
+    CSK_LOG_ID_IMAGE_BAD_LAYOUT = 14,      /* a layout the library cannot take or leave */
+    CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE = 15,
+    CSK_LOG_ID_VIEW_OF_OTHER_CONTEXT = 16, /* a view used with a context it was not made from */
+    CSK_LOG_ID_DEVICE_MISSING_FEATURE = 17,
+    CSK_LOG_ID_VULKAN_CALL_FAILED = 18,
+    CSK_LOG_ID_OUT_OF_HOST_MEMORY = 19,
+    CSK_LOG_ID_OUT_OF_DEVICE_MEMORY = 20,
+    CSK_LOG_ID_FUNCTION_NOT_LOADED = 21,   /* a Vulkan entry point could not be loaded */
+    CSK_LOG_ID_UNKNOWN_PARAMETER = 22,     /* csk_param_* given a name that does not exist */
+    CSK_LOG_ID_CONTEXT_CREATED = 23,       /* info: device name, memory */
+    CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
+} csk_log_id;
+
+/* Called synchronously from the calling thread. `message` is valid only during the call. */
+typedef void (*csk_log_fn)(void* user_data, csk_log_level level, csk_log_id id,
+                           const char* message);
+
+/* Host memory for the library's own CPU-side objects. Both functions or neither.
+ * `alignment` is a power of two no larger than 64. */
+typedef struct csk_allocator {
+    void* user_data;
+    void* (*allocate)(void* user_data, size_t size, size_t alignment);
+    void (*free)(void* user_data, void* pointer);
+} csk_allocator;
+
+/* ---- settings ------------------------------------------------------------ */
+typedef enum csk_preset {
+    CSK_PRESET_DEFAULT = 0, /* = CSK_PRESET_HIGH */
+    CSK_PRESET_REFERENCE = 1, /* tiny steps, many light steps: the accuracy yardstick */
+    CSK_PRESET_ULTRA = 2,
+    CSK_PRESET_HIGH = 3,
+    CSK_PRESET_MEDIUM = 4,
+    CSK_PRESET_LOW = 5,
+    CSK_PRESET_PAPER = 6, /* the configuration of Loboda et al. 2025 (docs/presets.md) */
+    CSK_PRESET_COUNT_ = 7,
+    CSK_PRESET_MAX_ENUM = 0x7FFFFFFF
+} csk_preset;
+
+/* Three-state switches: 0 takes the preset's choice. */
+typedef enum csk_toggle {
+    CSK_TOGGLE_DEFAULT = 0,
+    CSK_TOGGLE_OFF = 1,
+    CSK_TOGGLE_ON = 2,
+    CSK_TOGGLE_MAX_ENUM = 0x7FFFFFFF
+} csk_toggle;
+
+/* How scattering is accumulated over one march step. */
+typedef enum csk_integrator {
+    CSK_INTEGRATOR_DEFAULT = 0,
+    /* The paper's equations 3-4: rectangle rule with the end-of-step transmittance. */
+    CSK_INTEGRATOR_PAPER = 1,
+    /* Energy-conserving: scattering integrated analytically over the step. */
+    CSK_INTEGRATOR_ANALYTIC = 2,
+    CSK_INTEGRATOR_MAX_ENUM = 0x7FFFFFFF
+} csk_integrator;
+
+/*
+ * Every parameter of the renderer. Two kinds of field:
+ *  [0 = preset]  quality and structure: zero takes the preset's value, so a
+ *                zeroed struct with only `preset` set is a complete request.
+ *  [value]       physical quantities for which zero is a meaningful value
+ *                (coverage 0 means no cloud). They are taken as given: start
+ *                from csk_settings_default() or csk_get_settings().
+ * Ranges are inclusive; NaN and infinities are refused. csk_param_*() lists the
+ * same fields with their names, units, ranges and defaults at run time.
+ */
+typedef struct csk_settings {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_SETTINGS or 0 */
+    const void* next;        /* NULL */
+    csk_preset preset;       /* [0 = preset] which preset fills the [0 = preset] fields */
+
+    /* --- the look [value] ---------------------------------------------- */
+    float coverage;           /* multiplier on the weather map's coverage, 0..4; 0 = no cloud */
+    float absorption;         /* extinction per metre at density 1 (alpha), 0..1e4 1/m */
+    float erosion;            /* strength of the detail noise's edge erosion, 0..1 */
+    float ambient;            /* ambient radiance L_ambient, 0..1e4 (relative units) */
+    float sun_intensity;      /* sun radiance L_sun, 0..1e5 (relative units) */
+    float phase_g;            /* Henyey-Greenstein anisotropy, -0.999..0.999 */
+    float layer_bottom_m;     /* cloud layer bottom altitude, 0..1e5 m */
+    float layer_top_m;        /* cloud layer top altitude, bottom+1..1e5 m */
+    float wind_speed_mps;     /* noise scroll speed, 0..1000 m/s */
+    float wind_direction_deg; /* direction the wind blows toward, from -Z toward +X, 0..360 */
+    uint32_t seed;            /* noise and default weather seed, any value */
+
+    /* --- world [0 = preset] -------------------------------------------- */
+    float planet_radius_m;     /* 1e4..1e12 m; the largest values are effectively a flat slab */
+    float world_period_m;      /* extent of the (periodic) weather map, 1e3..1e7 m */
+    uint32_t base_noise_tiles;   /* base noise repeats per world period, 1..65536 */
+    uint32_t detail_noise_tiles; /* detail noise repeats per world period, 1..1048576 */
+    float light_distance_m;    /* length of the light (shadow) march toward the sun, 1..1e5 m */
+    float max_distance_m;      /* clouds farther from the camera are not marched, 100..1e7 m */
+
+    /* --- quality [0 = preset] ------------------------------------------ */
+    csk_integrator integrator;
+    float short_step_m;            /* step length inside clouds, 0.1..1e4 m */
+    float long_step_m;             /* step length through empty space, 0.1..1e5 m */
+    csk_toggle long_short_steps;   /* off: every step is a short step */
+    uint32_t empty_samples_to_long; /* consecutive empty short samples before long steps, 1..1e6 */
+    float step_angle_scale;        /* vertical rays step this many times longer, 1..64 */
+    csk_toggle cheap_sample_first; /* off: always evaluate the detailed density */
+    float min_transmittance;       /* a ray stops below this transmittance, 1e-9..0.5 */
+    uint32_t max_steps;            /* steps per ray at most, 1..1e6 */
+    uint32_t light_steps;          /* samples of the light march, 1..1024 */
+    csk_toggle light_detail;       /* on: the light march uses the detailed density */
+    csk_toggle jitter;             /* on: per-pixel random start offset of the march */
+} csk_settings;
+
+/* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH). */
+CSK_API csk_result csk_settings_default(csk_preset preset, csk_settings* out_settings);
+
+/* Checks every field and writes the effective values (zeros replaced by the preset's
+ * values) to `out_effective` when it is not NULL. Without a context, no logging; the
+ * first problem is described in `message` (a static string) when it is not NULL. */
+CSK_API csk_result csk_settings_validate(const csk_settings* settings, csk_settings* out_effective,
+                                         const char** message);
+
+/* Preset names: "reference", "ultra", "high", "medium", "low", "paper". */
+CSK_API const char* csk_preset_name(csk_preset preset);
+/* Returns CSK_ERROR_INVALID_ARGUMENT for an unknown name. */
+CSK_API csk_result csk_preset_from_name(const char* name, csk_preset* out_preset);
+
+/* ---- parameter reflection: the settings fields by name --------------------
+ * For command lines, UIs and bindings. Names are the field names above.
+ * Enum fields (preset, integrator, toggles) are presented as numbers: see
+ * `description`. */
+typedef enum csk_param_kind {
+    CSK_PARAM_KIND_FLOAT = 1,
+    CSK_PARAM_KIND_UINT = 2,
+    CSK_PARAM_KIND_ENUM = 3,
+    CSK_PARAM_KIND_MAX_ENUM = 0x7FFFFFFF
+} csk_param_kind;
+
+typedef struct csk_param_info {
+    const char* name;        /* snake_case field name */
+    const char* unit;        /* "m", "1/m", "deg", "m/s", "" */
+    const char* description; /* one line */
+    csk_param_kind kind;
+    double min_value, max_value; /* inclusive range of valid values */
+    double default_value;        /* the value in csk_settings_default(CSK_PRESET_DEFAULT) */
+    int zero_is_default;         /* 1: [0 = preset], 0: [value] */
+} csk_param_info;
+
+CSK_API uint32_t csk_param_count(void);
+CSK_API csk_result csk_param_get_info(uint32_t index, csk_param_info* out_info);
+CSK_API csk_result csk_param_find(const char* name, uint32_t* out_index);
+/* Reads or writes one field of `settings` by index. Setting checks only that the value is
+ * representable (finite, non-negative for unsigned); the range check is
+ * csk_settings_validate's. */
+CSK_API csk_result csk_param_get(const csk_settings* settings, uint32_t index, double* out_value);
+CSK_API csk_result csk_param_set(csk_settings* settings, uint32_t index, double value);
+
+/* ---- the context ----------------------------------------------------------
+ * Holds what every view shares: pipelines, noise volumes, the weather map.
+ * Created by csk_vk_context_create() (cloudsky_vulkan.h). */
+typedef struct csk_context csk_context;
+
+/* Validates, then applies at the next recorded frame. On error nothing changes. */
+CSK_API csk_result csk_set_settings(csk_context* context, const csk_settings* settings);
+/* The effective settings (every [0 = preset] field filled in). */
+CSK_API csk_result csk_get_settings(const csk_context* context, csk_settings* out_settings);
+
+/* Destroys the context. The host must make sure the GPU no longer uses anything the
+ * context or its views recorded (e.g. vkDeviceWaitIdle). Views must be destroyed first;
+ * any left are destroyed here. NULL is ignored. */
+CSK_API void csk_context_destroy(csk_context* context);
+
+/* ---- views ---------------------------------------------------------------
+ * A view holds what belongs to one camera: per-frame uniforms, timestamp
+ * queries, and (later) temporal history. Several views share one context. */
+typedef struct csk_view csk_view;
+
+typedef struct csk_view_create_info {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO or 0 */
+    const void* next;        /* NULL */
+    uint32_t width, height;  /* output size in pixels, 1..16384 each */
+} csk_view_create_info;
+
+CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_info* info,
+                                   csk_view** out_view);
+/* Same GPU-idle requirement as csk_context_destroy. NULL is ignored. */
+CSK_API void csk_view_destroy(csk_view* view);
+
+/* ---- one frame ----------------------------------------------------------- */
+struct csk_vk_image; /* cloudsky_vulkan.h */
+
+typedef struct csk_frame {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_FRAME or 0 */
+    const void* next;        /* NULL */
+    csk_view* view;
+    /* Strictly increasing per view. frame_index % frames_in_flight selects the per-frame
+     * resources, so the host must have waited for frame (frame_index - frames_in_flight). */
+    uint64_t frame_index;
+    double camera_position[3]; /* world position in metres, Y up; any magnitude */
+    /* World-to-view rotation, column-major 4x4 (the host's view matrix; its translation is
+     * ignored: the position above is the camera's). View space: +X right, +Y up, looking -Z. */
+    float view_matrix[16];
+    /* View-to-clip, column-major 4x4, Vulkan clip space (y down, depth 0..1); reversed and
+     * infinite depth are fine. Only its inverse is used, to build view rays. */
+    float projection_matrix[16];
+    float sun_direction[3]; /* toward the sun, world space, normalised by the library */
+    double time_s;          /* simulation time in seconds, drives the wind; any magnitude */
+    /* Output: sky and clouds over everything (this version draws no host geometry).
+     * Required. Receives linear HDR radiance, alpha 1. */
+    const struct csk_vk_image* color;
+    /* Optional output: cloud in-scattered radiance premultiplied (RGB) and cloud opacity
+     * 1 - transmittance (A). NULL when not wanted. */
+    const struct csk_vk_image* cloud;
+} csk_frame;
+
+/* ---- timings and memory --------------------------------------------------- */
+#define CSK_MAX_PASSES 8
+
+typedef struct csk_pass_timing {
+    const char* name; /* static string: "noise", "weather", "clouds" */
+    double gpu_ms;    /* GPU time between the pass's timestamps */
+} csk_pass_timing;
+
+typedef struct csk_timings {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_TIMINGS or 0 */
+    const void* next;
+    uint64_t frame_index; /* the frame these timings belong to */
+    uint32_t pass_count;  /* only the passes that were recorded in that frame */
+    csk_pass_timing passes[CSK_MAX_PASSES];
+    double total_gpu_ms; /* first timestamp to last */
+} csk_timings;
+
+/* The newest frame of `view` whose timestamps the GPU has written; never waits.
+ * CSK_NOT_READY when no recorded frame has finished yet, or the queue family has no
+ * timestamps. */
+CSK_API csk_result csk_view_get_timings(const csk_view* view, csk_timings* out_timings);
+
+typedef struct csk_memory_usage {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_MEMORY_USAGE or 0 */
+    const void* next;
+    uint64_t gpu_bytes;         /* all device memory the context and its views allocated */
+    uint64_t gpu_noise_bytes;   /* noise volumes */
+    uint64_t gpu_weather_bytes; /* weather map */
+    uint64_t gpu_view_bytes;    /* per-view resources, all views */
+    uint64_t host_bytes;        /* CPU memory the library holds for this context */
+} csk_memory_usage;
+
+CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_usage* out_usage);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* CLOUDSKY_H */

@@ -1,0 +1,113 @@
+// The presets: each a complete parameter set. docs/presets.md explains every choice, and
+// for `paper` which section of Loboda et al. 2025 it comes from.
+#include "presets.h"
+
+namespace csk {
+namespace {
+
+// The look and the world, shared by every preset but `paper`'s layer and planet.
+void fill_common(csk_settings& s) {
+    s.coverage = 1.0f;
+    s.absorption = 0.04f;
+    s.erosion = 0.35f;
+    s.ambient = 0.6f;
+    s.sun_intensity = 20.0f;
+    s.phase_g = 0.6f;
+    s.layer_bottom_m = 1500.0f;
+    s.layer_top_m = 4000.0f;
+    s.wind_speed_mps = 10.0f;
+    s.wind_direction_deg = 90.0f;
+    s.seed = 0;
+    s.planet_radius_m = 6371000.0f;
+    s.world_period_m = 65536.0f;
+    s.base_noise_tiles = 16;    // 4096 m per tile: 32 m texels
+    s.detail_noise_tiles = 128; // 512 m per tile: 16 m texels
+    s.light_distance_m = 1200.0f;
+    s.max_distance_m = 150000.0f;
+    s.integrator = CSK_INTEGRATOR_ANALYTIC;
+    s.long_short_steps = CSK_TOGGLE_ON;
+    s.cheap_sample_first = CSK_TOGGLE_ON;
+}
+
+struct QualityRow {
+    float short_step_m, long_step_m;
+    uint32_t empty_samples_to_long;
+    float step_angle_scale, min_transmittance;
+    uint32_t max_steps, light_steps;
+    csk_toggle long_short, light_detail, jitter;
+};
+
+void fill_quality(csk_settings& s, const QualityRow& q) {
+    s.short_step_m = q.short_step_m;
+    s.long_step_m = q.long_step_m;
+    s.empty_samples_to_long = q.empty_samples_to_long;
+    s.step_angle_scale = q.step_angle_scale;
+    s.min_transmittance = q.min_transmittance;
+    s.max_steps = q.max_steps;
+    s.light_steps = q.light_steps;
+    s.long_short_steps = q.long_short;
+    s.light_detail = q.light_detail;
+    s.jitter = q.jitter;
+}
+
+} // namespace
+
+csk_preset resolve_preset(csk_preset preset) {
+    return preset == CSK_PRESET_DEFAULT ? CSK_PRESET_HIGH : preset;
+}
+
+bool preset_values(csk_preset preset, csk_settings* out) {
+    preset = resolve_preset(preset);
+    if (preset < CSK_PRESET_REFERENCE || preset > CSK_PRESET_PAPER) return false;
+    csk_settings s{};
+    s.type = CSK_STRUCTURE_TYPE_SETTINGS;
+    s.preset = preset;
+    fill_common(s);
+    const csk_toggle on = CSK_TOGGLE_ON, off = CSK_TOGGLE_OFF;
+    switch (preset) {
+    case CSK_PRESET_REFERENCE: // fine uniform steps, no shortcuts that change the result
+        fill_quality(s, {10.0f, 10.0f, 8, 1.0f, 1e-4f, 40000, 48, off, on, off});
+        break;
+    case CSK_PRESET_ULTRA:
+        fill_quality(s, {40.0f, 160.0f, 6, 2.0f, 0.005f, 768, 8, on, on, on});
+        break;
+    case CSK_PRESET_HIGH:
+        fill_quality(s, {60.0f, 240.0f, 5, 3.0f, 0.01f, 384, 6, on, off, on});
+        break;
+    case CSK_PRESET_MEDIUM:
+        fill_quality(s, {90.0f, 320.0f, 4, 3.0f, 0.02f, 256, 5, on, off, on});
+        break;
+    case CSK_PRESET_LOW:
+        fill_quality(s, {140.0f, 480.0f, 3, 4.0f, 0.04f, 160, 4, on, off, on});
+        break;
+    case CSK_PRESET_PAPER:
+        // Section 4: "all cloud examples were rendered using a cloud layer thickness of
+        // 15 km"; section 3.2: long/short steps, empty-sample counter, angle-scaled steps,
+        // cheap-then-expensive samples; section 3.1: equations 3-4 (rectangle rule), march
+        // until transmittance reaches (nearly) 0; no temporal reuse, full resolution; the
+        // paper's slab is flat (the infinite-radius limit).
+        s.layer_top_m = s.layer_bottom_m + 15000.0f;
+        s.planet_radius_m = 1e12f;
+        s.integrator = CSK_INTEGRATOR_PAPER;
+        fill_quality(s, {50.0f, 200.0f, 5, 2.0f, 1e-3f, 1024, 6, on, on, off});
+        break;
+    default:
+        return false;
+    }
+    *out = s;
+    return true;
+}
+
+const char* preset_name(csk_preset preset) {
+    switch (resolve_preset(preset)) {
+    case CSK_PRESET_REFERENCE: return "reference";
+    case CSK_PRESET_ULTRA: return "ultra";
+    case CSK_PRESET_HIGH: return "high";
+    case CSK_PRESET_MEDIUM: return "medium";
+    case CSK_PRESET_LOW: return "low";
+    case CSK_PRESET_PAPER: return "paper";
+    default: return nullptr;
+    }
+}
+
+} // namespace csk

@@ -1,0 +1,137 @@
+#include "frame_setup.h"
+
+#include "model/cloud_model.hpp"
+
+#include <glm/gtc/matrix_access.hpp>
+#include <glm/gtc/matrix_inverse.hpp>
+
+#include <cmath>
+#include <cstdio>
+
+namespace csk {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool all_finite(const float* values, int count) {
+    for (int i = 0; i < count; ++i)
+        if (!std::isfinite(values[i])) return false;
+    return true;
+}
+
+glm::dmat4 to_dmat4(const float* m) {
+    glm::dmat4 r;
+    for (int c = 0; c < 4; ++c)
+        for (int row = 0; row < 4; ++row) r[c][row] = m[c * 4 + row];
+    return r;
+}
+
+} // namespace
+
+double wrap_period(double x, double period) {
+    double w = x - period * std::floor(x / period);
+    return (w >= period || w < 0.0) ? 0.0 : w;
+}
+
+csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t width,
+                       uint32_t height, FrameSetup* out, Problem* problem) {
+    auto fail = [&](csk_result r, csk_log_id id, const char* message) {
+        if (problem) {
+            problem->id = id;
+            std::snprintf(problem->message, sizeof problem->message, "%s", message);
+        }
+        return r;
+    };
+    const double* cam = frame.camera_position;
+    if (!std::isfinite(cam[0]) || !std::isfinite(cam[1]) || !std::isfinite(cam[2]))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_NOT_FINITE, "frame.camera_position is not finite");
+    if (!all_finite(frame.view_matrix, 16))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_NOT_FINITE, "frame.view_matrix is not finite");
+    if (!all_finite(frame.projection_matrix, 16))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_NOT_FINITE, "frame.projection_matrix is not finite");
+    if (!all_finite(frame.sun_direction, 3))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_NOT_FINITE, "frame.sun_direction is not finite");
+    if (!std::isfinite(frame.time_s))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_NOT_FINITE, "frame.time_s is not finite");
+
+    glm::dvec3 sun(frame.sun_direction[0], frame.sun_direction[1], frame.sun_direction[2]);
+    double sun_length = glm::length(sun);
+    if (!(sun_length > 1e-6))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE, "frame.sun_direction has zero length");
+    sun /= sun_length;
+
+    // World-from-clip without the camera translation: rays start at the origin.
+    glm::dmat4 view = to_dmat4(frame.view_matrix);
+    glm::dmat3 rotation(view);
+    double rotation_det = glm::determinant(rotation);
+    if (!(std::fabs(rotation_det) > 1e-9) || !std::isfinite(rotation_det))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE, "frame.view_matrix has a singular rotation");
+    glm::dmat4 projection = to_dmat4(frame.projection_matrix);
+    double projection_det = glm::determinant(projection);
+    if (!(std::fabs(projection_det) > 1e-30) || !std::isfinite(projection_det))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE, "frame.projection_matrix is singular");
+    glm::dmat4 world_from_clip = glm::dmat4(glm::inverse(rotation)) * glm::inverse(projection);
+    // Every corner of the screen must give a finite ray direction.
+    for (int corner = 0; corner < 4; ++corner) {
+        glm::dvec4 ndc((corner & 1) ? 1.0 : -1.0, (corner & 2) ? 1.0 : -1.0, 0.5, 1.0);
+        glm::dvec4 h = world_from_clip * ndc;
+        glm::dvec3 d = glm::dvec3(h) / h.w;
+        if (!std::isfinite(h.w) || std::fabs(h.w) < 1e-30 || !std::isfinite(glm::length(d)) ||
+            glm::length(d) < 1e-30)
+            return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE,
+                        "frame.projection_matrix gives no view ray at a screen corner");
+    }
+
+    const double radius = s.planet_radius_m;
+    const double altitude = cam[1];
+    if (radius + altitude < 0.5 * radius)
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE,
+                    "frame.camera_position is deep inside the planet (altitude below -radius/2)");
+
+    gpu::FrameUniforms& u = out->uniforms;
+    u = gpu::FrameUniforms{};
+    u.world_from_clip = glm::mat4(world_from_clip);
+    u.geometry = glm::vec4(float(radius + altitude), float(s.layer_bottom_m - altitude),
+                           float(s.layer_top_m - altitude), float(-altitude));
+    u.sun = glm::vec4(glm::vec3(sun), s.sun_intensity);
+    u.medium = glm::vec4(s.max_distance_m, s.absorption, s.ambient, s.phase_g);
+
+    // Noise moves with the wind; offsets wrap by each volume's tile size, in double.
+    const double wind_angle = double(s.wind_direction_deg) * kPi / 180.0;
+    const double wind_x = std::sin(wind_angle) * s.wind_speed_mps * frame.time_s;
+    const double wind_z = -std::cos(wind_angle) * s.wind_speed_mps * frame.time_s;
+    const double period = s.world_period_m;
+    const double base_tile = period / s.base_noise_tiles;
+    const double detail_tile = period / s.detail_noise_tiles;
+    // Fold the camera into one period first, so that huge coordinates keep their digits.
+    const double cam_x = wrap_period(cam[0], period);
+    const double cam_z = wrap_period(cam[2], period);
+    const double wind_x_folded = wrap_period(wind_x, period);
+    const double wind_z_folded = wrap_period(wind_z, period);
+    u.base_noise = glm::vec4(float(wrap_period(cam_x - wind_x_folded, base_tile)),
+                             float(wrap_period(altitude, base_tile)),
+                             float(wrap_period(cam_z - wind_z_folded, base_tile)), float(1.0 / base_tile));
+    u.detail_noise = glm::vec4(float(wrap_period(cam_x - wind_x_folded, detail_tile)),
+                               float(wrap_period(altitude, detail_tile)),
+                               float(wrap_period(cam_z - wind_z_folded, detail_tile)),
+                               float(1.0 / detail_tile));
+    u.weather = glm::vec4(float(cam_x), float(cam_z), float(1.0 / period), s.coverage);
+    u.march = glm::vec4(s.short_step_m, s.long_step_m, s.min_transmittance, s.step_angle_scale);
+    u.light = glm::vec4(s.light_distance_m, s.erosion, 0.0f, 0.0f);
+    const glm::uvec3 seed_hash = model::csk_pcg3d(
+        glm::uvec3(s.seed, uint32_t(frame.frame_index), uint32_t(frame.frame_index >> 32)));
+    u.counts = glm::uvec4(s.max_steps, s.empty_samples_to_long, s.light_steps, seed_hash.x);
+    u.extent = glm::uvec4(width, height, 0, 0);
+
+    uint32_t flags = 0;
+    if (s.coverage > 0.0f) flags |= CSK_FLAG_CLOUDS;
+    if (s.long_short_steps == CSK_TOGGLE_ON) flags |= CSK_FLAG_LONG_SHORT;
+    if (s.cheap_sample_first == CSK_TOGGLE_ON) flags |= CSK_FLAG_CHEAP_FIRST;
+    if (s.light_detail == CSK_TOGGLE_ON) flags |= CSK_FLAG_LIGHT_DETAIL;
+    if (s.jitter == CSK_TOGGLE_ON) flags |= CSK_FLAG_JITTER;
+    if (s.integrator == CSK_INTEGRATOR_ANALYTIC) flags |= CSK_FLAG_ANALYTIC;
+    out->flags = flags;
+    return CSK_SUCCESS;
+}
+
+} // namespace csk

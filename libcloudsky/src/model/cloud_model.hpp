@@ -1,0 +1,21 @@
+// The C++ (double precision) side of the model code shared with the shaders: the same
+// noise, geometry and lighting formulas, in namespace csk::model. Used by the CPU
+// reference renderer and the tests.
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace csk::model {
+using namespace glm;
+using real = double;
+using vec2 = glm::dvec2;
+using vec3 = glm::dvec3;
+using vec4 = glm::dvec4;
+using uint = glm::uint;
+
+#define CSK_INOUT(T) T&
+#include "csk_noise.glsl"
+#include "csk_geometry.glsl"
+#include "csk_cloud_model.glsl"
+#undef CSK_INOUT
+} // namespace csk::model

@@ -1,0 +1,167 @@
+#version 450
+// The cloud pass: per pixel, march the view ray through the cloud shell (paper section
+// 3.2), light each sample with a short march toward the sun, and composite the result
+// over the analytic sky or ground into the host's colour image.
+//
+// Output image formats are compile-time variants (CSK_COLOR_FORMAT, CSK_CLOUD_FORMAT);
+// every other choice is a bit of the specialization constant CSK_SPEC_FLAGS, so the
+// untaken branches are compiled out.
+#extension GL_GOOGLE_include_directive : require
+#include "csk_glsl_prelude.glsl"
+#include "csk_shader_interface.h"
+#include "csk_noise.glsl"
+#include "csk_geometry.glsl"
+#include "csk_cloud_model.glsl"
+
+#ifndef CSK_COLOR_FORMAT
+#define CSK_COLOR_FORMAT rgba16f
+#endif
+#ifndef CSK_CLOUD_FORMAT
+#define CSK_CLOUD_FORMAT rgba16f
+#endif
+
+layout(local_size_x = CSK_IMAGE_GROUP, local_size_y = CSK_IMAGE_GROUP) in;
+layout(constant_id = 0) const uint CSK_SPEC_FLAGS = 0u;
+
+layout(set = 0, binding = CSK_BINDING_BASE_NOISE) uniform sampler3D base_noise;
+layout(set = 0, binding = CSK_BINDING_DETAIL_NOISE) uniform sampler3D detail_noise;
+layout(set = 0, binding = CSK_BINDING_WEATHER) uniform sampler2D weather_map;
+layout(set = 0, binding = CSK_BINDING_OUT_COLOR, CSK_COLOR_FORMAT) uniform writeonly image2D out_color;
+layout(set = 0, binding = CSK_BINDING_OUT_CLOUD, CSK_CLOUD_FORMAT) uniform writeonly image2D out_cloud;
+
+bool has_flag(uint flag) {
+    return (CSK_SPEC_FLAGS & flag) != 0u;
+}
+
+// Height fraction within the layer of a point at relative altitude `rel_alt`.
+float height_fraction(float rel_alt) {
+    return (rel_alt - u.geometry.y) / (u.geometry.z - u.geometry.y);
+}
+
+// The cheap density at camera-relative point p: weather map and base noise.
+float base_density_at(vec3 p, float rel_alt, float h) {
+    if (h <= 0.0 || h >= 1.0) return 0.0;
+    vec4 weather = textureLod(weather_map, (vec2(p.x, p.z) + u.weather.xy) * u.weather.z, 0.0);
+    float coverage = weather.x * u.weather.w;
+    if (coverage <= 0.0) return 0.0;
+    vec3 q = (vec3(p.x, rel_alt, p.z) + u.base_noise.xyz) * u.base_noise.w;
+    return csk_base_density(textureLod(base_noise, q, 0.0), coverage, weather.z, h);
+}
+
+// The detailed density, given the cheap one at the same point.
+float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
+    vec3 q = (vec3(p.x, rel_alt, p.z) + u.detail_noise.xyz) * u.detail_noise.w;
+    return csk_detailed_density(base_density, textureLod(detail_noise, q, 0.0), h, u.light.y);
+}
+
+// Transmittance from camera-relative point p toward the sun: the planet's shadow, then
+// `light_steps` midpoint samples over the light distance, stopping where the light ray
+// leaves the layer.
+float light_transmittance(vec3 p, float rel_alt) {
+    vec3 sun = u.sun.xyz;
+    float rh_point = u.geometry.x + rel_alt;
+    float mu = dot(csk_local_up(p, u.geometry.x), sun);
+    float t0 = 0.0;
+    float t1 = 0.0;
+    if (mu < 0.0 && csk_sphere_crossings(mu, rh_point, u.geometry.w - rel_alt, t0, t1) && t0 > 0.0)
+        return 0.0;
+    uint steps = u.counts.z;
+    float ds = u.light.x / float(steps);
+    float optical_depth = 0.0;
+    for (uint i = 0u; i < steps; ++i) {
+        vec3 q = p + sun * ((float(i) + 0.5) * ds);
+        float q_alt = csk_relative_altitude(q, u.geometry.x);
+        float h = height_fraction(q_alt);
+        if (h <= 0.0 || h >= 1.0) break;
+        float density = base_density_at(q, q_alt, h);
+        if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
+        optical_depth += density;
+    }
+    return exp(-u.medium.y * optical_depth * ds);
+}
+
+// Marches [t_start, t_stop] of the ray, accumulating into radiance and transmittance.
+// Long steps cross empty space on the cheap density; the first long step that finds
+// density is taken again with short steps, and `empty_samples_to_long` consecutive empty
+// short samples return to long steps.
+void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, float jitter,
+                   float phase, inout vec3 radiance, inout float transmittance, inout uint steps) {
+    bool long_short = has_flag(CSK_FLAG_LONG_SHORT);
+    bool short_mode = !long_short;
+    float short_step = u.march.x * step_scale;
+    float long_step = u.march.y * step_scale;
+    uint empty = 0u;
+    float t = t_start;
+    // The first step is shortened by the jitter, so samples move but the whole segment is
+    // still covered.
+    float first_fraction = jitter;
+    while (t < t_stop) {
+        if (steps >= u.counts.x || transmittance < u.march.z) return;
+        steps += 1u;
+        float dt = min((short_mode ? short_step : long_step) * first_fraction, t_stop - t);
+        vec3 p = dir * (t + 0.5 * dt);
+        float rel_alt = csk_relative_altitude(p, u.geometry.x);
+        float h = height_fraction(rel_alt);
+        float density = base_density_at(p, rel_alt, h);
+        if (!short_mode) {
+            if (density > 0.0) {
+                short_mode = true; // step back: redo this stretch with short steps
+                empty = 0u;
+                continue;
+            }
+            t += dt;
+            first_fraction = 1.0;
+            continue;
+        }
+        if (density > 0.0 || !has_flag(CSK_FLAG_CHEAP_FIRST)) density = detailed_density_at(p, rel_alt, h, density);
+        if (density > 0.0) {
+            float light = light_transmittance(p, rel_alt);
+            vec3 source = csk_source_radiance(density, light, phase, u.sun.w, u.medium.z);
+            csk_integrate_step(radiance, transmittance, u.medium.y * density, source, dt,
+                               has_flag(CSK_FLAG_ANALYTIC));
+            empty = 0u;
+        } else if (long_short) {
+            empty += 1u;
+            if (empty >= u.counts.y) short_mode = false;
+        }
+        t += dt;
+        first_fraction = 1.0;
+    }
+}
+
+void main() {
+    uvec2 pixel = gl_GlobalInvocationID.xy;
+    if (pixel.x >= u.extent.x || pixel.y >= u.extent.y) return;
+
+    vec2 ndc = (vec2(pixel) + 0.5) / vec2(u.extent.xy) * 2.0 - 1.0;
+    vec4 on_ray = u.world_from_clip * vec4(ndc, 0.5, 1.0);
+    vec3 dir = normalize(on_ray.xyz / on_ray.w);
+    vec3 sun = u.sun.xyz;
+
+    float t_ground = csk_ground_distance(dir.y, u.geometry.x, u.geometry.w);
+    float t_end = t_ground >= 0.0 ? min(t_ground, u.medium.x) : u.medium.x;
+    vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
+                                      : csk_sky_radiance(dir, sun, u.sun.w);
+
+    vec3 radiance = vec3(0.0);
+    float transmittance = 1.0;
+    if (has_flag(CSK_FLAG_CLOUDS)) {
+        vec2 seg0 = vec2(0.0);
+        vec2 seg1 = vec2(0.0);
+        int segments = csk_layer_segments(dir.y, u.geometry.x, u.geometry.y, u.geometry.z, t_end, seg0, seg1);
+        if (segments > 0) {
+            float step_scale = mix(1.0, u.march.w, abs(dir.y));
+            float jitter = 1.0;
+            if (has_flag(CSK_FLAG_JITTER)) {
+                jitter = max(float(csk_pcg3d(uvec3(pixel, u.counts.w)).x) * (1.0 / 4294967296.0), 0.02);
+            }
+            float phase = csk_phase_hg(dot(dir, sun), u.medium.w);
+            uint steps = 0u;
+            march_segment(dir, seg0.x, seg0.y, step_scale, jitter, phase, radiance, transmittance, steps);
+            if (segments > 1) march_segment(dir, seg1.x, seg1.y, step_scale, jitter, phase, radiance, transmittance, steps);
+        }
+    }
+
+    imageStore(out_color, ivec2(pixel), vec4(background * transmittance + radiance, 1.0));
+    if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, ivec2(pixel), vec4(radiance, 1.0 - transmittance));
+}

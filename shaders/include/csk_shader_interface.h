@@ -1,0 +1,92 @@
+// Binding indices, specialization flags and uniform layouts shared by the GLSL passes
+// and the C++ library, compiled as both, so the CPU and GPU sides cannot drift.
+// Every uniform member is a vec4, uvec4 or mat4 so std140 and C++ layouts agree.
+#ifndef CSK_SHADER_INTERFACE_H
+#define CSK_SHADER_INTERFACE_H
+
+#ifdef __cplusplus
+#include <glm/glm.hpp>
+#include <cstdint>
+namespace csk {
+#define CSK_CONST constexpr uint32_t
+#else
+#define CSK_CONST const uint
+#endif
+
+// Workgroup sizes.
+CSK_CONST CSK_NOISE_GROUP = 4;  // 4x4x4 for the 3D noise volumes
+CSK_CONST CSK_IMAGE_GROUP = 8;  // 8x8 for 2D images
+
+// Noise / weather generation: set 0.
+CSK_CONST CSK_BINDING_GEN_TARGET = 0; // storage image written
+
+// Cloud pass: set 0.
+CSK_CONST CSK_BINDING_FRAME_UNIFORMS = 0; // uniform buffer, dynamic offset per frame slot
+CSK_CONST CSK_BINDING_BASE_NOISE = 1;     // sampler3D, 128^3 RGBA8
+CSK_CONST CSK_BINDING_DETAIL_NOISE = 2;   // sampler3D, 32^3 RGBA8
+CSK_CONST CSK_BINDING_WEATHER = 3;        // sampler2D, RGBA8: R coverage, B type
+CSK_CONST CSK_BINDING_OUT_COLOR = 4;      // storage image: final linear HDR
+CSK_CONST CSK_BINDING_OUT_CLOUD = 5;      // storage image: premultiplied cloud, A opacity
+
+// Bits of the cloud pass's specialization constant 0 (CSK_SPEC_FLAGS).
+CSK_CONST CSK_FLAG_CLOUDS = 1u;            // 0: sky only (nothing to march)
+CSK_CONST CSK_FLAG_LONG_SHORT = 2u;        // adaptive long/short steps
+CSK_CONST CSK_FLAG_CHEAP_FIRST = 4u;       // detail noise only where the base density > 0
+CSK_CONST CSK_FLAG_LIGHT_DETAIL = 8u;      // light march uses the detailed density
+CSK_CONST CSK_FLAG_JITTER = 16u;           // random start offset per pixel
+CSK_CONST CSK_FLAG_ANALYTIC = 32u;         // energy-conserving step integration
+CSK_CONST CSK_FLAG_CLOUD_OUTPUT = 64u;     // write the cloud image
+
+// Noise volume sizes (texels per side) and the weather map size.
+CSK_CONST CSK_BASE_NOISE_SIZE = 128;
+CSK_CONST CSK_DETAIL_NOISE_SIZE = 32;
+CSK_CONST CSK_WEATHER_SIZE = 512;
+
+#ifdef __cplusplus
+namespace gpu {
+using vec4 = glm::vec4;
+using uvec4 = glm::uvec4;
+using mat4 = glm::mat4;
+
+struct GenPushConstants {
+    uvec4 size_seed; // x, y, z size, seed
+};
+
+struct FrameUniforms {
+#else
+layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUniforms {
+#endif
+    // Maps (ndc.x, ndc.y, 0.5, 1) to a point on the view ray, camera-relative world space.
+    mat4 world_from_clip;
+    // x: planet radius + camera altitude (m); y: layer bottom - camera altitude;
+    // z: layer top - camera altitude; w: ground (altitude 0) - camera altitude.
+    vec4 geometry;
+    // xyz: unit vector toward the sun; w: sun radiance.
+    vec4 sun;
+    // x: max march distance (m); y: absorption (1/m); z: ambient radiance; w: phase g.
+    vec4 medium;
+    // xyz: base noise offset (m) added to (x, altitude - camera altitude, z);
+    // w: base noise frequency (1 / tile size in m).
+    vec4 base_noise;
+    // Same for the detail noise.
+    vec4 detail_noise;
+    // xy: weather offset (m) added to (x, z); z: 1 / world period (m); w: coverage multiplier.
+    vec4 weather;
+    // x: short step (m); y: long step (m); z: min transmittance; w: step angle scale.
+    vec4 march;
+    // x: light march distance (m); y: erosion; zw: unused.
+    vec4 light;
+    // x: max steps; y: empty samples before long steps; z: light steps; w: jitter seed.
+    uvec4 counts;
+    // xy: output size in pixels; zw: unused.
+    uvec4 extent;
+#ifdef __cplusplus
+};
+static_assert(sizeof(FrameUniforms) == 64 + 10 * 16, "FrameUniforms must stay std140-compatible");
+} // namespace gpu
+} // namespace csk
+#else
+} u;
+#endif
+
+#endif // CSK_SHADER_INTERFACE_H

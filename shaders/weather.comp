@@ -1,0 +1,19 @@
+#version 450
+// Generates the default weather map (tileable): R coverage, G reserved, B cloud type.
+// The formula is csk_weather_texel in csk_noise.glsl.
+#extension GL_GOOGLE_include_directive : require
+#include "csk_glsl_prelude.glsl"
+#include "csk_shader_interface.h"
+#include "csk_noise.glsl"
+
+layout(local_size_x = CSK_IMAGE_GROUP, local_size_y = CSK_IMAGE_GROUP) in;
+layout(set = 0, binding = CSK_BINDING_GEN_TARGET, rgba8) uniform writeonly image2D target;
+layout(push_constant) uniform Push { uvec4 size_seed; } push;
+
+void main() {
+    uvec2 id = gl_GlobalInvocationID.xy;
+    uvec2 size = push.size_seed.xy;
+    if (any(greaterThanEqual(id, size))) return;
+    vec2 uv = (vec2(id) + 0.5) / vec2(size);
+    imageStore(target, ivec2(id), csk_weather_texel(uv, push.size_seed.w));
+}
