@@ -1,1 +1,40 @@
+# Tests. Labels: unit (no GPU), gpu (lavapipe or any Vulkan device, validation layer on:
+# any validation message fails), integration (the cloudsky-sim command line).
+find_package(GTest REQUIRED)
+find_package(OpenEXR REQUIRED)
 
+# The public headers compile as C99 and C++17 with every warning an error.
+add_library(csk_header_test_c99 OBJECT headers/headers_c99.c)
+target_link_libraries(csk_header_test_c99 PRIVATE cloudsky)
+set_target_properties(csk_header_test_c99 PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(csk_header_test_c99 PRIVATE -Wall -Wextra -Werror -pedantic)
+add_library(csk_header_test_cpp17 OBJECT headers/headers_cpp17.cpp)
+target_link_libraries(csk_header_test_cpp17 PRIVATE cloudsky)
+target_compile_options(csk_header_test_cpp17 PRIVATE -Wall -Wextra -Werror -pedantic)
+# A test that fails when the header objects are stale or missing: building them is the test.
+add_test(NAME headers_compile
+         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target csk_header_test_c99 csk_header_test_cpp17)
+set_tests_properties(headers_compile PROPERTIES LABELS unit)
+
+add_executable(csk_unit_tests
+  unit/test_settings.cpp
+  unit/test_model.cpp
+  unit/test_frame_setup.cpp
+  unit/test_cli.cpp)
+target_link_libraries(csk_unit_tests PRIVATE cloudsky cloudsky_model csk_sim_core GTest::gtest_main csk_warnings)
+add_test(NAME unit COMMAND csk_unit_tests)
+set_tests_properties(unit PROPERTIES LABELS unit)
+
+add_executable(csk_gpu_tests
+  gpu/gpu_environment.cpp
+  gpu/test_render.cpp
+  gpu/test_api_errors.cpp)
+target_link_libraries(csk_gpu_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)
+add_test(NAME gpu COMMAND csk_gpu_tests)
+set_tests_properties(gpu PROPERTIES LABELS gpu TIMEOUT 1200)
+
+add_executable(csk_cli_tests integration/test_sim_cli.cpp)
+target_link_libraries(csk_cli_tests PRIVATE OpenEXR::OpenEXR GTest::gtest_main csk_warnings)
+target_compile_definitions(csk_cli_tests PRIVATE CSK_SIM_PATH="$<TARGET_FILE:cloudsky-sim>")
+add_test(NAME cli COMMAND csk_cli_tests)
+set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 1200)

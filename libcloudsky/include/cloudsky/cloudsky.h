@@ -212,12 +212,12 @@ typedef struct csk_settings {
     float sun_intensity;      /* sun radiance L_sun, 0..1e5 (relative units) */
     float phase_g;            /* Henyey-Greenstein anisotropy, -0.999..0.999 */
     float layer_bottom_m;     /* cloud layer bottom altitude, 0..1e5 m */
-    float layer_top_m;        /* cloud layer top altitude, bottom+1..1e5 m */
     float wind_speed_mps;     /* noise scroll speed, 0..1000 m/s */
     float wind_direction_deg; /* direction the wind blows toward, from -Z toward +X, 0..360 */
     uint32_t seed;            /* noise and default weather seed, any value */
 
     /* --- world [0 = preset] -------------------------------------------- */
+    float layer_top_m;         /* cloud layer top altitude, at least bottom + 1 m, ..1e5 m */
     float planet_radius_m;     /* 1e4..1e12 m; the largest values are effectively a flat slab */
     float world_period_m;      /* extent of the (periodic) weather map, 1e3..1e7 m */
     uint32_t base_noise_tiles;   /* base noise repeats per world period, 1..65536 */

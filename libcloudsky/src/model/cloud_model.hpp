@@ -13,9 +13,15 @@ using vec3 = glm::dvec3;
 using vec4 = glm::dvec4;
 using uint = glm::uint;
 
+// Internal linkage: GLSL has no `inline`, so each translation unit gets its own copy.
+namespace {
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
 #define CSK_INOUT(T) T&
 #include "csk_noise.glsl"
 #include "csk_geometry.glsl"
 #include "csk_cloud_model.glsl"
 #undef CSK_INOUT
+#pragma GCC diagnostic pop
+} // namespace
 } // namespace csk::model

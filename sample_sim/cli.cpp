@@ -1,0 +1,245 @@
+#include "cli.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+
+namespace sim {
+namespace {
+
+// A whole-string, finite number.
+bool parse_number(const char* text, double* out) {
+    if (!text || !*text) return false;
+    errno = 0;
+    char* end = nullptr;
+    double v = std::strtod(text, &end);
+    if (errno != 0 || end == text || *end != '\0' || !std::isfinite(v)) return false;
+    *out = v;
+    return true;
+}
+
+bool parse_triple(const char* text, std::array<double, 3>* out) {
+    std::string s(text ? text : "");
+    size_t a = s.find(','), b = a == std::string::npos ? a : s.find(',', a + 1);
+    if (a == std::string::npos || b == std::string::npos || s.find(',', b + 1) != std::string::npos) return false;
+    std::string parts[3] = {s.substr(0, a), s.substr(a + 1, b - a - 1), s.substr(b + 1)};
+    for (int i = 0; i < 3; ++i)
+        if (!parse_number(parts[i].c_str(), &(*out)[size_t(i)])) return false;
+    return true;
+}
+
+bool ends_with(const std::string& s, const char* suffix) {
+    const size_t n = std::strlen(suffix);
+    return s.size() > n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+// Enum parameters also take their names: on/off/default, paper/analytic, preset names.
+bool parse_param_value(const char* name, const char* text, double* out) {
+    if (parse_number(text, out)) return true;
+    const std::string v(text ? text : "");
+    if (v == "default") { *out = 0; return true; }
+    if (std::strcmp(name, "integrator") == 0) {
+        if (v == "paper") { *out = CSK_INTEGRATOR_PAPER; return true; }
+        if (v == "analytic") { *out = CSK_INTEGRATOR_ANALYTIC; return true; }
+        return false;
+    }
+    if (std::strcmp(name, "preset") == 0) {
+        csk_preset p;
+        if (csk_preset_from_name(v.c_str(), &p) != CSK_SUCCESS) return false;
+        *out = p;
+        return true;
+    }
+    uint32_t index;
+    csk_param_info info{};
+    if (csk_param_find(name, &index) == CSK_SUCCESS && csk_param_get_info(index, &info) == CSK_SUCCESS &&
+        info.kind == CSK_PARAM_KIND_ENUM) {
+        if (v == "off") { *out = CSK_TOGGLE_OFF; return true; }
+        if (v == "on") { *out = CSK_TOGGLE_ON; return true; }
+    }
+    return false;
+}
+
+} // namespace
+
+ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, std::string* error) {
+    *o = Options{};
+    o->request.width = 1280;
+    o->request.height = 720;
+    o->request.camera = {0.0, 350.0, 0.0};
+    o->request.pose = {0.0, 8.0, 60.0};
+    o->request.sun_azimuth_deg = 35.0;
+    o->request.sun_elevation_deg = 25.0;
+    std::vector<std::pair<std::string, std::string>> sets;
+
+    auto bad = [&](const std::string& message) {
+        *error = message;
+        return ParseStatus::BadArguments;
+    };
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i] ? argv[i] : "";
+        const bool has_value = i + 1 < argc && argv[i + 1];
+        const char* value = has_value ? argv[i + 1] : nullptr;
+        auto need_value = [&]() { return has_value; };
+        auto number = [&](double lo, double hi, double* out) -> bool {
+            double v;
+            if (!need_value() || !parse_number(value, &v) || v < lo || v > hi) return false;
+            *out = v;
+            ++i;
+            return true;
+        };
+        double v = 0.0;
+        if (arg == "--headless") {
+            o->headless = true;
+        } else if (arg == "--help" || arg == "-h") {
+            o->help = true;
+        } else if (arg == "--list-presets") {
+            o->list_presets = true;
+        } else if (arg == "--list-params") {
+            o->list_params = true;
+        } else if (arg == "--validation") {
+            o->validation = true;
+        } else if (arg == "--width" || arg == "--height") {
+            if (!number(1, 16384, &v) || v != std::floor(v))
+                return bad(arg + " needs a whole number of pixels in 1..16384");
+            (arg == "--width" ? o->request.width : o->request.height) = uint32_t(v);
+        } else if (arg == "--frames") {
+            if (!number(1, 1e6, &v) || v != std::floor(v)) return bad("--frames needs a whole number in 1..1000000");
+            o->request.frames = uint32_t(v);
+        } else if (arg == "--frames-in-flight") {
+            if (!number(1, 8, &v) || v != std::floor(v)) return bad("--frames-in-flight needs a whole number in 1..8");
+            o->frames_in_flight = uint32_t(v);
+        } else if (arg == "--fps") {
+            if (!number(1e-3, 1e6, &v)) return bad("--fps needs a number of frames per second in 0.001..1e6");
+            o->request.fps = v;
+        } else if (arg == "--time") {
+            if (!number(-1e15, 1e15, &v)) return bad("--time needs a finite number of seconds");
+            o->request.time_s = v;
+        } else if (arg == "--yaw") {
+            if (!number(-1e6, 1e6, &v)) return bad("--yaw needs a finite angle in degrees");
+            o->request.pose.yaw_deg = v;
+        } else if (arg == "--pitch") {
+            if (!number(-90, 90, &v)) return bad("--pitch needs an angle in -90..90 degrees");
+            o->request.pose.pitch_deg = v;
+        } else if (arg == "--fov") {
+            if (!number(0.01, 179, &v)) return bad("--fov needs a vertical field of view in 0.01..179 degrees");
+            o->request.pose.fov_y_deg = v;
+        } else if (arg == "--sun-azimuth") {
+            if (!number(-1e6, 1e6, &v)) return bad("--sun-azimuth needs a finite angle in degrees");
+            o->request.sun_azimuth_deg = v;
+        } else if (arg == "--sun-elevation") {
+            if (!number(-90, 90, &v)) return bad("--sun-elevation needs an angle in -90..90 degrees");
+            o->request.sun_elevation_deg = v;
+        } else if (arg == "--exposure") {
+            if (!number(1e-6, 1e6, &v)) return bad("--exposure needs a positive multiplier");
+            o->exposure = v;
+        } else if (arg == "--camera" || arg == "--velocity") {
+            std::array<double, 3> xyz{};
+            if (!need_value() || !parse_triple(value, &xyz))
+                return bad(arg + " needs X,Y,Z: three finite numbers in metres" + (arg == "--velocity" ? " per second" : ""));
+            for (double c : xyz)
+                if (std::fabs(c) > 1e15) return bad(arg + " components must be within +-1e15");
+            (arg == "--camera" ? o->request.camera : o->request.velocity) = xyz;
+            ++i;
+        } else if (arg == "--preset") {
+            csk_preset p;
+            if (!need_value() || csk_preset_from_name(value, &p) != CSK_SUCCESS)
+                return bad("--preset needs one of: reference, ultra, high, medium, low, paper");
+            o->preset_name = value;
+            ++i;
+        } else if (arg == "--set") {
+            if (!need_value()) return bad("--set needs NAME=VALUE");
+            const std::string kv = value;
+            const size_t eq = kv.find('=');
+            if (eq == std::string::npos || eq == 0) return bad("--set " + kv + ": expected NAME=VALUE");
+            sets.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+            ++i;
+        } else if (arg == "--out") {
+            if (!need_value()) return bad("--out needs a path ending in .exr or .png");
+            const std::string path = value;
+            if (!ends_with(path, ".exr") && !ends_with(path, ".png"))
+                return bad("--out " + path + ": the path must end in .exr or .png");
+            o->outputs.push_back(path);
+            ++i;
+        } else if (arg == "--stats") {
+            if (!need_value() || !ends_with(value, ".json")) return bad("--stats needs a path ending in .json");
+            o->stats_path = value;
+            ++i;
+        } else if (arg == "--device") {
+            if (!need_value()) return bad("--device needs a substring of the device name");
+            o->device_filter = value;
+            ++i;
+        } else {
+            return bad("unknown argument '" + arg + "' (see --help)");
+        }
+    }
+
+    csk_preset preset;
+    csk_preset_from_name(o->preset_name.c_str(), &preset);
+    csk_settings_default(preset, &o->settings);
+    for (const auto& [name, text] : sets) {
+        uint32_t index;
+        if (csk_param_find(name.c_str(), &index) != CSK_SUCCESS)
+            return bad("--set " + name + "=" + text + ": no parameter '" + name + "' (see --list-params)");
+        double value;
+        if (!parse_param_value(name.c_str(), text.c_str(), &value) ||
+            csk_param_set(&o->settings, index, value) != CSK_SUCCESS)
+            return bad("--set " + name + "=" + text + ": '" + text + "' is not a valid value (see --list-params)");
+    }
+    const char* message = nullptr;
+    csk_settings effective;
+    if (csk_settings_validate(&o->settings, &effective, &message) != CSK_SUCCESS)
+        return bad(std::string("--set: ") + message + " (see --list-params)");
+    o->settings = effective;
+    return ParseStatus::Ok;
+}
+
+std::string usage_text() {
+    return "usage: cloudsky-sim --headless [options]\n"
+           "  --width W --height H        output size in pixels (default 1280x720)\n"
+           "  --frames N --fps F          render N frames at F frames per second, write the last\n"
+           "  --frames-in-flight N        frames the host keeps in flight (default 2)\n"
+           "  --time SECONDS              simulation time of frame 0\n"
+           "  --camera X,Y,Z              camera position in metres (Y up)\n"
+           "  --velocity X,Y,Z            camera velocity in m/s during the frames\n"
+           "  --yaw DEG --pitch DEG       view direction (yaw from -Z toward +X, pitch up)\n"
+           "  --fov DEG                   vertical field of view\n"
+           "  --sun-azimuth DEG --sun-elevation DEG\n"
+           "  --preset NAME               reference, ultra, high (default), medium, low, paper\n"
+           "  --set NAME=VALUE            any settings field (repeatable; see --list-params)\n"
+           "  --out PATH.exr|PATH.png     write the last frame (repeatable)\n"
+           "  --exposure X                PNG exposure multiplier (default 1)\n"
+           "  --stats PATH.json           per-pass GPU times, device, memory\n"
+           "  --validation                enable the Khronos validation layer; any message fails\n"
+           "  --device TEXT               pick the Vulkan device whose name contains TEXT\n"
+           "  --list-presets --list-params --help\n"
+           "exit status: 0 success, 2 bad arguments, 1 runtime failure\n";
+}
+
+std::string presets_text() {
+    std::ostringstream s;
+    const char* notes[] = {"", "GPU yardstick: 10 m steps, 48 light samples, no shortcuts", "best quality for real time",
+                           "default", "faster", "fastest", "the paper's configuration (15 km layer, equations 3-4)"};
+    for (int p = CSK_PRESET_REFERENCE; p <= CSK_PRESET_PAPER; ++p)
+        s << csk_preset_name(csk_preset(p)) << "\t" << notes[p] << "\n";
+    return s.str();
+}
+
+std::string params_text() {
+    std::ostringstream s;
+    s << "name\tdefault\trange\tunit\tzero\tdescription\n";
+    for (uint32_t i = 0; i < csk_param_count(); ++i) {
+        csk_param_info info{};
+        csk_param_get_info(i, &info);
+        char line[512];
+        std::snprintf(line, sizeof line, "%s\t%g\t%g..%g\t%s\t%s\t%s\n", info.name, info.default_value, info.min_value,
+                      info.max_value, *info.unit ? info.unit : "-", info.zero_is_default ? "preset" : "value",
+                      info.description);
+        s << line;
+    }
+    return s.str();
+}
+
+} // namespace sim

@@ -1,0 +1,239 @@
+#include "cloud_session.h"
+
+#include <cmath>
+#include <limits>
+
+namespace host {
+
+void CloudSession::on_log(void* user, csk_log_level level, csk_log_id id, const char* message) {
+    auto* self = static_cast<CloudSession*>(user);
+    if (level == CSK_LOG_LEVEL_ERROR || level == CSK_LOG_LEVEL_WARNING) self->log_.emplace_back(id, message);
+}
+
+CloudSession::~CloudSession() {
+    if (vulkan_.device()) vkDeviceWaitIdle(vulkan_.device());
+    csk_view_destroy(view_);
+    csk_context_destroy(context_);
+    release_targets();
+    for (VkFence f : fences_) vkDestroyFence(vulkan_.device(), f, nullptr);
+    if (!commands_.empty())
+        vkFreeCommandBuffers(vulkan_.device(), vulkan_.command_pool(), uint32_t(commands_.size()), commands_.data());
+}
+
+csk_result CloudSession::init(const csk_settings& settings, uint32_t frames_in_flight, std::string* error) {
+    csk_vk_context_create_info info{};
+    info.type = CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO;
+    info.header_version = CSK_HEADER_VERSION;
+    info.instance = vulkan_.instance();
+    info.physical_device = vulkan_.physical_device();
+    info.device = vulkan_.device();
+    info.queue_family_index = vulkan_.queue_family();
+    info.get_instance_proc_addr = vkGetInstanceProcAddr;
+    info.api_version = vulkan_.api_version();
+    info.frames_in_flight = frames_in_flight;
+    info.log = &CloudSession::on_log;
+    info.log_user_data = this;
+    info.settings = &settings;
+    csk_result r = csk_vk_context_create(&info, &context_);
+    if (r != CSK_SUCCESS) {
+        *error = std::string("csk_vk_context_create: ") + csk_result_to_string(r) +
+                 (log_.empty() ? "" : ": " + log_.back().second);
+        return r;
+    }
+    frames_in_flight_ = frames_in_flight ? frames_in_flight : 2;
+
+    commands_.resize(frames_in_flight_);
+    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    alloc.commandPool = vulkan_.command_pool();
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = frames_in_flight_;
+    if (vkAllocateCommandBuffers(vulkan_.device(), &alloc, commands_.data()) != VK_SUCCESS) {
+        *error = "vkAllocateCommandBuffers failed";
+        return CSK_ERROR_VULKAN;
+    }
+    fences_.resize(frames_in_flight_);
+    for (auto& f : fences_) {
+        VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+        fence.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+        vkCreateFence(vulkan_.device(), &fence, nullptr, &f);
+    }
+    return CSK_SUCCESS;
+}
+
+void CloudSession::release_targets() {
+    if (color_.image) vulkan_.destroy_image(color_);
+    if (cloud_.image) vulkan_.destroy_image(cloud_);
+    targets_state_ = TargetState::Fresh;
+}
+
+bool CloudSession::ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, std::string* error) {
+    if (color_.image && color_.width == width && color_.height == height && color_.format == color_format)
+        return true;
+    vkDeviceWaitIdle(vulkan_.device());
+    release_targets();
+    csk_view_destroy(view_);
+    view_ = nullptr;
+    const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    if (!vulkan_.create_image(width, height, color_format, usage, &color_, error)) return false;
+    if (!vulkan_.create_image(width, height, VK_FORMAT_R32G32B32A32_SFLOAT, usage, &cloud_, error)) return false;
+    csk_view_create_info info{};
+    info.width = width;
+    info.height = height;
+    csk_result r = csk_view_create(context_, &info, &view_);
+    if (r != CSK_SUCCESS) {
+        *error = std::string("csk_view_create: ") + csk_result_to_string(r);
+        return false;
+    }
+    last_timed_frame_ = UINT64_MAX;
+    return true;
+}
+
+void CloudSession::collect_timings(FrameResult* result) {
+    csk_timings timings{};
+    if (csk_view_get_timings(view_, &timings) != CSK_SUCCESS) return;
+    if (timings.frame_index == last_timed_frame_) return;
+    last_timed_frame_ = timings.frame_index;
+    for (uint32_t p = 0; p < timings.pass_count; ++p)
+        result->passes[timings.passes[p].name].gpu_ms.push_back(timings.passes[p].gpu_ms);
+    result->frame_gpu_ms.push_back(timings.total_gpu_ms);
+}
+
+csk_result CloudSession::render(const FrameRequest& request, FrameResult* result, std::string* error) {
+    if (!ensure_targets(request.width, request.height, request.color_format, error)) return CSK_ERROR_VULKAN;
+    *result = FrameResult{};
+    result->width = request.width;
+    result->height = request.height;
+
+    const auto view = view_matrix(request.pose);
+    const auto projection = projection_matrix(request.pose, double(request.width) / double(request.height));
+    const auto sun = direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
+    std::array<double, 3> last_camera = request.camera;
+
+    for (uint32_t k = 0; k < request.frames; ++k) {
+        const uint32_t slot = uint32_t(next_frame_index_ % frames_in_flight_);
+        vkWaitForFences(vulkan_.device(), 1, &fences_[slot], VK_TRUE, UINT64_MAX);
+        collect_timings(result);
+        const bool last = k + 1 == request.frames;
+        const double t = double(k) / request.fps;
+
+        csk_frame frame{};
+        frame.type = CSK_STRUCTURE_TYPE_FRAME;
+        frame.view = view_;
+        frame.frame_index = next_frame_index_;
+        for (int i = 0; i < 3; ++i) last_camera[i] = request.camera[i] + request.velocity[i] * t;
+        for (int i = 0; i < 3; ++i) frame.camera_position[i] = last_camera[i];
+        for (int i = 0; i < 16; ++i) frame.view_matrix[i] = view[i];
+        for (int i = 0; i < 16; ++i) frame.projection_matrix[i] = projection[i];
+        for (int i = 0; i < 3; ++i) frame.sun_direction[i] = float(sun[i]);
+        frame.time_s = request.time_s + t;
+
+        // Between frames the images stay in GENERAL; the last frame leaves them ready to copy.
+        auto describe = [&](const HostImage& img) {
+            csk_vk_image d{};
+            d.type = CSK_STRUCTURE_TYPE_VK_IMAGE;
+            d.image = img.image;
+            d.view = img.view;
+            d.format = img.format;
+            d.usage = img.usage;
+            d.width = img.width;
+            d.height = img.height;
+            switch (targets_state_) {
+            case TargetState::Fresh:
+                d.layout_before = VK_IMAGE_LAYOUT_UNDEFINED;
+                d.stage_before = VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT;
+                break;
+            case TargetState::General:
+                d.layout_before = VK_IMAGE_LAYOUT_GENERAL;
+                d.stage_before = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+                break;
+            case TargetState::TransferSource:
+                d.layout_before = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+                d.stage_before = VK_PIPELINE_STAGE_TRANSFER_BIT;
+                break;
+            }
+            d.access_before = 0; // the previous use only read, or was ordered by our barrier out
+            d.layout_after = last ? VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL : VK_IMAGE_LAYOUT_GENERAL;
+            d.stage_after = last ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+            d.access_after = last ? VK_ACCESS_TRANSFER_READ_BIT : 0;
+            return d;
+        };
+        const csk_vk_image color = describe(color_);
+        const csk_vk_image cloud = describe(cloud_);
+        frame.color = &color;
+        frame.cloud = &cloud;
+
+        VkCommandBuffer cmd = commands_[slot];
+        vkResetCommandBuffer(cmd, 0);
+        VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+        begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+        vkBeginCommandBuffer(cmd, &begin);
+        csk_result r = csk_vk_cmd_render(context_, cmd, &frame);
+        vkEndCommandBuffer(cmd);
+        if (r != CSK_SUCCESS) {
+            *error = std::string("csk_vk_cmd_render: ") + csk_result_to_string(r) +
+                     (log_.empty() ? "" : ": " + log_.back().second);
+            return r;
+        }
+        vkResetFences(vulkan_.device(), 1, &fences_[slot]);
+        VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        submit.commandBufferCount = 1;
+        submit.pCommandBuffers = &cmd;
+        if (vkQueueSubmit(vulkan_.queue(), 1, &submit, fences_[slot]) != VK_SUCCESS) {
+            *error = "vkQueueSubmit failed";
+            return CSK_ERROR_VULKAN;
+        }
+        ++next_frame_index_;
+        targets_state_ = last ? TargetState::TransferSource : TargetState::General;
+    }
+    vkQueueWaitIdle(vulkan_.queue());
+    collect_timings(result);
+
+    if (request.read_back) {
+        if (!vulkan_.read_rgba32f(cloud_, &result->cloud, error)) return CSK_ERROR_VULKAN;
+        if (request.color_format == VK_FORMAT_R32G32B32A32_SFLOAT &&
+            !vulkan_.read_rgba32f(color_, &result->color, error))
+            return CSK_ERROR_VULKAN;
+        csk_settings settings{};
+        csk_get_settings(context_, &settings);
+        FrameRequest last_request = request;
+        result->depth = ground_depth(last_request, last_camera, settings.planet_radius_m);
+    }
+    return CSK_SUCCESS;
+}
+
+std::vector<float> ground_depth(const FrameRequest& request, const std::array<double, 3>& camera,
+                                double planet_radius_m) {
+    // Pixel rays exactly as the library builds them: the inverse projection at depth 0.5,
+    // then the inverse view rotation.
+    const auto f = direction_from_angles(request.pose.yaw_deg, request.pose.pitch_deg);
+    const double yaw = request.pose.yaw_deg * 3.14159265358979323846 / 180.0;
+    const double right[3] = {std::cos(yaw), 0.0, std::sin(yaw)};
+    const double up[3] = {right[1] * f[2] - right[2] * f[1], right[2] * f[0] - right[0] * f[2],
+                          right[0] * f[1] - right[1] * f[0]};
+    const double tan_half = std::tan(0.5 * request.pose.fov_y_deg * 3.14159265358979323846 / 180.0);
+    const double aspect = double(request.width) / double(request.height);
+    const double altitude = camera[1];
+    const double rh = planet_radius_m + altitude;
+    std::vector<float> depth(size_t(request.width) * request.height, std::numeric_limits<float>::infinity());
+    if (altitude <= 0.0) return depth;
+    for (uint32_t y = 0; y < request.height; ++y) {
+        for (uint32_t x = 0; x < request.width; ++x) {
+            const double nx = ((x + 0.5) / request.width * 2.0 - 1.0) * tan_half * aspect;
+            const double ny = -((y + 0.5) / request.height * 2.0 - 1.0) * tan_half;
+            double d[3];
+            for (int i = 0; i < 3; ++i) d[i] = f[i] + nx * right[i] + ny * up[i];
+            const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+            const double dy = d[1] / len;
+            // Ray from altitude h meets the sphere of radius R: t^2 + 2 rh dy t + (rh^2 - R^2) = 0,
+            // with rh^2 - R^2 = h (2R + h); take the nearer root without cancellation.
+            const double c = altitude * (2.0 * planet_radius_m + altitude);
+            const double disc = rh * rh * dy * dy - c;
+            if (dy >= 0.0 || disc < 0.0) continue;
+            const double q = -rh * dy + std::sqrt(disc); // the far root, > 0
+            depth[size_t(y) * request.width + x] = float(c / q);
+        }
+    }
+    return depth;
+}
+
+} // namespace host

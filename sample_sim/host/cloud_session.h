@@ -1,0 +1,87 @@
+// Renders frames with cloudsky on a HeadlessVulkan device, the way an engine would: the
+// host owns the images and command buffers, cloudsky records into them. Shared by
+// cloudsky-sim, cloudsky-bench and the GPU tests. Not part of cloudsky's API.
+#pragma once
+
+#include "camera.h"
+#include "headless_vulkan.h"
+
+#include <cloudsky/cloudsky_vulkan.h>
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace host {
+
+struct FrameRequest {
+    uint32_t width = 1280, height = 720;
+    uint32_t frames = 1;  // frames rendered; the last one is read back
+    double fps = 60.0;    // frame k is at time_s + k / fps
+    double time_s = 0.0;
+    std::array<double, 3> camera{0.0, 0.0, 0.0};
+    std::array<double, 3> velocity{0.0, 0.0, 0.0}; // m/s: the camera flies during the frames
+    CameraPose pose;
+    double sun_azimuth_deg = 0.0, sun_elevation_deg = 45.0;
+    VkFormat color_format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    bool read_back = true; // read the last frame's images into the result
+};
+
+struct PassStats {
+    std::vector<double> gpu_ms; // one entry per frame that recorded the pass
+};
+
+struct FrameResult {
+    uint32_t width = 0, height = 0;
+    std::vector<float> color; // RGBA, linear HDR
+    std::vector<float> cloud; // RGBA: premultiplied cloud radiance, A = 1 - transmittance
+    std::vector<float> depth; // metres to the scene surface (the ground), +inf where none
+    std::map<std::string, PassStats> passes;
+    std::vector<double> frame_gpu_ms; // first to last timestamp, per timed frame
+};
+
+class CloudSession {
+  public:
+    explicit CloudSession(HeadlessVulkan& vulkan) : vulkan_(vulkan) {}
+    ~CloudSession();
+    CloudSession(const CloudSession&) = delete;
+    CloudSession& operator=(const CloudSession&) = delete;
+
+    // Creates the context. `frames_in_flight` as in csk_vk_context_create_info.
+    // Log messages of level warning or error are collected in log_messages().
+    csk_result init(const csk_settings& settings, uint32_t frames_in_flight, std::string* error);
+
+    // Renders request.frames frames; returns the first failing csk_result, or CSK_SUCCESS.
+    csk_result render(const FrameRequest& request, FrameResult* result, std::string* error);
+
+    csk_context* context() const { return context_; }
+    csk_view* view() const { return view_; }
+    const std::vector<std::pair<csk_log_id, std::string>>& log_messages() const { return log_; }
+
+  private:
+    static void on_log(void* user, csk_log_level level, csk_log_id id, const char* message);
+    bool ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, std::string* error);
+    void release_targets();
+    void collect_timings(FrameResult* result);
+
+    HeadlessVulkan& vulkan_;
+    csk_context* context_ = nullptr;
+    csk_view* view_ = nullptr;
+    uint32_t frames_in_flight_ = 2;
+    HostImage color_, cloud_;
+    enum class TargetState { Fresh, General, TransferSource };
+    TargetState targets_state_ = TargetState::Fresh; // layout and last use of color_ and cloud_
+    std::vector<VkCommandBuffer> commands_;
+    std::vector<VkFence> fences_;
+    uint64_t next_frame_index_ = 0;
+    uint64_t last_timed_frame_ = UINT64_MAX;
+    std::vector<std::pair<csk_log_id, std::string>> log_;
+};
+
+// Distance from the camera to the ground along each pixel's view ray (+inf where the ray
+// misses it), with the same camera model as the library.
+std::vector<float> ground_depth(const FrameRequest& request, const std::array<double, 3>& camera,
+                                double planet_radius_m);
+
+} // namespace host

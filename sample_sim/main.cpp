@@ -1,0 +1,134 @@
+// cloudsky-sim: the sample flight-simulator host. This version renders headless: it flies
+// the camera for --frames frames over the default scene (the planet's ground under the
+// embedded default weather), writes the last frame and prints per-pass GPU times.
+#include "cli.h"
+#include "image_io.h"
+
+#include "host/cloud_session.h"
+#include "host/headless_vulkan.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitRuntime = 1;
+constexpr int kExitBadArguments = 2;
+
+double median(std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    const size_t n = v.size();
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+bool ends_with(const std::string& s, const char* suffix) {
+    const size_t n = std::strlen(suffix);
+    return s.size() >= n && s.compare(s.size() - n, n, suffix) == 0;
+}
+
+int fail(const std::string& message) {
+    std::fprintf(stderr, "cloudsky-sim: %s\n", message.c_str());
+    return kExitRuntime;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    sim::Options options;
+    std::string error;
+    if (sim::parse_command_line(argc, argv, &options, &error) != sim::ParseStatus::Ok) {
+        std::fprintf(stderr, "cloudsky-sim: %s\n", error.c_str());
+        return kExitBadArguments;
+    }
+    if (options.help) {
+        std::fputs(sim::usage_text().c_str(), stdout);
+        return kExitOk;
+    }
+    if (options.list_presets || options.list_params) {
+        if (options.list_presets) std::fputs(sim::presets_text().c_str(), stdout);
+        if (options.list_params) std::fputs(sim::params_text().c_str(), stdout);
+        return kExitOk;
+    }
+    if (!options.headless) {
+        std::fprintf(stderr, "cloudsky-sim: this version has no windowed mode yet; pass --headless\n");
+        return kExitBadArguments;
+    }
+
+    host::VulkanOptions vulkan_options;
+    const char* env_validation = std::getenv("CSK_VALIDATION");
+    vulkan_options.validation = options.validation || (env_validation && std::strcmp(env_validation, "1") == 0);
+    vulkan_options.synchronization = vulkan_options.validation;
+    vulkan_options.device_filter = options.device_filter;
+    host::HeadlessVulkan vulkan;
+    if (!vulkan.init(vulkan_options, &error)) return fail("Vulkan setup failed: " + error);
+
+    host::FrameResult result;
+    csk_memory_usage memory{};
+    {
+        host::CloudSession session(vulkan);
+        if (session.init(options.settings, options.frames_in_flight, &error) != CSK_SUCCESS) return fail(error);
+        if (session.render(options.request, &result, &error) != CSK_SUCCESS) return fail(error);
+        csk_get_memory_usage(session.context(), &memory);
+    }
+    if (!vulkan.validation_messages().empty()) {
+        for (const auto& m : vulkan.validation_messages()) std::fprintf(stderr, "validation: %s\n", m.c_str());
+        return fail(std::to_string(vulkan.validation_messages().size()) + " validation message(s)");
+    }
+
+    for (const auto& path : options.outputs) {
+        const bool ok = ends_with(path, ".exr")
+                            ? sim::write_exr(path, result.width, result.height, result.color, result.cloud,
+                                             result.depth, &error)
+                            : sim::write_png(path, result.width, result.height, result.color, options.exposure, &error);
+        if (!ok) return fail(error);
+        std::printf("wrote %s\n", path.c_str());
+    }
+
+    const auto& props = vulkan.properties();
+    std::printf("device: %s (%s)\n", props.deviceName, vulkan.driver_description().c_str());
+    std::printf("frame: %ux%u, preset %s, %u frame(s)\n", result.width, result.height, options.preset_name.c_str(),
+                options.request.frames);
+    std::printf("GPU time per pass (GPU timestamps, median over the frames that ran the pass):\n");
+    nlohmann::json passes = nlohmann::json::array();
+    for (const auto& [name, stats] : result.passes) {
+        const double ms = median(stats.gpu_ms);
+        std::printf("  %-8s %10.3f ms  (%zu frame%s)\n", name.c_str(), ms, stats.gpu_ms.size(),
+                    stats.gpu_ms.size() == 1 ? "" : "s");
+        passes.push_back({{"name", name},
+                          {"gpu_ms_median", ms},
+                          {"gpu_ms_last", stats.gpu_ms.empty() ? 0.0 : stats.gpu_ms.back()},
+                          {"frames", stats.gpu_ms.size()}});
+    }
+    const double frame_ms = median(result.frame_gpu_ms);
+    std::printf("  %-8s %10.3f ms  (median frame, %zu timed)\n", "total", frame_ms, result.frame_gpu_ms.size());
+    std::printf("memory: GPU %.2f MiB (noise %.2f, weather %.2f, views %.2f), host %.1f KiB\n",
+                double(memory.gpu_bytes) / 1048576.0, double(memory.gpu_noise_bytes) / 1048576.0,
+                double(memory.gpu_weather_bytes) / 1048576.0, double(memory.gpu_view_bytes) / 1048576.0,
+                double(memory.host_bytes) / 1024.0);
+
+    if (!options.stats_path.empty()) {
+        nlohmann::json stats = {
+            {"device", props.deviceName},
+            {"driver", vulkan.driver_description()},
+            {"width", result.width},
+            {"height", result.height},
+            {"preset", options.preset_name},
+            {"frames", options.request.frames},
+            {"passes", passes},
+            {"frame_gpu_ms_median", frame_ms},
+            {"memory", {{"gpu_bytes", memory.gpu_bytes}, {"host_bytes", memory.host_bytes}}},
+        };
+        std::ofstream file(options.stats_path);
+        file << stats.dump(2) << "\n";
+        if (!file) return fail("cannot write " + options.stats_path);
+        std::printf("wrote %s\n", options.stats_path.c_str());
+    }
+    return kExitOk;
+}

@@ -1,0 +1,43 @@
+// One Vulkan device for every GPU test (lavapipe on CI), with the Khronos validation
+// layer and its synchronization validation on. Any validation message fails the test
+// that caused it (see ValidationCheck).
+#pragma once
+
+#include "host/cloud_session.h"
+#include "host/headless_vulkan.h"
+
+#include <gtest/gtest.h>
+
+namespace gpu {
+
+host::HeadlessVulkan& vulkan();
+
+// A session with the default settings, created once (noise generation is the slow part on
+// lavapipe). Tests that change its settings restore them with SettingsGuard.
+host::CloudSession& shared_session();
+
+// Restores the shared session's settings on scope exit.
+class SettingsGuard {
+  public:
+    explicit SettingsGuard(host::CloudSession& session);
+    ~SettingsGuard();
+
+  private:
+    host::CloudSession& session_;
+    csk_settings saved_{};
+};
+
+// Fails the current test when validation messages appeared since construction.
+class ValidationCheck {
+  public:
+    ValidationCheck();
+    ~ValidationCheck();
+
+  private:
+    size_t before_;
+};
+
+// A small default frame request (the sim's default view at a test resolution).
+host::FrameRequest small_request(uint32_t width = 96, uint32_t height = 54);
+
+} // namespace gpu

@@ -1,0 +1,348 @@
+// Bad input through the C API with a real device: an error code and a log message ID,
+// nothing recorded, no validation message, no leak.
+#include "gpu_environment.h"
+
+#include <cloudsky/cloudsky_vulkan.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+namespace {
+
+struct LogCapture {
+    std::vector<csk_log_id> ids;
+    static void fn(void* user, csk_log_level level, csk_log_id id, const char*) {
+        if (level == CSK_LOG_LEVEL_ERROR) static_cast<LogCapture*>(user)->ids.push_back(id);
+    }
+    csk_log_id last() const { return ids.empty() ? CSK_LOG_ID_NONE : ids.back(); }
+};
+
+csk_vk_context_create_info base_info(LogCapture* log) {
+    auto& vk = gpu::vulkan();
+    csk_vk_context_create_info info{};
+    info.type = CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO;
+    info.header_version = CSK_HEADER_VERSION;
+    info.instance = vk.instance();
+    info.physical_device = vk.physical_device();
+    info.device = vk.device();
+    info.queue_family_index = vk.queue_family();
+    info.get_instance_proc_addr = vkGetInstanceProcAddr;
+    info.log = &LogCapture::fn;
+    info.log_user_data = log;
+    return info;
+}
+
+// The harness itself: the validation layer is loaded and its messages reach the tests.
+TEST(Harness, ValidationLayerReportsMisuse) {
+    auto& vk = gpu::vulkan();
+    const size_t before = vk.validation_messages().size();
+    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    alloc.commandPool = vk.command_pool();
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
+    VkCommandBuffer cmd;
+    ASSERT_EQ(vkAllocateCommandBuffers(vk.device(), &alloc, &cmd), VK_SUCCESS);
+    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    vkBeginCommandBuffer(cmd, &begin);
+    vkCmdDispatch(cmd, 1, 1, 1); // no pipeline bound: invalid, never submitted
+    vkEndCommandBuffer(cmd);
+    vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmd);
+    EXPECT_GT(vk.validation_messages().size(), before) << "the validation layer must be active";
+    vk.forget_validation_messages_from(before);
+}
+
+TEST(ApiErrors, ContextCreationRejectsBadInfo) {
+    gpu::ValidationCheck validation;
+    LogCapture log;
+    csk_context* context = nullptr;
+
+    auto info = base_info(&log);
+    info.queue_family_index = 99;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(log.last(), CSK_LOG_ID_DEVICE_MISSING_FEATURE);
+    EXPECT_EQ(context, nullptr);
+
+    info = base_info(&log);
+    info.frames_in_flight = 9;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_OUT_OF_RANGE);
+
+    info = base_info(&log);
+    info.type = CSK_STRUCTURE_TYPE_FRAME;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(log.last(), CSK_LOG_ID_WRONG_STRUCTURE_TYPE);
+
+    info = base_info(&log);
+    info.header_version = CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR + 1, 0, 0);
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_INCOMPATIBLE_VERSION);
+    EXPECT_EQ(log.last(), CSK_LOG_ID_INCOMPATIBLE_VERSION);
+
+    info = base_info(&log);
+    info.device = VK_NULL_HANDLE;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(log.last(), CSK_LOG_ID_NULL_POINTER);
+
+    info = base_info(&log);
+    info.api_version = VK_API_VERSION_1_0;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_UNSUPPORTED_DEVICE);
+
+    csk_settings bad{};
+    csk_settings_default(CSK_PRESET_HIGH, &bad);
+    bad.absorption = std::numeric_limits<float>::quiet_NaN();
+    info = base_info(&log);
+    info.settings = &bad;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(log.last(), CSK_LOG_ID_SETTING_NOT_FINITE);
+
+    csk_allocator half{};
+    half.allocate = [](void*, size_t, size_t) -> void* { return nullptr; };
+    info = base_info(&log);
+    info.allocator = &half;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(context, nullptr);
+}
+
+struct CountingAllocator {
+    int allocations = 0, frees = 0;
+    static void* allocate(void* user, size_t size, size_t alignment) {
+        static_cast<CountingAllocator*>(user)->allocations++;
+        return std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
+    }
+    static void free(void* user, void* p) {
+        static_cast<CountingAllocator*>(user)->frees++;
+        std::free(p);
+    }
+};
+
+TEST(ApiErrors, HostAllocatorIsUsedAndBalanced) {
+    gpu::ValidationCheck validation;
+    LogCapture log;
+    CountingAllocator counter;
+    csk_allocator allocator{&counter, &CountingAllocator::allocate, &CountingAllocator::free};
+    auto info = base_info(&log);
+    info.allocator = &allocator;
+    csk_context* context = nullptr;
+    ASSERT_EQ(csk_vk_context_create(&info, &context), CSK_SUCCESS);
+    csk_view_create_info view_info{};
+    view_info.width = 16;
+    view_info.height = 8;
+    csk_view* view = nullptr;
+    ASSERT_EQ(csk_view_create(context, &view_info, &view), CSK_SUCCESS);
+    csk_memory_usage memory{};
+    ASSERT_EQ(csk_get_memory_usage(context, &memory), CSK_SUCCESS);
+    EXPECT_GT(memory.host_bytes, 0u);
+    EXPECT_GT(counter.allocations, 0);
+    csk_view_destroy(view);
+    csk_context_destroy(context);
+    EXPECT_EQ(counter.allocations, counter.frees);
+}
+
+TEST(ApiErrors, ViewCreationRejectsBadSizes) {
+    gpu::ValidationCheck validation;
+    auto& session = gpu::shared_session();
+    csk_view* view = reinterpret_cast<csk_view*>(0x1);
+    csk_view_create_info info{};
+    info.width = 0;
+    info.height = 10;
+    EXPECT_EQ(csk_view_create(session.context(), &info, &view), CSK_ERROR_SIZE_MISMATCH);
+    EXPECT_EQ(view, nullptr);
+    info.width = 20000;
+    EXPECT_EQ(csk_view_create(session.context(), &info, &view), CSK_ERROR_SIZE_MISMATCH);
+    EXPECT_EQ(session.log_messages().back().first, CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE);
+    EXPECT_EQ(csk_view_create(session.context(), nullptr, &view), CSK_ERROR_INVALID_ARGUMENT);
+    info.width = 10;
+    info.type = CSK_STRUCTURE_TYPE_SETTINGS;
+    EXPECT_EQ(csk_view_create(session.context(), &info, &view), CSK_ERROR_INVALID_ARGUMENT);
+}
+
+// Records into a real command buffer; every failed call must leave it empty and valid.
+class RenderErrors : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        auto& vk = gpu::vulkan();
+        std::string error;
+        ASSERT_TRUE(vk.create_image(32, 16, VK_FORMAT_R16G16B16A16_SFLOAT, VK_IMAGE_USAGE_STORAGE_BIT, &color_, &error));
+        ASSERT_TRUE(vk.create_image(32, 16, VK_FORMAT_R16G16B16A16_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT, &no_storage_,
+                                    &error));
+        ASSERT_TRUE(vk.create_image(32, 16, VK_FORMAT_B8G8R8A8_UNORM, VK_IMAGE_USAGE_SAMPLED_BIT, &bgra_, &error));
+        csk_view_create_info info{};
+        info.width = 32;
+        info.height = 16;
+        ASSERT_EQ(csk_view_create(gpu::shared_session().context(), &info, &view_), CSK_SUCCESS);
+        VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+        alloc.commandPool = vk.command_pool();
+        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        alloc.commandBufferCount = 1;
+        ASSERT_EQ(vkAllocateCommandBuffers(vk.device(), &alloc, &cmd_), VK_SUCCESS);
+        VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+        vkBeginCommandBuffer(cmd_, &begin);
+    }
+    void TearDown() override {
+        auto& vk = gpu::vulkan();
+        vkEndCommandBuffer(cmd_);
+        VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        submit.commandBufferCount = 1;
+        submit.pCommandBuffers = &cmd_;
+        EXPECT_EQ(vkQueueSubmit(vk.queue(), 1, &submit, VK_NULL_HANDLE), VK_SUCCESS);
+        vkQueueWaitIdle(vk.queue());
+        vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmd_);
+        csk_view_destroy(view_);
+        vk.destroy_image(color_);
+        vk.destroy_image(no_storage_);
+        vk.destroy_image(bgra_);
+    }
+
+    csk_vk_image describe(const host::HostImage& img) const {
+        csk_vk_image d{};
+        d.image = img.image;
+        d.view = img.view;
+        d.format = img.format;
+        d.usage = img.usage;
+        d.width = img.width;
+        d.height = img.height;
+        d.layout_before = VK_IMAGE_LAYOUT_UNDEFINED;
+        d.stage_before = VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT;
+        d.layout_after = VK_IMAGE_LAYOUT_GENERAL;
+        d.stage_after = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+        return d;
+    }
+
+    csk_frame frame(const csk_vk_image* color) const {
+        csk_frame f{};
+        f.view = view_;
+        f.frame_index = 100;
+        f.camera_position[1] = 500.0;
+        const auto v = host::view_matrix({0.0, 5.0, 60.0});
+        const auto p = host::projection_matrix({0.0, 5.0, 60.0}, 2.0);
+        std::memcpy(f.view_matrix, v.data(), sizeof f.view_matrix);
+        std::memcpy(f.projection_matrix, p.data(), sizeof f.projection_matrix);
+        f.sun_direction[1] = 1.0f;
+        f.color = color;
+        return f;
+    }
+
+    // The call fails with `expected` and logs `id`.
+    void expect_failure(const csk_frame* f, csk_result expected, csk_log_id id, VkCommandBuffer cmd = nullptr) {
+        auto& session = gpu::shared_session();
+        const size_t before = session.log_messages().size();
+        EXPECT_EQ(csk_vk_cmd_render(session.context(), cmd ? cmd : cmd_, f), expected);
+        ASSERT_GT(session.log_messages().size(), before) << "an error must be logged";
+        EXPECT_EQ(session.log_messages().back().first, id) << session.log_messages().back().second;
+    }
+
+    host::HostImage color_, no_storage_, bgra_;
+    csk_view* view_ = nullptr;
+    VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+    gpu::ValidationCheck validation_;
+};
+
+TEST_F(RenderErrors, NullPointersAndTypeTags) {
+    const csk_vk_image color = describe(color_);
+    csk_frame f = frame(&color);
+    auto* ctx = gpu::shared_session().context();
+    EXPECT_EQ(csk_vk_cmd_render(ctx, VK_NULL_HANDLE, &f), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_vk_cmd_render(ctx, cmd_, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_vk_cmd_render(nullptr, cmd_, &f), CSK_ERROR_INVALID_ARGUMENT);
+    f.view = nullptr;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER);
+    f = frame(nullptr);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER);
+    f = frame(&color);
+    f.type = CSK_STRUCTURE_TYPE_SETTINGS;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE);
+    f = frame(&color);
+    int chained = 0;
+    f.next = &chained;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE);
+    csk_vk_image no_handle = color;
+    no_handle.view = VK_NULL_HANDLE;
+    f = frame(&no_handle);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER);
+}
+
+TEST_F(RenderErrors, ImagesThatDoNotFit) {
+    csk_vk_image wrong_size = describe(color_);
+    wrong_size.width = 31;
+    csk_frame f = frame(&wrong_size);
+    expect_failure(&f, CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_IMAGE_SIZE_MISMATCH);
+
+    const csk_vk_image bgra = describe(bgra_);
+    f = frame(&bgra);
+    expect_failure(&f, CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT);
+
+    const csk_vk_image no_storage = describe(no_storage_);
+    f = frame(&no_storage);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_MISSING_USAGE);
+
+    csk_vk_image bad_layout = describe(color_);
+    bad_layout.layout_after = VK_IMAGE_LAYOUT_UNDEFINED;
+    f = frame(&bad_layout);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
+    bad_layout = describe(color_);
+    bad_layout.layout_before = VkImageLayout(123456);
+    f = frame(&bad_layout);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
+
+    // The cloud output must be a float format and another image.
+    const csk_vk_image color = describe(color_);
+    f = frame(&color);
+    f.cloud = &bgra;
+    expect_failure(&f, CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT);
+    f.cloud = &color;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
+}
+
+TEST_F(RenderErrors, NumbersThatMakeNoFrame) {
+    const csk_vk_image color = describe(color_);
+    csk_frame f = frame(&color);
+    f.camera_position[0] = std::numeric_limits<double>::quiet_NaN();
+    expect_failure(&f, CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_NOT_FINITE);
+    f = frame(&color);
+    f.projection_matrix[0] = std::numeric_limits<float>::infinity();
+    expect_failure(&f, CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_NOT_FINITE);
+    f = frame(&color);
+    f.sun_direction[1] = 0.0f;
+    expect_failure(&f, CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE);
+    f = frame(&color);
+    std::memset(f.projection_matrix, 0, sizeof f.projection_matrix);
+    expect_failure(&f, CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE);
+}
+
+TEST_F(RenderErrors, FrameIndexMustIncreaseAndViewMustBelong) {
+    const csk_vk_image color = describe(color_);
+    csk_frame f = frame(&color);
+    // A valid frame first (it records), then the same index again.
+    ASSERT_EQ(csk_vk_cmd_render(gpu::shared_session().context(), cmd_, &f), CSK_SUCCESS);
+    expect_failure(&f, CSK_ERROR_INVALID_STATE, CSK_LOG_ID_FRAME_INDEX_NOT_INCREASING);
+    f.frame_index = 99;
+    expect_failure(&f, CSK_ERROR_INVALID_STATE, CSK_LOG_ID_FRAME_INDEX_NOT_INCREASING);
+
+    LogCapture log;
+    auto info = base_info(&log);
+    csk_context* other = nullptr;
+    ASSERT_EQ(csk_vk_context_create(&info, &other), CSK_SUCCESS);
+    f.frame_index = 200;
+    EXPECT_EQ(csk_vk_cmd_render(other, cmd_, &f), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(log.last(), CSK_LOG_ID_VIEW_OF_OTHER_CONTEXT);
+    csk_context_destroy(other);
+}
+
+TEST_F(RenderErrors, SettingsErrorsChangeNothing) {
+    auto* ctx = gpu::shared_session().context();
+    csk_settings before{}, after{};
+    csk_get_settings(ctx, &before);
+    csk_settings bad = before;
+    bad.layer_top_m = bad.layer_bottom_m - 10.0f;
+    EXPECT_EQ(csk_set_settings(ctx, &bad), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(gpu::shared_session().log_messages().back().first, CSK_LOG_ID_SETTING_INCONSISTENT);
+    bad = before;
+    bad.phase_g = 2.0f;
+    EXPECT_EQ(csk_set_settings(ctx, &bad), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(gpu::shared_session().log_messages().back().first, CSK_LOG_ID_SETTING_OUT_OF_RANGE);
+    EXPECT_EQ(csk_set_settings(ctx, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    csk_get_settings(ctx, &after);
+    EXPECT_EQ(std::memcmp(&before, &after, sizeof before), 0);
+}
+
+} // namespace

@@ -1,0 +1,152 @@
+// cloudsky-sim as scripts use it: exit statuses, and the EXR/PNG/JSON files it writes.
+// Runs the real binary (CSK_SIM_PATH) with the validation layer on.
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct SimRun {
+    int status = -1;
+    std::string output; // stdout and stderr
+};
+
+SimRun run_sim(const std::string& args) {
+    SimRun r;
+    const std::string command = std::string(CSK_SIM_PATH) + " " + args + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return r;
+    char buffer[4096];
+    size_t n;
+    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) r.output.append(buffer, n);
+    const int raw = pclose(pipe);
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+    return r;
+}
+
+std::string temp_dir() {
+    const auto dir = std::filesystem::temp_directory_path() / ("csk_cli_" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    return dir.string();
+}
+
+TEST(SimCli, BadArgumentsExitWithTwoAndNameTheArgument) {
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {"--headless --width 0", "--width"},
+        {"--headless --set coverage=nan", "coverage"},
+        {"--headless --set no_such_thing=1", "no_such_thing"},
+        {"--headless --preset nope", "--preset"},
+        {"--headless --out picture.bmp", "--out"},
+        {"--headless --camera 1,2", "--camera"},
+        {"--headless --frobnicate", "--frobnicate"},
+        {"--headless --set layer_top_m=10", "layer_top_m"},
+    };
+    for (const auto& [args, name] : cases) {
+        const SimRun r = run_sim(args);
+        EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
+        EXPECT_NE(r.output.find(name), std::string::npos) << args << ": " << r.output;
+    }
+}
+
+TEST(SimCli, ListingsExitWithZero) {
+    SimRun r = run_sim("--list-params");
+    EXPECT_EQ(r.status, 0);
+    for (const char* name : {"coverage", "absorption", "ambient", "sun_intensity", "phase_g", "layer_bottom_m",
+                             "layer_top_m", "wind_speed_mps", "wind_direction_deg", "long_step_m"})
+        EXPECT_NE(r.output.find(name), std::string::npos) << name;
+    r = run_sim("--list-presets");
+    EXPECT_EQ(r.status, 0);
+    for (const char* p : {"reference", "ultra", "high", "medium", "low", "paper"})
+        EXPECT_NE(r.output.find(p), std::string::npos) << p;
+}
+
+TEST(SimCli, WritesTheContractChannelsAndStats) {
+    const std::string dir = temp_dir();
+    const std::string exr = dir + "/frame.exr", png = dir + "/frame.png", json = dir + "/stats.json";
+    const SimRun r = run_sim("--headless --validation --width 48 --height 27 --frames 2 --out " + exr + " --out " + png +
+                          " --stats " + json);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("clouds"), std::string::npos) << "per-pass times are printed: " << r.output;
+    EXPECT_GT(std::filesystem::file_size(png), 100u);
+
+    Imf::InputFile file(exr.c_str());
+    std::set<std::string> channels;
+    for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)
+        channels.insert(it.name());
+    const std::set<std::string> expected = {"R", "G", "B", "cloud.R", "cloud.G", "cloud.B", "cloud.A", "Z"};
+    EXPECT_EQ(channels, expected);
+
+    const auto window = file.header().dataWindow();
+    const int w = window.max.x - window.min.x + 1, h = window.max.y - window.min.y + 1;
+    ASSERT_EQ(w, 48);
+    ASSERT_EQ(h, 27);
+    std::vector<float> R(size_t(w) * h), A(size_t(w) * h), Z(size_t(w) * h);
+    Imf::FrameBuffer fb;
+    fb.insert("R", Imf::Slice(Imf::FLOAT, (char*)R.data(), sizeof(float), sizeof(float) * w));
+    fb.insert("cloud.A", Imf::Slice(Imf::FLOAT, (char*)A.data(), sizeof(float), sizeof(float) * w));
+    fb.insert("Z", Imf::Slice(Imf::FLOAT, (char*)Z.data(), sizeof(float), sizeof(float) * w));
+    file.setFrameBuffer(fb);
+    file.readPixels(window.min.y, window.max.y);
+    int sky = 0, ground = 0;
+    for (size_t i = 0; i < R.size(); ++i) {
+        ASSERT_TRUE(std::isfinite(R[i]));
+        ASSERT_GE(A[i], 0.0f);
+        ASSERT_LE(A[i], 1.0f);
+        if (std::isinf(Z[i])) {
+            ++sky;
+        } else {
+            ++ground;
+            ASSERT_GT(Z[i], 0.0f);
+        }
+    }
+    // The default view looks slightly up from 350 m: mostly sky, ground at the bottom.
+    EXPECT_GT(sky, 0);
+    EXPECT_GT(ground, 0);
+    // Ground pixels are in the bottom rows, sky at the top.
+    EXPECT_TRUE(std::isinf(Z[0]));
+    EXPECT_FALSE(std::isinf(Z[size_t(w) * (h - 1)]));
+
+    std::ifstream stats(json);
+    const std::string text((std::istreambuf_iterator<char>(stats)), std::istreambuf_iterator<char>());
+    for (const char* key : {"\"device\"", "\"passes\"", "\"gpu_ms_median\"", "\"clouds\"", "\"memory\""})
+        EXPECT_NE(text.find(key), std::string::npos) << key << " in " << text;
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, CoverageZeroGivesAnEmptyCloudLayer) {
+    const std::string dir = temp_dir();
+    const std::string exr = dir + "/empty.exr";
+    const SimRun r = run_sim("--headless --validation --width 32 --height 18 --set coverage=0 --out " + exr);
+    ASSERT_EQ(r.status, 0) << r.output;
+    Imf::InputFile file(exr.c_str());
+    const auto window = file.header().dataWindow();
+    const int w = window.max.x - window.min.x + 1, h = window.max.y - window.min.y + 1;
+    std::vector<float> A(size_t(w) * h, -1.0f);
+    Imf::FrameBuffer fb;
+    fb.insert("cloud.A", Imf::Slice(Imf::FLOAT, (char*)A.data(), sizeof(float), sizeof(float) * w));
+    file.setFrameBuffer(fb);
+    file.readPixels(window.min.y, window.max.y);
+    for (float a : A) ASSERT_EQ(a, 0.0f);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, WindowedModeIsRefusedClearly) {
+    const SimRun r = run_sim("--width 32");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("--headless"), std::string::npos) << r.output;
+}
+
+} // namespace

@@ -1,0 +1,119 @@
+// Frame setup without a GPU: validation of the frame's numbers and world-scale precision.
+#include "frame_setup.h"
+
+#include "../../sample_sim/host/camera.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace {
+
+csk_frame make_frame(double x, double y, double z) {
+    csk_frame f{};
+    f.camera_position[0] = x;
+    f.camera_position[1] = y;
+    f.camera_position[2] = z;
+    host::CameraPose pose{30.0, 10.0, 60.0};
+    const auto v = host::view_matrix(pose);
+    const auto p = host::projection_matrix(pose, 16.0 / 9.0);
+    std::memcpy(f.view_matrix, v.data(), sizeof f.view_matrix);
+    std::memcpy(f.projection_matrix, p.data(), sizeof f.projection_matrix);
+    f.sun_direction[1] = 1.0f;
+    f.time_s = 100.0;
+    return f;
+}
+
+csk_settings effective_defaults() {
+    csk_settings s{};
+    csk_settings_default(CSK_PRESET_HIGH, &s);
+    return s;
+}
+
+TEST(FrameSetup, TranslationByWholePeriodsGivesIdenticalUniforms) {
+    const csk_settings s = effective_defaults();
+    const double period = s.world_period_m;
+    csk::FrameSetup a, b;
+    ASSERT_EQ(csk::setup_frame(make_frame(1234.5, 800.0, -77.25), s, 64, 36, &a, nullptr), CSK_SUCCESS);
+    ASSERT_EQ(csk::setup_frame(make_frame(1234.5 + 1000 * period, 800.0, -77.25 - 3000 * period), s, 64, 36, &b,
+                               nullptr),
+              CSK_SUCCESS);
+    EXPECT_EQ(std::memcmp(&a.uniforms, &b.uniforms, sizeof a.uniforms), 0);
+}
+
+TEST(FrameSetup, HugeCoordinatesAndTimesKeepOffsetsInsideOnePeriod) {
+    csk_settings s = effective_defaults();
+    s.wind_speed_mps = 1000.0f;
+    csk_frame f = make_frame(1e13, 1e8, -1e13);
+    f.time_s = 1e7;
+    csk::FrameSetup out;
+    ASSERT_EQ(csk::setup_frame(f, s, 8, 8, &out, nullptr), CSK_SUCCESS);
+    const double base_tile = double(s.world_period_m) / s.base_noise_tiles;
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_GE(out.uniforms.base_noise[i], 0.0f);
+        EXPECT_LT(out.uniforms.base_noise[i], float(base_tile) * 1.0001f);
+    }
+    EXPECT_GE(out.uniforms.weather.x, 0.0f);
+    EXPECT_LT(out.uniforms.weather.x, s.world_period_m * 1.0001f);
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(std::isfinite(out.uniforms.geometry[i]));
+}
+
+TEST(FrameSetup, RejectsNonFiniteAndDegenerateFrames) {
+    const csk_settings s = effective_defaults();
+    csk::FrameSetup out;
+    csk::Problem problem;
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+
+    csk_frame f = make_frame(nan, 0, 0);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(problem.id, CSK_LOG_ID_FRAME_NOT_FINITE);
+
+    f = make_frame(0, 100, 0);
+    f.view_matrix[5] = std::numeric_limits<float>::infinity();
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(problem.id, CSK_LOG_ID_FRAME_NOT_FINITE);
+
+    f = make_frame(0, 100, 0);
+    f.time_s = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+
+    f = make_frame(0, 100, 0);
+    f.sun_direction[0] = f.sun_direction[1] = f.sun_direction[2] = 0.0f;
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(problem.id, CSK_LOG_ID_FRAME_DEGENERATE);
+
+    f = make_frame(0, 100, 0);
+    std::memset(f.projection_matrix, 0, sizeof f.projection_matrix);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(problem.id, CSK_LOG_ID_FRAME_DEGENERATE);
+
+    f = make_frame(0, 100, 0);
+    std::memset(f.view_matrix, 0, sizeof f.view_matrix);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+
+    f = make_frame(0, -0.9 * s.planet_radius_m, 0);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+}
+
+TEST(FrameSetup, FlagsFollowTheSettings) {
+    csk_settings s = effective_defaults();
+    csk::FrameSetup out;
+    ASSERT_EQ(csk::setup_frame(make_frame(0, 100, 0), s, 8, 8, &out, nullptr), CSK_SUCCESS);
+    EXPECT_TRUE(out.flags & csk::CSK_FLAG_CLOUDS);
+    EXPECT_TRUE(out.flags & csk::CSK_FLAG_ANALYTIC);
+    s.coverage = 0.0f;
+    s.integrator = CSK_INTEGRATOR_PAPER;
+    ASSERT_EQ(csk::setup_frame(make_frame(0, 100, 0), s, 8, 8, &out, nullptr), CSK_SUCCESS);
+    EXPECT_FALSE(out.flags & csk::CSK_FLAG_CLOUDS) << "no coverage: the march is compiled out";
+    EXPECT_FALSE(out.flags & csk::CSK_FLAG_ANALYTIC);
+}
+
+TEST(FrameSetup, WrapPeriod) {
+    EXPECT_DOUBLE_EQ(csk::wrap_period(-1.0, 10.0), 9.0);
+    EXPECT_DOUBLE_EQ(csk::wrap_period(25.0, 10.0), 5.0);
+    EXPECT_DOUBLE_EQ(csk::wrap_period(-1e-20, 10.0), 0.0) << "rounding to the period folds to 0";
+}
+
+} // namespace

@@ -1,0 +1,246 @@
+// Settings without a GPU: defaults, zero-means-default, validation, reflection.
+#include <cloudsky/cloudsky_vulkan.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <set>
+#include <string>
+
+namespace {
+
+csk_settings defaults(csk_preset preset = CSK_PRESET_DEFAULT) {
+    csk_settings s{};
+    EXPECT_EQ(csk_settings_default(preset, &s), CSK_SUCCESS);
+    return s;
+}
+
+double field(const csk_settings& s, const char* name) {
+    uint32_t index = 0;
+    EXPECT_EQ(csk_param_find(name, &index), CSK_SUCCESS) << name;
+    double v = -1.0;
+    EXPECT_EQ(csk_param_get(&s, index, &v), CSK_SUCCESS);
+    return v;
+}
+
+void set_field(csk_settings& s, const char* name, double value) {
+    uint32_t index = 0;
+    ASSERT_EQ(csk_param_find(name, &index), CSK_SUCCESS) << name;
+    ASSERT_EQ(csk_param_set(&s, index, value), CSK_SUCCESS) << name;
+}
+
+TEST(Settings, EveryPresetIsACompleteValidSet) {
+    for (int p = CSK_PRESET_REFERENCE; p <= CSK_PRESET_PAPER; ++p) {
+        csk_settings s = defaults(csk_preset(p));
+        csk_settings effective{};
+        const char* message = nullptr;
+        ASSERT_EQ(csk_settings_validate(&s, &effective, &message), CSK_SUCCESS) << csk_preset_name(csk_preset(p))
+                                                                                << ": " << message;
+        // A complete set: no [0 = preset] field is left at zero.
+        for (uint32_t i = 0; i < csk_param_count(); ++i) {
+            csk_param_info info{};
+            ASSERT_EQ(csk_param_get_info(i, &info), CSK_SUCCESS);
+            if (info.zero_is_default) {
+                double v;
+                csk_param_get(&s, i, &v);
+                EXPECT_NE(v, 0.0) << csk_preset_name(csk_preset(p)) << "." << info.name;
+            }
+        }
+    }
+}
+
+TEST(Settings, ZeroedStructTakesThePresetForEveryZeroDefaultField) {
+    for (int p = CSK_PRESET_DEFAULT; p <= CSK_PRESET_PAPER; ++p) {
+        csk_settings zeroed{};
+        zeroed.preset = csk_preset(p);
+        csk_settings effective{};
+        ASSERT_EQ(csk_settings_validate(&zeroed, &effective, nullptr), CSK_SUCCESS);
+        const csk_settings preset = defaults(csk_preset(p));
+        for (uint32_t i = 0; i < csk_param_count(); ++i) {
+            csk_param_info info{};
+            csk_param_get_info(i, &info);
+            double got, want;
+            csk_param_get(&effective, i, &got);
+            csk_param_get(&preset, i, &want);
+            if (info.zero_is_default) {
+                EXPECT_EQ(got, want) << info.name;
+            } else {
+                EXPECT_EQ(got, 0.0) << info.name << " is a [value] field: zero must stay zero";
+            }
+        }
+    }
+}
+
+TEST(Settings, DefaultPresetIsHigh) {
+    csk_settings a = defaults(CSK_PRESET_DEFAULT), b = defaults(CSK_PRESET_HIGH);
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0);
+    EXPECT_STREQ(csk_preset_name(CSK_PRESET_DEFAULT), "high");
+}
+
+TEST(Settings, PresetNamesRoundTrip) {
+    for (int p = CSK_PRESET_REFERENCE; p <= CSK_PRESET_PAPER; ++p) {
+        csk_preset back = CSK_PRESET_DEFAULT;
+        ASSERT_EQ(csk_preset_from_name(csk_preset_name(csk_preset(p)), &back), CSK_SUCCESS);
+        EXPECT_EQ(back, csk_preset(p));
+    }
+    csk_preset unused;
+    EXPECT_EQ(csk_preset_from_name("ultra-mega", &unused), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_preset_from_name(nullptr, &unused), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_preset_name(csk_preset(99)), nullptr);
+}
+
+TEST(Settings, PaperPresetFollowsThePaper) {
+    const csk_settings s = defaults(CSK_PRESET_PAPER);
+    EXPECT_FLOAT_EQ(s.layer_top_m - s.layer_bottom_m, 15000.0f); // section 4
+    EXPECT_EQ(s.integrator, CSK_INTEGRATOR_PAPER);               // equations 3-4
+    EXPECT_EQ(s.long_short_steps, CSK_TOGGLE_ON);                // section 3.2
+    EXPECT_EQ(s.cheap_sample_first, CSK_TOGGLE_ON);
+    EXPECT_GT(s.step_angle_scale, 1.0f);
+}
+
+TEST(Settings, RejectsNonFiniteAndOutOfRange) {
+    struct Case {
+        const char* name;
+        double value;
+    } cases[] = {
+        {"coverage", -0.1},        {"coverage", 4.5},          {"absorption", -1.0},
+        {"absorption", 2e4},       {"phase_g", 1.0},           {"phase_g", -1.0},
+        {"layer_bottom_m", -5.0},  {"short_step_m", 0.01},     {"planet_radius_m", 10.0},
+        {"light_steps", 2000.0},   {"min_transmittance", 0.9}, {"step_angle_scale", 0.5},
+        {"wind_direction_deg", 361.0}, {"integrator", 3.0},     {"jitter", 7.0},
+    };
+    for (const auto& c : cases) {
+        csk_settings s = defaults();
+        set_field(s, c.name, c.value);
+        const char* message = nullptr;
+        EXPECT_EQ(csk_settings_validate(&s, nullptr, &message), CSK_ERROR_OUT_OF_RANGE) << c.name << "=" << c.value;
+        EXPECT_NE(std::string(message).find(c.name), std::string::npos) << "message must name the field: " << message;
+    }
+    const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                         -std::numeric_limits<float>::infinity()};
+    for (float v : bad) {
+        csk_settings s = defaults();
+        s.coverage = v;
+        EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_OUT_OF_RANGE);
+        s = defaults();
+        s.long_step_m = v; // a [0 = preset] field: NaN is not zero
+        EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_OUT_OF_RANGE);
+    }
+}
+
+TEST(Settings, LayerMustBeAtLeastOneMetreThick) {
+    csk_settings s = defaults();
+    s.layer_bottom_m = 2000.0f;
+    s.layer_top_m = 2000.5f;
+    const char* message = nullptr;
+    EXPECT_EQ(csk_settings_validate(&s, nullptr, &message), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_NE(std::string(message).find("layer_top_m"), std::string::npos);
+    s.layer_top_m = 2001.0f;
+    EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_SUCCESS);
+}
+
+TEST(Settings, RejectsWrongTypeTagAndChain) {
+    csk_settings s = defaults();
+    s.type = CSK_STRUCTURE_TYPE_FRAME;
+    EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    s = defaults();
+    int dummy = 0;
+    s.next = &dummy;
+    EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_settings_validate(nullptr, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    s = defaults();
+    s.preset = csk_preset(42);
+    EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_OUT_OF_RANGE);
+}
+
+TEST(Settings, FailedValidationLeavesOutputUntouched) {
+    csk_settings s = defaults();
+    s.absorption = -3.0f;
+    csk_settings out{};
+    out.coverage = 123.0f;
+    EXPECT_NE(csk_settings_validate(&s, &out, nullptr), CSK_SUCCESS);
+    EXPECT_EQ(out.coverage, 123.0f);
+}
+
+TEST(Params, ReflectionCoversTheContractNames) {
+    // Names the command line contract promises (issue: foundation).
+    const char* required[] = {"coverage",       "absorption",     "ambient",     "sun_intensity",
+                              "phase_g",        "layer_bottom_m", "layer_top_m", "wind_speed_mps",
+                              "wind_direction_deg", "short_step_m", "long_step_m", "light_steps"};
+    for (const char* name : required) {
+        uint32_t index;
+        EXPECT_EQ(csk_param_find(name, &index), CSK_SUCCESS) << name;
+    }
+    std::set<std::string> names;
+    for (uint32_t i = 0; i < csk_param_count(); ++i) {
+        csk_param_info info{};
+        ASSERT_EQ(csk_param_get_info(i, &info), CSK_SUCCESS);
+        EXPECT_TRUE(names.insert(info.name).second) << "duplicate " << info.name;
+        EXPECT_LE(info.min_value, info.max_value) << info.name;
+        EXPECT_GE(info.default_value, info.zero_is_default && info.kind == CSK_PARAM_KIND_ENUM ? 0.0 : info.min_value)
+            << info.name;
+        EXPECT_LE(info.default_value, info.max_value) << info.name;
+        EXPECT_NE(info.description, nullptr);
+        EXPECT_GT(std::strlen(info.description), 5u) << info.name;
+    }
+    csk_param_info info;
+    EXPECT_EQ(csk_param_get_info(csk_param_count(), &info), CSK_ERROR_OUT_OF_RANGE);
+    uint32_t index;
+    EXPECT_EQ(csk_param_find("no_such_param", &index), CSK_ERROR_INVALID_ARGUMENT);
+}
+
+TEST(Params, GetSetRoundTripAndRefusals) {
+    csk_settings s = defaults();
+    set_field(s, "coverage", 0.25);
+    EXPECT_FLOAT_EQ(s.coverage, 0.25f);
+    set_field(s, "light_steps", 9);
+    EXPECT_EQ(s.light_steps, 9u);
+    EXPECT_DOUBLE_EQ(field(s, "light_steps"), 9.0);
+    uint32_t index;
+    csk_param_find("light_steps", &index);
+    EXPECT_EQ(csk_param_set(&s, index, 2.5), CSK_ERROR_OUT_OF_RANGE); // not whole
+    EXPECT_EQ(csk_param_set(&s, index, -1.0), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(csk_param_set(&s, index, std::nan("")), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(s.light_steps, 9u) << "a refused set changes nothing";
+    EXPECT_EQ(csk_param_set(nullptr, index, 1.0), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_param_set(&s, 9999, 1.0), CSK_ERROR_OUT_OF_RANGE);
+}
+
+TEST(Api, VersionAndResultStrings) {
+    const uint32_t v = csk_get_version();
+    EXPECT_EQ(CSK_VERSION_MAJOR(v), uint32_t(CSK_HEADER_VERSION_MAJOR));
+    EXPECT_EQ(CSK_VERSION_MINOR(v), uint32_t(CSK_HEADER_VERSION_MINOR));
+    EXPECT_EQ(CSK_MAKE_VERSION(1, 2, 3), (1u << 22) | (2u << 12) | 3u);
+    EXPECT_STREQ(csk_result_to_string(CSK_SUCCESS), "CSK_SUCCESS");
+    EXPECT_STREQ(csk_result_to_string(CSK_ERROR_OUT_OF_RANGE), "CSK_ERROR_OUT_OF_RANGE");
+    EXPECT_STREQ(csk_result_to_string(csk_result(-999)), "CSK_RESULT_UNKNOWN");
+}
+
+TEST(Api, NullArgumentsWithoutAContext) {
+    EXPECT_EQ(csk_settings_default(CSK_PRESET_HIGH, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    csk_settings s;
+    EXPECT_EQ(csk_settings_default(csk_preset(77), &s), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(csk_set_settings(nullptr, &s), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_get_settings(nullptr, &s), CSK_ERROR_INVALID_ARGUMENT);
+    csk_context* c = reinterpret_cast<csk_context*>(0x1);
+    EXPECT_EQ(csk_vk_context_create(nullptr, &c), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(c, nullptr) << "the out handle is cleared on failure";
+    csk_vk_context_create_info info{};
+    EXPECT_EQ(csk_vk_context_create(&info, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    info.header_version = CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR + 1, 0, 0);
+    EXPECT_EQ(csk_vk_context_create(&info, &c), CSK_ERROR_INCOMPATIBLE_VERSION);
+    info.header_version = CSK_HEADER_VERSION;
+    EXPECT_EQ(csk_vk_context_create(&info, &c), CSK_ERROR_INVALID_ARGUMENT); // no Vulkan handles
+    EXPECT_EQ(csk_view_create(nullptr, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_vk_cmd_render(nullptr, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    csk_timings t{};
+    EXPECT_EQ(csk_view_get_timings(nullptr, &t), CSK_ERROR_INVALID_ARGUMENT);
+    csk_memory_usage m{};
+    EXPECT_EQ(csk_get_memory_usage(nullptr, &m), CSK_ERROR_INVALID_ARGUMENT);
+    csk_context_destroy(nullptr); // ignored
+    csk_view_destroy(nullptr);
+}
+
+} // namespace
