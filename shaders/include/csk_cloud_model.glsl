@@ -113,10 +113,10 @@ vec3 csk_sky_radiance(vec3 dir, vec3 sun, real sun_radiance) {
 // The ground (the planet surface where no host geometry is drawn): a diffuse surface lit by
 // the sun and the sky, fading into the horizon haze with distance `dist` (m).
 vec3 csk_ground_radiance(vec3 sun, real sun_radiance, real ambient, real dist) {
-    vec3 albedo = vec3(0.09, 0.11, 0.07);
-    real irradiance = sun_radiance * max(sun.y, 0.0) * 0.25 + ambient * 0.5;
+    vec3 albedo = vec3(0.06, 0.08, 0.045);
+    real irradiance = sun_radiance * max(sun.y, 0.0) * 0.2 + ambient * 0.3;
     vec3 haze = csk_sky_gradient(0.0, sun.y, sun_radiance);
-    return mix(haze, albedo * irradiance, exp(-dist / 60000.0));
+    return mix(haze, albedo * irradiance, exp(-dist / 40000.0));
 }
 
 #endif // CSK_CLOUD_MODEL_GLSL

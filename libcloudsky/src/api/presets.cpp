@@ -8,11 +8,11 @@ namespace {
 // The look and the world, shared by every preset but `paper`'s layer and planet.
 void fill_common(csk_settings& s) {
     s.coverage = 1.0f;
-    s.absorption = 0.04f;
+    s.absorption = 0.02f;
     s.erosion = 0.35f;
-    s.ambient = 0.6f;
+    s.ambient = 1.2f;
     s.sun_intensity = 20.0f;
-    s.phase_g = 0.6f;
+    s.phase_g = 0.5f;
     s.layer_bottom_m = 1500.0f;
     s.layer_top_m = 4000.0f;
     s.wind_speed_mps = 10.0f;
