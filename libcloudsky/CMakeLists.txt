@@ -17,13 +17,14 @@ add_library(cloudsky
   src/context.cpp
   src/frame_setup.cpp
   src/render.cpp
+  src/reference/reference_renderer.cpp
 )
 add_library(cloudsky::cloudsky ALIAS cloudsky)
 target_include_directories(cloudsky
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # Vulkan headers only (types); no loader.
-target_link_libraries(cloudsky PUBLIC Vulkan::Headers PRIVATE glm::glm cloudsky_shader_headers csk_warnings)
+target_link_libraries(cloudsky PUBLIC Vulkan::Headers Threads::Threads PRIVATE glm::glm cloudsky_shader_headers csk_warnings)
 target_compile_definitions(cloudsky PRIVATE VK_NO_PROTOTYPES CSK_BUILDING_LIBRARY)
 if(BUILD_SHARED_LIBS)
   target_compile_definitions(cloudsky PUBLIC CSK_SHARED_LIBRARY)

@@ -101,6 +101,11 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
             o->list_params = true;
         } else if (arg == "--validation") {
             o->validation = true;
+        } else if (arg == "--reference") {
+            o->reference = true;
+        } else if (arg == "--threads") {
+            if (!number(0, 256, &v) || v != std::floor(v)) return bad("--threads needs a whole number in 0..256");
+            o->threads = uint32_t(v);
         } else if (arg == "--width" || arg == "--height") {
             if (!number(1, 16384, &v) || v != std::floor(v))
                 return bad(arg + " needs a whole number of pixels in 1..16384");
@@ -213,6 +218,8 @@ std::string usage_text() {
            "  --exposure X                PNG exposure multiplier (default 1)\n"
            "  --stats PATH.json           per-pass GPU times, device, memory\n"
            "  --validation                enable the Khronos validation layer; any message fails\n"
+           "  --reference                 render with the CPU reference renderer (double precision, no GPU)\n"
+           "  --threads N                 CPU threads for --reference (0 = all)\n"
            "  --device TEXT               pick the Vulkan device whose name contains TEXT\n"
            "  --list-presets --list-params --help\n"
            "exit status: 0 success, 2 bad arguments, 1 runtime failure\n";

@@ -18,6 +18,8 @@ struct Options {
     bool list_presets = false;
     bool list_params = false;
     bool validation = false; // --validation: Khronos validation layer; any message fails the run
+    bool reference = false;  // --reference: the CPU reference renderer instead of the GPU
+    uint32_t threads = 0;    // --threads: CPU threads of the reference renderer, 0 = all
     host::FrameRequest request;
     csk_settings settings{}; // the preset with every --set applied, validated
     std::string preset_name = "high";

@@ -7,9 +7,12 @@
 #include "host/cloud_session.h"
 #include "host/headless_vulkan.h"
 
+#include <cloudsky/cloudsky_reference.h>
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -38,6 +41,55 @@ int fail(const std::string& message) {
     return kExitRuntime;
 }
 
+bool write_outputs(const sim::Options& options, const host::FrameResult& result, std::string* error) {
+    for (const auto& path : options.outputs) {
+        const bool ok = ends_with(path, ".exr")
+                            ? sim::write_exr(path, result.width, result.height, result.color, result.cloud,
+                                             result.depth, error)
+                            : sim::write_png(path, result.width, result.height, result.color, options.exposure, error);
+        if (!ok) return false;
+        std::printf("wrote %s\n", path.c_str());
+    }
+    return true;
+}
+
+// --reference: the last frame on the CPU, same camera, same outputs.
+int render_reference(const sim::Options& options) {
+    const auto& request = options.request;
+    std::array<double, 3> camera{};
+    const csk_frame frame = host::describe_frame(request, request.frames - 1, &camera);
+    host::FrameResult result;
+    result.width = request.width;
+    result.height = request.height;
+    result.color.resize(size_t(request.width) * request.height * 4);
+    result.cloud.resize(result.color.size());
+    csk_reference_options reference{};
+    reference.threads = options.threads;
+    const auto start = std::chrono::steady_clock::now();
+    const csk_result r = csk_reference_render(&options.settings, &frame, request.width, request.height, &reference,
+                                              result.color.data(), result.cloud.data());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (r != CSK_SUCCESS) {
+        std::fprintf(stderr, "cloudsky-sim: --reference: %s\n", csk_reference_last_error());
+        return r == CSK_ERROR_OUT_OF_RANGE || r == CSK_ERROR_INVALID_ARGUMENT || r == CSK_ERROR_SIZE_MISMATCH
+                   ? kExitBadArguments
+                   : kExitRuntime;
+    }
+    result.depth = host::ground_depth(request, camera, options.settings.planet_radius_m);
+    std::string error;
+    if (!write_outputs(options, result, &error)) return fail(error);
+    std::printf("reference (CPU, double precision): %ux%u in %.2f s wall time\n", request.width, request.height,
+                seconds);
+    if (!options.stats_path.empty()) {
+        nlohmann::json stats = {{"device", "cpu-reference"}, {"width", request.width}, {"height", request.height},
+                                {"preset", options.preset_name}, {"cpu_seconds_wall", seconds}};
+        std::ofstream file(options.stats_path);
+        file << stats.dump(2) << "\n";
+        if (!file) return fail("cannot write " + options.stats_path);
+    }
+    return kExitOk;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -61,6 +113,8 @@ int main(int argc, char** argv) {
         return kExitBadArguments;
     }
 
+    if (options.reference) return render_reference(options);
+
     host::VulkanOptions vulkan_options;
     const char* env_validation = std::getenv("CSK_VALIDATION");
     vulkan_options.validation = options.validation || (env_validation && std::strcmp(env_validation, "1") == 0);
@@ -82,14 +136,7 @@ int main(int argc, char** argv) {
         return fail(std::to_string(vulkan.validation_messages().size()) + " validation message(s)");
     }
 
-    for (const auto& path : options.outputs) {
-        const bool ok = ends_with(path, ".exr")
-                            ? sim::write_exr(path, result.width, result.height, result.color, result.cloud,
-                                             result.depth, &error)
-                            : sim::write_png(path, result.width, result.height, result.color, options.exposure, &error);
-        if (!ok) return fail(error);
-        std::printf("wrote %s\n", path.c_str());
-    }
+    if (!write_outputs(options, result, &error)) return fail(error);
 
     const auto& props = vulkan.properties();
     std::printf("device: %s (%s)\n", props.deviceName, vulkan.driver_description().c_str());

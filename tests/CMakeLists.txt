@@ -28,10 +28,14 @@ set_tests_properties(unit PROPERTIES LABELS unit)
 add_executable(csk_gpu_tests
   gpu/gpu_environment.cpp
   gpu/test_render.cpp
-  gpu/test_api_errors.cpp)
+  gpu/test_api_errors.cpp
+  gpu/test_reference_match.cpp)
 target_link_libraries(csk_gpu_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)
-add_test(NAME gpu COMMAND csk_gpu_tests)
+add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=-ReferenceMatch.*)
 set_tests_properties(gpu PROPERTIES LABELS gpu TIMEOUT 1200)
+# The GPU-versus-CPU accuracy validation runs as its own test, in parallel with the others.
+add_test(NAME gpu_reference_match COMMAND csk_gpu_tests --gtest_filter=ReferenceMatch.*)
+set_tests_properties(gpu_reference_match PROPERTIES LABELS gpu TIMEOUT 1200)
 
 add_executable(csk_cli_tests integration/test_sim_cli.cpp)
 target_link_libraries(csk_cli_tests PRIVATE OpenEXR::OpenEXR GTest::gtest_main csk_warnings)

@@ -33,8 +33,8 @@ double wrap_period(double x, double period) {
     return (w >= period || w < 0.0) ? 0.0 : w;
 }
 
-csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t width,
-                       uint32_t height, FrameSetup* out, Problem* problem) {
+csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s, FrameGeometry* out,
+                                  Problem* problem) {
     auto fail = [&](csk_result r, csk_log_id id, const char* message) {
         if (problem) {
             problem->id = id;
@@ -58,7 +58,6 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     double sun_length = glm::length(sun);
     if (!(sun_length > 1e-6))
         return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE, "frame.sun_direction has zero length");
-    sun /= sun_length;
 
     // World-from-clip without the camera translation: rays start at the origin.
     glm::dmat4 view = to_dmat4(frame.view_matrix);
@@ -88,34 +87,50 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE,
                     "frame.camera_position is deep inside the planet (altitude below -radius/2)");
 
-    gpu::FrameUniforms& u = out->uniforms;
-    u = gpu::FrameUniforms{};
-    u.world_from_clip = glm::mat4(world_from_clip);
-    u.geometry = glm::vec4(float(radius + altitude), float(s.layer_bottom_m - altitude),
-                           float(s.layer_top_m - altitude), float(-altitude));
-    u.sun = glm::vec4(glm::vec3(sun), s.sun_intensity);
-    u.medium = glm::vec4(s.max_distance_m, s.absorption, s.ambient, s.phase_g);
+    FrameGeometry& g = *out;
+    g.world_from_clip = world_from_clip;
+    g.sun = sun / sun_length;
+    g.rh = radius + altitude;
+    g.delta_bottom = double(s.layer_bottom_m) - altitude;
+    g.delta_top = double(s.layer_top_m) - altitude;
+    g.delta_ground = -altitude;
 
     // Noise moves with the wind; offsets wrap by each volume's tile size, in double.
     const double wind_angle = double(s.wind_direction_deg) * kPi / 180.0;
-    const double wind_x = std::sin(wind_angle) * s.wind_speed_mps * frame.time_s;
-    const double wind_z = -std::cos(wind_angle) * s.wind_speed_mps * frame.time_s;
     const double period = s.world_period_m;
     const double base_tile = period / s.base_noise_tiles;
     const double detail_tile = period / s.detail_noise_tiles;
-    // Fold the camera into one period first, so that huge coordinates keep their digits.
+    // Fold everything into one period first, so that huge coordinates keep their digits.
+    const double wind_x = wrap_period(std::sin(wind_angle) * s.wind_speed_mps * frame.time_s, period);
+    const double wind_z = wrap_period(-std::cos(wind_angle) * s.wind_speed_mps * frame.time_s, period);
     const double cam_x = wrap_period(cam[0], period);
     const double cam_z = wrap_period(cam[2], period);
-    const double wind_x_folded = wrap_period(wind_x, period);
-    const double wind_z_folded = wrap_period(wind_z, period);
-    u.base_noise = glm::vec4(float(wrap_period(cam_x - wind_x_folded, base_tile)),
-                             float(wrap_period(altitude, base_tile)),
-                             float(wrap_period(cam_z - wind_z_folded, base_tile)), float(1.0 / base_tile));
-    u.detail_noise = glm::vec4(float(wrap_period(cam_x - wind_x_folded, detail_tile)),
-                               float(wrap_period(altitude, detail_tile)),
-                               float(wrap_period(cam_z - wind_z_folded, detail_tile)),
-                               float(1.0 / detail_tile));
-    u.weather = glm::vec4(float(cam_x), float(cam_z), float(1.0 / period), s.coverage);
+    g.base_offset = glm::dvec3(wrap_period(cam_x - wind_x, base_tile), wrap_period(altitude, base_tile),
+                               wrap_period(cam_z - wind_z, base_tile));
+    g.detail_offset = glm::dvec3(wrap_period(cam_x - wind_x, detail_tile), wrap_period(altitude, detail_tile),
+                                 wrap_period(cam_z - wind_z, detail_tile));
+    g.base_frequency = 1.0 / base_tile;
+    g.detail_frequency = 1.0 / detail_tile;
+    g.weather_offset = glm::dvec2(cam_x, cam_z);
+    g.weather_frequency = 1.0 / period;
+    return CSK_SUCCESS;
+}
+
+csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t width, uint32_t height,
+                       FrameSetup* out, Problem* problem) {
+    FrameGeometry g;
+    csk_result r = compute_frame_geometry(frame, s, &g, problem);
+    if (r != CSK_SUCCESS) return r;
+
+    gpu::FrameUniforms& u = out->uniforms;
+    u = gpu::FrameUniforms{};
+    u.world_from_clip = glm::mat4(g.world_from_clip);
+    u.geometry = glm::vec4(float(g.rh), float(g.delta_bottom), float(g.delta_top), float(g.delta_ground));
+    u.sun = glm::vec4(glm::vec3(g.sun), s.sun_intensity);
+    u.medium = glm::vec4(s.max_distance_m, s.absorption, s.ambient, s.phase_g);
+    u.base_noise = glm::vec4(glm::vec3(g.base_offset), float(g.base_frequency));
+    u.detail_noise = glm::vec4(glm::vec3(g.detail_offset), float(g.detail_frequency));
+    u.weather = glm::vec4(float(g.weather_offset.x), float(g.weather_offset.y), float(g.weather_frequency), s.coverage);
     u.march = glm::vec4(s.short_step_m, s.long_step_m, s.min_transmittance, s.step_angle_scale);
     u.light = glm::vec4(s.light_distance_m, s.erosion, 0.0f, 0.0f);
     const glm::uvec3 seed_hash = model::csk_pcg3d(

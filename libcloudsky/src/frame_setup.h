@@ -7,9 +7,28 @@
 #include "api/settings.h"
 #include "csk_shader_interface.h"
 
+#include <glm/glm.hpp>
+
 #include <cloudsky/cloudsky.h>
 
 namespace csk {
+
+// The frame's geometry in double precision, camera-relative: what the GPU receives as
+// floats, and what the CPU reference renderer uses directly.
+struct FrameGeometry {
+    glm::dmat4 world_from_clip{1.0}; // (ndc.x, ndc.y, 0.5, 1) -> a point on the view ray
+    glm::dvec3 sun{0.0, 1.0, 0.0};   // unit vector toward the sun
+    double rh = 0.0;                 // planet radius + camera altitude
+    double delta_bottom = 0.0, delta_top = 0.0, delta_ground = 0.0; // altitudes - camera altitude
+    glm::dvec3 base_offset{0.0}, detail_offset{0.0}; // added to (x, relative altitude, z)
+    double base_frequency = 0.0, detail_frequency = 0.0; // 1 / tile size
+    glm::dvec2 weather_offset{0.0};                      // added to (x, z)
+    double weather_frequency = 0.0;                      // 1 / world period
+};
+
+// Validates the numeric content of `frame` and computes its geometry.
+csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& effective, FrameGeometry* out,
+                                  Problem* problem);
 
 struct FrameSetup {
     gpu::FrameUniforms uniforms{};

@@ -104,28 +104,15 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
     result->width = request.width;
     result->height = request.height;
 
-    const auto view = view_matrix(request.pose);
-    const auto projection = projection_matrix(request.pose, double(request.width) / double(request.height));
-    const auto sun = direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
     std::array<double, 3> last_camera = request.camera;
-
     for (uint32_t k = 0; k < request.frames; ++k) {
         const uint32_t slot = uint32_t(next_frame_index_ % frames_in_flight_);
         vkWaitForFences(vulkan_.device(), 1, &fences_[slot], VK_TRUE, UINT64_MAX);
         collect_timings(result);
         const bool last = k + 1 == request.frames;
-        const double t = double(k) / request.fps;
-
-        csk_frame frame{};
-        frame.type = CSK_STRUCTURE_TYPE_FRAME;
+        csk_frame frame = describe_frame(request, k, &last_camera);
         frame.view = view_;
         frame.frame_index = next_frame_index_;
-        for (int i = 0; i < 3; ++i) last_camera[i] = request.camera[i] + request.velocity[i] * t;
-        for (int i = 0; i < 3; ++i) frame.camera_position[i] = last_camera[i];
-        for (int i = 0; i < 16; ++i) frame.view_matrix[i] = view[i];
-        for (int i = 0; i < 16; ++i) frame.projection_matrix[i] = projection[i];
-        for (int i = 0; i < 3; ++i) frame.sun_direction[i] = float(sun[i]);
-        frame.time_s = request.time_s + t;
 
         // Between frames the images stay in GENERAL; the last frame leaves them ready to copy.
         auto describe = [&](const HostImage& img) {
@@ -199,6 +186,22 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         result->depth = ground_depth(last_request, last_camera, settings.planet_radius_m);
     }
     return CSK_SUCCESS;
+}
+
+csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera) {
+    const auto view = view_matrix(request.pose);
+    const auto projection = projection_matrix(request.pose, double(request.width) / double(request.height));
+    const auto sun = direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
+    const double t = double(k) / request.fps;
+    csk_frame frame{};
+    frame.type = CSK_STRUCTURE_TYPE_FRAME;
+    for (int i = 0; i < 3; ++i) (*camera)[size_t(i)] = request.camera[size_t(i)] + request.velocity[size_t(i)] * t;
+    for (int i = 0; i < 3; ++i) frame.camera_position[i] = (*camera)[size_t(i)];
+    for (int i = 0; i < 16; ++i) frame.view_matrix[i] = view[size_t(i)];
+    for (int i = 0; i < 16; ++i) frame.projection_matrix[i] = projection[size_t(i)];
+    for (int i = 0; i < 3; ++i) frame.sun_direction[i] = float(sun[size_t(i)]);
+    frame.time_s = request.time_s + t;
+    return frame;
 }
 
 std::vector<float> ground_depth(const FrameRequest& request, const std::array<double, 3>& camera,

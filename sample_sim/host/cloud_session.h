@@ -79,6 +79,10 @@ class CloudSession {
     std::vector<std::pair<csk_log_id, std::string>> log_;
 };
 
+// The camera, matrices, sun and time of frame k of `request` (no view, no images), and the
+// camera position it used.
+csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera);
+
 // Distance from the camera to the ground along each pixel's view ray (+inf where the ray
 // misses it), with the same camera model as the library.
 std::vector<float> ground_depth(const FrameRequest& request, const std::array<double, 3>& camera,

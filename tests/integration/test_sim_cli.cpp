@@ -143,6 +143,24 @@ TEST(SimCli, CoverageZeroGivesAnEmptyCloudLayer) {
     std::filesystem::remove_all(dir);
 }
 
+TEST(SimCli, ReferenceRendererWritesTheSameChannelsAndRefusesTheSameInput) {
+    const std::string dir = temp_dir();
+    const std::string exr = dir + "/reference.exr";
+    SimRun r = run_sim("--headless --reference --width 24 --height 14 --out " + exr);
+    ASSERT_EQ(r.status, 0) << r.output;
+    Imf::InputFile file(exr.c_str());
+    std::set<std::string> channels;
+    for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)
+        channels.insert(it.name());
+    EXPECT_EQ(channels, (std::set<std::string>{"R", "G", "B", "cloud.R", "cloud.G", "cloud.B", "cloud.A", "Z"}));
+    for (const char* args : {"--headless --reference --width 0", "--headless --reference --set phase_g=3",
+                             "--headless --reference --camera 1,nan,2"}) {
+        r = run_sim(args);
+        EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+    }
+    std::filesystem::remove_all(dir);
+}
+
 TEST(SimCli, WindowedModeIsRefusedClearly) {
     const SimRun r = run_sim("--width 32");
     EXPECT_EQ(r.status, 2);

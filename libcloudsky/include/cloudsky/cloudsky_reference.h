@@ -1,0 +1,55 @@
+/*
+ * cloudsky: the CPU reference renderer.
+ *
+ * Renders the same cloud model as the GPU passes, in double precision on the CPU, with
+ * very fine steps and none of the real-time shortcuts: the yardstick that validates the
+ * GPU code and measures each preset's discretisation error. It evaluates the same density
+ * field (the noise volumes and weather map are computed by the same formulas, quantised to
+ * the same 8-bit texels, and filtered exactly as the GPU's trilinear sampler does), the
+ * same lighting, the same sky, from the same camera model. No Vulkan is involved.
+ *
+ * Of the settings it uses the look and the world (coverage ... seed, planet, periods,
+ * light_distance_m, max_distance_m); the quality fields (steps, integrator, toggles) are
+ * replaced by the converged march below.
+ */
+#ifndef CLOUDSKY_REFERENCE_H
+#define CLOUDSKY_REFERENCE_H
+
+#include "cloudsky.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct csk_reference_options {
+    csk_structure_type type; /* 0 */
+    const void* next;        /* NULL */
+    float step_m;            /* view-ray step inside the layer, 0.05..100 m; 0 = 8 m */
+    float light_step_m;      /* light-ray step, 0.05..100 m; 0 = 12 m */
+    uint32_t threads;        /* worker threads, 0 = all hardware threads */
+} csk_reference_options;
+
+/*
+ * Renders width x height pixels of `frame` (camera_position, view_matrix,
+ * projection_matrix, sun_direction, time_s; frame->view and the images are ignored and may
+ * be NULL) with `settings`. Writes RGBA per pixel, rows top to bottom:
+ *   out_color: final linear HDR radiance (alpha 1);
+ *   out_cloud: premultiplied cloud radiance (RGB) and cloud opacity 1 - transmittance (A),
+ *              optional (NULL).
+ * Both arrays hold 4 * width * height floats. `options` may be NULL (defaults).
+ * Fails, writing nothing, on the same bad input as csk_vk_cmd_render (NaN camera,
+ * singular matrices, invalid settings...), or with CSK_ERROR_SIZE_MISMATCH for a size
+ * outside 1..16384. Thread-safe; blocks until done.
+ */
+CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_frame* frame, uint32_t width,
+                                        uint32_t height, const csk_reference_options* options, float* out_color,
+                                        float* out_cloud);
+
+/* The message of the last failure of csk_reference_render on this thread ("" if none). */
+CSK_API const char* csk_reference_last_error(void);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* CLOUDSKY_REFERENCE_H */

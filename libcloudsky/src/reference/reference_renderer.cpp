@@ -1,0 +1,315 @@
+// The CPU reference renderer (cloudsky_reference.h): the cloud model in double precision,
+// with the same texels and the same filtering as the GPU, marched with fine uniform steps,
+// exact empty-space skipping over cloudless weather cells, and no real-time shortcuts.
+#include "../api/settings.h"
+#include "../frame_setup.h"
+#include "../model/cloud_model.hpp"
+
+#include <cloudsky/cloudsky_reference.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace csk::reference {
+namespace {
+
+namespace m = csk::model;
+using glm::dvec2;
+using glm::dvec3;
+using glm::dvec4;
+
+// UNORM8 quantisation as the GPU stores a float into an R8G8B8A8_UNORM texel.
+uint8_t to_unorm8(double v) {
+    return uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
+}
+
+int64_t wrap_index(int64_t i, int64_t n) {
+    const int64_t r = i % n;
+    return r < 0 ? r + n : r;
+}
+
+// An RGBA8 texture (2D or 3D, square/cubic, power-of-two not required) with the
+// linear-filter, REPEAT sampling of Vulkan.
+struct Texture {
+    int64_t size = 0;
+    int dimensions = 3;
+    std::vector<uint8_t> texels; // RGBA per texel, x fastest
+
+    dvec4 fetch(int64_t x, int64_t y, int64_t z) const {
+        const size_t i = size_t(((z * size + y) * size + x) * 4);
+        return dvec4(texels[i], texels[i + 1], texels[i + 2], texels[i + 3]) * (1.0 / 255.0);
+    }
+
+    dvec4 sample(dvec3 uvw) const {
+        const dvec3 u = uvw * double(size) - dvec3(0.5);
+        const dvec3 base = glm::floor(u);
+        const dvec3 f = u - base;
+        const int64_t x0 = wrap_index(int64_t(base.x), size), x1 = wrap_index(int64_t(base.x) + 1, size);
+        const int64_t y0 = wrap_index(int64_t(base.y), size), y1 = wrap_index(int64_t(base.y) + 1, size);
+        if (dimensions == 2) {
+            return glm::mix(glm::mix(fetch(x0, y0, 0), fetch(x1, y0, 0), f.x),
+                            glm::mix(fetch(x0, y1, 0), fetch(x1, y1, 0), f.x), f.y);
+        }
+        const int64_t z0 = wrap_index(int64_t(base.z), size), z1 = wrap_index(int64_t(base.z) + 1, size);
+        const dvec4 c00 = glm::mix(fetch(x0, y0, z0), fetch(x1, y0, z0), f.x);
+        const dvec4 c10 = glm::mix(fetch(x0, y1, z0), fetch(x1, y1, z0), f.x);
+        const dvec4 c01 = glm::mix(fetch(x0, y0, z1), fetch(x1, y0, z1), f.x);
+        const dvec4 c11 = glm::mix(fetch(x0, y1, z1), fetch(x1, y1, z1), f.x);
+        return glm::mix(glm::mix(c00, c10, f.y), glm::mix(c01, c11, f.y), f.z);
+    }
+};
+
+// The noise volumes and default weather map of one seed, computed by the formulas the GPU
+// generation passes run (csk_noise.glsl), texel centre by texel centre.
+struct NoiseTables {
+    uint32_t seed = 0;
+    Texture base, detail, weather;
+    // empty_cell[j * 512 + i]: the four weather texels a bilinear lookup in cell (i, j) reads
+    // all have zero coverage, so the density is zero everywhere in that cell.
+    std::vector<uint8_t> empty_cell;
+};
+
+template <typename Fn> void parallel_for(int64_t count, uint32_t threads, Fn fn) {
+    std::atomic<int64_t> next{0};
+    auto worker = [&]() {
+        for (int64_t i = next++; i < count; i = next++) fn(i);
+    };
+    std::vector<std::thread> pool;
+    for (uint32_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+}
+
+std::shared_ptr<const NoiseTables> build_tables(uint32_t seed, uint32_t threads) {
+    auto tables = std::make_shared<NoiseTables>();
+    tables->seed = seed;
+    auto fill3d = [&](Texture& tex, int64_t n, auto texel_fn) {
+        tex.size = n;
+        tex.dimensions = 3;
+        tex.texels.resize(size_t(n * n * n * 4));
+        parallel_for(n * n, threads, [&](int64_t zy) {
+            const int64_t z = zy / n, y = zy % n;
+            for (int64_t x = 0; x < n; ++x) {
+                const dvec4 v = texel_fn(dvec3((x + 0.5) / n, (y + 0.5) / n, (z + 0.5) / n));
+                const size_t i = size_t(((z * n + y) * n + x) * 4);
+                for (int c = 0; c < 4; ++c) tex.texels[i + size_t(c)] = to_unorm8(v[c]);
+            }
+        });
+    };
+    fill3d(tables->base, CSK_BASE_NOISE_SIZE, [&](dvec3 q) { return m::csk_base_noise_texel(q, seed); });
+    fill3d(tables->detail, CSK_DETAIL_NOISE_SIZE, [&](dvec3 q) { return m::csk_detail_noise_texel(q, seed); });
+
+    const int64_t n = CSK_WEATHER_SIZE;
+    Texture& w = tables->weather;
+    w.size = n;
+    w.dimensions = 2;
+    w.texels.resize(size_t(n * n * 4));
+    parallel_for(n, threads, [&](int64_t y) {
+        for (int64_t x = 0; x < n; ++x) {
+            const dvec4 v = m::csk_weather_texel(dvec2((x + 0.5) / n, (y + 0.5) / n), seed);
+            for (int c = 0; c < 4; ++c) w.texels[size_t((y * n + x) * 4 + c)] = to_unorm8(v[c]);
+        }
+    });
+    tables->empty_cell.resize(size_t(n * n));
+    for (int64_t y = 0; y < n; ++y)
+        for (int64_t x = 0; x < n; ++x) {
+            const int64_t x1 = (x + 1) % n, y1 = (y + 1) % n;
+            const bool empty = w.texels[size_t((y * n + x) * 4)] == 0 && w.texels[size_t((y * n + x1) * 4)] == 0 &&
+                               w.texels[size_t((y1 * n + x) * 4)] == 0 && w.texels[size_t((y1 * n + x1) * 4)] == 0;
+            tables->empty_cell[size_t(y * n + x)] = empty ? 1 : 0;
+        }
+    return tables;
+}
+
+// The tables are a few MiB and take seconds to build: keep the most recent seeds.
+std::shared_ptr<const NoiseTables> tables_for(uint32_t seed, uint32_t threads) {
+    static std::mutex mutex;
+    static std::shared_ptr<const NoiseTables> cache[2];
+    {
+        std::lock_guard<std::mutex> lock(mutex);
+        for (const auto& t : cache)
+            if (t && t->seed == seed) return t;
+    }
+    auto built = build_tables(seed, threads);
+    std::lock_guard<std::mutex> lock(mutex);
+    cache[1] = cache[0];
+    cache[0] = built;
+    return built;
+}
+
+struct Renderer {
+    const csk_settings& s;
+    const FrameGeometry& g;
+    const NoiseTables& tables;
+    double step_m;
+    double light_step_m;
+
+    double height_fraction(double rel_alt) const { return (rel_alt - g.delta_bottom) / (g.delta_top - g.delta_bottom); }
+
+    double base_density(dvec3 p, double rel_alt, double h) const {
+        if (h <= 0.0 || h >= 1.0) return 0.0;
+        const dvec4 w = tables.weather.sample(dvec3((dvec2(p.x, p.z) + g.weather_offset) * g.weather_frequency, 0.0));
+        const double coverage = w.x * double(s.coverage);
+        if (coverage <= 0.0) return 0.0;
+        const dvec4 b = tables.base.sample((dvec3(p.x, rel_alt, p.z) + g.base_offset) * g.base_frequency);
+        return m::csk_base_density(b, coverage, w.z, h);
+    }
+
+    double density(dvec3 p, double rel_alt, double h) const {
+        const double base = base_density(p, rel_alt, h);
+        if (base <= 0.0) return 0.0;
+        const dvec4 d = tables.detail.sample((dvec3(p.x, rel_alt, p.z) + g.detail_offset) * g.detail_frequency);
+        return m::csk_detailed_density(base, d, h, double(s.erosion));
+    }
+
+    // Weather-texel coordinates of camera-relative horizontal position (x, z).
+    dvec2 weather_texel(double x, double z) const {
+        return (dvec2(x, z) + g.weather_offset) * (g.weather_frequency * double(CSK_WEATHER_SIZE)) - dvec2(0.5);
+    }
+
+    // If the weather cell at ray distance t is cloudless, the distance where the ray leaves
+    // it; otherwise t.
+    double skip_empty(dvec3 dir, double t) const {
+        const dvec2 wt = weather_texel(dir.x * t, dir.z * t);
+        const double ix = std::floor(wt.x), iz = std::floor(wt.y);
+        const int64_t n = CSK_WEATHER_SIZE;
+        if (!tables.empty_cell[size_t(wrap_index(int64_t(iz), n) * n + wrap_index(int64_t(ix), n))]) return t;
+        const double scale = g.weather_frequency * double(n);
+        double exit = 1e300;
+        if (dir.x > 0.0) exit = std::min(exit, t + (ix + 1.0 - wt.x) / (dir.x * scale));
+        if (dir.x < 0.0) exit = std::min(exit, t + (ix - wt.x) / (dir.x * scale));
+        if (dir.z > 0.0) exit = std::min(exit, t + (iz + 1.0 - wt.y) / (dir.z * scale));
+        if (dir.z < 0.0) exit = std::min(exit, t + (iz - wt.y) / (dir.z * scale));
+        return exit + 1e-6; // just across the boundary
+    }
+
+    double light_transmittance(dvec3 p, double rel_alt) const {
+        const double mu = glm::dot(m::csk_local_up(p, g.rh), g.sun);
+        double t0 = 0.0, t1 = 0.0;
+        if (mu < 0.0 && m::csk_sphere_crossings(mu, g.rh + rel_alt, g.delta_ground - rel_alt, t0, t1) && t0 > 0.0)
+            return 0.0;
+        const double distance = s.light_distance_m;
+        const int steps = std::max(1, int(std::ceil(distance / light_step_m)));
+        const double ds = distance / steps;
+        double optical_depth = 0.0;
+        for (int i = 0; i < steps; ++i) {
+            const dvec3 q = p + g.sun * ((i + 0.5) * ds);
+            const double q_alt = m::csk_relative_altitude(q, g.rh);
+            const double h = height_fraction(q_alt);
+            if (h <= 0.0 || h >= 1.0) break; // the light ray left the layer
+            optical_depth += density(q, q_alt, h);
+        }
+        return std::exp(-double(s.absorption) * optical_depth * ds);
+    }
+
+    void pixel(uint32_t x, uint32_t y, uint32_t width, uint32_t height, float* color, float* cloud) const {
+        const dvec4 ndc((x + 0.5) / width * 2.0 - 1.0, (y + 0.5) / height * 2.0 - 1.0, 0.5, 1.0);
+        const dvec4 on_ray = g.world_from_clip * ndc;
+        const dvec3 dir = glm::normalize(dvec3(on_ray) / on_ray.w);
+        const double max_distance = s.max_distance_m;
+        const double t_ground = m::csk_ground_distance(dir.y, g.rh, g.delta_ground);
+        const double t_end = t_ground >= 0.0 ? std::min(t_ground, max_distance) : max_distance;
+        const dvec3 background = t_ground >= 0.0
+                                     ? m::csk_ground_radiance(g.sun, s.sun_intensity, s.ambient, t_ground)
+                                     : m::csk_sky_radiance(dir, g.sun, s.sun_intensity);
+        dvec3 radiance(0.0);
+        double transmittance = 1.0;
+        if (s.coverage > 0.0f) {
+            dvec2 segments[2];
+            const int count = m::csk_layer_segments(dir.y, g.rh, g.delta_bottom, g.delta_top, t_end, segments[0],
+                                                    segments[1]);
+            const double phase = m::csk_phase_hg(glm::dot(dir, g.sun), double(s.phase_g));
+            for (int k = 0; k < count && transmittance > 1e-7; ++k) {
+                double t = segments[k].x;
+                const double stop = segments[k].y;
+                while (t < stop && transmittance > 1e-7) {
+                    const double after_skip = skip_empty(dir, t);
+                    if (after_skip > t) {
+                        t = after_skip;
+                        continue;
+                    }
+                    const double dt = std::min(step_m, stop - t);
+                    const dvec3 p = dir * (t + 0.5 * dt);
+                    const double rel_alt = m::csk_relative_altitude(p, g.rh);
+                    const double h = height_fraction(rel_alt);
+                    const double rho = density(p, rel_alt, h);
+                    if (rho > 0.0) {
+                        const double light = light_transmittance(p, rel_alt);
+                        const dvec3 source = m::csk_source_radiance(rho, light, phase, s.sun_intensity, s.ambient);
+                        m::csk_integrate_step(radiance, transmittance, double(s.absorption) * rho, source, dt, true);
+                    }
+                    t += dt;
+                }
+            }
+        }
+        const dvec3 final_color = background * transmittance + radiance;
+        const size_t i = (size_t(y) * width + x) * 4;
+        for (int c = 0; c < 3; ++c) color[i + size_t(c)] = float(final_color[c]);
+        color[i + 3] = 1.0f;
+        if (cloud) {
+            for (int c = 0; c < 3; ++c) cloud[i + size_t(c)] = float(radiance[c]);
+            cloud[i + 3] = float(1.0 - transmittance);
+        }
+    }
+};
+
+thread_local std::string g_last_error;
+
+csk_result fail(csk_result r, const std::string& message) {
+    g_last_error = message;
+    return r;
+}
+
+} // namespace
+} // namespace csk::reference
+
+extern "C" {
+
+CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_frame* frame, uint32_t width,
+                                        uint32_t height, const csk_reference_options* options, float* out_color,
+                                        float* out_cloud) {
+    using namespace csk::reference;
+    g_last_error.clear();
+    if (!settings || !frame || !out_color)
+        return fail(CSK_ERROR_INVALID_ARGUMENT, "settings, frame and out_color must not be NULL");
+    if (width == 0 || height == 0 || width > 16384 || height > 16384)
+        return fail(CSK_ERROR_SIZE_MISMATCH, "image size " + std::to_string(width) + "x" + std::to_string(height) +
+                                                 " is outside 1..16384 per side");
+    csk_reference_options o{};
+    if (options) o = *options;
+    if (o.next) return fail(CSK_ERROR_INVALID_ARGUMENT, "options->next must be NULL");
+    if (o.step_m == 0.0f) o.step_m = 8.0f;
+    if (o.light_step_m == 0.0f) o.light_step_m = 12.0f;
+    if (!(o.step_m >= 0.05f && o.step_m <= 100.0f) || !(o.light_step_m >= 0.05f && o.light_step_m <= 100.0f))
+        return fail(CSK_ERROR_OUT_OF_RANGE, "options step_m and light_step_m must be in 0.05..100 m");
+    if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
+    o.threads = std::min(o.threads, 256u);
+
+    csk::Problem problem;
+    csk_settings effective;
+    csk_result r = csk::validate_settings(settings, &effective, &problem);
+    if (r != CSK_SUCCESS) return fail(r, problem.message);
+    csk::FrameGeometry geometry;
+    r = csk::compute_frame_geometry(*frame, effective, &geometry, &problem);
+    if (r != CSK_SUCCESS) return fail(r, problem.message);
+
+    const auto tables = tables_for(effective.seed, o.threads);
+    const Renderer renderer{effective, geometry, *tables, double(o.step_m), double(o.light_step_m)};
+    parallel_for(int64_t(height), o.threads, [&](int64_t y) {
+        for (uint32_t x = 0; x < width; ++x) renderer.pixel(x, uint32_t(y), width, height, out_color, out_cloud);
+    });
+    return CSK_SUCCESS;
+}
+
+CSK_API const char* csk_reference_last_error(void) {
+    return csk::reference::g_last_error.c_str();
+}
+
+} // extern "C"

@@ -1,0 +1,140 @@
+// The GPU `reference` preset against the CPU reference renderer, over the views the
+// accuracy issue names: below, inside and above the layer, toward and away from the sun,
+// the horizon. lavapipe, validation on.
+//
+// lavapipe note: llvmpipe caps the loop iterations of one shader invocation (view steps
+// and light steps together) at 65535. The reference preset's 10 m steps with 48 light
+// samples exceed that only on rays that run for ~100 km through cloud inside the layer,
+// so the in-layer views look up and down through a cloud rather than along the layer.
+#include "gpu_environment.h"
+
+#include <cloudsky/cloudsky_reference.h>
+
+#include <cmath>
+#include <cstdio>
+
+namespace {
+
+struct View {
+    const char* name;
+    std::array<double, 3> camera;
+    double yaw, pitch;
+};
+
+// A point under a cumulus field of the default weather map (seed 0).
+constexpr double kCloudX = 13376.0, kCloudZ = 49216.0;
+
+const View kViews[] = {
+    {"below, toward the sun", {0.0, 350.0, 0.0}, 35.0, 15.0},
+    {"below, away from the sun", {0.0, 350.0, 0.0}, 215.0, 12.0},
+    {"below, looking up", {0.0, 350.0, 0.0}, 0.0, 20.0},
+    {"inside, looking up", {kCloudX, 2200.0, kCloudZ}, 60.0, 40.0},
+    {"inside, looking down", {kCloudX, 2200.0, kCloudZ}, 60.0, -40.0},
+    {"above, looking down", {0.0, 6000.0, 0.0}, 0.0, -25.0},
+    {"horizon", {0.0, 1000.0, 0.0}, 90.0, 0.0},
+};
+
+struct Errors {
+    double rel_rmse = 0.0, cloud_rel_rmse = 0.0, opacity_max = 0.0, opacity_mean = 0.0;
+};
+
+Errors compare(const std::vector<float>& color, const std::vector<float>& cloud, const std::vector<float>& ref_color,
+               const std::vector<float>& ref_cloud) {
+    Errors e;
+    double num = 0, den = 0, cnum = 0, cden = 0;
+    const size_t pixels = color.size() / 4;
+    for (size_t i = 0; i < pixels; ++i) {
+        for (int c = 0; c < 3; ++c) {
+            num += std::pow(double(color[i * 4 + c]) - ref_color[i * 4 + c], 2.0);
+            den += std::pow(double(ref_color[i * 4 + c]), 2.0);
+            cnum += std::pow(double(cloud[i * 4 + c]) - ref_cloud[i * 4 + c], 2.0);
+            cden += std::pow(double(ref_cloud[i * 4 + c]), 2.0);
+        }
+        const double da = std::fabs(double(cloud[i * 4 + 3]) - ref_cloud[i * 4 + 3]);
+        e.opacity_max = std::max(e.opacity_max, da);
+        e.opacity_mean += da / double(pixels);
+    }
+    e.rel_rmse = std::sqrt(num / den);
+    e.cloud_rel_rmse = cden > 0.0 ? std::sqrt(cnum / cden) : 0.0;
+    return e;
+}
+
+TEST(ReferenceMatch, GpuReferencePresetMatchesTheCpuReference) {
+    gpu::ValidationCheck validation;
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &settings);
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    ASSERT_EQ(session.init(settings, 1, &error), CSK_SUCCESS) << error;
+
+    for (const View& view : kViews) {
+        auto request = gpu::small_request(80, 45);
+        request.camera = view.camera;
+        request.pose.yaw_deg = view.yaw;
+        request.pose.pitch_deg = view.pitch;
+        host::FrameResult gpu_result;
+        ASSERT_EQ(session.render(request, &gpu_result, &error), CSK_SUCCESS) << error;
+
+        std::array<double, 3> camera{};
+        const csk_frame frame = host::describe_frame(request, 0, &camera);
+        std::vector<float> color(gpu_result.color.size()), cloud(gpu_result.cloud.size());
+        ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, nullptr, color.data(),
+                                       cloud.data()),
+                  CSK_SUCCESS)
+            << csk_reference_last_error();
+        const Errors e = compare(gpu_result.color, gpu_result.cloud, color, cloud);
+        std::printf("%-26s rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f mean %.5f\n", view.name, e.rel_rmse,
+                    e.cloud_rel_rmse, e.opacity_max, e.opacity_mean);
+        EXPECT_LT(e.rel_rmse, 0.01) << view.name;
+        EXPECT_LT(e.cloud_rel_rmse, 0.015) << view.name;
+        EXPECT_LT(e.opacity_mean, 0.001) << view.name;
+        // Measured on lavapipe: up to 0.014 at single pixels of distant thin cloud (a
+        // sampling-level residual, unchanged from 5 m to 10 m steps); see docs/accuracy.md.
+        EXPECT_LT(e.opacity_max, 0.02) << view.name;
+    }
+}
+
+TEST(ReferenceMatch, CpuReferenceIsConverged) {
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_HIGH, &settings);
+    auto request = gpu::small_request(48, 27);
+    std::array<double, 3> camera{};
+    const csk_frame frame = host::describe_frame(request, 0, &camera);
+    const size_t n = size_t(request.width) * request.height * 4;
+    std::vector<float> c1(n), a1(n), c2(n), a2(n);
+    csk_reference_options fine{};
+    fine.step_m = 4.0f;
+    fine.light_step_m = 6.0f;
+    ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, nullptr, c1.data(), a1.data()),
+              CSK_SUCCESS);
+    ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, &fine, c2.data(), a2.data()),
+              CSK_SUCCESS);
+    const Errors e = compare(c1, a1, c2, a2);
+    std::printf("default vs half steps: cloud rel_rmse %.5f opacity max %.5f\n", e.cloud_rel_rmse, e.opacity_max);
+    EXPECT_LT(e.cloud_rel_rmse, 0.002);
+    EXPECT_LT(e.opacity_max, 0.002);
+}
+
+TEST(ReferenceMatch, CpuReferenceRefusesWhatTheGpuRefuses) {
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_HIGH, &settings);
+    auto request = gpu::small_request(8, 8);
+    std::array<double, 3> camera{};
+    csk_frame frame = host::describe_frame(request, 0, &camera);
+    std::vector<float> color(8 * 8 * 4, -7.0f);
+    frame.camera_position[1] = std::nan("");
+    EXPECT_EQ(csk_reference_render(&settings, &frame, 8, 8, nullptr, color.data(), nullptr), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_NE(std::string(csk_reference_last_error()).find("camera"), std::string::npos);
+    EXPECT_EQ(color[0], -7.0f) << "nothing written on failure";
+    frame = host::describe_frame(request, 0, &camera);
+    settings.coverage = -1.0f;
+    EXPECT_EQ(csk_reference_render(&settings, &frame, 8, 8, nullptr, color.data(), nullptr), CSK_ERROR_OUT_OF_RANGE);
+    csk_settings_default(CSK_PRESET_HIGH, &settings);
+    EXPECT_EQ(csk_reference_render(&settings, &frame, 0, 8, nullptr, color.data(), nullptr), CSK_ERROR_SIZE_MISMATCH);
+    EXPECT_EQ(csk_reference_render(&settings, &frame, 8, 8, nullptr, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    csk_reference_options bad{};
+    bad.step_m = -1.0f;
+    EXPECT_EQ(csk_reference_render(&settings, &frame, 8, 8, &bad, color.data(), nullptr), CSK_ERROR_OUT_OF_RANGE);
+}
+
+} // namespace
