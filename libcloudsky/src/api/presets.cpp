@@ -72,13 +72,13 @@ bool preset_values(csk_preset preset, csk_settings* out) {
         fill_quality(s, {40.0f, 160.0f, 6, 2.0f, 0.005f, 768, 8, on, on, on});
         break;
     case CSK_PRESET_HIGH:
-        fill_quality(s, {60.0f, 240.0f, 5, 3.0f, 0.01f, 384, 6, on, off, on});
+        fill_quality(s, {60.0f, 240.0f, 5, 3.0f, 0.01f, 384, 6, on, on, on});
         break;
     case CSK_PRESET_MEDIUM:
-        fill_quality(s, {90.0f, 320.0f, 4, 3.0f, 0.02f, 256, 5, on, off, on});
+        fill_quality(s, {90.0f, 320.0f, 4, 3.0f, 0.02f, 256, 5, on, on, on});
         break;
     case CSK_PRESET_LOW:
-        fill_quality(s, {140.0f, 480.0f, 3, 4.0f, 0.04f, 160, 4, on, off, on});
+        fill_quality(s, {140.0f, 480.0f, 3, 4.0f, 0.04f, 160, 4, on, on, on});
         break;
     case CSK_PRESET_PAPER:
         // Section 4: "all cloud examples were rendered using a cloud layer thickness of

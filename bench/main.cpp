@@ -1,0 +1,375 @@
+// cloudsky-bench: frame time against error, per configuration (preset or variant),
+// scenario and resolution. A host of the public API only: it renders through
+// csk_vk_cmd_render like an engine and times each pass with the library's GPU timestamps.
+#include "exr_writer.h"
+#include "metrics.h"
+#include "scenarios.h"
+
+#include "host/cloud_session.h"
+#include "host/headless_vulkan.h"
+
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace {
+
+constexpr int kExitRuntime = 1;
+constexpr int kExitBadArguments = 2;
+
+// The quality fields: what distinguishes a preset from the reference of the same look.
+const char* const kQualityFields[] = {"integrator",         "short_step_m",       "long_step_m",
+                                      "long_short_steps",   "empty_samples_to_long", "step_angle_scale",
+                                      "cheap_sample_first", "min_transmittance",  "max_steps",
+                                      "light_steps",        "light_detail",       "jitter"};
+
+struct Options {
+    std::vector<bench::Configuration> configurations;
+    std::vector<std::pair<uint32_t, uint32_t>> resolutions{{320, 180}};
+    std::vector<const bench::Scenario*> scenarios;
+    std::vector<double> coverage_scales{1.0};
+    uint32_t frames = 20, warmup = 5;
+    std::string json_path, images_dir, device_filter;
+    bool validation = false;
+};
+
+std::vector<std::string> split(const std::string& s, char sep) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, sep))
+        if (!item.empty()) out.push_back(item);
+    return out;
+}
+
+const char* kUsage =
+    "usage: cloudsky-bench [--presets a,b|all] [--variant NAME=PRESET,field=value,...]...\n"
+    "                      [--resolutions WxH,...] [--scenarios a,b|all] [--coverages s1,s2,...]\n"
+    "                      [--frames N] [--warmup N] --json PATH [--images DIR]\n"
+    "                      [--device TEXT] [--validation] [--list-scenarios]\n"
+    "Each configuration x scenario x resolution (x coverage scale) is timed over N frames after\n"
+    "N warm-up frames (GPU timestamps) and compared with the reference preset of the same look.\n";
+
+int bad(const std::string& message) {
+    std::fprintf(stderr, "cloudsky-bench: %s\n", message.c_str());
+    return kExitBadArguments;
+}
+
+int parse(int argc, char** argv, Options* o) {
+    std::vector<std::string> presets = {"high"};
+    std::vector<std::string> variants;
+    std::string scenarios = "all";
+    for (int i = 1; i < argc; ++i) {
+        const std::string a = argv[i];
+        const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
+        auto whole = [&](const char* text, uint32_t lo, uint32_t hi, uint32_t* out) {
+            char* end = nullptr;
+            const long n = text ? std::strtol(text, &end, 10) : -1;
+            if (!text || *end || n < long(lo) || n > long(hi)) return false;
+            *out = uint32_t(n);
+            return true;
+        };
+        if (a == "--help") {
+            std::fputs(kUsage, stdout);
+            std::exit(0);
+        } else if (a == "--list-scenarios") {
+            for (const auto& s : bench::all_scenarios()) std::printf("%s\t%s\n", s.name.c_str(), s.description.c_str());
+            std::exit(0);
+        } else if (a == "--validation") {
+            o->validation = true;
+            continue;
+        } else if (!v) {
+            return bad(a + " needs a value (see --help)");
+        } else if (a == "--presets") {
+            presets = std::string(v) == "all" ? std::vector<std::string>{"reference", "ultra", "high", "medium", "low", "paper"}
+                                              : split(v, ',');
+        } else if (a == "--variant") {
+            variants.push_back(v);
+        } else if (a == "--scenarios") {
+            scenarios = v;
+        } else if (a == "--resolutions") {
+            o->resolutions.clear();
+            for (const auto& r : split(v, ',')) {
+                uint32_t w = 0, h = 0;
+                const size_t x = r.find('x');
+                if (x == std::string::npos || !whole(r.substr(0, x).c_str(), 1, 16384, &w) ||
+                    !whole(r.substr(x + 1).c_str(), 1, 16384, &h))
+                    return bad("--resolutions: '" + r + "' is not WxH with 1..16384");
+                o->resolutions.emplace_back(w, h);
+            }
+        } else if (a == "--coverages") {
+            o->coverage_scales.clear();
+            for (const auto& c : split(v, ',')) {
+                char* end = nullptr;
+                const double s = std::strtod(c.c_str(), &end);
+                if (*end || !(s >= 0.0 && s <= 4.0)) return bad("--coverages: '" + c + "' is not a scale in 0..4");
+                o->coverage_scales.push_back(s);
+            }
+        } else if (a == "--frames") {
+            if (!whole(v, 1, 100000, &o->frames)) return bad("--frames needs 1..100000");
+        } else if (a == "--warmup") {
+            if (!whole(v, 0, 100000, &o->warmup)) return bad("--warmup needs 0..100000");
+        } else if (a == "--json") {
+            o->json_path = v;
+        } else if (a == "--images") {
+            o->images_dir = v;
+        } else if (a == "--device") {
+            o->device_filter = v;
+        } else {
+            return bad("unknown argument '" + a + "' (see --help)");
+        }
+        ++i;
+    }
+    if (o->json_path.empty()) return bad("--json PATH is required");
+    std::string error;
+    for (const auto& p : presets) {
+        bench::Configuration c;
+        if (!bench::parse_configuration(p, &c, &error)) return bad("--presets: " + error);
+        o->configurations.push_back(c);
+    }
+    for (const auto& p : variants) {
+        bench::Configuration c;
+        if (!bench::parse_configuration(p, &c, &error)) return bad("--variant: " + error);
+        o->configurations.push_back(c);
+    }
+    for (const auto& name : scenarios == "all" ? std::vector<std::string>{} : split(scenarios, ',')) {
+        const bench::Scenario* found = nullptr;
+        for (const auto& s : bench::all_scenarios())
+            if (s.name == name) found = &s;
+        if (!found) return bad("--scenarios: no scenario '" + name + "' (see --list-scenarios)");
+        o->scenarios.push_back(found);
+    }
+    if (scenarios == "all")
+        for (const auto& s : bench::all_scenarios()) o->scenarios.push_back(&s);
+    return 0;
+}
+
+// The reference preset's quality with the look and world of `s`.
+csk_settings reference_of(const csk_settings& s) {
+    csk_settings reference{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &reference);
+    csk_settings out = s;
+    for (const char* field : kQualityFields) {
+        uint32_t index;
+        double value;
+        csk_param_find(field, &index);
+        csk_param_get(&reference, index, &value);
+        csk_param_set(&out, index, value);
+    }
+    out.preset = CSK_PRESET_REFERENCE;
+    return out;
+}
+
+std::string settings_key(const csk_settings& s) {
+    std::string key;
+    for (uint32_t i = 0; i < csk_param_count(); ++i) {
+        double v;
+        csk_param_get(&s, i, &v);
+        key += std::to_string(v) + ",";
+    }
+    return key;
+}
+
+host::FrameRequest request_for(const bench::Scenario& scenario, uint32_t width, uint32_t height) {
+    host::FrameRequest r;
+    r.width = width;
+    r.height = height;
+    r.camera = scenario.camera;
+    r.velocity = scenario.velocity;
+    r.pose = scenario.pose;
+    r.sun_azimuth_deg = scenario.sun_azimuth_deg;
+    r.sun_elevation_deg = scenario.sun_elevation_deg;
+    return r;
+}
+
+std::string iso_time() {
+    char buffer[32];
+    const std::time_t now = std::time(nullptr);
+    std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    return buffer;
+}
+
+bool save_images(const std::string& path, const host::FrameResult& r, std::string* error) {
+    std::vector<bench::ExrChannel> channels = {
+        {"R", r.color.data() + 0, 4},       {"G", r.color.data() + 1, 4},       {"B", r.color.data() + 2, 4},
+        {"cloud.R", r.cloud.data() + 0, 4}, {"cloud.G", r.cloud.data() + 1, 4}, {"cloud.B", r.cloud.data() + 2, 4},
+        {"cloud.A", r.cloud.data() + 3, 4}, {"Z", r.depth.data(), 1}};
+    return bench::write_exr_float(path, int(r.width), int(r.height), channels, error);
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    Options options;
+    if (int status = parse(argc, argv, &options)) return status;
+
+    host::VulkanOptions vulkan_options;
+    vulkan_options.validation = options.validation;
+    vulkan_options.device_filter = options.device_filter;
+    host::HeadlessVulkan vulkan;
+    std::string error;
+    if (!vulkan.init(vulkan_options, &error)) {
+        std::fprintf(stderr, "cloudsky-bench: Vulkan setup failed: %s\n", error.c_str());
+        return kExitRuntime;
+    }
+    const std::string device = vulkan.properties().deviceName;
+    const std::string driver = vulkan.driver_description();
+    if (!options.images_dir.empty()) std::filesystem::create_directories(options.images_dir);
+
+    csk_settings initial{};
+    csk_settings_default(CSK_PRESET_HIGH, &initial);
+    host::CloudSession session(vulkan);
+    if (session.init(initial, 2, &error) != CSK_SUCCESS) {
+        std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+        return kExitRuntime;
+    }
+
+    const size_t total = options.resolutions.size() * options.scenarios.size() * options.coverage_scales.size() *
+                         options.configurations.size();
+    const bool tty = isatty(STDERR_FILENO);
+    std::fprintf(stderr, "cloudsky-bench on %s (%s): %zu runs of %u frames after %u warm-up\n", device.c_str(),
+                 driver.c_str(), total, options.frames, options.warmup);
+    const auto start = std::chrono::steady_clock::now();
+    size_t done = 0;
+
+    nlohmann::json rows = nlohmann::json::array();
+    std::map<std::string, host::FrameResult> references;
+    for (const auto& [width, height] : options.resolutions) {
+        for (const bench::Scenario* scenario : options.scenarios) {
+            for (double coverage_scale : options.coverage_scales) {
+                for (const auto& configuration : options.configurations) {
+                    csk_settings settings{};
+                    if (!bench::make_settings(configuration, *scenario, coverage_scale, &settings, &error)) {
+                        std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+                        return kExitBadArguments;
+                    }
+                    host::FrameRequest request = request_for(*scenario, width, height);
+
+                    // The reference: the last timed frame's camera and time, reference quality.
+                    const csk_settings ref_settings = reference_of(settings);
+                    const std::string ref_key = scenario->name + "/" + std::to_string(width) + "x" +
+                                                std::to_string(height) + "/" + settings_key(ref_settings);
+                    if (!references.count(ref_key)) {
+                        host::FrameRequest ref_request = request;
+                        const double last_t = double(options.frames - 1) / request.fps;
+                        for (int i = 0; i < 3; ++i) ref_request.camera[size_t(i)] += request.velocity[size_t(i)] * last_t;
+                        ref_request.time_s = last_t;
+                        ref_request.velocity = {0.0, 0.0, 0.0};
+                        host::FrameResult ref;
+                        if (csk_set_settings(session.context(), &ref_settings) != CSK_SUCCESS ||
+                            session.render(ref_request, &ref, &error) != CSK_SUCCESS) {
+                            std::fprintf(stderr, "cloudsky-bench: reference render failed: %s\n", error.c_str());
+                            return kExitRuntime;
+                        }
+                        references[ref_key] = std::move(ref);
+                    }
+                    const host::FrameResult& reference = references[ref_key];
+
+                    if (csk_set_settings(session.context(), &settings) != CSK_SUCCESS) {
+                        std::fprintf(stderr, "cloudsky-bench: settings refused\n");
+                        return kExitRuntime;
+                    }
+                    host::FrameResult result;
+                    if (options.warmup > 0) {
+                        host::FrameRequest warm = request;
+                        warm.frames = options.warmup;
+                        warm.read_back = false;
+                        if (session.render(warm, &result, &error) != CSK_SUCCESS) {
+                            std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+                            return kExitRuntime;
+                        }
+                    }
+                    request.frames = options.frames;
+                    if (session.render(request, &result, &error) != CSK_SUCCESS) {
+                        std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+                        return kExitRuntime;
+                    }
+                    const bench::ImageError e =
+                        bench::compare_images(result.color, result.cloud, reference.color, reference.cloud);
+                    csk_memory_usage memory{};
+                    csk_get_memory_usage(session.context(), &memory);
+
+                    nlohmann::json passes = nlohmann::json::object();
+                    for (const auto& [name, stats] : result.passes)
+                        passes[name] = {{"median", bench::median(stats.gpu_ms)},
+                                        {"p95", bench::percentile(stats.gpu_ms, 95.0)},
+                                        {"frames", stats.gpu_ms.size()}};
+                    nlohmann::json row = {
+                        {"preset", configuration.name},
+                        {"base_preset", csk_preset_name(configuration.preset)},
+                        {"scenario", scenario->name},
+                        {"width", width},
+                        {"height", height},
+                        {"device", device},
+                        {"driver", driver},
+                        {"coverage_scale", coverage_scale},
+                        {"coverage", settings.coverage},
+                        {"frames_timed", result.frame_gpu_ms.size()},
+                        {"gpu_ms_median", bench::median(result.frame_gpu_ms)},
+                        {"gpu_ms_p95", bench::percentile(result.frame_gpu_ms, 95.0)},
+                        {"passes", passes},
+                        {"error",
+                         {{"rel_rmse", e.rel_rmse},
+                          {"cloud_rel_rmse", e.cloud_rel_rmse},
+                          {"opacity_max", e.opacity_max},
+                          {"opacity_mean", e.opacity_mean}}},
+                        {"memory_gpu_bytes", memory.gpu_bytes},
+                    };
+                    nlohmann::json overrides = nlohmann::json::object();
+                    for (const auto& [field, value] : configuration.overrides) overrides[field] = value;
+                    row["overrides"] = overrides;
+                    if (!options.images_dir.empty()) {
+                        const std::string stem = options.images_dir + "/" + scenario->name + "_" +
+                                                 std::to_string(width) + "x" + std::to_string(height) + "_c" +
+                                                 std::to_string(int(std::lround(coverage_scale * 100)));
+                        const std::string test_path = stem + "_" + configuration.name + ".exr";
+                        const std::string ref_path = stem + "_reference-of-" + configuration.name + ".exr";
+                        if (!save_images(test_path, result, &error) || !save_images(ref_path, reference, &error)) {
+                            std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+                            return kExitRuntime;
+                        }
+                        row["images"] = {{"test", test_path}, {"reference", ref_path}};
+                    }
+                    rows.push_back(row);
+
+                    ++done;
+                    const double elapsed =
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                    const double eta = elapsed / double(done) * double(total - done);
+                    std::fprintf(stderr, "%s[%3zu/%zu] %-20s %-22s %5ux%-5u %9.3f ms  err %6.2f%%  eta %4.0f s%s",
+                                 tty ? "\r" : "", done, total, scenario->name.c_str(), configuration.name.c_str(),
+                                 width, height, double(row["gpu_ms_median"]), 100.0 * e.rel_rmse, eta,
+                                 tty ? "   " : "\n");
+                }
+            }
+        }
+    }
+    if (tty) std::fputc('\n', stderr);
+
+    nlohmann::json document = {{"schema", "cloudsky-bench/1"},
+                               {"generated", iso_time()},
+                               {"device", device},
+                               {"driver", driver},
+                               {"frames", options.frames},
+                               {"warmup", options.warmup},
+                               {"timing", "GPU timestamps around each pass; median and p95 over the timed frames"},
+                               {"rows", rows}};
+    std::ofstream file(options.json_path);
+    file << document.dump(1) << "\n";
+    if (!file) {
+        std::fprintf(stderr, "cloudsky-bench: cannot write %s\n", options.json_path.c_str());
+        return kExitRuntime;
+    }
+    std::fprintf(stderr, "wrote %s (%zu rows)\n", options.json_path.c_str(), rows.size());
+    return 0;
+}
