@@ -243,9 +243,25 @@ int main(int argc, char** argv) {
     size_t done = 0;
 
     nlohmann::json rows = nlohmann::json::array();
+    // Rewritten after every row, so that an interrupted run keeps what it measured.
+    auto write_document = [&]() {
+        nlohmann::json document = {{"schema", "cloudsky-bench/1"},
+                                   {"generated", iso_time()},
+                                   {"device", device},
+                                   {"driver", driver},
+                                   {"frames", options.frames},
+                                   {"warmup", options.warmup},
+                                   {"timing", "GPU timestamps around each pass; median and p95 over the timed frames"},
+                                   {"complete", rows.size() == total},
+                                   {"rows", rows}};
+        std::ofstream file(options.json_path);
+        file << document.dump(1) << "\n";
+        return bool(file);
+    };
     std::map<std::string, host::FrameResult> references;
     for (const auto& [width, height] : options.resolutions) {
         for (const bench::Scenario* scenario : options.scenarios) {
+            references.clear(); // only this scenario and resolution use them
             for (double coverage_scale : options.coverage_scales) {
                 for (const auto& configuration : options.configurations) {
                     csk_settings settings{};
@@ -341,6 +357,10 @@ int main(int argc, char** argv) {
                         row["images"] = {{"test", test_path}, {"reference", ref_path}};
                     }
                     rows.push_back(row);
+                    if (!write_document()) {
+                        std::fprintf(stderr, "cloudsky-bench: cannot write %s\n", options.json_path.c_str());
+                        return kExitRuntime;
+                    }
 
                     ++done;
                     const double elapsed =
@@ -356,20 +376,6 @@ int main(int argc, char** argv) {
     }
     if (tty) std::fputc('\n', stderr);
 
-    nlohmann::json document = {{"schema", "cloudsky-bench/1"},
-                               {"generated", iso_time()},
-                               {"device", device},
-                               {"driver", driver},
-                               {"frames", options.frames},
-                               {"warmup", options.warmup},
-                               {"timing", "GPU timestamps around each pass; median and p95 over the timed frames"},
-                               {"rows", rows}};
-    std::ofstream file(options.json_path);
-    file << document.dump(1) << "\n";
-    if (!file) {
-        std::fprintf(stderr, "cloudsky-bench: cannot write %s\n", options.json_path.c_str());
-        return kExitRuntime;
-    }
     std::fprintf(stderr, "wrote %s (%zu rows)\n", options.json_path.c_str(), rows.size());
     return 0;
 }

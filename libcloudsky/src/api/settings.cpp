@@ -102,7 +102,10 @@ csk_result validate_settings(const csk_settings* in, csk_settings* effective, Pr
         if (!std::isfinite(v))
             return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_NOT_FINITE,
                         "settings.%s is not finite (%g)", p.name, v);
-        if (v < p.min_value || v > p.max_value) {
+        // Float fields compare with their limits rounded to float, as the host stores them.
+        const double lo = p.type == FieldType::Float ? double(float(p.min_value)) : p.min_value;
+        const double hi = p.type == FieldType::Float ? double(float(p.max_value)) : p.max_value;
+        if (v < lo || v > hi) {
             csk_log_id id = p.type == FieldType::Enum ? CSK_LOG_ID_UNKNOWN_ENUM_VALUE
                                                       : CSK_LOG_ID_SETTING_OUT_OF_RANGE;
             return fail(CSK_ERROR_OUT_OF_RANGE, id, "settings.%s is %g, valid range is %g..%g %s",

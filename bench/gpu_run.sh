@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
+# carried (scripts/package-device.sh). Writes everything to $OUT.
+#   bench/gpu_run.sh [bench|tests|demo ...]   (default: all three)
+set -uo pipefail
+source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
+cat "$OUT/nvidia-smi.txt"
+export LD_LIBRARY_PATH="$PWD/.devbin/lib"
+export VK_LAYER_PATH="$PWD/.devbin/layers"
+B=.devbin
+steps=("$@")
+[ ${#steps[@]} -eq 0 ] && steps=(tests demo bench)
+status=0
+for step in "${steps[@]}"; do
+  case "$step" in
+    tests)  # GPU reference vs CPU reference on this card, validation layer on
+      $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Render.*:Harness.*' > "$OUT/gpu_tests.log" 2>&1 || status=1
+      grep -E "rel_rmse|OK|FAILED|GPU tests on" "$OUT/gpu_tests.log" ;;
+    demo)
+      $B/cloudsky-sim --headless --frames 30 --out "$OUT/demo_gpu.png" --stats "$OUT/demo_gpu.json" || status=1 ;;
+    bench)
+      $B/cloudsky-bench --presets ultra,high,medium,low,paper \
+        --resolutions 1280x720,1920x1080,2560x1440,3840x2160 --scenarios all \
+        --frames 40 --warmup 10 --json "$OUT/bench_gpu.json" 2> "$OUT/bench_gpu.log" || status=1
+      tail -3 "$OUT/bench_gpu.log" ;;
+  esac
+done
+exit $status
