@@ -62,6 +62,7 @@ class Entry:
     source: Path
     index: int
     warmup: int
+    complete: bool
 
     @property
     def resolution(self):
@@ -115,7 +116,13 @@ def load_document(path):
     for name in REQUIRED_DOCUMENT_FIELDS:
         if name not in document:
             raise ReportError(f"{path}: missing top-level field '{name}'")
-    entries = [Entry(row, path, i, document["warmup"]) for i, row in enumerate(document["rows"])]
+    if not isinstance(document["rows"], list):
+        raise ReportError(f"{path}: 'rows' is not a list")
+    complete = document.get("complete", True)
+    if not complete:
+        print(f"report.py: {path}: the run was interrupted (\"complete\": false); reporting its "
+              f"{len(document['rows'])} rows", file=sys.stderr)
+    entries = [Entry(row, path, i, document["warmup"], complete) for i, row in enumerate(document["rows"])]
     for entry in entries:
         validate_row(entry)
     return document, entries
@@ -174,8 +181,9 @@ def add_flip(entries):
         raise ReportError(f"--flip needs the Python package '{missing.name}' "
                           "(pip install -r bench/requirements.txt)", status=1) from None
     with_images = [e for e in entries if "images" in e.row]
-    if not with_images:
-        print("report.py: --flip: no row has images (run cloudsky-bench with --images DIR)", file=sys.stderr)
+    if len(with_images) < len(entries):
+        print(f"report.py: --flip: {len(entries) - len(with_images)} of {len(entries)} rows have no images "
+              "and get no FLIP (run cloudsky-bench with --images DIR)", file=sys.stderr)
     for entry in with_images:
         test = tone_map_srgb(read_exr_rgb(OpenEXR, resolve_image(entry, "test")))
         reference = tone_map_srgb(read_exr_rgb(OpenEXR, resolve_image(entry, "reference")))
@@ -264,6 +272,7 @@ def preset_summary(entries):
             continue
         summary[preset] = {
             "cells": len(members),
+            "scenarios": ordered_unique(e.row["scenario"] for e in members),
             "ms": mean_field(members, "gpu_ms_median"),
             "p95": mean_field(members, "gpu_ms_p95"),
             "rel_rmse": mean_field(members, "error.rel_rmse"),
@@ -306,8 +315,10 @@ def device_header(device, driver, entries):
     """The line naming device, driver, frames, warm-up and the timing method."""
     frames = ", ".join(str(n) for n in sorted({e.row["frames_timed"] for e in entries}))
     warmup = ", ".join(str(n) for n in sorted({e.warmup for e in entries}))
-    return (f"**{device}**, driver {driver}; {frames} timed frames after {warmup} warm-up frames; "
-            f"timed with GPU timestamps, median and p95 over {frames} frames.")
+    incomplete = sorted({str(e.source) for e in entries if not e.complete})
+    note = f" Incomplete run (interrupted): {', '.join(incomplete)}." if incomplete else ""
+    return (f"Device **{device}**, driver {driver}, warm-up frames: {warmup}; "
+            f"timed with GPU timestamps, median and p95 over {frames} frames.{note}")
 
 
 def results_section(entries):
@@ -335,16 +346,18 @@ def results_section(entries):
 def summary_section(summary, dropped, dominators):
     """The per-preset means and the Pareto set of one (device, resolution)."""
     if not summary:
-        return "No rows to summarise."
+        return "No scenario was measured with every preset; nothing to average."
     has_flip = any(s["flip_mean"] is not None for s in summary.values())
-    header = ["preset", "rows", "GPU ms median", "p95", "rel RMSE (%)", "cloud rel RMSE (%)",
+    header = ["preset", "rows averaged", "GPU ms median", "p95", "rel RMSE (%)", "cloud rel RMSE (%)",
               "max opacity error"] + (["FLIP mean"] if has_flip else []) + ["Pareto"]
     rows = [[p, str(s["cells"]), fmt(s["ms"], ".4g"), fmt(s["p95"], ".4g"), pct(s["rel_rmse"]),
              pct(s["cloud_rel_rmse"]), fmt(s["opacity_max"], ".3f")]
             + ([fmt(s["flip_mean"], ".4f")] if has_flip else []) + ["yes" if not dominators[p] else ""]
             for p, s in summary.items()]
+    scenarios = ", ".join(ordered_unique(name for s in summary.values() for name in s["scenarios"]))
     excluded = ", ".join(sorted(EXCLUDED_FROM_MEANS))
-    lines = [f"Mean over scenarios and coverage scales, without {excluded}:", "", markdown_table(header, rows), ""]
+    lines = [f"Means per preset over the scenarios {scenarios}, all coverage scales "
+             f"({excluded} is averaged only when it is the only scenario):", "", markdown_table(header, rows), ""]
     if dropped:
         lines += [f"({dropped} scenario/coverage cells left out because not every preset has them.)", ""]
     front = [p for p, d in dominators.items() if not d]
@@ -358,9 +371,9 @@ def summary_section(summary, dropped, dominators):
 # --------------------------------------------------------------------------- plots
 
 
-def positive(points, what, title):
-    """Keep points whose x and y are > 0 (log axes); warn about the others."""
-    kept = [p for p in points if p[0] > 0 and p[1] > 0]
+def drop_nonpositive(points, log_axes, what, title):
+    """Keep points whose coordinates on the log axes (indices into each point) are > 0; warn about the rest."""
+    kept = [p for p in points if all(p[i] > 0 for i in log_axes)]
     if len(kept) < len(points):
         print(f"report.py: {title}: {len(points) - len(kept)} {what} with a value <= 0 left off the log axes",
               file=sys.stderr)
@@ -377,7 +390,8 @@ def save(fig, path):
 def plot_pareto(summary, dominators, device, resolution, path):
     """GPU time (log) against rel RMSE, one labelled point per preset, the front as a line."""
     title = f"{device}, {resolution[0]}x{resolution[1]}"
-    points = positive([(s["ms"], 100.0 * s["rel_rmse"], p) for p, s in summary.items()], "presets", title)
+    points = drop_nonpositive([(s["ms"], 100.0 * s["rel_rmse"], p) for p, s in summary.items()], (0,),
+                              "presets", title)
     if not points:
         return False
     fig, ax = plt.subplots(figsize=(7, 5))
@@ -407,8 +421,7 @@ def plot_lines(series, xlabel, title, path, log_x):
     fig, ax = plt.subplots(figsize=(7, 5))
     drawn = 0
     for preset, points in series.items():
-        points = sorted(positive(points, "points", f"{title} / {preset}") if log_x else
-                        [p for p in points if p[1] > 0])
+        points = sorted(drop_nonpositive(points, (0, 1) if log_x else (1,), "points", f"{title} / {preset}"))
         if points:
             ax.plot([p[0] for p in points], [p[1] for p in points], marker="o", label=preset)
             drawn += 1

@@ -1,0 +1,134 @@
+// Soak (CTest label `stress`): thousands of frames at a tiny resolution with a random walk
+// of the camera, the sun and the settings (every field; a few change every frame). No NaN,
+// no growth of host memory or of the library's GPU memory, no validation message.
+// CSK_SOAK_FRAMES overrides the frame count (the CI run uses the default).
+#include "../gpu/gpu_environment.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <string>
+
+namespace {
+
+// Resident set size of this process, in KiB (Linux).
+long resident_kib() {
+    std::ifstream statm("/proc/self/statm");
+    long pages_total = 0, pages_resident = 0;
+    statm >> pages_total >> pages_resident;
+    return pages_resident * 4;
+}
+
+// A random value for a settings field, inside its range but kept cheap to render on a CPU:
+// step lengths of at least 5 m, at most 600 steps and 32 light samples per ray.
+double random_value(const csk_param_info& info, std::mt19937& rng) {
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const std::string name = info.name;
+    if (info.kind == CSK_PARAM_KIND_ENUM) {
+        std::uniform_int_distribution<int> pick(0, int(info.max_value));
+        return pick(rng);
+    }
+    double lo = info.min_value, hi = info.max_value;
+    if (name == "short_step_m" || name == "long_step_m") lo = 5.0;
+    if (name == "max_steps") hi = 600.0;
+    if (name == "light_steps") hi = 32.0;
+    if (name == "layer_bottom_m") hi = 8000.0;
+    if (name == "layer_top_m") {
+        lo = 1.0;
+        hi = 12000.0;
+    }
+    if (name == "max_distance_m") hi = 200000.0;
+    if (name == "planet_radius_m" || name == "world_period_m" || name == "absorption" || name == "sun_intensity" ||
+        name == "ambient" || name == "detail_noise_tiles" || name == "base_noise_tiles" ||
+        name == "empty_samples_to_long" || name == "min_transmittance") {
+        // Log-uniform across the range (0 stays possible where it is valid).
+        const double l0 = std::log(std::max(lo, 1e-6)), l1 = std::log(hi);
+        double v = std::exp(l0 + (l1 - l0) * unit(rng));
+        if (lo == 0.0 && unit(rng) < 0.1) v = 0.0;
+        return info.kind == CSK_PARAM_KIND_UINT ? std::round(v) : v;
+    }
+    const double v = lo + (hi - lo) * unit(rng);
+    return info.kind == CSK_PARAM_KIND_UINT ? std::round(v) : v;
+}
+
+TEST(Soak, RandomWalkOfCameraSunAndSettings) {
+    uint32_t frames = 2000;
+    if (const char* env = std::getenv("CSK_SOAK_FRAMES")) frames = uint32_t(std::strtoul(env, nullptr, 10));
+    gpu::ValidationCheck validation;
+    host::CloudSession session(gpu::vulkan());
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_LOW, &settings);
+    std::string error;
+    ASSERT_EQ(session.init(settings, 3, &error), CSK_SUCCESS) << error;
+
+    std::mt19937 rng(20261213);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    std::normal_distribution<double> step(0.0, 1.0);
+    host::FrameRequest request = gpu::small_request(12, 8);
+    request.camera = {0.0, 2000.0, 0.0};
+    const uint32_t seed_field_changes_every = 500; // a new seed regenerates the noise (seconds on a CPU)
+    uint32_t seed_index = 0;
+    csk_param_find("seed", &seed_index);
+
+    long rss_after_warmup = 0;
+    csk_memory_usage memory_after_warmup{};
+    size_t non_finite = 0, refused = 0;
+    for (uint32_t frame = 0; frame < frames; ++frame) {
+        // Camera: a random walk in position (metres) and angles, with occasional jumps far away.
+        for (int i = 0; i < 3; ++i) request.camera[size_t(i)] += step(rng) * (i == 1 ? 200.0 : 2000.0);
+        if (unit(rng) < 0.01) request.camera = {step(rng) * 1e9, std::fabs(step(rng)) * 1e5, step(rng) * 1e9};
+        request.camera[1] = std::clamp(request.camera[1], -1000.0, 2e5);
+        request.pose.yaw_deg += step(rng) * 20.0;
+        request.pose.pitch_deg = std::clamp(request.pose.pitch_deg + step(rng) * 10.0, -90.0, 90.0);
+        request.pose.fov_y_deg = std::clamp(request.pose.fov_y_deg + step(rng) * 5.0, 1.0, 170.0);
+        request.sun_azimuth_deg += step(rng) * 10.0;
+        request.sun_elevation_deg = std::clamp(request.sun_elevation_deg + step(rng) * 5.0, -90.0, 90.0);
+        request.time_s += unit(rng) < 0.01 ? 1e7 * unit(rng) : 1.0 / 60.0;
+
+        // Settings: a few random fields every frame; the seed only every so often.
+        csk_settings next = settings;
+        const int changes = 1 + int(unit(rng) * 4);
+        for (int c = 0; c < changes; ++c) {
+            uint32_t index = uint32_t(unit(rng) * csk_param_count()) % csk_param_count();
+            if (index == seed_index && frame % seed_field_changes_every != 0) continue;
+            csk_param_info info{};
+            csk_param_get_info(index, &info);
+            csk_param_set(&next, index, random_value(info, rng));
+        }
+        if (frame % seed_field_changes_every == 0) csk_param_set(&next, seed_index, double(rng() % 1000));
+        if (csk_set_settings(session.context(), &next) == CSK_SUCCESS) {
+            settings = next;
+        } else {
+            ++refused; // an inconsistent combination (e.g. top below bottom): refused, nothing changes
+        }
+
+        host::FrameResult r;
+        ASSERT_EQ(session.render(request, &r, &error), CSK_SUCCESS) << "frame " << frame << ": " << error;
+        for (float v : r.color) non_finite += !std::isfinite(v) || v < 0.0f;
+        for (float v : r.cloud) non_finite += !std::isfinite(v) || v < 0.0f;
+        ASSERT_EQ(non_finite, 0u) << "frame " << frame;
+
+        // The library's memory is fixed after the first frames; the process's resident set
+        // also holds the driver's compiled pipeline variants, which settle later.
+        if (frame == 200) csk_get_memory_usage(session.context(), &memory_after_warmup);
+        if (frame == frames / 2) rss_after_warmup = resident_kib();
+    }
+    csk_memory_usage memory{};
+    csk_get_memory_usage(session.context(), &memory);
+    const long rss = resident_kib();
+    std::printf("soak: %u frames, %zu refused setting changes, RSS %ld -> %ld KiB, library GPU %llu -> %llu bytes, "
+                "host %llu -> %llu bytes\n",
+                frames, refused, rss_after_warmup, rss, (unsigned long long)memory_after_warmup.gpu_bytes,
+                (unsigned long long)memory.gpu_bytes, (unsigned long long)memory_after_warmup.host_bytes,
+                (unsigned long long)memory.host_bytes);
+    if (frames > 200) {
+        EXPECT_EQ(memory.gpu_bytes, memory_after_warmup.gpu_bytes) << "the library's GPU memory must not grow";
+        EXPECT_EQ(memory.host_bytes, memory_after_warmup.host_bytes) << "the library's host memory must not grow";
+        // Per-frame leaks would grow the second half of the soak: allow 16 MiB of settling.
+        EXPECT_LT(rss - rss_after_warmup, 16 * 1024) << "resident memory grew";
+    }
+}
+
+} // namespace

@@ -1,0 +1,144 @@
+// Numerical stress matrix (CTest label `stress`): extreme views, suns, media and sizes.
+// Every output must be finite and non-negative, and the cloud radiance within what the sun
+// and the ambient light can supply. Adding a case is one line in kCases.
+#include "../gpu/gpu_environment.h"
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Case {
+    const char* name;
+    std::array<double, 3> camera;
+    double yaw, pitch;
+    double sun_azimuth, sun_elevation;
+    std::vector<std::pair<const char*, double>> settings; // fields set on top of `high`
+    uint32_t width = 24, height = 14;
+    double time_s = 0.0;
+};
+
+const double kLayerBottom = 1500.0, kLayerTop = 4000.0;
+
+const std::vector<Case> kCases = {
+    {"straight up", {0, 300, 0}, 0, 90, 35, 25, {}},
+    {"straight down from above", {0, 6000, 0}, 0, -90, 35, 25, {}},
+    {"straight down from below", {0, 300, 0}, 0, -90, 35, 25, {}},
+    {"grazing the layer top", {0, kLayerTop, 0}, 20, 0, 35, 25, {}},
+    {"grazing the layer bottom", {0, kLayerBottom, 0}, 20, 0, 35, 25, {}},
+    {"just above the top, grazing", {0, kLayerTop + 0.01, 0}, 20, -0.001, 35, 25, {}},
+    {"inside the layer", {13376, 2200, 49216}, 60, 5, 35, 25, {}},
+    {"far above (50 km)", {0, 50000, 0}, 0, -30, 35, 25, {}},
+    {"1e8 m up", {0, 1e8, 0}, 0, -89, 35, 25, {}},
+    {"1e8 m out horizontally", {1e8, 350, -1e8}, 0, 10, 35, 25, {}},
+    {"1e13 m out horizontally", {1e13, 2500, 1e13}, 0, 5, 35, 25, {}},
+    {"sun at the zenith", {0, 350, 0}, 0, 20, 0, 90, {}},
+    {"sun at the horizon", {0, 350, 0}, 0, 10, 0, 0, {}},
+    {"sun below the horizon", {0, 350, 0}, 0, 10, 0, -10, {}},
+    {"sun at the nadir", {0, 6000, 0}, 0, -20, 0, -90, {}},
+    {"no absorption", {0, 350, 0}, 0, 15, 35, 25, {{"absorption", 0.0}}},
+    {"tiny absorption", {0, 350, 0}, 0, 15, 35, 25, {{"absorption", 1e-6}}},
+    {"absorption 1e4", {13376, 2200, 49216}, 60, 5, 35, 25, {{"absorption", 1e4}}},
+    {"absorption 1e4, paper integrator", {0, 350, 0}, 0, 15, 35, 25, {{"absorption", 1e4}, {"integrator", CSK_INTEGRATOR_PAPER}}},
+    {"coverage 0", {0, 350, 0}, 0, 15, 35, 25, {{"coverage", 0.0}}},
+    {"coverage 1", {0, 350, 0}, 0, 15, 35, 25, {{"coverage", 1.0}}},
+    {"coverage 4", {0, 350, 0}, 0, 15, 35, 25, {{"coverage", 4.0}}},
+    {"phase g +0.999", {0, 350, 0}, 35, 20, 35, 25, {{"phase_g", 0.999}}},
+    {"phase g -0.999", {0, 350, 0}, 215, 20, 35, 25, {{"phase_g", -0.999}}},
+    {"layer 1 m thick", {0, 350, 0}, 0, 15, 35, 25, {{"layer_bottom_m", 2000.0}, {"layer_top_m", 2001.0}}},
+    {"layer 1 m thick, camera inside", {0, 2000.5, 0}, 0, 0, 35, 25, {{"layer_bottom_m", 2000.0}, {"layer_top_m", 2001.0}}},
+    {"layer at the ground", {0, 100, 0}, 0, 0, 35, 25, {{"layer_bottom_m", 0.0}, {"layer_top_m", 500.0}}},
+    {"huge time with fast wind", {0, 350, 0}, 0, 15, 35, 25, {{"wind_speed_mps", 1000.0}}, 24, 14, 1e7},
+    {"flat planet", {0, 350, 0}, 0, 2, 35, 25, {{"planet_radius_m", 1e12}}},
+    {"tiny planet", {0, 350, 0}, 0, -5, 35, 25, {{"planet_radius_m", 1e4}}},
+    {"camera below the ground", {0, -500, 0}, 0, 10, 35, 25, {}},
+    {"ambient 0, sun 0 (black)", {0, 350, 0}, 0, 15, 35, 25, {{"ambient", 0.0}, {"sun_intensity", 0.0}}},
+    {"extreme sun and ambient", {0, 350, 0}, 0, 15, 35, 25, {{"ambient", 1e4}, {"sun_intensity", 1e5}}},
+    {"tiny steps", {0, 350, 0}, 0, 30, 35, 25, {{"short_step_m", 0.1}, {"long_step_m", 0.1}, {"max_steps", 200}}},
+    {"huge steps", {0, 350, 0}, 0, 15, 35, 25, {{"short_step_m", 1e4}, {"long_step_m", 1e5}}},
+    {"one light step, one step per ray", {0, 350, 0}, 0, 15, 35, 25, {{"light_steps", 1}, {"max_steps", 1}}},
+    {"1x1 pixel", {0, 350, 0}, 0, 15, 35, 25, {}, 1, 1},
+    {"4096 wide", {0, 350, 0}, 0, 15, 35, 25, {}, 4096, 2},
+    {"2 tall, 1 wide", {0, 350, 0}, 0, 15, 35, 25, {}, 1, 2},
+};
+
+// The largest cloud radiance the model allows for a view ray at angle theta to the sun: max source S = L_sun f_HG(cos theta) + L_ambient (1 - e^-1) (density <= 1),
+// and the analytic or rectangle-rule accumulation never exceeds S (1 - T).
+double radiance_bound(const csk_settings& s, double cos_theta, double opacity) {
+    const double g = s.phase_g;
+    const double denom = std::max(1.0 + g * g - 2.0 * g * cos_theta, 1e-12);
+    const double phase = (1.0 - g * g) / (4.0 * M_PI * denom * std::sqrt(denom));
+    return (s.sun_intensity * phase + s.ambient * (1.0 - std::exp(-1.0))) * opacity;
+}
+
+TEST(Stress, Matrix) {
+    auto& session = gpu::shared_session();
+    for (const Case& c : kCases) {
+        SCOPED_TRACE(c.name);
+        gpu::ValidationCheck validation;
+        gpu::SettingsGuard guard(session);
+        csk_settings s{};
+        csk_settings_default(CSK_PRESET_HIGH, &s);
+        for (const auto& [field, value] : c.settings) {
+            uint32_t index;
+            ASSERT_EQ(csk_param_find(field, &index), CSK_SUCCESS) << field;
+            ASSERT_EQ(csk_param_set(&s, index, value), CSK_SUCCESS) << field;
+        }
+        ASSERT_EQ(csk_set_settings(session.context(), &s), CSK_SUCCESS);
+        host::FrameRequest request = gpu::small_request(c.width, c.height);
+        request.camera = c.camera;
+        request.pose.yaw_deg = c.yaw;
+        request.pose.pitch_deg = c.pitch;
+        request.sun_azimuth_deg = c.sun_azimuth;
+        request.sun_elevation_deg = c.sun_elevation;
+        request.time_s = c.time_s;
+        host::FrameResult r;
+        std::string error;
+        ASSERT_EQ(session.render(request, &r, &error), CSK_SUCCESS) << error;
+
+        size_t bad_values = 0, over_bound = 0;
+        double worst_ratio = 0.0;
+        for (size_t i = 0; i < size_t(c.width) * c.height; ++i) {
+            for (int k = 0; k < 4; ++k) {
+                const float v = r.color[i * 4 + k], w = r.cloud[i * 4 + k];
+                if (!std::isfinite(v) || !std::isfinite(w) || v < 0.0f || w < 0.0f) ++bad_values;
+            }
+            const double opacity = r.cloud[i * 4 + 3];
+            if (opacity > 1.0) ++bad_values;
+            // The phase function's peak (cos theta = 1) bounds every pixel's angle.
+            const double bound = radiance_bound(s, 1.0, opacity) * (1.0 + 1e-3) + 1e-6;
+            for (int k = 0; k < 3; ++k) {
+                if (r.cloud[i * 4 + k] > bound) ++over_bound;
+                if (bound > 0) worst_ratio = std::max(worst_ratio, r.cloud[i * 4 + k] / bound);
+            }
+        }
+        EXPECT_EQ(bad_values, 0u) << "NaN, infinite, negative or opacity above 1";
+        EXPECT_EQ(over_bound, 0u) << "cloud radiance above what the sun and ambient supply (worst ratio "
+                                  << worst_ratio << ")";
+    }
+    std::printf("stress matrix: %zu cases\n", kCases.size());
+}
+
+// Host misuse that must be refused, not crash: view sizes, and sizes vs images.
+TEST(Stress, ExtremeViewSizesAreRefusedOrRendered) {
+    gpu::ValidationCheck validation;
+    auto* ctx = gpu::shared_session().context();
+    for (uint32_t w : {0u, 16385u, 0xFFFFFFFFu}) {
+        csk_view_create_info info{};
+        info.width = w;
+        info.height = 1;
+        csk_view* view = nullptr;
+        EXPECT_EQ(csk_view_create(ctx, &info, &view), CSK_ERROR_SIZE_MISMATCH) << w;
+        EXPECT_EQ(view, nullptr);
+    }
+    csk_view_create_info info{};
+    info.width = 16384;
+    info.height = 1;
+    csk_view* view = nullptr;
+    EXPECT_EQ(csk_view_create(ctx, &info, &view), CSK_SUCCESS);
+    csk_view_destroy(view);
+}
+
+} // namespace
