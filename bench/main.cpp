@@ -192,6 +192,17 @@ host::FrameRequest request_for(const bench::Scenario& scenario, uint32_t width, 
     return r;
 }
 
+// A single still frame at the camera and time of the last of `frames` frames of `request`.
+host::FrameRequest last_frame_view(const host::FrameRequest& request, uint32_t frames) {
+    host::FrameRequest still = request;
+    const double last_t = double(frames - 1) / request.fps;
+    for (size_t i = 0; i < 3; ++i) still.camera[i] += request.velocity[i] * last_t;
+    still.time_s = request.time_s + last_t;
+    still.velocity = {0.0, 0.0, 0.0};
+    still.frames = 1;
+    return still;
+}
+
 std::string iso_time() {
     char buffer[32];
     const std::time_t now = std::time(nullptr);
@@ -276,11 +287,7 @@ int main(int argc, char** argv) {
                     const std::string ref_key = scenario->name + "/" + std::to_string(width) + "x" +
                                                 std::to_string(height) + "/" + settings_key(ref_settings);
                     if (!references.count(ref_key)) {
-                        host::FrameRequest ref_request = request;
-                        const double last_t = double(options.frames - 1) / request.fps;
-                        for (int i = 0; i < 3; ++i) ref_request.camera[size_t(i)] += request.velocity[size_t(i)] * last_t;
-                        ref_request.time_s = last_t;
-                        ref_request.velocity = {0.0, 0.0, 0.0};
+                        const host::FrameRequest ref_request = last_frame_view(request, options.frames);
                         host::FrameResult ref;
                         if (csk_set_settings(session.context(), &ref_settings) != CSK_SUCCESS ||
                             session.render(ref_request, &ref, &error) != CSK_SUCCESS) {
@@ -295,18 +302,30 @@ int main(int argc, char** argv) {
                         std::fprintf(stderr, "cloudsky-bench: settings refused\n");
                         return kExitRuntime;
                     }
-                    host::FrameResult result;
+                    // Timed frames as an engine renders them: an RGBA16F target, no cloud image.
+                    host::FrameRequest timed = request;
+                    timed.color_format = VK_FORMAT_R16G16B16A16_SFLOAT;
+                    timed.cloud_output = false;
+                    timed.read_back = false;
+                    host::FrameResult timing;
                     if (options.warmup > 0) {
-                        host::FrameRequest warm = request;
+                        host::FrameRequest warm = timed;
                         warm.frames = options.warmup;
-                        warm.read_back = false;
-                        if (session.render(warm, &result, &error) != CSK_SUCCESS) {
+                        if (session.render(warm, &timing, &error) != CSK_SUCCESS) {
                             std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
                             return kExitRuntime;
                         }
                     }
-                    request.frames = options.frames;
-                    if (session.render(request, &result, &error) != CSK_SUCCESS) {
+                    timed.frames = options.frames;
+                    if (session.render(timed, &timing, &error) != CSK_SUCCESS) {
+                        std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+                        return kExitRuntime;
+                    }
+                    // The error: the same view as the reference (the last timed frame's camera
+                    // and time), read back in RGBA32F with the cloud image.
+                    const host::FrameRequest measured = last_frame_view(request, options.frames);
+                    host::FrameResult result;
+                    if (session.render(measured, &result, &error) != CSK_SUCCESS) {
                         std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
                         return kExitRuntime;
                     }
@@ -316,7 +335,7 @@ int main(int argc, char** argv) {
                     csk_get_memory_usage(session.context(), &memory);
 
                     nlohmann::json passes = nlohmann::json::object();
-                    for (const auto& [name, stats] : result.passes)
+                    for (const auto& [name, stats] : timing.passes)
                         passes[name] = {{"median", bench::median(stats.gpu_ms)},
                                         {"p95", bench::percentile(stats.gpu_ms, 95.0)},
                                         {"frames", stats.gpu_ms.size()}};
@@ -330,9 +349,10 @@ int main(int argc, char** argv) {
                         {"driver", driver},
                         {"coverage_scale", coverage_scale},
                         {"coverage", settings.coverage},
-                        {"frames_timed", result.frame_gpu_ms.size()},
-                        {"gpu_ms_median", bench::median(result.frame_gpu_ms)},
-                        {"gpu_ms_p95", bench::percentile(result.frame_gpu_ms, 95.0)},
+                        {"frames_timed", timing.frame_gpu_ms.size()},
+                        {"gpu_ms_median", bench::median(timing.frame_gpu_ms)},
+                        {"gpu_ms_p95", bench::percentile(timing.frame_gpu_ms, 95.0)},
+                        {"target", "R16G16B16A16_SFLOAT, no cloud image"},
                         {"passes", passes},
                         {"error",
                          {{"rel_rmse", e.rel_rmse},

@@ -147,7 +147,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         const csk_vk_image color = describe(color_);
         const csk_vk_image cloud = describe(cloud_);
         frame.color = &color;
-        frame.cloud = &cloud;
+        frame.cloud = request.cloud_output ? &cloud : nullptr;
 
         VkCommandBuffer cmd = commands_[slot];
         vkResetCommandBuffer(cmd, 0);
@@ -176,6 +176,10 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
     collect_timings(result);
 
     if (request.read_back) {
+        if (!request.cloud_output) {
+            *error = "read_back needs cloud_output";
+            return CSK_ERROR_INVALID_ARGUMENT;
+        }
         if (!vulkan_.read_rgba32f(cloud_, &result->cloud, error)) return CSK_ERROR_VULKAN;
         if (request.color_format == VK_FORMAT_R32G32B32A32_SFLOAT &&
             !vulkan_.read_rgba32f(color_, &result->color, error))

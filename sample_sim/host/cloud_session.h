@@ -25,7 +25,8 @@ struct FrameRequest {
     CameraPose pose;
     double sun_azimuth_deg = 0.0, sun_elevation_deg = 45.0;
     VkFormat color_format = VK_FORMAT_R32G32B32A32_SFLOAT;
-    bool read_back = true; // read the last frame's images into the result
+    bool read_back = true;    // read the last frame's images into the result
+    bool cloud_output = true; // also write the cloud image (needed for read_back's cloud and opacity)
 };
 
 struct PassStats {

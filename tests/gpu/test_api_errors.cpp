@@ -35,20 +35,16 @@ csk_vk_context_create_info base_info(LogCapture* log) {
 }
 
 // The harness itself: the validation layer is loaded and its messages reach the tests.
+// The misuse is one every driver tolerates (anisotropic filtering without the device
+// feature), so that the test is safe on real GPUs too.
 TEST(Harness, ValidationLayerReportsMisuse) {
     auto& vk = gpu::vulkan();
     const size_t before = vk.validation_messages().size();
-    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    alloc.commandPool = vk.command_pool();
-    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    alloc.commandBufferCount = 1;
-    VkCommandBuffer cmd;
-    ASSERT_EQ(vkAllocateCommandBuffers(vk.device(), &alloc, &cmd), VK_SUCCESS);
-    VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
-    vkBeginCommandBuffer(cmd, &begin);
-    vkCmdDispatch(cmd, 1, 1, 1); // no pipeline bound: invalid, never submitted
-    vkEndCommandBuffer(cmd);
-    vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmd);
+    VkSamplerCreateInfo info{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    info.anisotropyEnable = VK_TRUE; // the device was created without samplerAnisotropy
+    info.maxAnisotropy = 4.0f;
+    VkSampler sampler = VK_NULL_HANDLE;
+    if (vkCreateSampler(vk.device(), &info, nullptr, &sampler) == VK_SUCCESS) vkDestroySampler(vk.device(), sampler, nullptr);
     EXPECT_GT(vk.validation_messages().size(), before) << "the validation layer must be active";
     vk.forget_validation_messages_from(before);
 }
