@@ -42,3 +42,10 @@ target_link_libraries(csk_cli_tests PRIVATE OpenEXR::OpenEXR GTest::gtest_main c
 target_compile_definitions(csk_cli_tests PRIVATE CSK_SIM_PATH="$<TARGET_FILE:cloudsky-sim>")
 add_test(NAME cli COMMAND csk_cli_tests)
 set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 1200)
+
+# Stress: the numerical matrix and the soak (lavapipe, validation with sync validation on).
+add_executable(csk_stress_tests gpu/gpu_environment.cpp stress/test_stress.cpp stress/test_soak.cpp)
+target_link_libraries(csk_stress_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)
+add_test(NAME stress_matrix COMMAND csk_stress_tests --gtest_filter=Stress.*)
+add_test(NAME soak COMMAND csk_stress_tests --gtest_filter=Soak.*)
+set_tests_properties(stress_matrix soak PROPERTIES LABELS stress TIMEOUT 1500)

@@ -199,10 +199,15 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     csk_get_memory_usage(session.context(), &memory);
     const long rss = resident_kib();
     const double soak_rate = double(rss - rss_after_warmup) / double(frames - 20);
+    // The baseline's recorded frame must hold the cloud march only: same seed (no noise
+    // regeneration in it), and one frame rendered first.
     csk_settings clouds{};
     csk_settings_default(CSK_PRESET_LOW, &clouds);
-    csk_set_settings(session.context(), &clouds);
+    clouds.seed = settings.seed;
+    ASSERT_EQ(csk_set_settings(session.context(), &clouds), CSK_SUCCESS);
     host::FrameRequest baseline_request = gpu::small_request(12, 8);
+    host::FrameResult first;
+    ASSERT_EQ(session.render(baseline_request, &first, &error), CSK_SUCCESS) << error;
     const double driver_rate = driver_growth_kib_per_frame(session, baseline_request);
     std::printf("soak: %u frames, %zu refused setting changes, library GPU %llu -> %llu bytes, host %llu -> %llu "
                 "bytes; process grew %.1f KiB/frame (driver alone, same dispatch resubmitted: %.1f KiB/frame)\n",
