@@ -41,6 +41,7 @@ struct Options {
     uint32_t frames = 20, warmup = 5;
     std::string json_path, images_dir, device_filter;
     bool validation = false;
+    bool fetch_counts = false;
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -56,9 +57,10 @@ const char* kUsage =
     "usage: cloudsky-bench [--presets a,b|all] [--variant NAME=PRESET,field=value,...]...\n"
     "                      [--resolutions WxH,...] [--scenarios a,b|all] [--coverages s1,s2,...]\n"
     "                      [--frames N] [--warmup N] --json PATH [--images DIR]\n"
-    "                      [--device TEXT] [--validation] [--list-scenarios]\n"
+    "                      [--device TEXT] [--validation] [--fetch-counts] [--list-scenarios]\n"
     "Each configuration x scenario x resolution (x coverage scale) is timed over N frames after\n"
-    "N warm-up frames (GPU timestamps) and compared with the reference preset of the same look.\n";
+    "N warm-up frames (GPU timestamps) and compared with the reference preset of the same look.\n"
+    "--fetch-counts adds texture fetches per pixel (debug_output) and the achieved fetch rate.\n";
 
 int bad(const std::string& message) {
     std::fprintf(stderr, "cloudsky-bench: %s\n", message.c_str());
@@ -87,6 +89,9 @@ int parse(int argc, char** argv, Options* o) {
             std::exit(0);
         } else if (a == "--validation") {
             o->validation = true;
+            continue;
+        } else if (a == "--fetch-counts") {
+            o->fetch_counts = true;
             continue;
         } else if (!v) {
             return bad(a + " needs a value (see --help)");
@@ -364,6 +369,29 @@ int main(int argc, char** argv) {
                     nlohmann::json overrides = nlohmann::json::object();
                     for (const auto& [field, value] : configuration.overrides) overrides[field] = value;
                     row["overrides"] = overrides;
+                    if (options.fetch_counts) {
+                        // The same view once more with the fetch-count diagnostic in the cloud image.
+                        csk_settings counting = settings;
+                        counting.debug_output = CSK_DEBUG_OUTPUT_FETCH_COUNTS;
+                        host::FrameResult counts;
+                        if (csk_set_settings(session.context(), &counting) != CSK_SUCCESS ||
+                            session.render(measured, &counts, &error) != CSK_SUCCESS) {
+                            std::fprintf(stderr, "cloudsky-bench: fetch counts: %s\n", error.c_str());
+                            return kExitRuntime;
+                        }
+                        double sums[4] = {0.0, 0.0, 0.0, 0.0};
+                        const size_t pixels = size_t(width) * height;
+                        for (size_t i = 0; i < pixels; ++i)
+                            for (size_t k = 0; k < 4; ++k) sums[k] += counts.cloud[i * 4 + k];
+                        const double per_pixel = sums[0] / double(pixels);
+                        const double clouds_ms = timing.passes.count("clouds") ? bench::median(timing.passes["clouds"].gpu_ms) : 0.0;
+                        row["fetches_per_pixel"] = per_pixel;
+                        row["light_fetches_per_pixel"] = sums[1] / double(pixels);
+                        row["steps_per_pixel"] = sums[2] / double(pixels);
+                        row["light_samples_per_pixel"] = sums[3] / double(pixels);
+                        row["fetch_rate_gfetches_per_s"] =
+                            clouds_ms > 0.0 ? per_pixel * double(pixels) / (clouds_ms * 1e-3) / 1e9 : 0.0;
+                    }
                     if (!options.images_dir.empty()) {
                         const std::string stem = options.images_dir + "/" + scenario->name + "_" +
                                                  std::to_string(width) + "x" + std::to_string(height) + "_c" +

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages cloudsky needs to build and test, and only
 # those that are missing. Non-interactive; uses sudo when not run as root.
-#   scripts/install-deps.sh            build + test packages
-#   scripts/install-deps.sh --fuzz     also clang and its sanitizer runtime
+#   scripts/install-deps.sh            build + test packages, clang and its sanitizer and
+#                                      libFuzzer runtimes (scripts/fuzz.sh, scripts/sanitize.sh)
 set -euo pipefail
 
 packages=(
@@ -15,10 +15,8 @@ packages=(
   libglfw3-dev
   libgtest-dev
   python3
+  clang libclang-rt-14-dev
 )
-if [[ "${1:-}" == "--fuzz" ]]; then
-  packages+=(clang libclang-rt-14-dev)
-fi
 
 missing=()
 for p in "${packages[@]}"; do

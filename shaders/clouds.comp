@@ -33,6 +33,16 @@ bool has_flag(uint flag) {
     return (CSK_SPEC_FLAGS & flag) != 0u;
 }
 
+// Fetch counters of this invocation (CSK_FLAG_FETCH_COUNTS only; compiled out otherwise).
+uint g_fetches = 0u;
+uint g_light_fetches = 0u;
+uint g_steps = 0u;
+uint g_light_samples = 0u;
+
+void count_fetches(uint n) {
+    if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_fetches += n;
+}
+
 // Height fraction within the layer of a point at relative altitude `rel_alt`.
 float height_fraction(float rel_alt) {
     return (rel_alt - u.geometry.y) / (u.geometry.z - u.geometry.y);
@@ -43,6 +53,7 @@ float base_density_at(vec3 p, float rel_alt, float h) {
     if (h <= 0.0 || h >= 1.0) return 0.0;
     vec4 weather = textureLod(weather_map, (vec2(p.x, p.z) + u.weather.xy) * u.weather.z, 0.0);
     float coverage = weather.x * u.weather.w;
+    count_fetches(coverage > 0.0 ? 2u : 1u);
     if (coverage <= 0.0) return 0.0;
     vec3 q = (vec3(p.x, rel_alt, p.z) + u.base_noise.xyz) * u.base_noise.w;
     return csk_base_density(textureLod(base_noise, q, 0.0), coverage, weather.z, h);
@@ -51,6 +62,7 @@ float base_density_at(vec3 p, float rel_alt, float h) {
 // The detailed density, given the cheap one at the same point.
 float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
     vec3 q = (vec3(p.x, rel_alt, p.z) + u.detail_noise.xyz) * u.detail_noise.w;
+    count_fetches(1u);
     return csk_detailed_density(base_density, textureLod(detail_noise, q, 0.0), h, u.light.y);
 }
 
@@ -68,15 +80,18 @@ float light_transmittance(vec3 p, float rel_alt) {
     uint steps = u.counts.z;
     float ds = u.light.x / float(steps);
     float optical_depth = 0.0;
+    uint fetches_before = g_fetches;
     for (uint i = 0u; i < steps; ++i) {
         vec3 q = p + sun * ((float(i) + 0.5) * ds);
         float q_alt = csk_relative_altitude(q, u.geometry.x);
         float h = height_fraction(q_alt);
         if (h <= 0.0 || h >= 1.0) break;
+        if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_samples += 1u;
         float density = base_density_at(q, q_alt, h);
         if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
         optical_depth += density;
     }
+    if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_fetches += g_fetches - fetches_before;
     return exp(-u.medium.y * optical_depth * ds);
 }
 
@@ -98,6 +113,7 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
     while (t < t_stop) {
         if (steps >= u.counts.x || transmittance < u.march.z) return;
         steps += 1u;
+        if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_steps += 1u;
         float dt = min((short_mode ? short_step : long_step) * first_fraction, t_stop - t);
         vec3 p = dir * (t + 0.5 * dt);
         float rel_alt = csk_relative_altitude(p, u.geometry.x);
@@ -163,5 +179,10 @@ void main() {
     }
 
     imageStore(out_color, ivec2(pixel), vec4(background * transmittance + radiance, 1.0));
-    if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, ivec2(pixel), vec4(radiance, 1.0 - transmittance));
+    if (has_flag(CSK_FLAG_FETCH_COUNTS)) {
+        imageStore(out_cloud, ivec2(pixel), vec4(float(g_fetches), float(g_light_fetches), float(g_steps),
+                                                 float(g_light_samples)));
+    } else if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) {
+        imageStore(out_cloud, ivec2(pixel), vec4(radiance, 1.0 - transmittance));
+    }
 }

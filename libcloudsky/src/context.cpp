@@ -4,12 +4,18 @@
 #include "api/settings.h"
 #include "vk/vk_pipeline.h"
 
-#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba16f.h"
-#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba32f.h"
-#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba16f.h"
-#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba32f.h"
-#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba16f.h"
-#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba32f.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba32f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba32f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba32f_ssbo.h"
 #include "cloudsky_spirv/csk_spv_noise_base.h"
 #include "cloudsky_spirv/csk_spv_noise_detail.h"
 #include "cloudsky_spirv/csk_spv_weather.h"
@@ -168,7 +174,7 @@ csk_result create_cloud_pass(Context& c) {
     const vk::Device& d = c.device;
     const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
     VkDescriptorSetLayoutBinding bindings[] = {
-        {CSK_BINDING_FRAME_UNIFORMS, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC, 1, stage, nullptr},
+        {CSK_BINDING_FRAME_UNIFORMS, c.frame_params_descriptor_type(), 1, stage, nullptr},
         {CSK_BINDING_BASE_NOISE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_DETAIL_NOISE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_WEATHER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
@@ -186,11 +192,17 @@ csk_result create_cloud_pass(Context& c) {
     r = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, &c.cloud_pipeline_layout);
     if (r != VK_SUCCESS) return vk::vulkan_failure(d, r, "vkCreatePipelineLayout", "cloud pass");
 
-    const vk::ShaderCode variants[3][2] = {
-        {code(csk_spv_clouds_rgba16f_rgba16f), code(csk_spv_clouds_rgba16f_rgba32f)},
-        {code(csk_spv_clouds_rgba32f_rgba16f), code(csk_spv_clouds_rgba32f_rgba32f)},
-        {code(csk_spv_clouds_rgba8_rgba16f), code(csk_spv_clouds_rgba8_rgba32f)},
+    const vk::ShaderCode with_uniform_buffer[3][2] = {
+        {code(csk_spv_clouds_rgba16f_rgba16f_ubo), code(csk_spv_clouds_rgba16f_rgba32f_ubo)},
+        {code(csk_spv_clouds_rgba32f_rgba16f_ubo), code(csk_spv_clouds_rgba32f_rgba32f_ubo)},
+        {code(csk_spv_clouds_rgba8_rgba16f_ubo), code(csk_spv_clouds_rgba8_rgba32f_ubo)},
     };
+    const vk::ShaderCode with_storage_buffer[3][2] = {
+        {code(csk_spv_clouds_rgba16f_rgba16f_ssbo), code(csk_spv_clouds_rgba16f_rgba32f_ssbo)},
+        {code(csk_spv_clouds_rgba32f_rgba16f_ssbo), code(csk_spv_clouds_rgba32f_rgba32f_ssbo)},
+        {code(csk_spv_clouds_rgba8_rgba16f_ssbo), code(csk_spv_clouds_rgba8_rgba32f_ssbo)},
+    };
+    const auto& variants = c.frame_params_in_storage_buffer ? with_storage_buffer : with_uniform_buffer;
     for (uint32_t i = 0; i < uint32_t(ColorFormat::Count); ++i) {
         for (uint32_t j = 0; j < uint32_t(CloudFormat::Count); ++j) {
             csk_result cr = vk::create_shader_module(d, variants[i][j], "cloud pass", &c.cloud_modules[i][j]);
@@ -247,6 +259,7 @@ csk_result create_context(const csk_vk_context_create_info& info, Context** out)
     }
     d.fn.vkGetPhysicalDeviceProperties(d.physical_device, &d.properties);
     d.fn.vkGetPhysicalDeviceMemoryProperties(d.physical_device, &d.memory_properties);
+    c->frame_params_in_storage_buffer = d.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
 
     r = check_device(*c, info);
     if (r == CSK_SUCCESS) {
@@ -316,17 +329,20 @@ csk_result create_view(Context& c, const csk_view_create_info& info, View** out)
     c.views = v;
 
     // Uniforms: one slot per frame in flight, aligned for dynamic offsets.
-    const VkDeviceSize align = d.properties.limits.minUniformBufferOffsetAlignment;
+    const VkDeviceSize align = c.frame_params_in_storage_buffer ? d.properties.limits.minStorageBufferOffsetAlignment
+                                                                : d.properties.limits.minUniformBufferOffsetAlignment;
     v->uniform_stride = (sizeof(gpu::FrameUniforms) + align - 1) / align * align;
     csk_result r = vk::create_mapped_buffer(d, v->uniform_stride * c.frames_in_flight,
-                                            VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, "view uniforms", &v->uniforms);
+                                            c.frame_params_in_storage_buffer ? VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+                                                                                     : VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                                            "view uniforms", &v->uniforms);
     if (r != CSK_SUCCESS) {
         destroy_view(v);
         return r;
     }
 
     VkDescriptorPoolSize sizes[] = {
-        {VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC, c.frames_in_flight},
+        {c.frame_params_descriptor_type(), c.frames_in_flight},
         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * c.frames_in_flight},
         {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 * c.frames_in_flight},
     };

@@ -16,7 +16,7 @@ constexpr uint32_t kMaxViewSize = 16384;
 // Output formats the cloud pass can write: one SPIR-V variant each.
 enum class ColorFormat : uint32_t { Rgba16f = 0, Rgba32f = 1, Rgba8 = 2, Count = 3 };
 enum class CloudFormat : uint32_t { Rgba16f = 0, Rgba32f = 1, Count = 2 };
-constexpr uint32_t kCloudFlagCombinations = 128; // every subset of the CSK_FLAG_* bits
+constexpr uint32_t kCloudFlagCombinations = 256; // every subset of the CSK_FLAG_* bits
 
 // Per-frame timestamps of one view, written around each recorded pass.
 struct TimestampSlot {
@@ -34,6 +34,13 @@ struct Context {
     vk::Device device;
     uint32_t queue_family_index = 0;
     uint32_t frames_in_flight = 2;
+    // The frame parameters live in a uniform buffer on GPUs and in a storage buffer on CPU
+    // implementations (see csk_shader_interface.h for why).
+    bool frame_params_in_storage_buffer = false;
+    VkDescriptorType frame_params_descriptor_type() const {
+        return frame_params_in_storage_buffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC
+                                              : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
+    }
 
     csk_settings settings{}; // effective values
 

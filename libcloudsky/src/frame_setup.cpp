@@ -6,6 +6,7 @@
 #include <glm/gtc/matrix_inverse.hpp>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdio>
 
 namespace csk {
@@ -70,15 +71,18 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s,
     if (!(std::fabs(projection_det) > 1e-30) || !std::isfinite(projection_det))
         return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE, "frame.projection_matrix is singular");
     glm::dmat4 world_from_clip = glm::dmat4(glm::inverse(rotation)) * glm::inverse(projection);
-    // Every corner of the screen must give a finite ray direction.
+    // Every corner of the screen must give a finite ray direction, and w must have one sign
+    // at all four: w is linear across the screen, so it then cannot reach zero inside it.
+    double first_w = 0.0;
     for (int corner = 0; corner < 4; ++corner) {
         glm::dvec4 ndc((corner & 1) ? 1.0 : -1.0, (corner & 2) ? 1.0 : -1.0, 0.5, 1.0);
         glm::dvec4 h = world_from_clip * ndc;
         glm::dvec3 d = glm::dvec3(h) / h.w;
+        if (corner == 0) first_w = h.w;
         if (!std::isfinite(h.w) || std::fabs(h.w) < 1e-30 || !std::isfinite(glm::length(d)) ||
-            glm::length(d) < 1e-30)
+            glm::length(d) < 1e-30 || (h.w > 0.0) != (first_w > 0.0))
             return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE,
-                        "frame.projection_matrix gives no view ray at a screen corner");
+                        "frame.projection_matrix gives no view ray somewhere on the screen");
     }
 
     const double radius = s.planet_radius_m;
@@ -137,6 +141,21 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         glm::uvec3(s.seed, uint32_t(frame.frame_index), uint32_t(frame.frame_index >> 32)));
     u.counts = glm::uvec4(s.max_steps, s.empty_samples_to_long, s.light_steps, seed_hash.x);
     u.extent = glm::uvec4(width, height, 0, 0);
+
+    // Values beyond single precision (a camera 1e39 m up, a degenerate projection) would
+    // reach the GPU as infinities: refuse them here.
+    const float* words = reinterpret_cast<const float*>(&u);
+    const size_t float_count = offsetof(gpu::FrameUniforms, counts) / sizeof(float);
+    for (size_t i = 0; i < float_count; ++i)
+        if (!std::isfinite(words[i])) {
+            if (problem) {
+                problem->id = CSK_LOG_ID_FRAME_DEGENERATE;
+                std::snprintf(problem->message, sizeof problem->message,
+                              "frame values exceed single precision on the GPU (camera too far out, or "
+                              "a projection too extreme)");
+            }
+            return CSK_ERROR_OUT_OF_RANGE;
+        }
 
     uint32_t flags = 0;
     if (s.coverage > 0.0f) flags |= CSK_FLAG_CLOUDS;

@@ -2,6 +2,7 @@
 // batched barrier into the host's images and one out of them.
 #include "context.h"
 
+#include "core/raw_enum.h"
 #include "frame_setup.h"
 
 #include <cstring>
@@ -9,7 +10,7 @@
 namespace csk {
 namespace {
 
-bool color_format_index(VkFormat format, ColorFormat* out) {
+bool color_format_index(uint32_t format, ColorFormat* out) {
     switch (format) {
     case VK_FORMAT_R16G16B16A16_SFLOAT: *out = ColorFormat::Rgba16f; return true;
     case VK_FORMAT_R32G32B32A32_SFLOAT: *out = ColorFormat::Rgba32f; return true;
@@ -18,7 +19,7 @@ bool color_format_index(VkFormat format, ColorFormat* out) {
     }
 }
 
-bool cloud_format_index(VkFormat format, CloudFormat* out) {
+bool cloud_format_index(uint32_t format, CloudFormat* out) {
     switch (format) {
     case VK_FORMAT_R16G16B16A16_SFLOAT: *out = CloudFormat::Rgba16f; return true;
     case VK_FORMAT_R32G32B32A32_SFLOAT: *out = CloudFormat::Rgba32f; return true;
@@ -26,7 +27,7 @@ bool cloud_format_index(VkFormat format, CloudFormat* out) {
     }
 }
 
-bool is_known_layout(VkImageLayout layout) {
+bool is_known_layout(uint32_t layout) {
     switch (layout) {
     case VK_IMAGE_LAYOUT_UNDEFINED:
     case VK_IMAGE_LAYOUT_GENERAL:
@@ -47,9 +48,9 @@ bool is_known_layout(VkImageLayout layout) {
 csk_result check_image(const Context& c, const View& v, const csk_vk_image* image, const char* name,
                        bool is_color, uint32_t* format_index) {
     const Logger& log = c.logger;
-    if (image->type != CSK_STRUCTURE_TYPE_DEFAULT && image->type != CSK_STRUCTURE_TYPE_VK_IMAGE)
+    if (!has_type(*image, CSK_STRUCTURE_TYPE_VK_IMAGE))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
-                        "%s->type is %d, expected CSK_STRUCTURE_TYPE_VK_IMAGE or 0", name, int(image->type));
+                        "%s->type is %u, expected CSK_STRUCTURE_TYPE_VK_IMAGE or 0", name, raw_enum(image->type));
     if (image->next)
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE, "%s->next must be NULL", name);
     if (!image->image || !image->view)
@@ -60,28 +61,28 @@ csk_result check_image(const Context& c, const View& v, const csk_vk_image* imag
     bool supported;
     if (is_color) {
         ColorFormat f = ColorFormat::Rgba16f;
-        supported = color_format_index(image->format, &f) && c.color_format_supported[uint32_t(f)];
+        supported = color_format_index(raw_enum(image->format), &f) && c.color_format_supported[uint32_t(f)];
         *format_index = uint32_t(f);
     } else {
         CloudFormat f = CloudFormat::Rgba16f;
-        supported = cloud_format_index(image->format, &f) && c.cloud_format_supported[uint32_t(f)];
+        supported = cloud_format_index(raw_enum(image->format), &f) && c.cloud_format_supported[uint32_t(f)];
         *format_index = uint32_t(f);
     }
     if (!supported)
         return log.fail(CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT,
-                        is_color ? "%s has VkFormat %d; supported: R16G16B16A16_SFLOAT, R32G32B32A32_SFLOAT, "
+                        is_color ? "%s has VkFormat %u; supported: R16G16B16A16_SFLOAT, R32G32B32A32_SFLOAT, "
                                    "R8G8B8A8_UNORM (with storage support on this device)"
-                                 : "%s has VkFormat %d; supported: R16G16B16A16_SFLOAT, R32G32B32A32_SFLOAT",
-                        name, int(image->format));
+                                 : "%s has VkFormat %u; supported: R16G16B16A16_SFLOAT, R32G32B32A32_SFLOAT",
+                        name, raw_enum(image->format));
     if (!(image->usage & VK_IMAGE_USAGE_STORAGE_BIT))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_MISSING_USAGE,
                         "%s->usage lacks VK_IMAGE_USAGE_STORAGE_BIT", name);
-    if (!is_known_layout(image->layout_before))
+    if (!is_known_layout(raw_enum(image->layout_before)))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
-                        "%s->layout_before (%d) is not a layout cloudsky can take", name, int(image->layout_before));
-    if (!is_known_layout(image->layout_after) || image->layout_after == VK_IMAGE_LAYOUT_UNDEFINED)
+                        "%s->layout_before (%u) is not a layout cloudsky can take", name, raw_enum(image->layout_before));
+    if (!is_known_layout(raw_enum(image->layout_after)) || raw_enum(image->layout_after) == VK_IMAGE_LAYOUT_UNDEFINED)
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
-                        "%s->layout_after (%d) is not a layout cloudsky can leave", name, int(image->layout_after));
+                        "%s->layout_after (%u) is not a layout cloudsky can leave", name, raw_enum(image->layout_after));
     return CSK_SUCCESS;
 }
 
@@ -135,9 +136,9 @@ void PassTimer::end() {
 
 csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame) {
     const Logger& log = c.logger;
-    if (frame.type != CSK_STRUCTURE_TYPE_DEFAULT && frame.type != CSK_STRUCTURE_TYPE_FRAME)
+    if (!has_type(frame, CSK_STRUCTURE_TYPE_FRAME))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
-                        "frame->type is %d, expected CSK_STRUCTURE_TYPE_FRAME or 0", int(frame.type));
+                        "frame->type is %u, expected CSK_STRUCTURE_TYPE_FRAME or 0", raw_enum(frame.type));
     if (frame.next)
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE, "frame->next must be NULL");
     if (!frame.view) return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "frame->view is NULL");
@@ -166,7 +167,10 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     Problem problem;
     r = setup_frame(frame, c.settings, v.width, v.height, &setup, &problem);
     if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
-    if (frame.cloud) setup.flags |= CSK_FLAG_CLOUD_OUTPUT;
+    if (frame.cloud) {
+        setup.flags |= CSK_FLAG_CLOUD_OUTPUT;
+        if (c.settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS) setup.flags |= CSK_FLAG_FETCH_COUNTS;
+    }
 
     VkPipeline pipeline = VK_NULL_HANDLE;
     r = get_cloud_pipeline(c, ColorFormat(color_format), CloudFormat(cloud_format), setup.flags, &pipeline);
@@ -198,7 +202,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         writes[i].dstBinding = i;
         writes[i].descriptorCount = 1;
     }
-    writes[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
+    writes[0].descriptorType = c.frame_params_descriptor_type();
     writes[0].pBufferInfo = &uniforms;
     for (uint32_t i = 0; i < 3; ++i) {
         writes[1 + i].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;

@@ -36,6 +36,7 @@ CSK_CONST CSK_FLAG_LIGHT_DETAIL = 8u;      // light march uses the detailed dens
 CSK_CONST CSK_FLAG_JITTER = 16u;           // random start offset per pixel
 CSK_CONST CSK_FLAG_ANALYTIC = 32u;         // energy-conserving step integration
 CSK_CONST CSK_FLAG_CLOUD_OUTPUT = 64u;     // write the cloud image
+CSK_CONST CSK_FLAG_FETCH_COUNTS = 128u;    // the cloud image receives fetch counts (diagnostic)
 
 // Noise volume sizes (texels per side) and the weather map size.
 CSK_CONST CSK_BASE_NOISE_SIZE = 128;
@@ -53,6 +54,11 @@ struct GenPushConstants {
 };
 
 struct FrameUniforms {
+#elif defined(CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
+// CPU Vulkan implementations constant-fold uniform-buffer values that steer branches into
+// a new shader variant (lavapipe's "inlined uniforms"), i.e. a recompile every frame; a
+// storage buffer avoids that. GPUs keep the faster uniform buffer (docs/architecture.md).
+layout(std430, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) readonly buffer FrameUniforms {
 #else
 layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUniforms {
 #endif

@@ -7,7 +7,8 @@
 //   2: csk_settings_default(preset) then (index, value) pairs through csk_param_set;
 //   3: a zeroed struct (every [0 = preset] field left to the preset), then pairs.
 // Invariants (abort on violation): a refusal always comes with a message; an accepted struct
-// comes back complete: every field finite and inside csk_param_get_info's range, enums
+// comes back complete: every field finite and inside csk_param_get_info's range (for
+// float fields, its limits rounded to float), enums
 // resolved to defined values, the layer at least 1 m thick, every given value kept, and
 // validating the result again gives the same result.
 #include <cloudsky/cloudsky.h>
@@ -111,11 +112,15 @@ void check_accepted(const csk_settings& given, const csk_settings& e) {
     for (uint32_t i = 0; i < g_count; ++i) {
         const csk_param_info info = info_of(i);
         const double v = get(e, i);
+        // A float field holds its documented limits rounded to float (0.999 is 0.99900001f).
+        const bool is_float = info.kind == CSK_PARAM_KIND_FLOAT;
+        const double lo = is_float ? double(float(info.min_value)) : info.min_value;
+        const double hi = is_float ? double(float(info.max_value)) : info.max_value;
         char detail[160];
         std::snprintf(detail, sizeof detail, "%s = %.17g, range %.17g..%.17g", info.name, v, info.min_value,
                       info.max_value);
         if (!std::isfinite(v)) violated("effective value not finite", detail);
-        if (v < info.min_value || v > info.max_value) violated("effective value out of range", detail);
+        if (v < lo || v > hi) violated("effective value out of range", detail);
         if (info.kind != CSK_PARAM_KIND_FLOAT && v != std::floor(v)) violated("effective integer not whole", detail);
         if (info.kind == CSK_PARAM_KIND_ENUM && v < 1.0) violated("effective enum not resolved", detail);
         // What was given is kept; only a zero of a [0 = preset] field takes the preset's value.

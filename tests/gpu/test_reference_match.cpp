@@ -132,6 +132,15 @@ TEST(ReferenceMatch, CpuReferenceRefusesWhatTheGpuRefuses) {
     csk_settings_default(CSK_PRESET_HIGH, &settings);
     EXPECT_EQ(csk_reference_render(&settings, &frame, 0, 8, nullptr, color.data(), nullptr), CSK_ERROR_SIZE_MISMATCH);
     EXPECT_EQ(csk_reference_render(&settings, &frame, 8, 8, nullptr, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    // Found by fuzz_frame: a ray exactly on a weather-cell boundary used to crawl forever.
+    auto boundary = gpu::small_request(1, 1);
+    boundary.camera = {44096.0, 1200.0, 0.0};
+    boundary.pose = {-1e-15, 1.0, 60.0};
+    const csk_frame on_boundary = host::describe_frame(boundary, 0, &camera);
+    float pixel[4], cloud_pixel[4];
+    EXPECT_EQ(csk_reference_render(&settings, &on_boundary, 1, 1, nullptr, pixel, cloud_pixel), CSK_SUCCESS);
+    for (float v : pixel) EXPECT_TRUE(std::isfinite(v));
+
     csk_reference_options bad{};
     bad.step_m = -1.0f;
     EXPECT_EQ(csk_reference_render(&settings, &frame, 8, 8, &bad, color.data(), nullptr), CSK_ERROR_OUT_OF_RANGE);

@@ -185,6 +185,35 @@ TEST(Render, EveryColorFormatAndPresetRenders) {
     }
 }
 
+TEST(Render, FetchCountDiagnostic) {
+    gpu::ValidationCheck validation;
+    auto& session = gpu::shared_session();
+    gpu::SettingsGuard guard(session);
+    csk_settings s{};
+    csk_get_settings(session.context(), &s);
+    s.debug_output = CSK_DEBUG_OUTPUT_FETCH_COUNTS;
+    ASSERT_EQ(csk_set_settings(session.context(), &s), CSK_SUCCESS);
+    auto request = gpu::small_request(48, 27);
+    const auto counted = render(request);
+    double total = 0.0, light = 0.0, steps = 0.0;
+    for (size_t i = 0; i < size_t(48) * 27; ++i) {
+        const float* px = &counted.cloud[i * 4];
+        for (int c = 0; c < 4; ++c) ASSERT_EQ(px[c], std::floor(px[c])) << "counts are whole numbers";
+        ASSERT_LE(px[1], px[0]) << "light fetches are part of all fetches";
+        total += px[0];
+        light += px[1];
+        steps += px[2];
+    }
+    EXPECT_GT(total, 0.0);
+    EXPECT_GT(light, 0.0);
+    EXPECT_GT(steps, 0.0);
+    // Looking up from above the layer: nothing to march, no fetch.
+    request.camera = {0.0, 9000.0, 0.0};
+    request.pose.pitch_deg = 60.0;
+    const auto empty = render(request);
+    for (float v : empty.cloud) ASSERT_EQ(v, 0.0f);
+}
+
 TEST(Render, TimingsAndMemoryAreReported) {
     gpu::ValidationCheck validation;
     auto request = gpu::small_request(32, 18);

@@ -4,10 +4,11 @@
 // of the process than the driver shows on its own.
 // CSK_SOAK_FRAMES overrides the frame count (the CI run uses the default).
 //
-// lavapipe note: Mesa 22.3.6's lavapipe grows the process by ~0.2-0.7 MB every time it
-// executes our compute dispatch, even when the very same recorded command buffer is
-// submitted again (so it is not cloudsky's recording). The test measures that driver-only
-// rate and requires the soak's growth rate to stay within it.
+// Why the driver baseline: Mesa's lavapipe once grew the process by ~0.7 MB per frame,
+// recompiling the cloud shader every frame for the uniform values it constant-folds; the
+// library now hands CPU implementations their frame parameters in a storage buffer. The
+// test measures the driver's own growth (one recorded frame submitted again and again) and
+// requires the soak's growth rate to stay within it.
 #include "../gpu/gpu_environment.h"
 
 #include <cmath>
@@ -137,7 +138,7 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     // Every specialization variant of the cloud pass once, before measuring, so that the
     // driver's compiled pipelines are in place (they are cached for the context's lifetime).
     const char* toggles[] = {"long_short_steps", "cheap_sample_first", "light_detail", "jitter"};
-    for (uint32_t variant = 0; variant < 64; ++variant) {
+    for (uint32_t variant = 0; variant < 128; ++variant) {
         csk_settings v = settings;
         for (int t = 0; t < 4; ++t) {
             uint32_t index;
@@ -146,6 +147,7 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
         }
         v.integrator = (variant & 16) ? CSK_INTEGRATOR_PAPER : CSK_INTEGRATOR_ANALYTIC;
         v.coverage = (variant & 32) ? 0.0f : 1.0f;
+        v.debug_output = (variant & 64) ? CSK_DEBUG_OUTPUT_FETCH_COUNTS : CSK_DEBUG_OUTPUT_NONE;
         ASSERT_EQ(csk_set_settings(session.context(), &v), CSK_SUCCESS);
         host::FrameResult warm;
         ASSERT_EQ(session.render(request, &warm, &error), CSK_SUCCESS) << error;

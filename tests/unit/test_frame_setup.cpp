@@ -97,6 +97,30 @@ TEST(FrameSetup, RejectsNonFiniteAndDegenerateFrames) {
     EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
 }
 
+TEST(FrameSetup, RefusesWhatSinglePrecisionCannotHold) {
+    // Found by fuzz_frame: these used to succeed with infinities or NaN on the GPU.
+    const csk_settings s = effective_defaults();
+    csk::FrameSetup out;
+    csk::Problem problem;
+    csk_frame f = make_frame(0, 1e39, 0);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(problem.id, CSK_LOG_ID_FRAME_DEGENERATE);
+
+    f = make_frame(0, 350, 0);
+    const float extreme[16] = {1e-40f, 0, 0, 0, 0, -1e30f, 0, 0, 0, 0, -1, -1, 0, 0, -0.5f, 0};
+    std::memcpy(f.projection_matrix, extreme, sizeof extreme);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+
+    // w changes sign inside the screen: no view ray at the centre column.
+    f = make_frame(0, 350, 0);
+    const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    const float crossing[16] = {1, 0, -0.5f, 0, 0, 1, 0, 0, 0, 0, -0.5f, -1, 0, 0, 0.5f, 0};
+    std::memcpy(f.view_matrix, identity, sizeof identity);
+    std::memcpy(f.projection_matrix, crossing, sizeof crossing);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(problem.id, CSK_LOG_ID_FRAME_DEGENERATE);
+}
+
 TEST(FrameSetup, FlagsFollowTheSettings) {
     csk_settings s = effective_defaults();
     csk::FrameSetup out;

@@ -155,6 +155,20 @@ TEST(Settings, RejectsWrongTypeTagAndChain) {
     EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_OUT_OF_RANGE);
 }
 
+TEST(Settings, TypeTagsOutsideTheEnumAreRefusedWithoutUndefinedBehaviour) {
+    // Found by fuzz_settings: a C host may store any 32-bit value in an enum field.
+    csk_settings s = defaults();
+    const uint32_t tags[] = {0x80000000u, 0xFFFFFFFFu, 12345u};
+    for (uint32_t tag : tags) {
+        std::memcpy(&s.type, &tag, sizeof tag);
+        EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT) << tag;
+    }
+    s = defaults();
+    const uint32_t preset = 0x80000001u;
+    std::memcpy(&s.preset, &preset, sizeof preset);
+    EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_OUT_OF_RANGE);
+}
+
 TEST(Settings, FailedValidationLeavesOutputUntouched) {
     csk_settings s = defaults();
     s.absorption = -3.0f;

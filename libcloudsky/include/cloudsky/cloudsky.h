@@ -189,6 +189,16 @@ typedef enum csk_integrator {
     CSK_INTEGRATOR_MAX_ENUM = 0x7FFFFFFF
 } csk_integrator;
 
+/* Diagnostic outputs written to frame->cloud instead of the cloud radiance. */
+typedef enum csk_debug_output {
+    CSK_DEBUG_OUTPUT_DEFAULT = 0, /* = NONE */
+    CSK_DEBUG_OUTPUT_NONE = 1,
+    /* Per pixel: R texture fetches in all, G of them in the light march, B march steps,
+     * A light-march samples (float counts). For cost heat maps and fetch-rate figures. */
+    CSK_DEBUG_OUTPUT_FETCH_COUNTS = 2,
+    CSK_DEBUG_OUTPUT_MAX_ENUM = 0x7FFFFFFF
+} csk_debug_output;
+
 /*
  * Every parameter of the renderer. Two kinds of field:
  *  [0 = preset]  quality and structure: zero takes the preset's value, so a
@@ -238,6 +248,9 @@ typedef struct csk_settings {
     uint32_t light_steps;          /* samples of the light march, 1..1024 */
     csk_toggle light_detail;       /* on: the light march uses the detailed density */
     csk_toggle jitter;             /* on: per-pixel random start offset of the march */
+
+    /* --- diagnostics [0 = preset] --------------------------------------- */
+    csk_debug_output debug_output; /* what frame->cloud receives; default: the cloud image */
 } csk_settings;
 
 /* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH). */

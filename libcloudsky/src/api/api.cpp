@@ -1,5 +1,6 @@
 // The C boundary: argument checks that need no GPU state, then the internal objects.
 #include "../context.h"
+#include "../core/raw_enum.h"
 #include "settings.h"
 
 #include <cloudsky/cloudsky_vulkan.h>
@@ -43,10 +44,10 @@ CSK_API csk_result csk_vk_context_create(const csk_vk_context_create_info* info,
     if (!info || !out_context)
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
                         "csk_vk_context_create: info and out_context must not be NULL");
-    if (info->type != CSK_STRUCTURE_TYPE_DEFAULT && info->type != CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO)
+    if (!csk::has_type(*info, CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
-                        "info->type is %d, expected CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO or 0",
-                        int(info->type));
+                        "info->type is %u, expected CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO or 0",
+                        csk::raw_enum(info->type));
     if (info->next)
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE, "info->next must be NULL");
     if (CSK_VERSION_MAJOR(info->header_version) != CSK_HEADER_VERSION_MAJOR || info->header_version == 0)
@@ -104,9 +105,10 @@ CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_i
     if (!info || !out_view)
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
                              "csk_view_create: info and out_view must not be NULL");
-    if (info->type != CSK_STRUCTURE_TYPE_DEFAULT && info->type != CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO)
+    if (!csk::has_type(*info, CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO))
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
-                             "info->type is %d, expected CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO or 0", int(info->type));
+                             "info->type is %u, expected CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO or 0",
+                             csk::raw_enum(info->type));
     if (info->next)
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE, "info->next must be NULL");
     if (info->width == 0 || info->height == 0 || info->width > csk::kMaxViewSize || info->height > csk::kMaxViewSize)
@@ -134,15 +136,13 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
 
 CSK_API csk_result csk_view_get_timings(const csk_view* view, csk_timings* out_timings) {
     if (!view || !out_timings) return CSK_ERROR_INVALID_ARGUMENT;
-    if (out_timings->type != CSK_STRUCTURE_TYPE_DEFAULT && out_timings->type != CSK_STRUCTURE_TYPE_TIMINGS)
-        return CSK_ERROR_INVALID_ARGUMENT;
+    if (!csk::has_type(*out_timings, CSK_STRUCTURE_TYPE_TIMINGS)) return CSK_ERROR_INVALID_ARGUMENT;
     return csk::read_timings(*reinterpret_cast<const csk::View*>(view), out_timings);
 }
 
 CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_usage* out_usage) {
     if (!context || !out_usage) return CSK_ERROR_INVALID_ARGUMENT;
-    if (out_usage->type != CSK_STRUCTURE_TYPE_DEFAULT && out_usage->type != CSK_STRUCTURE_TYPE_MEMORY_USAGE)
-        return CSK_ERROR_INVALID_ARGUMENT;
+    if (!csk::has_type(*out_usage, CSK_STRUCTURE_TYPE_MEMORY_USAGE)) return CSK_ERROR_INVALID_ARGUMENT;
     const auto& c = *reinterpret_cast<const csk::Context*>(context);
     out_usage->gpu_noise_bytes = c.noise_bytes();
     out_usage->gpu_weather_bytes = c.weather.bytes;

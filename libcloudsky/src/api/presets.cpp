@@ -27,6 +27,7 @@ void fill_common(csk_settings& s) {
     s.integrator = CSK_INTEGRATOR_ANALYTIC;
     s.long_short_steps = CSK_TOGGLE_ON;
     s.cheap_sample_first = CSK_TOGGLE_ON;
+    s.debug_output = CSK_DEBUG_OUTPUT_NONE;
 }
 
 struct QualityRow {

@@ -3,6 +3,8 @@
 
 #include "presets.h"
 
+#include "../core/raw_enum.h"
+
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -42,6 +44,7 @@ constexpr uint32_t kParamCount = sizeof(kParams) / sizeof(kParams[0]);
 static_assert(sizeof(csk_preset) == sizeof(uint32_t), "enum size");
 static_assert(sizeof(csk_toggle) == sizeof(uint32_t), "enum size");
 static_assert(sizeof(csk_integrator) == sizeof(uint32_t), "enum size");
+static_assert(sizeof(csk_debug_output) == sizeof(uint32_t), "enum size");
 
 double read_field(const csk_settings& s, const ParamEntry& p) {
     const char* base = reinterpret_cast<const char*>(&s) + p.offset;
@@ -72,27 +75,30 @@ csk_result validate_settings(const csk_settings* in, csk_settings* effective, Pr
     auto fail = [&](csk_result r, csk_log_id id, const char* fmt, auto... args) {
         if (problem) {
             problem->id = id;
-            std::snprintf(problem->message, sizeof problem->message, fmt, args...);
+            if constexpr (sizeof...(args) == 0) {
+                std::snprintf(problem->message, sizeof problem->message, "%s", fmt);
+            } else {
+                std::snprintf(problem->message, sizeof problem->message, fmt, args...);
+            }
         }
         return r;
     };
     if (!in) return fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "settings is NULL");
-    if (in->type != CSK_STRUCTURE_TYPE_DEFAULT && in->type != CSK_STRUCTURE_TYPE_SETTINGS)
+    if (!has_type(*in, CSK_STRUCTURE_TYPE_SETTINGS))
         return fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
-                    "settings.type is %d, expected CSK_STRUCTURE_TYPE_SETTINGS (%d) or 0",
-                    int(in->type), int(CSK_STRUCTURE_TYPE_SETTINGS));
+                    "settings.type is %u, expected CSK_STRUCTURE_TYPE_SETTINGS (%d) or 0", raw_enum(in->type),
+                    int(CSK_STRUCTURE_TYPE_SETTINGS));
     if (in->next)
         return fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                     "settings.next must be NULL: this version defines no extension of csk_settings");
 
     // The preset first: it supplies every [0 = preset] value.
-    uint32_t preset_raw;
-    std::memcpy(&preset_raw, &in->preset, sizeof preset_raw);
+    const uint32_t preset_raw = raw_enum(in->preset);
     if (preset_raw > uint32_t(CSK_PRESET_PAPER))
         return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_UNKNOWN_ENUM_VALUE,
                     "settings.preset is %u, valid values are 0..%d", preset_raw, int(CSK_PRESET_PAPER));
     csk_settings result{};
-    preset_values(in->preset, &result);
+    preset_values(csk_preset(preset_raw), &result);
 
     for (uint32_t i = 0; i < kParamCount; ++i) {
         const ParamEntry& p = kParams[i];

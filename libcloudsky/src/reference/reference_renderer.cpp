@@ -181,13 +181,18 @@ struct Renderer {
         const double ix = std::floor(wt.x), iz = std::floor(wt.y);
         const int64_t n = CSK_WEATHER_SIZE;
         if (!tables.empty_cell[size_t(wrap_index(int64_t(iz), n) * n + wrap_index(int64_t(ix), n))]) return t;
+        // Texels per metre along the ray, per axis. A component so small that the ray would
+        // not leave the cell within any march distance counts as parallel to that boundary.
         const double scale = g.weather_frequency * double(n);
+        const double rate_x = dir.x * scale, rate_z = dir.z * scale;
         double exit = 1e300;
-        if (dir.x > 0.0) exit = std::min(exit, t + (ix + 1.0 - wt.x) / (dir.x * scale));
-        if (dir.x < 0.0) exit = std::min(exit, t + (ix - wt.x) / (dir.x * scale));
-        if (dir.z > 0.0) exit = std::min(exit, t + (iz + 1.0 - wt.y) / (dir.z * scale));
-        if (dir.z < 0.0) exit = std::min(exit, t + (iz - wt.y) / (dir.z * scale));
-        return exit + 1e-6; // just across the boundary
+        if (rate_x > 1e-12) exit = std::min(exit, t + (ix + 1.0 - wt.x) / rate_x);
+        if (rate_x < -1e-12) exit = std::min(exit, t + (ix - wt.x) / rate_x);
+        if (rate_z > 1e-12) exit = std::min(exit, t + (iz + 1.0 - wt.y) / rate_z);
+        if (rate_z < -1e-12) exit = std::min(exit, t + (iz - wt.y) / rate_z);
+        // Just across the boundary, and always forward: a ray exactly on a boundary would
+        // otherwise find the same cell again and again.
+        return std::max(exit + 1e-6, t + 1e-3);
     }
 
     double light_transmittance(dvec3 p, double rel_alt) const {
@@ -295,6 +300,10 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
     csk::Problem problem;
     csk_settings effective;
     csk_result r = csk::validate_settings(settings, &effective, &problem);
+    if (r != CSK_SUCCESS) return fail(r, problem.message);
+    // The GPU path's checks, so that both refuse exactly the same frames.
+    csk::FrameSetup gpu_setup;
+    r = csk::setup_frame(*frame, effective, width, height, &gpu_setup, &problem);
     if (r != CSK_SUCCESS) return fail(r, problem.message);
     csk::FrameGeometry geometry;
     r = csk::compute_frame_geometry(*frame, effective, &geometry, &problem);

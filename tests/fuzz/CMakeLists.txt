@@ -1,0 +1,37 @@
+# libFuzzer targets (clang only; -DCSK_FUZZ=ON). scripts/fuzz.sh builds them into build-fuzz/
+# and runs them. Each is built with -fsanitize=fuzzer,address,undefined; the code under test
+# (cloudsky, and cloudsky-sim's command line) gets the same sanitizers and libFuzzer's
+# coverage instrumentation, so the fuzzer is guided through the library, not just the harness.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "CSK_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
+endif()
+
+set(csk_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+foreach(target cloudsky csk_host csk_sim_core)
+  if(TARGET ${target})
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link ${csk_fuzz_sanitizers})
+  endif()
+endforeach()
+# clang (not gcc) flags a printf wrapper in src/api/settings.cpp (-Wformat-security, its
+# zero-argument calls); kept visible as a warning until the library spells those calls
+# with "%s". Remove this line then.
+target_compile_options(cloudsky PRIVATE -Wno-error=format-security)
+# Whatever else links the instrumented library in this build tree links the runtimes too.
+target_link_options(cloudsky INTERFACE -fsanitize=address,undefined)
+
+function(csk_add_fuzzer name)
+  add_executable(${name} ${name}.cpp)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer ${csk_fuzz_sanitizers})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name} PRIVATE ${ARGN} csk_warnings)
+endfunction()
+
+csk_add_fuzzer(fuzz_settings cloudsky)
+# frame_setup.h is internal: cloudsky_model puts libcloudsky/src (and GLM, the shader
+# interface) on the include path, as for the unit tests.
+csk_add_fuzzer(fuzz_frame cloudsky cloudsky_model)
+if(TARGET csk_sim_core)
+  csk_add_fuzzer(fuzz_cli csk_sim_core)
+else()
+  message(STATUS "fuzz_cli needs csk_sim_core (CSK_BUILD_SAMPLE or CSK_BUILD_TESTS): not built")
+endif()
