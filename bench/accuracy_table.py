@@ -91,6 +91,9 @@ def main():
         "preset of the same look and view: relative RMSE of the final linear radiance (and of the cloud radiance "
         "alone), and the largest cloud-opacity difference over all scenarios.",
         "",
+        "How well the GPU `reference` preset itself matches the double-precision CPU reference renderer is in "
+        "[validation.md](validation.md).",
+        "",
         "## Ablation from `high`",
         "",
         f"`high` itself: **{base['ms']:.2f} ms**, rel RMSE {100 * base['rel_rmse']:.2f}% "

@@ -21,7 +21,7 @@ for step in "${steps[@]}"; do
     bench)
       $B/cloudsky-bench --presets ultra,high,medium,low,paper \
         --resolutions 1280x720,1920x1080,2560x1440,3840x2160 --scenarios all \
-        --frames 40 --warmup 10 --json "$OUT/bench_gpu.json" 2> "$OUT/bench_gpu.log" || status=1
+        --frames 40 --warmup 10 --fetch-counts --json "$OUT/bench_gpu.json" 2> "$OUT/bench_gpu.log" || status=1
       tail -3 "$OUT/bench_gpu.log" ;;
   esac
 done

@@ -39,6 +39,7 @@ struct Options {
     std::vector<const bench::Scenario*> scenarios;
     std::vector<double> coverage_scales{1.0};
     uint32_t frames = 20, warmup = 5;
+    double warmup_ms = 500.0; // at least this much rendering before timing each row
     std::string json_path, images_dir, device_filter;
     bool validation = false;
     bool fetch_counts = false;
@@ -56,10 +57,11 @@ std::vector<std::string> split(const std::string& s, char sep) {
 const char* kUsage =
     "usage: cloudsky-bench [--presets a,b|all] [--variant NAME=PRESET,field=value,...]...\n"
     "                      [--resolutions WxH,...] [--scenarios a,b|all] [--coverages s1,s2,...]\n"
-    "                      [--frames N] [--warmup N] --json PATH [--images DIR]\n"
+    "                      [--frames N] [--warmup N] [--warmup-ms MS] --json PATH [--images DIR]\n"
     "                      [--device TEXT] [--validation] [--fetch-counts] [--list-scenarios]\n"
     "Each configuration x scenario x resolution (x coverage scale) is timed over N frames after\n"
-    "N warm-up frames (GPU timestamps) and compared with the reference preset of the same look.\n"
+    "N warm-up frames and at least MS ms of warm-up rendering (default 500), with GPU\n"
+    "timestamps, and compared with the reference preset of the same look.\n"
     "--fetch-counts adds texture fetches per pixel (debug_output) and the achieved fetch rate.\n";
 
 int bad(const std::string& message) {
@@ -124,6 +126,10 @@ int parse(int argc, char** argv, Options* o) {
             if (!whole(v, 1, 100000, &o->frames)) return bad("--frames needs 1..100000");
         } else if (a == "--warmup") {
             if (!whole(v, 0, 100000, &o->warmup)) return bad("--warmup needs 0..100000");
+        } else if (a == "--warmup-ms") {
+            uint32_t ms = 0;
+            if (!whole(v, 0, 600000, &ms)) return bad("--warmup-ms needs 0..600000");
+            o->warmup_ms = ms;
         } else if (a == "--json") {
             o->json_path = v;
         } else if (a == "--images") {
@@ -267,6 +273,7 @@ int main(int argc, char** argv) {
                                    {"driver", driver},
                                    {"frames", options.frames},
                                    {"warmup", options.warmup},
+                                   {"warmup_ms", options.warmup_ms},
                                    {"timing", "GPU timestamps around each pass; median and p95 over the timed frames"},
                                    {"complete", rows.size() == total},
                                    {"rows", rows}};
@@ -313,13 +320,20 @@ int main(int argc, char** argv) {
                     timed.cloud_output = false;
                     timed.read_back = false;
                     host::FrameResult timing;
-                    if (options.warmup > 0) {
+                    // Warm-up: at least `warmup` frames and at least warmup_ms of rendering, so
+                    // that a light workload is not timed before the GPU's clocks have ramped up.
+                    const auto warm_start = std::chrono::steady_clock::now();
+                    uint32_t warmed = 0;
+                    while (warmed < options.warmup ||
+                           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - warm_start)
+                                   .count() < options.warmup_ms) {
                         host::FrameRequest warm = timed;
-                        warm.frames = options.warmup;
+                        warm.frames = std::max<uint32_t>(options.warmup, 1);
                         if (session.render(warm, &timing, &error) != CSK_SUCCESS) {
                             std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
                             return kExitRuntime;
                         }
+                        warmed += warm.frames;
                     }
                     timed.frames = options.frames;
                     if (session.render(timed, &timing, &error) != CSK_SUCCESS) {

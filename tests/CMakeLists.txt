@@ -49,3 +49,11 @@ target_link_libraries(csk_stress_tests PRIVATE cloudsky csk_host GTest::gtest cs
 add_test(NAME stress_matrix COMMAND csk_stress_tests --gtest_filter=Stress.*)
 add_test(NAME soak COMMAND csk_stress_tests --gtest_filter=Soak.*)
 set_tests_properties(stress_matrix soak PROPERTIES LABELS stress TIMEOUT 1500)
+
+# The benchmark harness runs and writes the JSON its contract promises (never rots).
+if(CSK_BUILD_BENCH)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME bench_smoke COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/integration/check_bench_json.py
+                                    $<TARGET_FILE:cloudsky-bench>)
+  set_tests_properties(bench_smoke PROPERTIES LABELS integration TIMEOUT 600)
+endif()
