@@ -21,15 +21,7 @@ CloudSession::~CloudSession() {
 }
 
 csk_result CloudSession::init(const csk_settings& settings, uint32_t frames_in_flight, std::string* error) {
-    csk_vk_context_create_info info{};
-    info.type = CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO;
-    info.header_version = CSK_HEADER_VERSION;
-    info.instance = vulkan_.instance();
-    info.physical_device = vulkan_.physical_device();
-    info.device = vulkan_.device();
-    info.queue_family_index = vulkan_.queue_family();
-    info.get_instance_proc_addr = vkGetInstanceProcAddr;
-    info.api_version = vulkan_.api_version();
+    csk_vk_context_create_info info = context_create_info(vulkan_);
     info.frames_in_flight = frames_in_flight;
     info.log = &CloudSession::on_log;
     info.log_user_data = this;
@@ -115,34 +107,20 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         frame.frame_index = next_frame_index_;
 
         // Between frames the images stay in GENERAL; the last frame leaves them ready to copy.
+        VkImageLayout layout_before = VK_IMAGE_LAYOUT_UNDEFINED;
+        VkPipelineStageFlags stage_before = VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT;
+        if (targets_state_ == TargetState::General) {
+            layout_before = VK_IMAGE_LAYOUT_GENERAL;
+            stage_before = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+        } else if (targets_state_ == TargetState::TransferSource) {
+            layout_before = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+            stage_before = VK_PIPELINE_STAGE_TRANSFER_BIT;
+        }
         auto describe = [&](const HostImage& img) {
-            csk_vk_image d{};
-            d.type = CSK_STRUCTURE_TYPE_VK_IMAGE;
-            d.image = img.image;
-            d.view = img.view;
-            d.format = img.format;
-            d.usage = img.usage;
-            d.width = img.width;
-            d.height = img.height;
-            switch (targets_state_) {
-            case TargetState::Fresh:
-                d.layout_before = VK_IMAGE_LAYOUT_UNDEFINED;
-                d.stage_before = VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT;
-                break;
-            case TargetState::General:
-                d.layout_before = VK_IMAGE_LAYOUT_GENERAL;
-                d.stage_before = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-                break;
-            case TargetState::TransferSource:
-                d.layout_before = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-                d.stage_before = VK_PIPELINE_STAGE_TRANSFER_BIT;
-                break;
-            }
-            d.access_before = 0; // the previous use only read, or was ordered by our barrier out
-            d.layout_after = last ? VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL : VK_IMAGE_LAYOUT_GENERAL;
-            d.stage_after = last ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-            d.access_after = last ? VK_ACCESS_TRANSFER_READ_BIT : 0;
-            return d;
+            return last ? describe_image(img, layout_before, stage_before, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                         VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT)
+                        : describe_image(img, layout_before, stage_before, VK_IMAGE_LAYOUT_GENERAL,
+                                         VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0);
         };
         const csk_vk_image color = describe(color_);
         const csk_vk_image cloud = describe(cloud_);
@@ -190,6 +168,38 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         result->depth = ground_depth(last_request, last_camera, settings.planet_radius_m);
     }
     return CSK_SUCCESS;
+}
+
+csk_vk_context_create_info context_create_info(const HeadlessVulkan& vulkan) {
+    csk_vk_context_create_info info{};
+    info.type = CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO;
+    info.header_version = CSK_HEADER_VERSION;
+    info.instance = vulkan.instance();
+    info.physical_device = vulkan.physical_device();
+    info.device = vulkan.device();
+    info.queue_family_index = vulkan.queue_family();
+    info.get_instance_proc_addr = vkGetInstanceProcAddr;
+    info.api_version = vulkan.api_version();
+    return info;
+}
+
+csk_vk_image describe_image(const HostImage& image, VkImageLayout layout_before, VkPipelineStageFlags stage_before,
+                            VkImageLayout layout_after, VkPipelineStageFlags stage_after, VkAccessFlags access_after) {
+    csk_vk_image d{};
+    d.type = CSK_STRUCTURE_TYPE_VK_IMAGE;
+    d.image = image.image;
+    d.view = image.view;
+    d.format = image.format;
+    d.usage = image.usage;
+    d.width = image.width;
+    d.height = image.height;
+    d.layout_before = layout_before;
+    d.stage_before = stage_before;
+    d.access_before = 0; // the previous use only read, or was ordered by cloudsky's barrier out
+    d.layout_after = layout_after;
+    d.stage_after = stage_after;
+    d.access_after = access_after;
+    return d;
 }
 
 csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera) {

@@ -80,6 +80,14 @@ class CloudSession {
     std::vector<std::pair<csk_log_id, std::string>> log_;
 };
 
+// The context create info for `vulkan`'s instance, device and queue family (no log, no
+// settings: the caller adds what it needs).
+csk_vk_context_create_info context_create_info(const HeadlessVulkan& vulkan);
+
+// A host image as cloudsky sees it, with its state before and after the call.
+csk_vk_image describe_image(const HostImage& image, VkImageLayout layout_before, VkPipelineStageFlags stage_before,
+                            VkImageLayout layout_after, VkPipelineStageFlags stage_after, VkAccessFlags access_after);
+
 // The camera, matrices, sun and time of frame k of `request` (no view, no images), and the
 // camera position it used.
 csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera);

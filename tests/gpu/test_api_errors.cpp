@@ -20,15 +20,7 @@ struct LogCapture {
 };
 
 csk_vk_context_create_info base_info(LogCapture* log) {
-    auto& vk = gpu::vulkan();
-    csk_vk_context_create_info info{};
-    info.type = CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO;
-    info.header_version = CSK_HEADER_VERSION;
-    info.instance = vk.instance();
-    info.physical_device = vk.physical_device();
-    info.device = vk.device();
-    info.queue_family_index = vk.queue_family();
-    info.get_instance_proc_addr = vkGetInstanceProcAddr;
+    csk_vk_context_create_info info = host::context_create_info(gpu::vulkan());
     info.log = &LogCapture::fn;
     info.log_user_data = log;
     return info;
@@ -190,18 +182,8 @@ class RenderErrors : public ::testing::Test {
     }
 
     csk_vk_image describe(const host::HostImage& img) const {
-        csk_vk_image d{};
-        d.image = img.image;
-        d.view = img.view;
-        d.format = img.format;
-        d.usage = img.usage;
-        d.width = img.width;
-        d.height = img.height;
-        d.layout_before = VK_IMAGE_LAYOUT_UNDEFINED;
-        d.stage_before = VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT;
-        d.layout_after = VK_IMAGE_LAYOUT_GENERAL;
-        d.stage_after = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-        return d;
+        return host::describe_image(img, VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
+                                    VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0);
     }
 
     csk_frame frame(const csk_vk_image* color) const {

@@ -84,17 +84,9 @@ double driver_growth_kib_per_frame(host::CloudSession& session, const host::Fram
     std::array<double, 3> camera{};
     csk_frame frame = host::describe_frame(request, 0, &camera);
     frame.view = view;
-    csk_vk_image target{};
-    target.image = image.image;
-    target.view = image.view;
-    target.format = image.format;
-    target.usage = image.usage;
-    target.width = image.width;
-    target.height = image.height;
-    target.layout_before = VK_IMAGE_LAYOUT_UNDEFINED;
-    target.stage_before = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
-    target.layout_after = VK_IMAGE_LAYOUT_GENERAL;
-    target.stage_after = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    const csk_vk_image target =
+        host::describe_image(image, VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                             VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0);
     frame.color = &target;
     EXPECT_EQ(csk_vk_cmd_render(session.context(), cmd, &frame), CSK_SUCCESS);
     vkEndCommandBuffer(cmd);
