@@ -33,6 +33,8 @@ ABLATIONS = [
     ("light_cheap", "detail in the light march (cheap density only: an optimisation we rejected)",
      "light_detail=off"),
     ("no_jitter", "jitter (fixed sample positions)", "jitter=off"),
+    ("exact_filter", "hardware texture filtering (8-bit weights; exact float filtering in the shader instead)",
+     "exact_filtering=on"),
 ]
 
 # Integrators at equal step count: uniform steps, no other shortcut.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
-#   bench/gpu_run.sh [bench|tests|demo ...]   (default: all three)
+#   bench/gpu_run.sh [tests|demo|bench|filtering ...]   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
 cat "$OUT/nvidia-smi.txt"
@@ -23,6 +23,13 @@ for step in "${steps[@]}"; do
         --resolutions 1280x720,1920x1080,2560x1440,3840x2160 --scenarios all \
         --frames 40 --warmup 10 --fetch-counts --json "$OUT/bench_gpu.json" 2> "$OUT/bench_gpu.log" || status=1
       tail -3 "$OUT/bench_gpu.log" ;;
+    filtering)  # what the sampler's 8-bit filter weights cost in error, exact filtering in time
+      $B/cloudsky-bench --presets reference,high \
+        --variant reference_hardware_filter=reference,exact_filtering=off \
+        --variant high_exact_filter=high,exact_filtering=on \
+        --resolutions 1280x720 --scenarios all --frames 20 --warmup 5 \
+        --json "$OUT/filtering_gpu.json" 2> "$OUT/filtering_gpu.log" || status=1
+      tail -3 "$OUT/filtering_gpu.log" ;;
   esac
 done
 exit $status

@@ -31,7 +31,8 @@ constexpr int kExitBadArguments = 2;
 const char* const kQualityFields[] = {"integrator",         "short_step_m",       "long_step_m",
                                       "long_short_steps",   "empty_samples_to_long", "step_angle_scale",
                                       "cheap_sample_first", "min_transmittance",  "max_steps",
-                                      "light_steps",        "light_detail",       "jitter"};
+                                      "light_steps",        "light_detail",       "jitter",
+                                      "exact_filtering"};
 
 struct Options {
     std::vector<bench::Configuration> configurations;

@@ -43,6 +43,46 @@ void count_fetches(uint n) {
     if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_fetches += n;
 }
 
+// Texture reads of one sample: 1 through the hardware filter; 8 (3D) or 4 (2D) texel
+// reads with CSK_FLAG_EXACT_FILTER.
+uint reads_3d() {
+    return has_flag(CSK_FLAG_EXACT_FILTER) ? 8u : 1u;
+}
+uint reads_2d() {
+    return has_flag(CSK_FLAG_EXACT_FILTER) ? 4u : 1u;
+}
+
+// Trilinear REPEAT filtering at float precision. Hardware samplers interpolate with 8-bit
+// weights (1/256 of a texel), and the weather map's coverage threshold turns that into
+// an opacity bias of thin, distant cloud of up to 0.015 (docs/validation.md). The volumes'
+// sizes are powers of two, so `& (n - 1)` wraps indices, negative ones included.
+vec4 sample_3d(sampler3D tex, vec3 uvw) {
+    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(tex, uvw, 0.0);
+    int n = textureSize(tex, 0).x;
+    vec3 texel = fract(uvw) * float(n) - 0.5;
+    vec3 base = floor(texel);
+    vec3 f = texel - base;
+    ivec3 i0 = ivec3(base) & (n - 1);
+    ivec3 i1 = (i0 + 1) & (n - 1);
+    vec4 c00 = mix(texelFetch(tex, ivec3(i0.x, i0.y, i0.z), 0), texelFetch(tex, ivec3(i1.x, i0.y, i0.z), 0), f.x);
+    vec4 c10 = mix(texelFetch(tex, ivec3(i0.x, i1.y, i0.z), 0), texelFetch(tex, ivec3(i1.x, i1.y, i0.z), 0), f.x);
+    vec4 c01 = mix(texelFetch(tex, ivec3(i0.x, i0.y, i1.z), 0), texelFetch(tex, ivec3(i1.x, i0.y, i1.z), 0), f.x);
+    vec4 c11 = mix(texelFetch(tex, ivec3(i0.x, i1.y, i1.z), 0), texelFetch(tex, ivec3(i1.x, i1.y, i1.z), 0), f.x);
+    return mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z);
+}
+
+vec4 sample_2d(sampler2D tex, vec2 uv) {
+    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(tex, uv, 0.0);
+    int n = textureSize(tex, 0).x;
+    vec2 texel = fract(uv) * float(n) - 0.5;
+    vec2 base = floor(texel);
+    vec2 f = texel - base;
+    ivec2 i0 = ivec2(base) & (n - 1);
+    ivec2 i1 = (i0 + 1) & (n - 1);
+    return mix(mix(texelFetch(tex, i0, 0), texelFetch(tex, ivec2(i1.x, i0.y), 0), f.x),
+               mix(texelFetch(tex, ivec2(i0.x, i1.y), 0), texelFetch(tex, i1, 0), f.x), f.y);
+}
+
 // Height fraction within the layer of a point at relative altitude `rel_alt`.
 float height_fraction(float rel_alt) {
     return (rel_alt - u.geometry.y) / (u.geometry.z - u.geometry.y);
@@ -51,19 +91,19 @@ float height_fraction(float rel_alt) {
 // The cheap density at camera-relative point p: weather map and base noise.
 float base_density_at(vec3 p, float rel_alt, float h) {
     if (h <= 0.0 || h >= 1.0) return 0.0;
-    vec4 weather = textureLod(weather_map, (vec2(p.x, p.z) + u.weather.xy) * u.weather.z, 0.0);
+    vec4 weather = sample_2d(weather_map, (vec2(p.x, p.z) + u.weather.xy) * u.weather.z);
     float coverage = weather.x * u.weather.w;
-    count_fetches(coverage > 0.0 ? 2u : 1u);
+    count_fetches(coverage > 0.0 ? reads_2d() + reads_3d() : reads_2d());
     if (coverage <= 0.0) return 0.0;
     vec3 q = (vec3(p.x, rel_alt, p.z) + u.base_noise.xyz) * u.base_noise.w;
-    return csk_base_density(textureLod(base_noise, q, 0.0), coverage, weather.z, h);
+    return csk_base_density(sample_3d(base_noise, q), coverage, weather.z, h);
 }
 
 // The detailed density, given the cheap one at the same point.
 float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
     vec3 q = (vec3(p.x, rel_alt, p.z) + u.detail_noise.xyz) * u.detail_noise.w;
-    count_fetches(1u);
-    return csk_detailed_density(base_density, textureLod(detail_noise, q, 0.0), h, u.light.y);
+    count_fetches(reads_3d());
+    return csk_detailed_density(base_density, sample_3d(detail_noise, q), h, u.light.y);
 }
 
 // Transmittance from camera-relative point p toward the sun: the planet's shadow, then

@@ -5,15 +5,15 @@
 #include "csk_glsl_prelude.glsl"
 #include "csk_shader_interface.h"
 #include "csk_noise.glsl"
+#include "csk_generation.glsl"
 
 layout(local_size_x = CSK_IMAGE_GROUP, local_size_y = CSK_IMAGE_GROUP) in;
-layout(set = 0, binding = CSK_BINDING_GEN_TARGET, rgba8) uniform writeonly image2D target;
-layout(push_constant) uniform Push { uvec4 size_seed; } push;
+layout(set = 0, binding = CSK_BINDING_GEN_TARGET, rgba8ui) uniform writeonly uimage2D target;
 
 void main() {
     uvec2 id = gl_GlobalInvocationID.xy;
     uvec2 size = push.size_seed.xy;
     if (any(greaterThanEqual(id, size))) return;
     vec2 uv = (vec2(id) + 0.5) / vec2(size);
-    imageStore(target, ivec2(id), csk_weather_texel(uv, push.size_seed.w));
+    imageStore(target, ivec2(id), csk_unorm8_bits(csk_weather_texel(uv, push.size_seed.w)));
 }

@@ -66,9 +66,11 @@ csk_result check_device(Context& c, const csk_vk_context_create_info& info) {
     const VkFormatFeatureFlags volume_features = VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT |
                                                  VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT |
                                                  VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
-    if (!has_features(d, VK_FORMAT_R8G8B8A8_UNORM, volume_features))
+    if (!has_features(d, VK_FORMAT_R8G8B8A8_UNORM, volume_features) ||
+        !has_features(d, VK_FORMAT_R8G8B8A8_UINT, VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT))
         return log.fail(CSK_ERROR_UNSUPPORTED_DEVICE, CSK_LOG_ID_DEVICE_MISSING_FEATURE,
-                        "R8G8B8A8_UNORM lacks storage + filtered sampling, needed for the noise volumes");
+                        "R8G8B8A8_UNORM lacks storage + filtered sampling or R8G8B8A8_UINT storage, "
+                        "needed for the noise volumes");
     if (!has_features(d, VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT))
         return log.fail(CSK_ERROR_UNSUPPORTED_DEVICE, CSK_LOG_ID_DEVICE_MISSING_FEATURE,
                         "R16G16B16A16_SFLOAT lacks storage image support");
@@ -82,16 +84,20 @@ csk_result check_device(Context& c, const csk_vk_context_create_info& info) {
 csk_result create_shared_images(Context& c) {
     const vk::Device& d = c.device;
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
-    csk_result r = vk::create_image(d, VK_IMAGE_TYPE_3D, VK_FORMAT_R8G8B8A8_UNORM,
+    // Sampled as UNORM, written through a UINT view: the generation passes round each texel
+    // themselves. A float stored into a UNORM image may be truncated instead of rounded (the
+    // NVIDIA driver does), which biases every texel by half a step (docs/validation.md).
+    const VkFormat sampled = VK_FORMAT_R8G8B8A8_UNORM, written = VK_FORMAT_R8G8B8A8_UINT;
+    csk_result r = vk::create_image(d, VK_IMAGE_TYPE_3D, sampled,
                                     {CSK_BASE_NOISE_SIZE, CSK_BASE_NOISE_SIZE, CSK_BASE_NOISE_SIZE},
-                                    usage, "base noise", &c.base_noise);
+                                    usage, "base noise", &c.base_noise, written);
     if (r == CSK_SUCCESS)
-        r = vk::create_image(d, VK_IMAGE_TYPE_3D, VK_FORMAT_R8G8B8A8_UNORM,
+        r = vk::create_image(d, VK_IMAGE_TYPE_3D, sampled,
                              {CSK_DETAIL_NOISE_SIZE, CSK_DETAIL_NOISE_SIZE, CSK_DETAIL_NOISE_SIZE},
-                             usage, "detail noise", &c.detail_noise);
+                             usage, "detail noise", &c.detail_noise, written);
     if (r == CSK_SUCCESS)
-        r = vk::create_image(d, VK_IMAGE_TYPE_2D, VK_FORMAT_R8G8B8A8_UNORM,
-                             {CSK_WEATHER_SIZE, CSK_WEATHER_SIZE, 1}, usage, "weather map", &c.weather);
+        r = vk::create_image(d, VK_IMAGE_TYPE_2D, sampled, {CSK_WEATHER_SIZE, CSK_WEATHER_SIZE, 1}, usage,
+                             "weather map", &c.weather, written);
     if (r == CSK_SUCCESS)
         r = vk::create_image(d, VK_IMAGE_TYPE_2D, VK_FORMAT_R16G16B16A16_SFLOAT, {1, 1, 1},
                              VK_IMAGE_USAGE_STORAGE_BIT, "unused cloud target", &c.unused_cloud_target);
@@ -145,7 +151,7 @@ csk_result create_generation_passes(Context& c) {
     VkDescriptorImageInfo images[3];
     VkWriteDescriptorSet writes[3];
     for (int i = 0; i < 3; ++i) {
-        images[i] = {VK_NULL_HANDLE, targets[i]->view, VK_IMAGE_LAYOUT_GENERAL};
+        images[i] = {VK_NULL_HANDLE, targets[i]->storage_view, VK_IMAGE_LAYOUT_GENERAL};
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstSet = c.gen_sets[i];
         writes[i].dstBinding = CSK_BINDING_GEN_TARGET;

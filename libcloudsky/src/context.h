@@ -16,7 +16,7 @@ constexpr uint32_t kMaxViewSize = 16384;
 // Output formats the cloud pass can write: one SPIR-V variant each.
 enum class ColorFormat : uint32_t { Rgba16f = 0, Rgba32f = 1, Rgba8 = 2, Count = 3 };
 enum class CloudFormat : uint32_t { Rgba16f = 0, Rgba32f = 1, Count = 2 };
-constexpr uint32_t kCloudFlagCombinations = 256; // every subset of the CSK_FLAG_* bits
+constexpr uint32_t kCloudFlagCombinations = 512; // every subset of the CSK_FLAG_* bits
 
 // Per-frame timestamps of one view, written around each recorded pass.
 struct TimestampSlot {

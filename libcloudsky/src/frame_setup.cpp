@@ -164,6 +164,7 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     if (s.light_detail == CSK_TOGGLE_ON) flags |= CSK_FLAG_LIGHT_DETAIL;
     if (s.jitter == CSK_TOGGLE_ON) flags |= CSK_FLAG_JITTER;
     if (s.integrator == CSK_INTEGRATOR_ANALYTIC) flags |= CSK_FLAG_ANALYTIC;
+    if (s.exact_filtering == CSK_TOGGLE_ON) flags |= CSK_FLAG_EXACT_FILTER;
     out->flags = flags;
     return CSK_SUCCESS;
 }

@@ -37,6 +37,7 @@ CSK_CONST CSK_FLAG_JITTER = 16u;           // random start offset per pixel
 CSK_CONST CSK_FLAG_ANALYTIC = 32u;         // energy-conserving step integration
 CSK_CONST CSK_FLAG_CLOUD_OUTPUT = 64u;     // write the cloud image
 CSK_CONST CSK_FLAG_FETCH_COUNTS = 128u;    // the cloud image receives fetch counts (diagnostic)
+CSK_CONST CSK_FLAG_EXACT_FILTER = 256u;    // trilinear filtering in the shader, float weights
 
 // Noise volume sizes (texels per side) and the weather map size.
 CSK_CONST CSK_BASE_NOISE_SIZE = 128;

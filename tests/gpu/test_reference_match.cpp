@@ -85,12 +85,13 @@ TEST(ReferenceMatch, GpuReferencePresetMatchesTheCpuReference) {
         const Errors e = compare(gpu_result.color, gpu_result.cloud, color, cloud);
         std::printf("%-26s rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f mean %.5f\n", view.name, e.rel_rmse,
                     e.cloud_rel_rmse, e.opacity_max, e.opacity_mean);
+        // The accuracy issue's bounds: 1% relative RMSE of linear radiance, 0.01 opacity.
+        // Measured on lavapipe: at most 0.04% and 0.0016 (docs/validation.md). Without
+        // exact_filtering the horizon view exceeds 0.01 (0.015 on lavapipe).
         EXPECT_LT(e.rel_rmse, 0.01) << view.name;
-        EXPECT_LT(e.cloud_rel_rmse, 0.015) << view.name;
-        EXPECT_LT(e.opacity_mean, 0.001) << view.name;
-        // Measured on lavapipe: up to 0.014 at single pixels of distant thin cloud (a
-        // sampling-level residual, unchanged from 5 m to 10 m steps); see docs/accuracy.md.
-        EXPECT_LT(e.opacity_max, 0.02) << view.name;
+        EXPECT_LT(e.cloud_rel_rmse, 0.01) << view.name;
+        EXPECT_LT(e.opacity_mean, 0.0002) << view.name;
+        EXPECT_LT(e.opacity_max, 0.01) << view.name;
     }
 }
 

@@ -129,17 +129,19 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
 
     // Every specialization variant of the cloud pass once, before measuring, so that the
     // driver's compiled pipelines are in place (they are cached for the context's lifetime).
-    const char* toggles[] = {"long_short_steps", "cheap_sample_first", "light_detail", "jitter"};
-    for (uint32_t variant = 0; variant < 128; ++variant) {
+    const char* toggles[] = {"long_short_steps", "cheap_sample_first", "light_detail", "jitter", "exact_filtering"};
+    constexpr uint32_t kToggles = sizeof(toggles) / sizeof(toggles[0]);
+    for (uint32_t variant = 0; variant < (8u << kToggles); ++variant) {
         csk_settings v = settings;
-        for (int t = 0; t < 4; ++t) {
+        for (uint32_t t = 0; t < kToggles; ++t) {
             uint32_t index;
             csk_param_find(toggles[t], &index);
             csk_param_set(&v, index, (variant >> t) & 1 ? CSK_TOGGLE_ON : CSK_TOGGLE_OFF);
         }
-        v.integrator = (variant & 16) ? CSK_INTEGRATOR_PAPER : CSK_INTEGRATOR_ANALYTIC;
-        v.coverage = (variant & 32) ? 0.0f : 1.0f;
-        v.debug_output = (variant & 64) ? CSK_DEBUG_OUTPUT_FETCH_COUNTS : CSK_DEBUG_OUTPUT_NONE;
+        const uint32_t rest = variant >> kToggles;
+        v.integrator = (rest & 1) ? CSK_INTEGRATOR_PAPER : CSK_INTEGRATOR_ANALYTIC;
+        v.coverage = (rest & 2) ? 0.0f : 1.0f;
+        v.debug_output = (rest & 4) ? CSK_DEBUG_OUTPUT_FETCH_COUNTS : CSK_DEBUG_OUTPUT_NONE;
         ASSERT_EQ(csk_set_settings(session.context(), &v), CSK_SUCCESS);
         host::FrameResult warm;
         ASSERT_EQ(session.render(request, &warm, &error), CSK_SUCCESS) << error;

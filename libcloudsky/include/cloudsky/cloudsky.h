@@ -194,7 +194,8 @@ typedef enum csk_debug_output {
     CSK_DEBUG_OUTPUT_DEFAULT = 0, /* = NONE */
     CSK_DEBUG_OUTPUT_NONE = 1,
     /* Per pixel: R texture fetches in all, G of them in the light march, B march steps,
-     * A light-march samples (float counts). For cost heat maps and fetch-rate figures. */
+     * A light-march samples (float counts). A filtered sample counts 1; with
+     * exact_filtering each texel read counts. For cost heat maps and fetch-rate figures. */
     CSK_DEBUG_OUTPUT_FETCH_COUNTS = 2,
     CSK_DEBUG_OUTPUT_MAX_ENUM = 0x7FFFFFFF
 } csk_debug_output;
@@ -248,6 +249,10 @@ typedef struct csk_settings {
     uint32_t light_steps;          /* samples of the light march, 1..1024 */
     csk_toggle light_detail;       /* on: the light march uses the detailed density */
     csk_toggle jitter;             /* on: per-pixel random start offset of the march */
+    csk_toggle exact_filtering;    /* on: trilinear filtering in the shader at full float
+                                    * precision (8 texel reads per 3D sample) instead of the
+                                    * sampler's hardware filter, whose 8-bit weights bias
+                                    * thin, distant cloud; for validation (docs/validation.md) */
 
     /* --- diagnostics [0 = preset] --------------------------------------- */
     csk_debug_output debug_output; /* what frame->cloud receives; default: the cloud image */

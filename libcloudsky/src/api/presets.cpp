@@ -27,6 +27,7 @@ void fill_common(csk_settings& s) {
     s.integrator = CSK_INTEGRATOR_ANALYTIC;
     s.long_short_steps = CSK_TOGGLE_ON;
     s.cheap_sample_first = CSK_TOGGLE_ON;
+    s.exact_filtering = CSK_TOGGLE_OFF;
     s.debug_output = CSK_DEBUG_OUTPUT_NONE;
 }
 
@@ -68,6 +69,9 @@ bool preset_values(csk_preset preset, csk_settings* out) {
     switch (preset) {
     case CSK_PRESET_REFERENCE: // fine uniform steps, no shortcuts that change the result
         fill_quality(s, {10.0f, 10.0f, 8, 1.0f, 1e-4f, 40000, 48, off, on, off});
+        // The sampler's filter weights have 8 bits: a bias of up to 0.015 in the opacity
+        // of thin cloud seen at the horizon (docs/validation.md).
+        s.exact_filtering = on;
         break;
     case CSK_PRESET_ULTRA:
         fill_quality(s, {40.0f, 160.0f, 6, 2.0f, 0.005f, 768, 8, on, on, on});

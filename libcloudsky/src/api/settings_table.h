@@ -40,5 +40,7 @@ CSK_UINT_PARAM(max_steps, "", 1.0, 1e6, 1, "steps per ray at most")
 CSK_UINT_PARAM(light_steps, "", 1.0, 1024.0, 1, "samples of the light march")
 CSK_ENUM_PARAM(light_detail, csk_toggle, CSK_TOGGLE_ON, "light march uses the detailed density: 1 off, 2 on")
 CSK_ENUM_PARAM(jitter, csk_toggle, CSK_TOGGLE_ON, "per-pixel random start offset of the march: 1 off, 2 on")
+CSK_ENUM_PARAM(exact_filtering, csk_toggle, CSK_TOGGLE_ON,
+               "trilinear filtering in the shader at float precision instead of the sampler's: 1 off, 2 on")
 CSK_ENUM_PARAM(debug_output, csk_debug_output, CSK_DEBUG_OUTPUT_FETCH_COUNTS,
                "what frame->cloud receives: 1 the cloud image, 2 per-pixel fetch counts (diagnostic)")

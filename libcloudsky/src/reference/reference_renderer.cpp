@@ -25,7 +25,7 @@ using glm::dvec2;
 using glm::dvec3;
 using glm::dvec4;
 
-// UNORM8 quantisation as the GPU stores a float into an R8G8B8A8_UNORM texel.
+// UNORM8 quantisation, rounded to nearest as the generation passes do (csk_unorm8_bits).
 uint8_t to_unorm8(double v) {
     return uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
 }

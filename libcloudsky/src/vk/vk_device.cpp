@@ -43,11 +43,12 @@ csk_result vulkan_failure(const Device& d, VkResult result, const char* call, co
 }
 
 csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkExtent3D extent,
-                        VkImageUsageFlags usage, const char* what, Image* out) {
+                        VkImageUsageFlags usage, const char* what, Image* out, VkFormat storage_format) {
     Image image;
     image.format = format;
     image.extent = extent;
     VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    if (storage_format != VK_FORMAT_UNDEFINED) info.flags = VK_IMAGE_CREATE_MUTABLE_FORMAT_BIT;
     info.imageType = type;
     info.format = format;
     info.extent = extent;
@@ -81,6 +82,10 @@ csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkEx
     view_info.format = format;
     view_info.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     r = d.fn.vkCreateImageView(d.device, &view_info, d.allocator, &image.view);
+    if (r == VK_SUCCESS && storage_format != VK_FORMAT_UNDEFINED) {
+        view_info.format = storage_format;
+        r = d.fn.vkCreateImageView(d.device, &view_info, d.allocator, &image.storage_view);
+    }
     if (r != VK_SUCCESS) {
         destroy_image(d, image);
         return vulkan_failure(d, r, "vkCreateImageView", what);
@@ -90,6 +95,7 @@ csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkEx
 }
 
 void destroy_image(const Device& d, Image& image) {
+    if (image.storage_view) d.fn.vkDestroyImageView(d.device, image.storage_view, d.allocator);
     if (image.view) d.fn.vkDestroyImageView(d.device, image.view, d.allocator);
     if (image.image) d.fn.vkDestroyImage(d.device, image.image, d.allocator);
     if (image.memory) d.fn.vkFreeMemory(d.device, image.memory, d.allocator);

@@ -24,6 +24,7 @@ struct Device {
 struct Image {
     VkImage image = VK_NULL_HANDLE;
     VkImageView view = VK_NULL_HANDLE;
+    VkImageView storage_view = VK_NULL_HANDLE; // a second format's view, when one was asked for
     VkDeviceMemory memory = VK_NULL_HANDLE;
     VkDeviceSize bytes = 0;
     VkFormat format = VK_FORMAT_UNDEFINED;
@@ -38,9 +39,12 @@ struct Buffer {
 };
 
 // A device-local image with one mip level and one layer, and a view of it. `what` names it
-// in log messages.
+// in log messages. With a `storage_format` other than VK_FORMAT_UNDEFINED (of the same
+// size class as `format`), the image is created mutable-format and gets a second view in
+// that format, `storage_view`.
 csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkExtent3D extent,
-                        VkImageUsageFlags usage, const char* what, Image* out);
+                        VkImageUsageFlags usage, const char* what, Image* out,
+                        VkFormat storage_format = VK_FORMAT_UNDEFINED);
 void destroy_image(const Device& d, Image& image);
 
 // A host-visible, coherent, persistently mapped buffer.
