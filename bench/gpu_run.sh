@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
-#   bench/gpu_run.sh [tests|demo|bench|filtering ...]   (default: tests demo bench)
+#   bench/gpu_run.sh [tests|demo|bench|filtering|profile ...]   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
 cat "$OUT/nvidia-smi.txt"
@@ -30,6 +30,16 @@ for step in "${steps[@]}"; do
         --resolutions 1280x720 --scenarios all --frames 20 --warmup 5 \
         --json "$OUT/filtering_gpu.json" 2> "$OUT/filtering_gpu.log" || status=1
       tail -3 "$OUT/filtering_gpu.log" ;;
+    profile)  # where `high`'s time goes, by differences: variants that leave one stage out
+      $B/cloudsky-bench --presets high \
+        --variant high_light_1=high,light_steps=1 \
+        --variant high_light_cheap=high,light_detail=off \
+        --variant high_detail_always=high,cheap_sample_first=off \
+        --variant high_no_jitter=high,jitter=off \
+        --variant high_exact_filter=high,exact_filtering=on \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --fetch-counts \
+        --json "$OUT/profile_gpu.json" 2> "$OUT/profile_gpu.log" || status=1
+      tail -3 "$OUT/profile_gpu.log" ;;
   esac
 done
 exit $status
