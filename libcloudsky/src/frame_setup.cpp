@@ -5,6 +5,7 @@
 #include <glm/gtc/matrix_access.hpp>
 #include <glm/gtc/matrix_inverse.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
@@ -25,6 +26,28 @@ glm::dmat4 to_dmat4(const float* m) {
     for (int c = 0; c < 4; ++c)
         for (int row = 0; row < 4; ++row) r[c][row] = m[c * 4 + row];
     return r;
+}
+
+// The smallest length of c_x x + c_y y + c_0 over the screen square x, y in [-1, 1]: the
+// minimum of a convex quadratic, at the unconstrained minimiser if it lies inside the
+// square, else on one of its edges.
+double shortest_over_screen(const glm::dvec3& cx, const glm::dvec3& cy, const glm::dvec3& c0) {
+    // Along one edge: min over t in [-1, 1] of |a t + b|.
+    auto edge = [](const glm::dvec3& a, const glm::dvec3& b) {
+        const double aa = glm::dot(a, a);
+        const double t = aa > 0.0 ? std::clamp(-glm::dot(a, b) / aa, -1.0, 1.0) : 0.0;
+        return glm::length(a * t + b);
+    };
+    double shortest = std::min(std::min(edge(cy, c0 + cx), edge(cy, c0 - cx)),
+                               std::min(edge(cx, c0 + cy), edge(cx, c0 - cy)));
+    const double xx = glm::dot(cx, cx), xy = glm::dot(cx, cy), yy = glm::dot(cy, cy);
+    const double det = xx * yy - xy * xy;
+    if (det > 0.0) {
+        const double bx = -glm::dot(cx, c0), by = -glm::dot(cy, c0);
+        const double x = (bx * yy - by * xy) / det, y = (by * xx - bx * xy) / det;
+        if (std::fabs(x) <= 1.0 && std::fabs(y) <= 1.0) shortest = std::min(shortest, glm::length(cx * x + cy * y + c0));
+    }
+    return shortest;
 }
 
 } // namespace
@@ -84,6 +107,16 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s,
             return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE,
                         "frame.projection_matrix gives no view ray somewhere on the screen");
     }
+    // The ray's xyz (w has one sign) is linear across the screen, c_x x + c_y y + c_0. Where
+    // it comes near zero relative to its terms, the GPU's single-precision product is all
+    // rounding and the pixel's direction is noise or NaN (found by fuzz_frame: a projection
+    // whose rays all lie on one line, zero at the screen centre).
+    const glm::dvec3 cx(world_from_clip[0]), cy(world_from_clip[1]);
+    const glm::dvec3 c0(world_from_clip * glm::dvec4(0.0, 0.0, 0.5, 1.0));
+    const double term_size = glm::length(cx) + glm::length(cy) + glm::length(c0);
+    if (!(shortest_over_screen(cx, cy, c0) > 1e-5 * term_size))
+        return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_DEGENERATE,
+                    "frame.projection_matrix gives a zero-length view ray somewhere on the screen");
 
     const double radius = s.planet_radius_m;
     const double altitude = cam[1];

@@ -9,7 +9,9 @@ endif()
 set(csk_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
 foreach(target cloudsky csk_host csk_sim_core)
   if(TARGET ${target})
-    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link ${csk_fuzz_sanitizers})
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link ${csk_fuzz_sanitizers}
+      -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt
+      -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt)
   endif()
 endforeach()
 # clang (not gcc) flags a printf wrapper in src/api/settings.cpp (-Wformat-security, its

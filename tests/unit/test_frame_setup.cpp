@@ -119,6 +119,24 @@ TEST(FrameSetup, RefusesWhatSinglePrecisionCannotHold) {
     std::memcpy(f.projection_matrix, crossing, sizeof crossing);
     EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
     EXPECT_EQ(problem.id, CSK_LOG_ID_FRAME_DEGENERATE);
+
+    // Finite, non-zero rays at the four corners, but all on one line through the camera and
+    // zero at the centre: the centre pixel's direction was NaN (tests/fuzz/corpus/frame/
+    // rays_on_a_line is the input the fuzzer found).
+    f = make_frame(0, 350, 0);
+    const float on_a_line[16] = {-1.6e18f, 0, 0, 0, 0, -1.366f, 0, 0, 0, 0, 1, -0.25f, -0.433f, 0, -0.5f, -1};
+    std::memcpy(f.view_matrix, identity, sizeof identity);
+    std::memcpy(f.projection_matrix, on_a_line, sizeof on_a_line);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(problem.id, CSK_LOG_ID_FRAME_DEGENERATE);
+    EXPECT_NE(std::strstr(problem.message, "zero-length view ray"), nullptr) << problem.message;
+
+    // The widest ordinary perspective stays accepted.
+    f = make_frame(0, 350, 0);
+    host::CameraPose wide{0.0, 0.0, 179.0};
+    const auto p = host::projection_matrix(wide, 16.0 / 9.0);
+    std::memcpy(f.projection_matrix, p.data(), sizeof f.projection_matrix);
+    EXPECT_EQ(csk::setup_frame(f, s, 8, 8, &out, &problem), CSK_SUCCESS) << problem.message;
 }
 
 TEST(FrameSetup, FlagsFollowTheSettings) {
