@@ -14,10 +14,6 @@ foreach(target cloudsky csk_host csk_sim_core)
       -fsanitize-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt)
   endif()
 endforeach()
-# clang (not gcc) flags a printf wrapper in src/api/settings.cpp (-Wformat-security, its
-# zero-argument calls); kept visible as a warning until the library spells those calls
-# with "%s". Remove this line then.
-target_compile_options(cloudsky PRIVATE -Wno-error=format-security)
 # Whatever else links the instrumented library in this build tree links the runtimes too.
 target_link_options(cloudsky INTERFACE -fsanitize=address,undefined)
 
