@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
-#   bench/gpu_run.sh [tests|demo|bench|filtering|profile ...]   (default: tests demo bench)
+#   bench/gpu_run.sh [tests|demo|bench|filtering|profile|formats ...]   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
 cat "$OUT/nvidia-smi.txt"
@@ -40,6 +40,13 @@ for step in "${steps[@]}"; do
         --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --fetch-counts \
         --json "$OUT/profile_gpu.json" 2> "$OUT/profile_gpu.log" || status=1
       tail -3 "$OUT/profile_gpu.log" ;;
+    formats)  # the sky-only pass (empty sky) and one cloud scenario per target format
+      for f in rgba8 rgba16f rgba32f; do
+        $B/cloudsky-bench --presets high --scenarios empty_sky,cumulus_ground \
+          --resolutions 1280x720,2560x1440,3840x2160 --frames 40 --warmup 10 --target-format $f \
+          --json "$OUT/formats_$f.json" 2> "$OUT/formats_$f.log" || status=1
+        tail -1 "$OUT/formats_$f.log"
+      done ;;
   esac
 done
 exit $status

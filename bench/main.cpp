@@ -44,6 +44,9 @@ struct Options {
     std::string json_path, images_dir, device_filter;
     bool validation = false;
     bool fetch_counts = false;
+    // The timed frames' colour target, as an engine would hand it over.
+    VkFormat target_format = VK_FORMAT_R16G16B16A16_SFLOAT;
+    std::string target_name = "R16G16B16A16_SFLOAT";
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -60,10 +63,12 @@ const char* kUsage =
     "                      [--resolutions WxH,...] [--scenarios a,b|all] [--coverages s1,s2,...]\n"
     "                      [--frames N] [--warmup N] [--warmup-ms MS] --json PATH [--images DIR]\n"
     "                      [--device TEXT] [--validation] [--fetch-counts] [--list-scenarios]\n"
+    "                      [--target-format rgba16f|rgba32f|rgba8]\n"
     "Each configuration x scenario x resolution (x coverage scale) is timed over N frames after\n"
     "N warm-up frames and at least MS ms of warm-up rendering (default 500), with GPU\n"
     "timestamps, and compared with the reference preset of the same look.\n"
-    "--fetch-counts adds texture fetches per pixel (debug_output) and the achieved fetch rate.\n";
+    "--fetch-counts adds texture fetches per pixel (debug_output) and the achieved fetch rate.\n"
+    "--target-format: the timed frames' colour image (default rgba16f); no cloud image.\n";
 
 int bad(const std::string& message) {
     std::fprintf(stderr, "cloudsky-bench: %s\n", message.c_str());
@@ -137,6 +142,20 @@ int parse(int argc, char** argv, Options* o) {
             o->images_dir = v;
         } else if (a == "--device") {
             o->device_filter = v;
+        } else if (a == "--target-format") {
+            const std::string f = v;
+            if (f == "rgba16f") {
+                o->target_format = VK_FORMAT_R16G16B16A16_SFLOAT;
+                o->target_name = "R16G16B16A16_SFLOAT";
+            } else if (f == "rgba32f") {
+                o->target_format = VK_FORMAT_R32G32B32A32_SFLOAT;
+                o->target_name = "R32G32B32A32_SFLOAT";
+            } else if (f == "rgba8") {
+                o->target_format = VK_FORMAT_R8G8B8A8_UNORM;
+                o->target_name = "R8G8B8A8_UNORM";
+            } else {
+                return bad("--target-format: '" + f + "' is not rgba16f, rgba32f or rgba8");
+            }
         } else {
             return bad("unknown argument '" + a + "' (see --help)");
         }
@@ -315,9 +334,9 @@ int main(int argc, char** argv) {
                         std::fprintf(stderr, "cloudsky-bench: settings refused\n");
                         return kExitRuntime;
                     }
-                    // Timed frames as an engine renders them: an RGBA16F target, no cloud image.
+                    // Timed frames as an engine renders them: one colour target, no cloud image.
                     host::FrameRequest timed = request;
-                    timed.color_format = VK_FORMAT_R16G16B16A16_SFLOAT;
+                    timed.color_format = options.target_format;
                     timed.cloud_output = false;
                     timed.read_back = false;
                     host::FrameResult timing;
@@ -372,7 +391,7 @@ int main(int argc, char** argv) {
                         {"frames_timed", timing.frame_gpu_ms.size()},
                         {"gpu_ms_median", bench::median(timing.frame_gpu_ms)},
                         {"gpu_ms_p95", bench::percentile(timing.frame_gpu_ms, 95.0)},
-                        {"target", "R16G16B16A16_SFLOAT, no cloud image"},
+                        {"target", options.target_name + ", no cloud image"},
                         {"passes", passes},
                         {"error",
                          {{"rel_rmse", e.rel_rmse},
