@@ -12,9 +12,12 @@ add_library(cloudsky
   src/vk/vk_device.cpp
   src/vk/vk_functions.cpp
   src/vk/vk_pipeline.cpp
-  src/passes/generation_pass.cpp
+  src/vk/timeline.cpp
+  src/passes/noise_pass.cpp
+  src/passes/weather_pass.cpp
   src/passes/cloud_pass.cpp
   src/context.cpp
+  src/host_images.cpp
   src/frame_setup.cpp
   src/render.cpp
   src/reference/reference_renderer.cpp

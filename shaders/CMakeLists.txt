@@ -31,7 +31,7 @@ csk_add_shader(csk_spv_weather weather.comp)
 # The cloud pass, one variant per (colour format, cloud image format, frame parameter block:
 # uniform buffer for GPUs, storage buffer for CPU implementations).
 foreach(color rgba16f rgba32f rgba8)
-  foreach(cloud rgba16f rgba32f)
+  foreach(cloud rgba16f rgba32f rgba8)
     csk_add_shader(csk_spv_clouds_${color}_${cloud}_ubo clouds.comp
                    CSK_COLOR_FORMAT=${color} CSK_CLOUD_FORMAT=${cloud})
     csk_add_shader(csk_spv_clouds_${color}_${cloud}_ssbo clouds.comp

@@ -230,9 +230,11 @@ TEST_F(RenderErrors, NullPointersAndTypeTags) {
     f.type = CSK_STRUCTURE_TYPE_SETTINGS;
     expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE);
     f = frame(&color);
-    int chained = 0;
-    f.next = &chained;
-    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE);
+    // The versioning rule: a chained struct of a type this version does not define for
+    // csk_frame is refused, the same as for every other struct (test_settings, below).
+    csk_chain_header from_the_future{csk_structure_type(9999), nullptr};
+    f.next = &from_the_future;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_STRUCTURE);
     csk_vk_image no_handle = color;
     no_handle.view = VK_NULL_HANDLE;
     f = frame(&no_handle);

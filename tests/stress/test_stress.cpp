@@ -38,7 +38,7 @@ const std::vector<Case> kCases = {
     {"sun at the horizon", {0, 350, 0}, 0, 10, 0, 0, {}},
     {"sun below the horizon", {0, 350, 0}, 0, 10, 0, -10, {}},
     {"sun at the nadir", {0, 6000, 0}, 0, -20, 0, -90, {}},
-    {"no absorption", {0, 350, 0}, 0, 15, 35, 25, {{"absorption", 0.0}}},
+    {"least absorption", {0, 350, 0}, 0, 15, 35, 25, {{"absorption", 1e-9}}},
     {"tiny absorption", {0, 350, 0}, 0, 15, 35, 25, {{"absorption", 1e-6}}},
     {"absorption 1e4", {13376, 2200, 49216}, 60, 5, 35, 25, {{"absorption", 1e4}}},
     {"absorption 1e4, paper integrator", {0, 350, 0}, 0, 15, 35, 25, {{"absorption", 1e4}, {"integrator", CSK_INTEGRATOR_PAPER}}},

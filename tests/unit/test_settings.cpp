@@ -51,7 +51,7 @@ TEST(Settings, EveryPresetIsACompleteValidSet) {
     }
 }
 
-TEST(Settings, ZeroedStructTakesThePresetForEveryZeroDefaultField) {
+TEST(Settings, ZeroedStructIsTheCompletePreset) {
     for (int p = CSK_PRESET_DEFAULT; p <= CSK_PRESET_PAPER; ++p) {
         csk_settings zeroed{};
         zeroed.preset = csk_preset(p);
@@ -64,13 +64,32 @@ TEST(Settings, ZeroedStructTakesThePresetForEveryZeroDefaultField) {
             double got, want;
             csk_param_get(&effective, i, &got);
             csk_param_get(&preset, i, &want);
-            if (info.zero_is_default) {
-                EXPECT_EQ(got, want) << info.name;
-            } else {
-                EXPECT_EQ(got, 0.0) << info.name << " is a [value] field: zero must stay zero";
-            }
+            EXPECT_EQ(got, want) << info.name << ": a zeroed struct must be the preset's request";
         }
     }
+}
+
+TEST(Settings, LookFieldsAreTakenAsGivenUnlessAllAreZero) {
+    // Start from the defaults and clear the sky: coverage 0 must mean no cloud.
+    csk_settings s = defaults(CSK_PRESET_HIGH);
+    s.coverage = 0.0f;
+    s.ambient = 0.0f;
+    csk_settings effective{};
+    ASSERT_EQ(csk_settings_validate(&s, &effective, nullptr), CSK_SUCCESS);
+    EXPECT_EQ(effective.coverage, 0.0f);
+    EXPECT_EQ(effective.ambient, 0.0f);
+    EXPECT_EQ(effective.sun_intensity, defaults(CSK_PRESET_HIGH).sun_intensity);
+    // One [look] field set on a zeroed struct: the others are taken as given (zero).
+    csk_settings one{};
+    one.phase_g = 0.3f;
+    ASSERT_EQ(csk_settings_validate(&one, &effective, nullptr), CSK_SUCCESS);
+    EXPECT_EQ(effective.phase_g, 0.3f);
+    EXPECT_EQ(effective.coverage, 0.0f);
+    // absorption is [0 = preset]: its zero is no meaningful value (coverage 0 is "no cloud").
+    s = defaults(CSK_PRESET_LOW);
+    s.absorption = 0.0f;
+    ASSERT_EQ(csk_settings_validate(&s, &effective, nullptr), CSK_SUCCESS);
+    EXPECT_EQ(effective.absorption, defaults(CSK_PRESET_LOW).absorption);
 }
 
 TEST(Settings, DefaultPresetIsHigh) {
@@ -146,9 +165,11 @@ TEST(Settings, RejectsWrongTypeTagAndChain) {
     s.type = CSK_STRUCTURE_TYPE_FRAME;
     EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
     s = defaults();
-    int dummy = 0;
-    s.next = &dummy;
-    EXPECT_EQ(csk_settings_validate(&s, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    csk_chain_header unknown{csk_structure_type(9999), nullptr};
+    s.next = &unknown;
+    const char* message = nullptr;
+    EXPECT_EQ(csk_settings_validate(&s, nullptr, &message), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(message).find("9999"), std::string::npos) << message;
     EXPECT_EQ(csk_settings_validate(nullptr, nullptr, nullptr), CSK_ERROR_INVALID_ARGUMENT);
     s = defaults();
     s.preset = csk_preset(42);

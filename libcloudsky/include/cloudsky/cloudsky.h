@@ -8,19 +8,34 @@
  * Conventions used throughout
  * - Every exported name starts with csk_ / CSK_.
  * - Every call returns a csk_result: CSK_SUCCESS (0), a positive status, or a
- *   negative error. Errors are also reported, with a stable message ID, through
- *   the log callback given at context creation.
+ *   negative error; each function's comment lists the codes it can return. On an
+ *   error nothing changed and nothing was recorded. Errors are also reported, with a
+ *   stable message ID, through the log callback given at context creation (calls
+ *   without a context cannot log; their comment says so).
  * - Structs start with `type` (a csk_structure_type, or 0 for the struct's own
- *   type) and `next` (a chain of extension structs; NULL). Released layouts
- *   never change: new fields come in new chained structs.
+ *   type) and `next` (a chain of extension structs, each starting with the same two
+ *   fields: csk_chain_header). The rule is the same everywhere: a chained struct whose
+ *   type this library version does not define as an extension of the struct it hangs
+ *   from is refused with CSK_ERROR_INVALID_ARGUMENT (CSK_LOG_ID_UNKNOWN_STRUCTURE).
+ *   This version defines no extension structs: `next` must be NULL.
+ * - Versions: the host passes CSK_HEADER_VERSION at context creation. Before 1.0,
+ *   struct layouts may change between minor versions, so the library accepts only
+ *   headers of its own major.minor; from 1.0 on, headers of the same major and a
+ *   minor no newer than the library's. Anything else: CSK_ERROR_INCOMPATIBLE_VERSION.
  * - Units: metres, seconds, radians, unless a field's name says otherwise
- *   (`_deg` for degrees, `_m` for metres, `_mps` for metres per second).
- * - World axes: Y is up. Yaw and azimuths are measured in the horizontal plane
- *   from -Z toward +X.
- * - Thread safety: calls on one context (and its views) must not run
- *   concurrently; different contexts are independent. csk_get_version,
- *   csk_result_to_string, csk_settings_default, csk_settings_validate and the
- *   csk_param_* reflection calls are thread-safe.
+ *   (`_deg` for degrees, `_m` for metres, `_mps` for metres per second, `_ms`).
+ * - World axes: Y is up. Yaw and azimuths are measured in the horizontal plane from
+ *   -Z toward +X.
+ * - Threads. Free functions without a context (csk_get_version,
+ *   csk_result_to_string, csk_settings_*, csk_preset_*, csk_param_*) are thread-safe.
+ *   Calls on one context may come from any threads, concurrently, with one rule:
+ *   calls that name the same view (csk_vk_cmd_render with frame->view, csk_view_resize,
+ *   csk_view_destroy) must not overlap each other. So each view can be recorded by
+ *   its own thread in parallel with the others (they share a lock only for a few
+ *   microseconds per frame), while any thread reads timings (csk_view_get_timings,
+ *   csk_view_get_frame_timings), memory usage or settings, or changes settings.
+ *   csk_context_destroy must not overlap any other call on the context. The log
+ *   callback may be called from several threads at once.
  */
 #ifndef CLOUDSKY_H
 #define CLOUDSKY_H
@@ -56,13 +71,13 @@ extern "C" {
 #define CSK_VERSION_PATCH(version) ((uint32_t)(version)&0xFFFU)
 
 #define CSK_HEADER_VERSION_MAJOR 0
-#define CSK_HEADER_VERSION_MINOR 1
+#define CSK_HEADER_VERSION_MINOR 2
 #define CSK_HEADER_VERSION_PATCH 0
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
 
-/* The version of the library that is linked. */
+/* The version of the library that is linked (CSK_MAKE_VERSION packing). Never fails. */
 CSK_API uint32_t csk_get_version(void);
 
 /* ---- results ------------------------------------------------------------- */
@@ -85,6 +100,9 @@ typedef enum csk_result {
     CSK_ERROR_INCOMPATIBLE_VERSION = -6,
     /* A call out of order (e.g. a frame index that does not increase). */
     CSK_ERROR_INVALID_STATE = -7,
+    /* CSK_ERROR_OUT_OF_HOST_MEMORY: CPU memory (the host's csk_allocator, or malloc) ran out.
+     * CSK_ERROR_OUT_OF_DEVICE_MEMORY: GPU memory (vkAllocateMemory or the host's
+     * csk_vk_memory_callbacks) ran out. */
     CSK_ERROR_OUT_OF_HOST_MEMORY = -8,
     CSK_ERROR_OUT_OF_DEVICE_MEMORY = -9,
     /* A Vulkan call failed for another reason; the log message names it. */
@@ -107,6 +125,12 @@ typedef enum csk_structure_type {
     CSK_STRUCTURE_TYPE_VK_IMAGE = 101,
     CSK_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } csk_structure_type;
+
+/* The first two fields of every struct: how `next` chains are read. */
+typedef struct csk_chain_header {
+    csk_structure_type type;
+    const void* next;
+} csk_chain_header;
 
 /* ---- logging ------------------------------------------------------------- */
 typedef enum csk_log_level {
@@ -143,6 +167,17 @@ typedef enum csk_log_id {
     CSK_LOG_ID_FUNCTION_NOT_LOADED = 21,   /* a Vulkan entry point could not be loaded */
     CSK_LOG_ID_UNKNOWN_PARAMETER = 22,     /* csk_param_* given a name that does not exist */
     CSK_LOG_ID_CONTEXT_CREATED = 23,       /* info: device name, memory */
+    CSK_LOG_ID_UNKNOWN_STRUCTURE = 24,     /* a `next` chain holds a struct type not defined for it */
+    /* An image's layout needs a usage flag the image was not declared with: */
+    CSK_LOG_ID_LAYOUT_NEEDS_SAMPLED_USAGE = 25,          /* SHADER_READ_ONLY / READ_ONLY_OPTIMAL */
+    CSK_LOG_ID_LAYOUT_NEEDS_COLOR_ATTACHMENT_USAGE = 26, /* COLOR_ATTACHMENT / ATTACHMENT_OPTIMAL */
+    CSK_LOG_ID_LAYOUT_NEEDS_TRANSFER_SRC_USAGE = 27,     /* TRANSFER_SRC_OPTIMAL */
+    CSK_LOG_ID_LAYOUT_NEEDS_TRANSFER_DST_USAGE = 28,     /* TRANSFER_DST_OPTIMAL */
+    CSK_LOG_ID_LAYOUT_NEEDS_SYNCHRONIZATION2 = 29, /* READ_ONLY/ATTACHMENT_OPTIMAL below Vulkan 1.3 */
+    CSK_LOG_ID_IMAGE_ACCESS_NOT_IN_STAGE = 30, /* an access flag no stage of the stage mask performs */
+    CSK_LOG_ID_IMAGE_STAGE_NOT_ON_QUEUE = 31,  /* a stage the context's queue family lacks */
+    CSK_LOG_ID_HOST_MEMORY_CALLBACK = 32,      /* the host's device-memory callback broke its contract */
+    CSK_LOG_ID_TIMINGS_NOT_HELD = 33,          /* timings asked for a frame the view does not hold */
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 
@@ -201,23 +236,27 @@ typedef enum csk_debug_output {
 } csk_debug_output;
 
 /*
- * Every parameter of the renderer. Two kinds of field:
- *  [0 = preset]  quality and structure: zero takes the preset's value, so a
- *                zeroed struct with only `preset` set is a complete request.
- *  [value]       physical quantities for which zero is a meaningful value
- *                (coverage 0 means no cloud). They are taken as given: start
- *                from csk_settings_default() or csk_get_settings().
+ * Every parameter of the renderer. A zeroed struct with only `preset` set (even
+ * `preset` may be 0) is a complete request for that preset: it renders exactly what
+ * csk_settings_default(preset) renders. Three kinds of field:
+ *  [0 = preset]  zero takes the preset's value (quality, world, absorption).
+ *  [look]        physical quantities for which zero is a meaningful value (coverage 0
+ *                means no cloud, ambient 0 no ambient light). They are taken as given,
+ *                with one exception: when every [look] field is zero, they all take
+ *                the preset's values (that is the zeroed struct). To change the look,
+ *                start from csk_settings_default() or csk_get_settings().
+ *  [enum]        0 takes the preset's choice.
  * Ranges are inclusive; NaN and infinities are refused. csk_param_*() lists the
  * same fields with their names, units, ranges and defaults at run time.
  */
 typedef struct csk_settings {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_SETTINGS or 0 */
     const void* next;        /* NULL */
-    csk_preset preset;       /* [0 = preset] which preset fills the [0 = preset] fields */
+    csk_preset preset;       /* [enum] which preset fills the defaults; 0 = CSK_PRESET_HIGH */
 
-    /* --- the look [value] ---------------------------------------------- */
+    /* --- the look [look] (absorption: [0 = preset]) -------------------- */
     float coverage;           /* multiplier on the weather map's coverage, 0..4; 0 = no cloud */
-    float absorption;         /* extinction per metre at density 1 (alpha), 0..1e4 1/m */
+    float absorption;         /* [0 = preset] extinction per metre at density 1 (alpha), 0..1e4 1/m */
     float erosion;            /* strength of the detail noise's edge erosion, 0..1 */
     float ambient;            /* ambient radiance L_ambient, 0..1e4 (relative units) */
     float sun_intensity;      /* sun radiance L_sun, 0..1e5 (relative units) */
@@ -258,24 +297,30 @@ typedef struct csk_settings {
     csk_debug_output debug_output; /* what frame->cloud receives; default: the cloud image */
 } csk_settings;
 
-/* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH). */
+/* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH).
+ * CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: out_settings is NULL; CSK_ERROR_OUT_OF_RANGE:
+ * `preset` is not a csk_preset value. No logging (no context). */
 CSK_API csk_result csk_settings_default(csk_preset preset, csk_settings* out_settings);
 
-/* Checks every field and writes the effective values (zeros replaced by the preset's
- * values) to `out_effective` when it is not NULL. Without a context, no logging; the
- * first problem is described in `message` (a static string) when it is not NULL. */
+/* Checks every field and writes the effective values (defaults filled in) to
+ * `out_effective` when it is not NULL. Without a context, no logging; the first problem
+ * is described in `message` (valid until the next call on this thread) when it is not
+ * NULL. CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: settings is NULL, a wrong `type`, or a
+ * `next` chain; CSK_ERROR_OUT_OF_RANGE: a field is NaN, infinite, outside its range,
+ * an unknown enum value, or fields disagree (layer top not 1 m above the bottom). */
 CSK_API csk_result csk_settings_validate(const csk_settings* settings, csk_settings* out_effective,
                                          const char** message);
 
-/* Preset names: "reference", "ultra", "high", "medium", "low", "paper". */
+/* Preset names: "reference", "ultra", "high", "medium", "low", "paper"; NULL for a value
+ * that is not a preset (CSK_PRESET_DEFAULT gives "high"). */
 CSK_API const char* csk_preset_name(csk_preset preset);
-/* Returns CSK_ERROR_INVALID_ARGUMENT for an unknown name. */
+/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT for a NULL pointer or an unknown name. */
 CSK_API csk_result csk_preset_from_name(const char* name, csk_preset* out_preset);
 
 /* ---- parameter reflection: the settings fields by name --------------------
  * For command lines, UIs and bindings. Names are the field names above.
  * Enum fields (preset, integrator, toggles) are presented as numbers: see
- * `description`. */
+ * `description`. None of these calls logs. */
 typedef enum csk_param_kind {
     CSK_PARAM_KIND_FLOAT = 1,
     CSK_PARAM_KIND_UINT = 2,
@@ -290,15 +335,19 @@ typedef struct csk_param_info {
     csk_param_kind kind;
     double min_value, max_value; /* inclusive range of valid values */
     double default_value;        /* the value in csk_settings_default(CSK_PRESET_DEFAULT) */
-    int zero_is_default;         /* 1: [0 = preset], 0: [value] */
+    int zero_is_default;         /* 1: [0 = preset] or [enum], 0: [look] */
 } csk_param_info;
 
+/* The number of fields; indices are 0..count-1. */
 CSK_API uint32_t csk_param_count(void);
+/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: out_info is NULL; CSK_ERROR_OUT_OF_RANGE: index. */
 CSK_API csk_result csk_param_get_info(uint32_t index, csk_param_info* out_info);
+/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: a NULL pointer or no field of that name. */
 CSK_API csk_result csk_param_find(const char* name, uint32_t* out_index);
 /* Reads or writes one field of `settings` by index. Setting checks only that the value is
- * representable (finite, non-negative for unsigned); the range check is
- * csk_settings_validate's. */
+ * representable (finite; whole and 0..2^32-1 for integer and enum fields); the range check
+ * is csk_settings_validate's. CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: a NULL pointer;
+ * CSK_ERROR_OUT_OF_RANGE: the index, or a value that is not representable. */
 CSK_API csk_result csk_param_get(const csk_settings* settings, uint32_t index, double* out_value);
 CSK_API csk_result csk_param_set(csk_settings* settings, uint32_t index, double value);
 
@@ -307,19 +356,27 @@ CSK_API csk_result csk_param_set(csk_settings* settings, uint32_t index, double 
  * Created by csk_vk_context_create() (cloudsky_vulkan.h). */
 typedef struct csk_context csk_context;
 
-/* Validates, then applies at the next recorded frame. On error nothing changes. */
+/* Validates, then applies from the next recorded frame on; the frames already recorded
+ * keep the settings they were recorded with. A new `seed` regenerates the noise and
+ * weather (recorded by csk_vk_cmd_prepare or the next frame); a preset switch that keeps
+ * the seed regenerates nothing. On error nothing changes. CSK_SUCCESS;
+ * CSK_ERROR_INVALID_ARGUMENT (context or settings NULL, wrong type, a `next` chain);
+ * CSK_ERROR_OUT_OF_RANGE: as csk_settings_validate. Errors are logged. */
 CSK_API csk_result csk_set_settings(csk_context* context, const csk_settings* settings);
-/* The effective settings (every [0 = preset] field filled in). */
+/* The effective settings (every default filled in). CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT
+ * for a NULL pointer (not logged). */
 CSK_API csk_result csk_get_settings(const csk_context* context, csk_settings* out_settings);
 
 /* Destroys the context. The host must make sure the GPU no longer uses anything the
- * context or its views recorded (e.g. vkDeviceWaitIdle). Views must be destroyed first;
- * any left are destroyed here. NULL is ignored. */
+ * context or its views recorded (e.g. vkDeviceWaitIdle, or the fences of every
+ * submission that carried a cloudsky recording), and that no other call on the context
+ * runs. Views still alive are destroyed here. NULL is ignored. */
 CSK_API void csk_context_destroy(csk_context* context);
 
 /* ---- views ---------------------------------------------------------------
- * A view holds what belongs to one camera: per-frame uniforms, timestamp
- * queries, and (later) temporal history. Several views share one context. */
+ * A view holds what belongs to one camera: per-frame parameters and descriptor sets,
+ * timestamp queries, a completion marker, and (later) temporal history. Several views
+ * share one context; a second view costs one view's resources. */
 typedef struct csk_view csk_view;
 
 typedef struct csk_view_create_info {
@@ -328,9 +385,19 @@ typedef struct csk_view_create_info {
     uint32_t width, height;  /* output size in pixels, 1..16384 each */
 } csk_view_create_info;
 
+/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT (NULL pointers, wrong type, a `next` chain);
+ * CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384; CSK_ERROR_OUT_OF_HOST_MEMORY,
+ * CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_ERROR_VULKAN. *out_view is NULL on error. */
 CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_info* info,
                                    csk_view** out_view);
-/* Same GPU-idle requirement as csk_context_destroy. NULL is ignored. */
+/* Changes the view's output size (a window resize). Later frames must pass images of the
+ * new size; per-view history restarts; frame indices go on increasing. The host must have
+ * waited for every frame of this view it submitted (their fences); other views may go on
+ * recording and rendering meanwhile. CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: view is
+ * NULL; CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384 (nothing changes). */
+CSK_API csk_result csk_view_resize(csk_view* view, uint32_t width, uint32_t height);
+/* Destroys the view. The host must have waited for every frame of this view it submitted;
+ * the context's other views are unaffected and may record meanwhile. NULL is ignored. */
 CSK_API void csk_view_destroy(csk_view* view);
 
 /* ---- one frame ----------------------------------------------------------- */
@@ -340,23 +407,28 @@ typedef struct csk_frame {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_FRAME or 0 */
     const void* next;        /* NULL */
     csk_view* view;
-    /* Strictly increasing per view. frame_index % frames_in_flight selects the per-frame
-     * resources, so the host must have waited for frame (frame_index - frames_in_flight). */
+    /* Strictly increasing per view (gaps allowed). frame_index % frames_in_flight selects
+     * the per-frame resources, so before recording frame N the host must have waited
+     * (fence) for every submitted frame of this view with an index <= N - frames_in_flight.
+     * With gaps, this follows the index, not the host's own slot counter. */
     uint64_t frame_index;
     double camera_position[3]; /* world position in metres, Y up; any magnitude */
     /* World-to-view rotation, column-major 4x4 (the host's view matrix; its translation is
-     * ignored: the position above is the camera's). View space: +X right, +Y up, looking -Z. */
+     * ignored: the position above is the camera's). View space: +X right, +Y up, looking -Z.
+     * Required: an all-zero matrix is refused (CSK_ERROR_OUT_OF_RANGE). */
     float view_matrix[16];
     /* View-to-clip, column-major 4x4, Vulkan clip space (y down, depth 0..1); reversed and
-     * infinite depth are fine. Only its inverse is used, to build view rays. */
+     * infinite depth are fine. Only its inverse is used, to build view rays. A perspective
+     * with vertical fov f and aspect a: [0]=1/(a*tan(f/2)), [5]=-1/tan(f/2), [10]=0,
+     * [11]=-1, [14]=near (reversed, infinite far), others 0. A singular matrix is refused. */
     float projection_matrix[16];
-    float sun_direction[3]; /* toward the sun, world space, normalised by the library */
+    float sun_direction[3]; /* toward the sun, world space, normalised by the library; not 0 */
     double time_s;          /* simulation time in seconds, drives the wind; any magnitude */
     /* Output: sky and clouds over everything (this version draws no host geometry).
      * Required. Receives linear HDR radiance, alpha 1. */
     const struct csk_vk_image* color;
     /* Optional output: cloud in-scattered radiance premultiplied (RGB) and cloud opacity
-     * 1 - transmittance (A). NULL when not wanted. */
+     * 1 - transmittance (A). NULL when not wanted. An RGBA8 image clamps radiance to 0..1. */
     const struct csk_vk_image* cloud;
 } csk_frame;
 
@@ -370,28 +442,48 @@ typedef struct csk_pass_timing {
 
 typedef struct csk_timings {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_TIMINGS or 0 */
-    const void* next;
-    uint64_t frame_index; /* the frame these timings belong to */
-    uint32_t pass_count;  /* only the passes that were recorded in that frame */
+    const void* next;        /* NULL */
+    uint64_t frame_index;    /* the frame these timings belong to */
+    uint32_t pass_count;     /* only the passes that were recorded in that frame */
     csk_pass_timing passes[CSK_MAX_PASSES];
     double total_gpu_ms; /* first timestamp to last */
 } csk_timings;
 
-/* The newest frame of `view` whose timestamps the GPU has written; never waits.
- * CSK_NOT_READY when no recorded frame has finished yet, or the queue family has no
- * timestamps. */
+/* Timings are read from GPU queries without waiting. A view holds the timings of its last
+ * frames_in_flight recorded frames; a frame's timings become readable once the GPU has
+ * finished it. The passes a frame recorded are listed (a frame that carried the noise
+ * generation lists "noise" and "weather"; generation recorded by csk_vk_cmd_prepare is
+ * not timed). Both calls may run on any thread, also while another thread records the
+ * view. */
+
+/* The newest finished frame of `view`. CSK_SUCCESS; CSK_NOT_READY: no recorded frame has
+ * finished yet, or the queue family has no timestamps; CSK_ERROR_INVALID_ARGUMENT: a NULL
+ * pointer, wrong type or a `next` chain. */
 CSK_API csk_result csk_view_get_timings(const csk_view* view, csk_timings* out_timings);
+
+/* The timings of frame `frame_index` of `view`: read every frame, e.g. after waiting for
+ * its fence. CSK_SUCCESS; CSK_NOT_READY: the frame is recorded but not finished on the GPU
+ * (or was never submitted), or the queue family has no timestamps;
+ * CSK_ERROR_OUT_OF_RANGE: the view holds no such frame (never recorded, or older than the
+ * last frames_in_flight frames: read sooner), logged as CSK_LOG_ID_TIMINGS_NOT_HELD;
+ * CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type or a `next` chain. */
+CSK_API csk_result csk_view_get_frame_timings(const csk_view* view, uint64_t frame_index,
+                                              csk_timings* out_timings);
 
 typedef struct csk_memory_usage {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_MEMORY_USAGE or 0 */
-    const void* next;
-    uint64_t gpu_bytes;         /* all device memory the context and its views allocated */
+    const void* next;        /* NULL */
+    uint64_t gpu_bytes;         /* every device-memory allocation of the context and its views */
     uint64_t gpu_noise_bytes;   /* noise volumes */
     uint64_t gpu_weather_bytes; /* weather map */
     uint64_t gpu_view_bytes;    /* per-view resources, all views */
     uint64_t host_bytes;        /* CPU memory the library holds for this context */
+    /* Device-memory allocations (VkDeviceMemory objects, or calls of the host's
+     * csk_vk_memory_callbacks) the context and its views hold now. */
+    uint32_t gpu_allocation_count;
 } csk_memory_usage;
 
+/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type or a `next` chain. */
 CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_usage* out_usage);
 
 #ifdef __cplusplus

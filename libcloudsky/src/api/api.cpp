@@ -1,11 +1,20 @@
 // The C boundary: argument checks that need no GPU state, then the internal objects.
 #include "../context.h"
 #include "../core/raw_enum.h"
+#include "../struct_chain.h"
 #include "settings.h"
 
 #include <cloudsky/cloudsky_vulkan.h>
 
 namespace {
+
+// Before 1.0 layouts may change between minor versions: only our own major.minor. From 1.0
+// on, any header of our major with a minor no newer than ours.
+bool header_version_accepted(uint32_t version) {
+    if (version == 0 || CSK_VERSION_MAJOR(version) != CSK_HEADER_VERSION_MAJOR) return false;
+    if (CSK_HEADER_VERSION_MAJOR == 0) return CSK_VERSION_MINOR(version) == CSK_HEADER_VERSION_MINOR;
+    return CSK_VERSION_MINOR(version) <= CSK_HEADER_VERSION_MINOR;
+}
 
 // Logging before a context exists goes to the create info's callback.
 csk::Logger creation_logger(const csk_vk_context_create_info* info) {
@@ -48,15 +57,17 @@ CSK_API csk_result csk_vk_context_create(const csk_vk_context_create_info* info,
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                         "info->type is %u, expected CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO or 0",
                         csk::raw_enum(info->type));
-    if (info->next)
-        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE, "info->next must be NULL");
-    if (CSK_VERSION_MAJOR(info->header_version) != CSK_HEADER_VERSION_MAJOR || info->header_version == 0)
+    csk_result r = csk::check_chain(log, info->next, "info", "csk_vk_context_create_info");
+    if (r != CSK_SUCCESS) return r;
+    if (!header_version_accepted(info->header_version))
         return log.fail(CSK_ERROR_INCOMPATIBLE_VERSION, CSK_LOG_ID_INCOMPATIBLE_VERSION,
-                        "the host was compiled against cloudsky headers %u.%u.%u; this library is %u.%u.%u "
-                        "(pass CSK_HEADER_VERSION as header_version)",
+                        "the host was compiled against cloudsky headers %u.%u.%u; this library is %u.%u.%u and "
+                        "accepts %s (pass CSK_HEADER_VERSION as header_version)",
                         CSK_VERSION_MAJOR(info->header_version), CSK_VERSION_MINOR(info->header_version),
                         CSK_VERSION_PATCH(info->header_version), CSK_HEADER_VERSION_MAJOR,
-                        CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH);
+                        CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH,
+                        CSK_HEADER_VERSION_MAJOR == 0 ? "headers of its own major.minor (before 1.0 layouts change)"
+                                                      : "headers of its major with a minor no newer than its own");
     if (!info->instance || !info->physical_device || !info->device || !info->get_instance_proc_addr)
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
                         "info->instance, physical_device, device and get_instance_proc_addr are required");
@@ -71,8 +82,11 @@ CSK_API csk_result csk_vk_context_create(const csk_vk_context_create_info* info,
     if (info->allocator && (!info->allocator->allocate != !info->allocator->free))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
                         "info->allocator must set both allocate and free, or neither");
+    if (info->memory_callbacks && (!info->memory_callbacks->allocate != !info->memory_callbacks->free))
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
+                        "info->memory_callbacks must set both allocate and free, or neither");
     csk::Context* context = nullptr;
-    csk_result r = csk::create_context(*info, &context);
+    r = csk::create_context(*info, &context);
     if (r == CSK_SUCCESS) *out_context = reinterpret_cast<csk_context*>(context);
     return r;
 }
@@ -88,13 +102,16 @@ CSK_API csk_result csk_set_settings(csk_context* context, const csk_settings* se
     csk_settings effective;
     csk_result r = csk::validate_settings(settings, &effective, &problem);
     if (r != CSK_SUCCESS) return c.logger.fail(r, problem.id, "csk_set_settings: %s", problem.message);
+    std::lock_guard<std::mutex> lock(c.mutex);
     c.settings = effective;
     return CSK_SUCCESS;
 }
 
 CSK_API csk_result csk_get_settings(const csk_context* context, csk_settings* out_settings) {
     if (!context || !out_settings) return CSK_ERROR_INVALID_ARGUMENT;
-    *out_settings = reinterpret_cast<const csk::Context*>(context)->settings;
+    auto& c = *const_cast<csk::Context*>(reinterpret_cast<const csk::Context*>(context));
+    std::lock_guard<std::mutex> lock(c.mutex);
+    *out_settings = c.settings;
     return CSK_SUCCESS;
 }
 
@@ -109,20 +126,50 @@ CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_i
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                              "info->type is %u, expected CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO or 0",
                              csk::raw_enum(info->type));
-    if (info->next)
-        return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE, "info->next must be NULL");
+    csk_result r = csk::check_chain(c.logger, info->next, "info", "csk_view_create_info");
+    if (r != CSK_SUCCESS) return r;
     if (info->width == 0 || info->height == 0 || info->width > csk::kMaxViewSize || info->height > csk::kMaxViewSize)
         return c.logger.fail(CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE,
                              "view size %ux%u is outside 1..%u per side", info->width, info->height,
                              csk::kMaxViewSize);
     csk::View* view = nullptr;
-    csk_result r = csk::create_view(c, *info, &view);
+    r = csk::create_view(c, *info, &view);
     if (r == CSK_SUCCESS) *out_view = reinterpret_cast<csk_view*>(view);
     return r;
 }
 
+CSK_API csk_result csk_view_resize(csk_view* view, uint32_t width, uint32_t height) {
+    if (!view) return CSK_ERROR_INVALID_ARGUMENT;
+    auto& v = *reinterpret_cast<csk::View*>(view);
+    if (width == 0 || height == 0 || width > csk::kMaxViewSize || height > csk::kMaxViewSize)
+        return v.context->logger.fail(CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE,
+                                      "csk_view_resize: %ux%u is outside 1..%u per side", width, height,
+                                      csk::kMaxViewSize);
+    // No per-view resource depends on the size yet; the temporal history will restart here.
+    v.width = width;
+    v.height = height;
+    return CSK_SUCCESS;
+}
+
 CSK_API void csk_view_destroy(csk_view* view) {
     csk::destroy_view(reinterpret_cast<csk::View*>(view));
+}
+
+CSK_API csk_result csk_vk_cmd_prepare(csk_context* context, VkCommandBuffer command_buffer) {
+    if (!context) return CSK_ERROR_INVALID_ARGUMENT;
+    auto& c = *reinterpret_cast<csk::Context*>(context);
+    if (!command_buffer)
+        return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
+                             "csk_vk_cmd_prepare: command_buffer must not be NULL");
+    return csk::record_prepare(c, command_buffer);
+}
+
+CSK_API csk_result csk_vk_prepare_submitted(csk_context* context) {
+    if (!context) return CSK_ERROR_INVALID_ARGUMENT;
+    auto& c = *reinterpret_cast<csk::Context*>(context);
+    std::lock_guard<std::mutex> lock(c.mutex);
+    if (c.init.prepare_first_serial != 0 && c.init.seed == c.settings.seed) c.init.confirmed = true;
+    return CSK_SUCCESS;
 }
 
 CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer command_buffer, const csk_frame* frame) {
@@ -134,22 +181,57 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
     return csk::record_frame(c, command_buffer, *frame);
 }
 
+namespace {
+
+csk_result check_timings_struct(const csk::View& v, const csk_timings* out) {
+    const csk::Logger& log = v.context->logger;
+    if (!csk::has_type(*out, CSK_STRUCTURE_TYPE_TIMINGS))
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
+                        "out_timings->type is %u, expected CSK_STRUCTURE_TYPE_TIMINGS or 0", csk::raw_enum(out->type));
+    return csk::check_chain(log, out->next, "out_timings", "csk_timings");
+}
+
+} // namespace
+
 CSK_API csk_result csk_view_get_timings(const csk_view* view, csk_timings* out_timings) {
     if (!view || !out_timings) return CSK_ERROR_INVALID_ARGUMENT;
-    if (!csk::has_type(*out_timings, CSK_STRUCTURE_TYPE_TIMINGS)) return CSK_ERROR_INVALID_ARGUMENT;
-    return csk::read_timings(*reinterpret_cast<const csk::View*>(view), out_timings);
+    const auto& v = *reinterpret_cast<const csk::View*>(view);
+    csk_result r = check_timings_struct(v, out_timings);
+    return r == CSK_SUCCESS ? v.timeline.read_newest(v.context->device, out_timings) : r;
+}
+
+CSK_API csk_result csk_view_get_frame_timings(const csk_view* view, uint64_t frame_index, csk_timings* out_timings) {
+    if (!view || !out_timings) return CSK_ERROR_INVALID_ARGUMENT;
+    const auto& v = *reinterpret_cast<const csk::View*>(view);
+    csk_result r = check_timings_struct(v, out_timings);
+    if (r != CSK_SUCCESS) return r;
+    const uint32_t slot = uint32_t(frame_index % v.context->frames_in_flight);
+    r = v.timeline.read_frame(v.context->device, frame_index, slot, out_timings);
+    if (r == CSK_ERROR_OUT_OF_RANGE)
+        v.context->logger.log(CSK_LOG_LEVEL_ERROR, CSK_LOG_ID_TIMINGS_NOT_HELD,
+                              "csk_view_get_frame_timings: the view holds no frame %llu (never recorded, or more "
+                              "than frames_in_flight frames ago)",
+                              static_cast<unsigned long long>(frame_index));
+    return r;
 }
 
 CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_usage* out_usage) {
     if (!context || !out_usage) return CSK_ERROR_INVALID_ARGUMENT;
-    if (!csk::has_type(*out_usage, CSK_STRUCTURE_TYPE_MEMORY_USAGE)) return CSK_ERROR_INVALID_ARGUMENT;
-    const auto& c = *reinterpret_cast<const csk::Context*>(context);
-    out_usage->gpu_noise_bytes = c.noise_bytes();
-    out_usage->gpu_weather_bytes = c.weather.bytes;
+    auto& c = *const_cast<csk::Context*>(reinterpret_cast<const csk::Context*>(context));
+    if (!csk::has_type(*out_usage, CSK_STRUCTURE_TYPE_MEMORY_USAGE))
+        return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
+                             "out_usage->type is %u, expected CSK_STRUCTURE_TYPE_MEMORY_USAGE or 0",
+                             csk::raw_enum(out_usage->type));
+    csk_result r = csk::check_chain(c.logger, out_usage->next, "out_usage", "csk_memory_usage");
+    if (r != CSK_SUCCESS) return r;
+    std::lock_guard<std::mutex> lock(c.mutex);
+    out_usage->gpu_noise_bytes = c.noise.gpu_bytes();
+    out_usage->gpu_weather_bytes = c.weather.gpu_bytes();
     out_usage->gpu_view_bytes = 0;
-    for (const csk::View* v = c.views; v; v = v->next_view) out_usage->gpu_view_bytes += v->gpu_bytes();
-    out_usage->gpu_bytes = out_usage->gpu_noise_bytes + out_usage->gpu_weather_bytes + out_usage->gpu_view_bytes +
-                           c.unused_cloud_target.bytes;
+    for (const csk::View* v = c.views; v; v = v->next_view)
+        out_usage->gpu_view_bytes += v->clouds.gpu_bytes() + v->timeline.gpu_bytes();
+    out_usage->gpu_bytes = c.device.allocated_bytes.load();
+    out_usage->gpu_allocation_count = c.device.allocation_count.load();
     out_usage->host_bytes = c.host.bytes_in_use();
     return CSK_SUCCESS;
 }

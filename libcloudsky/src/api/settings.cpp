@@ -89,8 +89,10 @@ csk_result validate_settings(const csk_settings* in, csk_settings* effective, Pr
                     "settings.type is %u, expected CSK_STRUCTURE_TYPE_SETTINGS (%d) or 0", raw_enum(in->type),
                     int(CSK_STRUCTURE_TYPE_SETTINGS));
     if (in->next)
-        return fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
-                    "settings.next must be NULL: this version defines no extension of csk_settings");
+        return fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_STRUCTURE,
+                    "settings.next holds a struct of type %u, which this version does not define as an extension of "
+                    "csk_settings",
+                    raw_enum(static_cast<const csk_chain_header*>(in->next)->type));
 
     // The preset first: it supplies every [0 = preset] value.
     const uint32_t preset_raw = raw_enum(in->preset);
@@ -100,11 +102,17 @@ csk_result validate_settings(const csk_settings* in, csk_settings* effective, Pr
     csk_settings result{};
     preset_values(csk_preset(preset_raw), &result);
 
+    // [look] fields are taken as given, unless every one of them is zero (a zeroed struct):
+    // then they too keep the preset's values.
+    bool look_all_zero = true;
+    for (uint32_t i = 0; i < kParamCount; ++i)
+        if (!kParams[i].zero_is_default && read_field(*in, kParams[i]) != 0.0) look_all_zero = false;
+
     for (uint32_t i = 0; i < kParamCount; ++i) {
         const ParamEntry& p = kParams[i];
         if (std::strcmp(p.name, "preset") == 0) continue;
         const double v = read_field(*in, p);
-        if (p.zero_is_default && v == 0.0) continue; // keep the preset's value
+        if (v == 0.0 && (p.zero_is_default || look_all_zero)) continue; // keep the preset's value
         if (!std::isfinite(v))
             return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_NOT_FINITE,
                         "settings.%s is not finite (%g)", p.name, v);

@@ -5,13 +5,14 @@
 // CSK_UINT_PARAM (field, unit, min, max, zero_is_default, description)
 // CSK_ENUM_PARAM (field, enum type, highest valid value, description)
 //
-// zero_is_default = 1: [0 = preset] fields; 0: [value] fields (zero is a meaningful value).
+// zero_is_default = 1: [0 = preset] fields; 0: [look] fields (zero is a meaningful value;
+// all of them zero at once takes the preset's look: cloudsky.h).
 // Order matters only for listings; it follows the struct.
 
 CSK_ENUM_PARAM(preset, csk_preset, CSK_PRESET_PAPER,
                "preset filling the [0 = preset] fields: 1 reference, 2 ultra, 3 high, 4 medium, 5 low, 6 paper")
 CSK_FLOAT_PARAM(coverage, "", 0.0, 4.0, 0, "multiplier on the weather map's coverage; 0 means no cloud")
-CSK_FLOAT_PARAM(absorption, "1/m", 0.0, 1e4, 0, "extinction per metre at density 1")
+CSK_FLOAT_PARAM(absorption, "1/m", 1e-9, 1e4, 1, "extinction per metre at density 1")
 CSK_FLOAT_PARAM(erosion, "", 0.0, 1.0, 0, "strength of the detail noise's edge erosion")
 CSK_FLOAT_PARAM(ambient, "", 0.0, 1e4, 0, "ambient radiance L_ambient (relative units)")
 CSK_FLOAT_PARAM(sun_intensity, "", 0.0, 1e5, 0, "sun radiance L_sun (relative units)")

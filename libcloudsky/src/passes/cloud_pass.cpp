@@ -1,24 +1,247 @@
-// The cloud pass's pipelines: one per (colour format, cloud format, specialization
-// flags), created the first time a frame needs it and kept for the context's lifetime.
-#include "../context.h"
+#include "cloud_pass.h"
 
 #include "../vk/vk_pipeline.h"
 
-namespace csk {
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba32f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba8_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba16f_rgba8_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba32f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba8_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba32f_rgba8_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba32f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba8_ubo.h"
+#include "cloudsky_spirv/csk_spv_clouds_rgba8_rgba8_ssbo.h"
 
-csk_result get_cloud_pipeline(Context& c, ColorFormat color, CloudFormat cloud, uint32_t flags,
-                              VkPipeline* out) {
-    const size_t index = (size_t(color) * size_t(CloudFormat::Count) + size_t(cloud)) * kCloudFlagCombinations +
-                         (flags & (kCloudFlagCombinations - 1));
-    VkPipeline& slot = c.cloud_pipelines[index];
+#include <cstring>
+
+namespace csk {
+namespace {
+
+const VkFormat kOutputFormats[kOutputFormatCount] = {VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT,
+                                                     VK_FORMAT_R8G8B8A8_UNORM};
+
+#define CSK_CLOUD_VARIANT(color, cloud, block) {csk_spv_clouds_##color##_##cloud##_##block, sizeof csk_spv_clouds_##color##_##cloud##_##block}
+#define CSK_CLOUD_VARIANTS(block)                                                                                      \
+    {{CSK_CLOUD_VARIANT(rgba16f, rgba16f, block), CSK_CLOUD_VARIANT(rgba16f, rgba32f, block),                          \
+      CSK_CLOUD_VARIANT(rgba16f, rgba8, block)},                                                                       \
+     {CSK_CLOUD_VARIANT(rgba32f, rgba16f, block), CSK_CLOUD_VARIANT(rgba32f, rgba32f, block),                          \
+      CSK_CLOUD_VARIANT(rgba32f, rgba8, block)},                                                                       \
+     {CSK_CLOUD_VARIANT(rgba8, rgba16f, block), CSK_CLOUD_VARIANT(rgba8, rgba32f, block),                              \
+      CSK_CLOUD_VARIANT(rgba8, rgba8, block)}}
+// [colour format][cloud format], frame parameters in a uniform buffer (GPUs) or a storage buffer (CPUs).
+const vk::ShaderCode kWithUniformBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_CLOUD_VARIANTS(ubo);
+const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_CLOUD_VARIANTS(ssbo);
+#undef CSK_CLOUD_VARIANTS
+#undef CSK_CLOUD_VARIANT
+
+} // namespace
+
+bool output_format_from_vk(uint32_t format, OutputFormat* out) {
+    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
+        if (uint32_t(kOutputFormats[i]) == format) {
+            *out = OutputFormat(i);
+            return true;
+        }
+    }
+    return false;
+}
+
+VkDescriptorType CloudPass::frame_params_type(const PassEnvironment& env) const {
+    return env.frame_params_in_storage_buffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC
+                                              : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
+}
+
+csk_result CloudPass::create(const PassEnvironment& env) {
+    const vk::Device& d = env.device;
+    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
+        VkFormatProperties props{};
+        d.fn.vkGetPhysicalDeviceFormatProperties(d.physical_device, kOutputFormats[i], &props);
+        format_supported_[i] = (props.optimalTilingFeatures & VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT) != 0;
+    }
+
+    csk_result r = vk::create_image(d, VK_IMAGE_TYPE_2D, VK_FORMAT_R16G16B16A16_SFLOAT, {1, 1, 1},
+                                    VK_IMAGE_USAGE_STORAGE_BIT, "unused cloud target", &unused_cloud_target_);
+    if (r != CSK_SUCCESS) return r;
+
+    VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    sampler.magFilter = VK_FILTER_LINEAR;
+    sampler.minFilter = VK_FILTER_LINEAR;
+    sampler.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    sampler.addressModeU = sampler.addressModeV = sampler.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    sampler.maxLod = 0.0f;
+    VkResult vr = d.fn.vkCreateSampler(d.device, &sampler, d.allocator, &sampler_);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateSampler", "noise sampler");
+
+    const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    VkDescriptorSetLayoutBinding bindings[] = {
+        {CSK_BINDING_FRAME_UNIFORMS, frame_params_type(env), 1, stage, nullptr},
+        {CSK_BINDING_BASE_NOISE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_DETAIL_NOISE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_WEATHER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_OUT_COLOR, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+        {CSK_BINDING_OUT_CLOUD, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+    };
+    VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    set_info.bindingCount = uint32_t(sizeof bindings / sizeof bindings[0]);
+    set_info.pBindings = bindings;
+    vr = d.fn.vkCreateDescriptorSetLayout(d.device, &set_info, d.allocator, &set_layout_);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorSetLayout", "cloud pass");
+    VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layout_info.setLayoutCount = 1;
+    layout_info.pSetLayouts = &set_layout_;
+    vr = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, &layout_);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreatePipelineLayout", "cloud pass");
+
+    const auto& variants = env.frame_params_in_storage_buffer ? kWithStorageBuffer : kWithUniformBuffer;
+    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
+        for (uint32_t j = 0; j < kOutputFormatCount; ++j) {
+            r = vk::create_shader_module(d, variants[i][j], "cloud pass", &modules_[i][j]);
+            if (r != CSK_SUCCESS) return r;
+        }
+    }
+    return CSK_SUCCESS;
+}
+
+void CloudPass::destroy(const PassEnvironment& env) {
+    const vk::Device& d = env.device;
+    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
+        for (uint32_t j = 0; j < kOutputFormatCount; ++j) {
+            if (VkPipeline* table = pipelines_[i][j]) {
+                for (uint32_t f = 0; f < kCloudFlagCombinations; ++f)
+                    if (table[f]) d.fn.vkDestroyPipeline(d.device, table[f], d.allocator);
+                env.host.free(table, kCloudFlagCombinations * sizeof(VkPipeline));
+                pipelines_[i][j] = nullptr;
+            }
+            if (modules_[i][j]) d.fn.vkDestroyShaderModule(d.device, modules_[i][j], d.allocator);
+            modules_[i][j] = VK_NULL_HANDLE;
+        }
+    }
+    if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
+    if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
+    if (sampler_) d.fn.vkDestroySampler(d.device, sampler_, d.allocator);
+    layout_ = VK_NULL_HANDLE;
+    set_layout_ = VK_NULL_HANDLE;
+    sampler_ = VK_NULL_HANDLE;
+    vk::destroy_image(d, unused_cloud_target_);
+}
+
+csk_result CloudPass::create_view(const PassEnvironment& env, CloudViewState* out) const {
+    const vk::Device& d = env.device;
+    const uint32_t n = env.frames_in_flight;
+    // One frame-parameter slot per frame in flight, aligned for dynamic offsets.
+    const VkDeviceSize align = env.frame_params_in_storage_buffer ? d.properties.limits.minStorageBufferOffsetAlignment
+                                                                  : d.properties.limits.minUniformBufferOffsetAlignment;
+    out->uniform_stride = (sizeof(gpu::FrameUniforms) + align - 1) / align * align;
+    csk_result r = vk::create_mapped_buffer(d, out->uniform_stride * n,
+                                            env.frame_params_in_storage_buffer ? VK_BUFFER_USAGE_STORAGE_BUFFER_BIT
+                                                                               : VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                                            "view frame parameters", &out->uniforms);
+    if (r != CSK_SUCCESS) return r;
+
+    VkDescriptorPoolSize sizes[] = {
+        {frame_params_type(env), n},
+        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * n},
+        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 * n},
+    };
+    VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool_info.maxSets = n;
+    pool_info.poolSizeCount = 3;
+    pool_info.pPoolSizes = sizes;
+    VkResult vr = d.fn.vkCreateDescriptorPool(d.device, &pool_info, d.allocator, &out->pool);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorPool", "view");
+    VkDescriptorSetLayout layouts[kMaxFramesInFlight];
+    for (uint32_t i = 0; i < n; ++i) layouts[i] = set_layout_;
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = out->pool;
+    alloc.descriptorSetCount = n;
+    alloc.pSetLayouts = layouts;
+    vr = d.fn.vkAllocateDescriptorSets(d.device, &alloc, out->sets);
+    return vr == VK_SUCCESS ? CSK_SUCCESS : vk::vulkan_failure(d, vr, "vkAllocateDescriptorSets", "view");
+}
+
+void CloudPass::destroy_view(const PassEnvironment& env, CloudViewState& view) const {
+    const vk::Device& d = env.device;
+    if (view.pool) d.fn.vkDestroyDescriptorPool(d.device, view.pool, d.allocator);
+    vk::destroy_buffer(d, view.uniforms);
+    view = CloudViewState{};
+}
+
+csk_result CloudPass::pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud, uint32_t flags,
+                               VkPipeline* out) {
+    VkPipeline*& table = pipelines_[uint32_t(color)][uint32_t(cloud)];
+    if (!table) {
+        table = static_cast<VkPipeline*>(
+            env.host.allocate(kCloudFlagCombinations * sizeof(VkPipeline), alignof(VkPipeline)));
+        if (!table)
+            return env.device.logger->fail(CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_LOG_ID_OUT_OF_HOST_MEMORY,
+                                           "out of host memory for the cloud pass's pipeline table");
+        for (uint32_t f = 0; f < kCloudFlagCombinations; ++f) table[f] = VK_NULL_HANDLE;
+    }
+    VkPipeline& slot = table[flags & (kCloudFlagCombinations - 1)];
     if (!slot) {
-        csk_result r = vk::create_compute_pipeline(c.device, c.pipeline_cache,
-                                                   c.cloud_modules[uint32_t(color)][uint32_t(cloud)],
-                                                   c.cloud_pipeline_layout, flags, "cloud pass", &slot);
+        csk_result r = vk::create_compute_pipeline(env.device, env.pipeline_cache,
+                                                   modules_[uint32_t(color)][uint32_t(cloud)], layout_, flags,
+                                                   "cloud pass", &slot);
         if (r != CSK_SUCCESS) return r;
     }
     *out = slot;
     return CSK_SUCCESS;
+}
+
+void CloudPass::record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const {
+    // The stand-in cloud image is never read and never written (CSK_FLAG_CLOUD_OUTPUT off);
+    // it only has to be in the layout its descriptor names.
+    VkImageMemoryBarrier b = image_barrier(unused_cloud_target_.image, 0, 0, VK_IMAGE_LAYOUT_UNDEFINED,
+                                           VK_IMAGE_LAYOUT_GENERAL);
+    env.device.fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                                       0, 0, nullptr, 0, nullptr, 1, &b);
+}
+
+void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, CloudViewState& view,
+                       uint32_t slot, const gpu::FrameUniforms& uniforms, VkPipeline pipeline,
+                       const CloudPassImages& images, uint32_t width, uint32_t height) const {
+    const vk::Functions& fn = env.device.fn;
+    // The host has waited for the frame that used this slot last, so it is free to overwrite.
+    std::memcpy(static_cast<char*>(view.uniforms.mapped()) + slot * view.uniform_stride, &uniforms, sizeof uniforms);
+    VkDescriptorBufferInfo frame_params{view.uniforms.buffer, 0, sizeof(gpu::FrameUniforms)};
+    const VkDescriptorImageInfo image_infos[5] = {
+        {sampler_, images.base_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {sampler_, images.detail_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {sampler_, images.weather, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {VK_NULL_HANDLE, images.color, VK_IMAGE_LAYOUT_GENERAL},
+        {VK_NULL_HANDLE, images.cloud ? images.cloud : unused_cloud_target_.view, VK_IMAGE_LAYOUT_GENERAL},
+    };
+    VkWriteDescriptorSet writes[6];
+    for (uint32_t i = 0; i < 6; ++i) {
+        writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[i].dstSet = view.sets[slot];
+        writes[i].dstBinding = i; // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_OUT_CLOUD
+        writes[i].descriptorCount = 1;
+        writes[i].descriptorType = i == 0   ? frame_params_type(env)
+                                   : i < 4 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
+                                           : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+        if (i == 0) writes[i].pBufferInfo = &frame_params;
+        else writes[i].pImageInfo = &image_infos[i - 1];
+    }
+    fn.vkUpdateDescriptorSets(env.device.device, 6, writes, 0, nullptr);
+
+    timing.begin_pass(kTimingName);
+    const uint32_t dynamic_offset = uint32_t(slot * view.uniform_stride);
+    fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+    fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.sets[slot], 1,
+                               &dynamic_offset);
+    fn.vkCmdDispatch(cmd, (width + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP, (height + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP,
+                     1);
+    timing.end_pass();
 }
 
 } // namespace csk

@@ -15,17 +15,80 @@ bool find_memory_type(const Device& d, uint32_t type_bits, VkMemoryPropertyFlags
     return false;
 }
 
-csk_result allocate(const Device& d, const VkMemoryRequirements& requirements,
-                    VkMemoryPropertyFlags required, const char* what, VkDeviceMemory* out) {
+// Returns memory to whoever gave it.
+void release(const Device& d, Memory& memory) {
+    if (!memory.memory) return;
+    if (memory.from_host) {
+        csk_vk_memory_allocation allocation{memory.memory, memory.offset, memory.mapped, memory.host_data};
+        d.memory_callbacks.free(d.memory_callbacks.user_data, &allocation);
+    } else {
+        d.fn.vkFreeMemory(d.device, memory.memory, d.allocator); // unmaps
+    }
+    d.allocated_bytes -= memory.bytes;
+    d.allocation_count -= 1;
+    memory = Memory{};
+}
+
+// Allocates memory for `requirements` with `required` properties, mapped when they include
+// HOST_VISIBLE. Through the host's callbacks when it gave them: what they return is checked
+// before it is bound, so a host mistake is reported here rather than by the validation layer.
+csk_result allocate(const Device& d, const VkMemoryRequirements& requirements, VkMemoryPropertyFlags required,
+                    const char* what, Memory* out) {
     uint32_t type_index = 0;
     if (!find_memory_type(d, requirements.memoryTypeBits, required, &type_index))
         return d.logger->fail(CSK_ERROR_UNSUPPORTED_DEVICE, CSK_LOG_ID_DEVICE_MISSING_FEATURE,
                               "no memory type with properties 0x%x for %s", unsigned(required), what);
-    VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    info.allocationSize = requirements.size;
-    info.memoryTypeIndex = type_index;
-    VkResult r = d.fn.vkAllocateMemory(d.device, &info, d.allocator, out);
-    if (r != VK_SUCCESS) return vulkan_failure(d, r, "vkAllocateMemory", what);
+    const bool host_visible = (required & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) != 0;
+    Memory memory;
+    memory.bytes = requirements.size;
+    if (d.memory_callbacks.allocate) {
+        csk_vk_memory_request request{};
+        request.size = requirements.size;
+        request.alignment = requirements.alignment;
+        request.memory_type_index = type_index;
+        request.properties = required;
+        request.purpose = what;
+        csk_vk_memory_allocation given{};
+        VkResult r = d.memory_callbacks.allocate(d.memory_callbacks.user_data, &request, &given);
+        if (r != VK_SUCCESS) return vulkan_failure(d, r, "the host's memory_callbacks.allocate", what);
+        memory.memory = given.memory;
+        memory.offset = given.offset;
+        memory.mapped = given.mapped;
+        memory.host_data = given.host_data;
+        memory.from_host = true;
+        const char* problem = nullptr;
+        if (!given.memory) problem = "returned VK_SUCCESS with a null VkDeviceMemory";
+        else if (requirements.alignment && given.offset % requirements.alignment != 0)
+            problem = "returned an offset that is not a multiple of the requested alignment";
+        else if (host_visible && !given.mapped)
+            problem = "returned no mapped pointer for host-visible memory";
+        if (problem) {
+            if (given.memory) {
+                d.allocated_bytes += memory.bytes; // release() subtracts it again
+                d.allocation_count += 1;
+                release(d, memory);
+            }
+            return d.logger->fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_HOST_MEMORY_CALLBACK,
+                                  "the host's memory_callbacks.allocate %s (for %s, %llu bytes)", problem, what,
+                                  static_cast<unsigned long long>(requirements.size));
+        }
+    } else {
+        VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+        info.allocationSize = requirements.size;
+        info.memoryTypeIndex = type_index;
+        VkResult r = d.fn.vkAllocateMemory(d.device, &info, d.allocator, &memory.memory);
+        if (r != VK_SUCCESS) return vulkan_failure(d, r, "vkAllocateMemory", what);
+        if (host_visible) {
+            r = d.fn.vkMapMemory(d.device, memory.memory, 0, VK_WHOLE_SIZE, 0, &memory.mapped);
+            if (r != VK_SUCCESS) {
+                d.fn.vkFreeMemory(d.device, memory.memory, d.allocator);
+                return vulkan_failure(d, r, "vkMapMemory", what);
+            }
+        }
+    }
+    d.allocated_bytes += memory.bytes;
+    d.allocation_count += 1;
+    *out = memory;
     return CSK_SUCCESS;
 }
 
@@ -69,8 +132,7 @@ csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkEx
         destroy_image(d, image);
         return cr;
     }
-    image.bytes = requirements.size;
-    r = d.fn.vkBindImageMemory(d.device, image.image, image.memory, 0);
+    r = d.fn.vkBindImageMemory(d.device, image.image, image.memory.memory, image.memory.offset);
     if (r != VK_SUCCESS) {
         destroy_image(d, image);
         return vulkan_failure(d, r, "vkBindImageMemory", what);
@@ -98,7 +160,7 @@ void destroy_image(const Device& d, Image& image) {
     if (image.storage_view) d.fn.vkDestroyImageView(d.device, image.storage_view, d.allocator);
     if (image.view) d.fn.vkDestroyImageView(d.device, image.view, d.allocator);
     if (image.image) d.fn.vkDestroyImage(d.device, image.image, d.allocator);
-    if (image.memory) d.fn.vkFreeMemory(d.device, image.memory, d.allocator);
+    release(d, image.memory);
     image = Image{};
 }
 
@@ -120,12 +182,10 @@ csk_result create_mapped_buffer(const Device& d, VkDeviceSize size, VkBufferUsag
         destroy_buffer(d, buffer);
         return cr;
     }
-    buffer.bytes = requirements.size;
-    r = d.fn.vkBindBufferMemory(d.device, buffer.buffer, buffer.memory, 0);
-    if (r == VK_SUCCESS) r = d.fn.vkMapMemory(d.device, buffer.memory, 0, VK_WHOLE_SIZE, 0, &buffer.mapped);
+    r = d.fn.vkBindBufferMemory(d.device, buffer.buffer, buffer.memory.memory, buffer.memory.offset);
     if (r != VK_SUCCESS) {
         destroy_buffer(d, buffer);
-        return vulkan_failure(d, r, "vkBindBufferMemory/vkMapMemory", what);
+        return vulkan_failure(d, r, "vkBindBufferMemory", what);
     }
     *out = buffer;
     return CSK_SUCCESS;
@@ -133,7 +193,7 @@ csk_result create_mapped_buffer(const Device& d, VkDeviceSize size, VkBufferUsag
 
 void destroy_buffer(const Device& d, Buffer& buffer) {
     if (buffer.buffer) d.fn.vkDestroyBuffer(d.device, buffer.buffer, d.allocator);
-    if (buffer.memory) d.fn.vkFreeMemory(d.device, buffer.memory, d.allocator); // unmaps
+    release(d, buffer.memory);
     buffer = Buffer{};
 }
 

@@ -56,6 +56,7 @@ namespace csk::vk {
     X(vkCmdDispatch)                                                                               \
     X(vkCmdPipelineBarrier)                                                                        \
     X(vkCmdResetQueryPool)                                                                         \
+    X(vkCmdFillBuffer)                                                                             \
     X(vkCmdWriteTimestamp)
 
 struct Functions {

@@ -28,3 +28,77 @@ csk_result create_compute_pipeline(const Device& d, VkPipelineCache cache, VkSha
 }
 
 } // namespace csk::vk
+
+#include "csk_shader_interface.h"
+
+namespace csk::vk {
+
+csk_result create_storage_image_kernel(const Device& d, VkPipelineCache cache, ShaderCode code, uint32_t push_bytes,
+                                       VkImageView target, const char* what, StorageImageKernel* out) {
+    StorageImageKernel k;
+    k.push_bytes = push_bytes;
+    *out = k;
+    VkDescriptorSetLayoutBinding binding{CSK_BINDING_GEN_TARGET, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1,
+                                         VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+    VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    set_info.bindingCount = 1;
+    set_info.pBindings = &binding;
+    VkResult r = d.fn.vkCreateDescriptorSetLayout(d.device, &set_info, d.allocator, &out->set_layout);
+    if (r != VK_SUCCESS) return vulkan_failure(d, r, "vkCreateDescriptorSetLayout", what);
+
+    VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
+    VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layout_info.setLayoutCount = 1;
+    layout_info.pSetLayouts = &out->set_layout;
+    layout_info.pushConstantRangeCount = 1;
+    layout_info.pPushConstantRanges = &push;
+    r = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, &out->layout);
+    if (r != VK_SUCCESS) return vulkan_failure(d, r, "vkCreatePipelineLayout", what);
+
+    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1};
+    VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool_info.maxSets = 1;
+    pool_info.poolSizeCount = 1;
+    pool_info.pPoolSizes = &pool_size;
+    r = d.fn.vkCreateDescriptorPool(d.device, &pool_info, d.allocator, &out->pool);
+    if (r != VK_SUCCESS) return vulkan_failure(d, r, "vkCreateDescriptorPool", what);
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = out->pool;
+    alloc.descriptorSetCount = 1;
+    alloc.pSetLayouts = &out->set_layout;
+    r = d.fn.vkAllocateDescriptorSets(d.device, &alloc, &out->set);
+    if (r != VK_SUCCESS) return vulkan_failure(d, r, "vkAllocateDescriptorSets", what);
+    VkDescriptorImageInfo image{VK_NULL_HANDLE, target, VK_IMAGE_LAYOUT_GENERAL};
+    VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    write.dstSet = out->set;
+    write.dstBinding = CSK_BINDING_GEN_TARGET;
+    write.descriptorCount = 1;
+    write.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+    write.pImageInfo = &image;
+    d.fn.vkUpdateDescriptorSets(d.device, 1, &write, 0, nullptr);
+
+    VkShaderModule module = VK_NULL_HANDLE;
+    csk_result cr = create_shader_module(d, code, what, &module);
+    if (cr != CSK_SUCCESS) return cr;
+    cr = create_compute_pipeline(d, cache, module, out->layout, 0, what, &out->pipeline);
+    d.fn.vkDestroyShaderModule(d.device, module, d.allocator);
+    return cr;
+}
+
+void destroy_storage_image_kernel(const Device& d, StorageImageKernel& k) {
+    if (k.pipeline) d.fn.vkDestroyPipeline(d.device, k.pipeline, d.allocator);
+    if (k.pool) d.fn.vkDestroyDescriptorPool(d.device, k.pool, d.allocator);
+    if (k.layout) d.fn.vkDestroyPipelineLayout(d.device, k.layout, d.allocator);
+    if (k.set_layout) d.fn.vkDestroyDescriptorSetLayout(d.device, k.set_layout, d.allocator);
+    k = StorageImageKernel{};
+}
+
+void dispatch_storage_image_kernel(const Device& d, VkCommandBuffer cmd, const StorageImageKernel& k,
+                                   const void* push, const uint32_t groups[3]) {
+    d.fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, k.pipeline);
+    d.fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, k.layout, 0, 1, &k.set, 0, nullptr);
+    d.fn.vkCmdPushConstants(cmd, k.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, k.push_bytes, push);
+    d.fn.vkCmdDispatch(cmd, groups[0], groups[1], groups[2]);
+}
+
+} // namespace csk::vk

@@ -22,3 +22,25 @@ csk_result create_compute_pipeline(const Device& d, VkPipelineCache cache, VkSha
                                    VkPipeline* out);
 
 } // namespace csk::vk
+
+namespace csk::vk {
+
+// A compute kernel that writes one storage image (binding CSK_BINDING_GEN_TARGET) and reads
+// a push-constant block: the shape of the generation passes.
+struct StorageImageKernel {
+    VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VkDescriptorSet set = VK_NULL_HANDLE;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    uint32_t push_bytes = 0;
+};
+
+csk_result create_storage_image_kernel(const Device& d, VkPipelineCache cache, ShaderCode code, uint32_t push_bytes,
+                                       VkImageView target, const char* what, StorageImageKernel* out);
+void destroy_storage_image_kernel(const Device& d, StorageImageKernel& kernel);
+// Binds the kernel, pushes `push` and dispatches `groups` workgroups.
+void dispatch_storage_image_kernel(const Device& d, VkCommandBuffer cmd, const StorageImageKernel& kernel,
+                                   const void* push, const uint32_t groups[3]);
+
+} // namespace csk::vk

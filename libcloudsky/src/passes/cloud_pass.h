@@ -1,0 +1,78 @@
+// Pass 2: the cloud march with the sky and the composite, one compute dispatch over the
+// view (shaders/clouds.comp): per pixel, march the view ray through the cloud shell, light
+// each sample with a short march toward the sun, and write sky + clouds into the host's
+// colour image (and, optionally, the cloud layer alone into its cloud image).
+//
+// Shared: one shader module per (colour format, cloud format), pipelines per specialization
+// flags created on first use, the noise sampler, and a 1x1 image bound in place of a cloud
+// image the host did not ask for. Per view: the frame-parameter slots and descriptor sets.
+#pragma once
+
+#include "pass.h"
+
+namespace csk {
+
+// Formats the pass can write, one SPIR-V variant each (storage images need the format in
+// the shader). The same three for the colour and the cloud image.
+enum class OutputFormat : uint32_t { Rgba16f = 0, Rgba32f = 1, Rgba8 = 2, Count = 3 };
+constexpr uint32_t kOutputFormatCount = uint32_t(OutputFormat::Count);
+constexpr uint32_t kCloudFlagCombinations = 512; // every subset of the CSK_FLAG_* bits
+
+// False for a VkFormat (given as its raw value) the pass has no variant for.
+bool output_format_from_vk(uint32_t format, OutputFormat* out);
+
+struct CloudViewState {
+    vk::Buffer uniforms; // frames_in_flight slots of uniform_stride bytes
+    VkDeviceSize uniform_stride = 0;
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VkDescriptorSet sets[kMaxFramesInFlight] = {};
+    VkDeviceSize gpu_bytes() const { return uniforms.bytes(); }
+};
+
+// What one dispatch reads and writes. `cloud` VK_NULL_HANDLE: no cloud image wanted.
+struct CloudPassImages {
+    VkImageView base_noise, detail_noise, weather; // SHADER_READ_ONLY_OPTIMAL
+    VkImageView color, cloud;                      // GENERAL
+};
+
+class CloudPass {
+  public:
+    static constexpr const char* kTimingName = "clouds";
+
+    csk_result create(const PassEnvironment& env);
+    void destroy(const PassEnvironment& env);
+    csk_result create_view(const PassEnvironment& env, CloudViewState* out) const;
+    void destroy_view(const PassEnvironment& env, CloudViewState& view) const;
+
+    // Whether the device can write `format` as a storage image.
+    bool supports(OutputFormat format) const { return format_supported_[uint32_t(format)]; }
+
+    // The pipeline of (color, cloud, flags), created on first use. Not thread-safe: the
+    // context calls it under its lock.
+    csk_result pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud, uint32_t flags,
+                        VkPipeline* out);
+
+    // One-time layout of the pass's own image; part of the context's initialisation.
+    void record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const;
+
+    // Writes `uniforms` into the view's slot, points the slot's descriptor set at `images`
+    // and dispatches over width x height. The images must already be in their layouts.
+    void record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, CloudViewState& view,
+                uint32_t slot, const gpu::FrameUniforms& uniforms, VkPipeline pipeline,
+                const CloudPassImages& images, uint32_t width, uint32_t height) const;
+
+    VkDeviceSize gpu_bytes() const { return unused_cloud_target_.bytes(); }
+
+  private:
+    VkDescriptorType frame_params_type(const PassEnvironment& env) const;
+
+    VkSampler sampler_ = VK_NULL_HANDLE; // trilinear, repeat: noise and weather
+    vk::Image unused_cloud_target_;      // bound when the host wants no cloud image
+    VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    VkShaderModule modules_[kOutputFormatCount][kOutputFormatCount] = {};
+    VkPipeline* pipelines_[kOutputFormatCount][kOutputFormatCount] = {}; // kCloudFlagCombinations each, on first use
+    bool format_supported_[kOutputFormatCount] = {};
+};
+
+} // namespace csk
