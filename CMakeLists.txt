@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(cloudsky VERSION 0.1.0 LANGUAGES C CXX)
+project(cloudsky VERSION 0.2.0 LANGUAGES C CXX)
 
 # Tests, the sample host and the benchmark are on by default only when cloudsky is the
 # top-level project, so an engine that adds us with add_subdirectory() gets just the library.
@@ -14,6 +14,7 @@ option(CSK_BUILD_BENCH "Build cloudsky-bench" ${CSK_TOP_LEVEL})
 option(CSK_WERROR "Treat warnings in cloudsky's own code as errors" ${CSK_TOP_LEVEL})
 option(CSK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CSK_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh)" OFF)
+option(CSK_SHARED "Build libcloudsky as a shared library (OFF: static)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

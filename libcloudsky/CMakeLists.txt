@@ -1,9 +1,14 @@
 # libcloudsky: the library. Public headers are C (include/cloudsky/); the implementation
 # is C++17 and uses GLM internally. Vulkan is reached only through the host's
 # vkGet*ProcAddr: the library links no Vulkan loader.
+#
+# `cloudsky` is a shared library by default (CSK_SHARED=OFF: static). Shared, it exports
+# the csk_* C functions only and carries its C++ runtime as its own dependency, so a C host
+# links just -lcloudsky. Static, a host that links with a C driver must add the C++
+# runtime: -lstdc++ -lm (and -lpthread before glibc 2.34); CMake does this by itself.
 find_package(glm REQUIRED)
 
-add_library(cloudsky
+set(csk_library_sources
   src/api/api.cpp
   src/api/presets.cpp
   src/api/settings.cpp
@@ -22,18 +27,42 @@ add_library(cloudsky
   src/render.cpp
   src/reference/reference_renderer.cpp
 )
+
+# The objects, compiled once for both the library and the white-box test library below.
+add_library(cloudsky_objects OBJECT ${csk_library_sources})
+target_include_directories(cloudsky_objects
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(cloudsky_objects PUBLIC Vulkan::Headers PRIVATE glm::glm cloudsky_shader_headers csk_warnings)
+target_compile_definitions(cloudsky_objects PRIVATE VK_NO_PROTOTYPES CSK_BUILDING_LIBRARY PUBLIC CSK_SHARED_LIBRARY)
+set_target_properties(cloudsky_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+
+if(CSK_SHARED)
+  add_library(cloudsky SHARED $<TARGET_OBJECTS:cloudsky_objects>)
+  set_target_properties(cloudsky PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  # Only csk_* leaves the library; nothing of the C++ runtime is asked of the host.
+  target_link_options(cloudsky PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map
+                      -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+  set_target_properties(cloudsky PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
+  target_compile_definitions(cloudsky INTERFACE CSK_SHARED_LIBRARY)
+else()
+  add_library(cloudsky STATIC $<TARGET_OBJECTS:cloudsky_objects>)
+endif()
 add_library(cloudsky::cloudsky ALIAS cloudsky)
 target_include_directories(cloudsky
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-# Vulkan headers only (types); no loader.
-target_link_libraries(cloudsky PUBLIC Vulkan::Headers Threads::Threads PRIVATE glm::glm cloudsky_shader_headers csk_warnings)
-target_compile_definitions(cloudsky PRIVATE VK_NO_PROTOTYPES CSK_BUILDING_LIBRARY)
-if(BUILD_SHARED_LIBS)
-  target_compile_definitions(cloudsky PUBLIC CSK_SHARED_LIBRARY)
-  set_target_properties(cloudsky PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(cloudsky PUBLIC Vulkan::Headers PRIVATE Threads::Threads)
+if(NOT CSK_SHARED)
+  target_link_libraries(cloudsky INTERFACE Threads::Threads)
 endif()
-set_target_properties(cloudsky PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# White-box tests (unit tests of internal functions, fuzz_frame) link the same objects
+# statically, with the internal headers on their include path: the shared library
+# exports nothing but the C API.
+add_library(cloudsky_internal STATIC $<TARGET_OBJECTS:cloudsky_objects>)
+target_include_directories(cloudsky_internal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(cloudsky_internal PUBLIC Vulkan::Headers Threads::Threads glm::glm cloudsky_shader_headers)
 
 # The CPU-side model (shared GLSL/C++ formulas) for the reference renderer and tests.
 add_library(cloudsky_model INTERFACE)

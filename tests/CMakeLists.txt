@@ -16,14 +16,21 @@ add_test(NAME headers_compile
          COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target csk_header_test_c99 csk_header_test_cpp17)
 set_tests_properties(headers_compile PROPERTIES LABELS unit)
 
+# White-box unit tests link the library's objects statically (cloudsky_internal), plus the
+# sample's camera conventions (compiled in: csk_host would bring the shared library too).
 add_executable(csk_unit_tests
   unit/test_settings.cpp
   unit/test_model.cpp
   unit/test_frame_setup.cpp
-  unit/test_cli.cpp)
-target_link_libraries(csk_unit_tests PRIVATE cloudsky cloudsky_model csk_sim_core GTest::gtest_main csk_warnings)
+  ${PROJECT_SOURCE_DIR}/sample_sim/host/camera.cpp)
+target_link_libraries(csk_unit_tests PRIVATE cloudsky_internal GTest::gtest_main csk_warnings)
 add_test(NAME unit COMMAND csk_unit_tests)
 set_tests_properties(unit PROPERTIES LABELS unit)
+# The command-line parser of cloudsky-sim, over the public library.
+add_executable(csk_cli_unit_tests unit/test_cli.cpp)
+target_link_libraries(csk_cli_unit_tests PRIVATE csk_sim_core GTest::gtest_main csk_warnings)
+add_test(NAME unit_cli COMMAND csk_cli_unit_tests)
+set_tests_properties(unit_cli PROPERTIES LABELS unit)
 
 add_executable(csk_gpu_tests
   gpu/gpu_environment.cpp
@@ -42,6 +49,21 @@ target_link_libraries(csk_cli_tests PRIVATE OpenEXR::OpenEXR GTest::gtest_main c
 target_compile_definitions(csk_cli_tests PRIVATE CSK_SIM_PATH="$<TARGET_FILE:cloudsky-sim>")
 add_test(NAME cli COMMAND csk_cli_tests)
 set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 1200)
+
+# The minimal C99 host (tests/c_host/minimal_host.c): written from the public headers
+# alone, it owns its instance, device, image, command buffers and fences, renders 6 frames
+# with 3 in flight, and fails on any validation message (sync validation on) or cloudsky
+# error. It links the library as a C program would: nothing but cloudsky (shared by
+# default) and the Vulkan loader for its own Vulkan calls.
+add_executable(csk_c_host c_host/minimal_host.c)
+set_target_properties(csk_c_host PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF LINKER_LANGUAGE C)
+target_compile_options(csk_c_host PRIVATE -Wall -Wextra -Werror -pedantic)
+target_link_libraries(csk_c_host PRIVATE cloudsky Vulkan::Vulkan m)
+add_test(NAME c_host COMMAND csk_c_host)
+set_tests_properties(c_host PROPERTIES LABELS gpu TIMEOUT 300)
+# The lines a host writes because of cloudsky (a number to keep small; printed for the log).
+add_test(NAME c_host_cloudsky_lines COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c_host/count_cloudsky_lines.sh)
+set_tests_properties(c_host_cloudsky_lines PROPERTIES LABELS unit)
 
 # Stress: the numerical matrix and the soak (lavapipe, validation with sync validation on).
 add_executable(csk_stress_tests gpu/gpu_environment.cpp stress/test_stress.cpp stress/test_soak.cpp)

@@ -7,7 +7,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 set(csk_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
-foreach(target cloudsky csk_host csk_sim_core)
+foreach(target cloudsky_objects csk_host csk_sim_core)
   if(TARGET ${target})
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link ${csk_fuzz_sanitizers}
       -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt
@@ -16,6 +16,7 @@ foreach(target cloudsky csk_host csk_sim_core)
 endforeach()
 # Whatever else links the instrumented library in this build tree links the runtimes too.
 target_link_options(cloudsky INTERFACE -fsanitize=address,undefined)
+target_link_options(cloudsky_internal INTERFACE -fsanitize=address,undefined)
 
 function(csk_add_fuzzer name)
   add_executable(${name} ${name}.cpp)
@@ -25,9 +26,9 @@ function(csk_add_fuzzer name)
 endfunction()
 
 csk_add_fuzzer(fuzz_settings cloudsky)
-# frame_setup.h is internal: cloudsky_model puts libcloudsky/src (and GLM, the shader
-# interface) on the include path, as for the unit tests.
-csk_add_fuzzer(fuzz_frame cloudsky cloudsky_model)
+# frame_setup.h is internal: the white-box library puts libcloudsky/src (and GLM, the
+# shader interface) on the include path, as for the unit tests.
+csk_add_fuzzer(fuzz_frame cloudsky_internal)
 if(TARGET csk_sim_core)
   csk_add_fuzzer(fuzz_cli csk_sim_core)
 else()
