@@ -271,7 +271,7 @@ int main(int argc, char** argv) {
     csk_settings initial{};
     csk_settings_default(CSK_PRESET_HIGH, &initial);
     host::CloudSession session(vulkan);
-    if (session.init(initial, 2, &error) != CSK_SUCCESS) {
+    if (session.init(initial, 2, &error) != CSK_SUCCESS || session.prepare(nullptr, &error) != CSK_SUCCESS) {
         std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
         return kExitRuntime;
     }

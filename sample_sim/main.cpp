@@ -125,9 +125,12 @@ int main(int argc, char** argv) {
 
     host::FrameResult result;
     csk_memory_usage memory{};
+    double prepare_wall_ms = 0.0;
     {
         host::CloudSession session(vulkan);
         if (session.init(options.settings, options.frames_in_flight, &error) != CSK_SUCCESS) return fail(error);
+        // Initialisation outside the frame, as an engine does at load time.
+        if (session.prepare(&prepare_wall_ms, &error) != CSK_SUCCESS) return fail(error);
         if (session.render(options.request, &result, &error) != CSK_SUCCESS) return fail(error);
         csk_get_memory_usage(session.context(), &memory);
     }
@@ -155,6 +158,8 @@ int main(int argc, char** argv) {
     }
     const double frame_ms = median(result.frame_gpu_ms);
     std::printf("  %-8s %10.3f ms  (median frame, %zu timed)\n", "total", frame_ms, result.frame_gpu_ms.size());
+    std::printf("prepare (noise and weather, before the first frame): %.1f ms wall clock, record to fence\n",
+                prepare_wall_ms);
     std::printf("memory: GPU %.2f MiB (noise %.2f, weather %.2f, views %.2f), host %.1f KiB\n",
                 double(memory.gpu_bytes) / 1048576.0, double(memory.gpu_noise_bytes) / 1048576.0,
                 double(memory.gpu_weather_bytes) / 1048576.0, double(memory.gpu_view_bytes) / 1048576.0,
@@ -170,6 +175,7 @@ int main(int argc, char** argv) {
             {"frames", options.request.frames},
             {"passes", passes},
             {"frame_gpu_ms_median", frame_ms},
+            {"prepare_wall_ms", prepare_wall_ms},
             {"memory", {{"gpu_bytes", memory.gpu_bytes}, {"host_bytes", memory.host_bytes}}},
         };
         std::ofstream file(options.stats_path);

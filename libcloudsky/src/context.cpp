@@ -108,7 +108,7 @@ csk_result create_context(const csk_vk_context_create_info& info, Context** out)
     if (r == CSK_SUCCESS) r = c->noise.create(env);
     if (r == CSK_SUCCESS) r = c->weather.create(env);
     if (r == CSK_SUCCESS) r = c->clouds.create(env);
-    if (r == CSK_SUCCESS) r = c->init.prepare_timeline.create(d, 1, false, "prepare completion marker");
+    if (r == CSK_SUCCESS) r = c->init.prepare_timeline.create(d, 1, true, "prepare completion marker");
     if (r != CSK_SUCCESS) {
         destroy_context(c);
         return r;

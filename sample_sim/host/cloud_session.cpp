@@ -1,5 +1,7 @@
 #include "cloud_session.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -76,15 +78,27 @@ bool CloudSession::ensure_targets(uint32_t width, uint32_t height, VkFormat colo
         *error = std::string("csk_view_create: ") + csk_result_to_string(r);
         return false;
     }
-    last_timed_frame_ = UINT64_MAX;
     return true;
 }
 
-void CloudSession::collect_timings(FrameResult* result) {
+csk_result CloudSession::prepare(double* wall_ms, std::string* error) {
+    const auto start = std::chrono::steady_clock::now();
+    csk_result r = CSK_SUCCESS;
+    if (!vulkan_.run_commands([&](VkCommandBuffer cmd) { r = csk_vk_cmd_prepare(context_, cmd); }, error))
+        return CSK_ERROR_VULKAN;
+    if (r != CSK_SUCCESS) {
+        *error = std::string("csk_vk_cmd_prepare: ") + csk_result_to_string(r);
+        return r;
+    }
+    if (wall_ms) *wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     csk_timings timings{};
-    if (csk_view_get_timings(view_, &timings) != CSK_SUCCESS) return;
-    if (timings.frame_index == last_timed_frame_) return;
-    last_timed_frame_ = timings.frame_index;
+    if (csk_get_prepare_timings(context_, &timings) == CSK_SUCCESS) prepare_timings_ = timings;
+    return CSK_SUCCESS;
+}
+
+void CloudSession::collect_timings(uint64_t frame_index, FrameResult* result) {
+    csk_timings timings{};
+    if (csk_view_get_frame_timings(view_, frame_index, &timings) != CSK_SUCCESS) return;
     for (uint32_t p = 0; p < timings.pass_count; ++p)
         result->passes[timings.passes[p].name].gpu_ms.push_back(timings.passes[p].gpu_ms);
     result->frame_gpu_ms.push_back(timings.total_gpu_ms);
@@ -96,11 +110,19 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
     result->width = request.width;
     result->height = request.height;
 
+    // A prepare's generation is timed once, with the first render after it.
+    for (uint32_t p = 0; p < prepare_timings_.pass_count; ++p)
+        result->passes[prepare_timings_.passes[p].name].gpu_ms.push_back(prepare_timings_.passes[p].gpu_ms);
+    prepare_timings_ = csk_timings{};
+
     std::array<double, 3> last_camera = request.camera;
+    const uint64_t first_frame = next_frame_index_;
     for (uint32_t k = 0; k < request.frames; ++k) {
         const uint32_t slot = uint32_t(next_frame_index_ % frames_in_flight_);
         vkWaitForFences(vulkan_.device(), 1, &fences_[slot], VK_TRUE, UINT64_MAX);
-        collect_timings(result);
+        // The frame this slot carried last has finished: read its timings (every frame is read).
+        if (next_frame_index_ >= first_frame + frames_in_flight_)
+            collect_timings(next_frame_index_ - frames_in_flight_, result);
         const bool last = k + 1 == request.frames;
         csk_frame frame = describe_frame(request, k, &last_camera);
         frame.view = view_;
@@ -151,7 +173,8 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         targets_state_ = last ? TargetState::TransferSource : TargetState::General;
     }
     vkQueueWaitIdle(vulkan_.queue());
-    collect_timings(result);
+    const uint64_t unread = std::max<uint64_t>(first_frame, next_frame_index_ - std::min<uint64_t>(next_frame_index_, frames_in_flight_));
+    for (uint64_t f = unread; f < next_frame_index_; ++f) collect_timings(f, result);
 
     if (request.read_back) {
         if (!request.cloud_output) {

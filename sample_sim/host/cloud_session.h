@@ -53,7 +53,14 @@ class CloudSession {
     // Log messages of level warning or error are collected in log_messages().
     csk_result init(const csk_settings& settings, uint32_t frames_in_flight, std::string* error);
 
+    // Records csk_vk_cmd_prepare (noise and weather generation) into a one-off command
+    // buffer, submits it and waits: what an engine does at load time. The wall time from
+    // recording to the fence goes to `wall_ms`; the GPU times of its passes are reported
+    // with the next render()'s passes.
+    csk_result prepare(double* wall_ms, std::string* error);
+
     // Renders request.frames frames; returns the first failing csk_result, or CSK_SUCCESS.
+    // The timings of every frame are read (csk_view_get_frame_timings).
     csk_result render(const FrameRequest& request, FrameResult* result, std::string* error);
 
     csk_context* context() const { return context_; }
@@ -64,7 +71,7 @@ class CloudSession {
     static void on_log(void* user, csk_log_level level, csk_log_id id, const char* message);
     bool ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, std::string* error);
     void release_targets();
-    void collect_timings(FrameResult* result);
+    void collect_timings(uint64_t frame_index, FrameResult* result);
 
     HeadlessVulkan& vulkan_;
     csk_context* context_ = nullptr;
@@ -76,7 +83,7 @@ class CloudSession {
     std::vector<VkCommandBuffer> commands_;
     std::vector<VkFence> fences_;
     uint64_t next_frame_index_ = 0;
-    uint64_t last_timed_frame_ = UINT64_MAX;
+    csk_timings prepare_timings_{}; // of the last prepare(), until the next render()
     std::vector<std::pair<csk_log_id, std::string>> log_;
 };
 

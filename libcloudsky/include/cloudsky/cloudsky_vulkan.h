@@ -183,6 +183,12 @@ CSK_API csk_result csk_vk_cmd_prepare(csk_context* context, VkCommandBuffer comm
  * CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: context is NULL. */
 CSK_API csk_result csk_vk_prepare_submitted(csk_context* context);
 
+/* The GPU timings of the newest csk_vk_cmd_prepare recording that recorded work and has
+ * finished ("noise", "weather"; frame_index 0). Never waits; any thread.
+ * CSK_SUCCESS; CSK_NOT_READY: none has finished, or the queue family has no timestamps;
+ * CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type or a `next` chain. */
+CSK_API csk_result csk_get_prepare_timings(const csk_context* context, csk_timings* out_timings);
+
 /*
  * Records one frame of `frame->view` into `command_buffer`, which must be in the
  * recording state, outside a render pass, for a queue of the context's family.

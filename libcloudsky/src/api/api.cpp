@@ -183,8 +183,7 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
 
 namespace {
 
-csk_result check_timings_struct(const csk::View& v, const csk_timings* out) {
-    const csk::Logger& log = v.context->logger;
+csk_result check_timings_struct(const csk::Logger& log, const csk_timings* out) {
     if (!csk::has_type(*out, CSK_STRUCTURE_TYPE_TIMINGS))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                         "out_timings->type is %u, expected CSK_STRUCTURE_TYPE_TIMINGS or 0", csk::raw_enum(out->type));
@@ -193,17 +192,24 @@ csk_result check_timings_struct(const csk::View& v, const csk_timings* out) {
 
 } // namespace
 
+CSK_API csk_result csk_get_prepare_timings(const csk_context* context, csk_timings* out_timings) {
+    if (!context || !out_timings) return CSK_ERROR_INVALID_ARGUMENT;
+    const auto& c = *reinterpret_cast<const csk::Context*>(context);
+    csk_result r = check_timings_struct(c.logger, out_timings);
+    return r == CSK_SUCCESS ? c.init.prepare_timeline.read_newest(c.device, out_timings) : r;
+}
+
 CSK_API csk_result csk_view_get_timings(const csk_view* view, csk_timings* out_timings) {
     if (!view || !out_timings) return CSK_ERROR_INVALID_ARGUMENT;
     const auto& v = *reinterpret_cast<const csk::View*>(view);
-    csk_result r = check_timings_struct(v, out_timings);
+    csk_result r = check_timings_struct(v.context->logger, out_timings);
     return r == CSK_SUCCESS ? v.timeline.read_newest(v.context->device, out_timings) : r;
 }
 
 CSK_API csk_result csk_view_get_frame_timings(const csk_view* view, uint64_t frame_index, csk_timings* out_timings) {
     if (!view || !out_timings) return CSK_ERROR_INVALID_ARGUMENT;
     const auto& v = *reinterpret_cast<const csk::View*>(view);
-    csk_result r = check_timings_struct(v, out_timings);
+    csk_result r = check_timings_struct(v.context->logger, out_timings);
     if (r != CSK_SUCCESS) return r;
     const uint32_t slot = uint32_t(frame_index % v.context->frames_in_flight);
     r = v.timeline.read_frame(v.context->device, frame_index, slot, out_timings);
