@@ -36,6 +36,7 @@ add_executable(csk_gpu_tests
   gpu/gpu_environment.cpp
   gpu/test_render.cpp
   gpu/test_api_errors.cpp
+  gpu/test_api_contract.cpp
   gpu/test_reference_match.cpp)
 target_link_libraries(csk_gpu_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)
 add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=-ReferenceMatch.*)

@@ -264,13 +264,126 @@ TEST_F(RenderErrors, ImagesThatDoNotFit) {
     f = frame(&bad_layout);
     expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
 
-    // The cloud output must be a float format and another image.
+    // The cloud output must be a supported format and another image.
     const csk_vk_image color = describe(color_);
     f = frame(&color);
     f.cloud = &bgra;
     expect_failure(&f, CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT);
     f.cloud = &color;
     expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
+}
+
+// What the host declared is checked against the layouts it asks for, each mismatch with its
+// own message ID, before any barrier of ours could carry the mistake to the validation layer.
+TEST_F(RenderErrors, UsageMustAllowTheLayouts) {
+    const struct {
+        VkImageLayout layout;
+        VkImageUsageFlags usage_that_allows_it;
+        csk_log_id id;
+    } cases[] = {
+        {VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_IMAGE_USAGE_SAMPLED_BIT, CSK_LOG_ID_LAYOUT_NEEDS_SAMPLED_USAGE},
+        {VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT,
+         CSK_LOG_ID_LAYOUT_NEEDS_COLOR_ATTACHMENT_USAGE},
+        {VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_USAGE_TRANSFER_SRC_BIT, CSK_LOG_ID_LAYOUT_NEEDS_TRANSFER_SRC_USAGE},
+        {VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_USAGE_TRANSFER_DST_BIT, CSK_LOG_ID_LAYOUT_NEEDS_TRANSFER_DST_USAGE},
+    };
+    for (const auto& c : cases) {
+        csk_vk_image image = describe(color_);
+        image.usage = VK_IMAGE_USAGE_STORAGE_BIT; // declared without the layout's usage
+        image.layout_after = c.layout;
+        image.stage_after = VK_PIPELINE_STAGE_ALL_COMMANDS_BIT;
+        csk_frame f = frame(&image);
+        expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, c.id);
+        image = describe(color_);
+        image.usage = VK_IMAGE_USAGE_STORAGE_BIT;
+        image.layout_before = c.layout; // the layout it is in now must fit its usage too
+        image.stage_before = VK_PIPELINE_STAGE_ALL_COMMANDS_BIT;
+        f = frame(&image);
+        expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, c.id);
+    }
+    // The synchronization2 layouts need a Vulkan 1.3 context (this one is 1.1 or is told so).
+    csk_vk_image image = describe(color_);
+    image.usage |= VK_IMAGE_USAGE_SAMPLED_BIT;
+    image.layout_after = VK_IMAGE_LAYOUT_READ_ONLY_OPTIMAL;
+    csk_frame f = frame(&image);
+    const csk_vk_context_create_info info = host::context_create_info(gpu::vulkan());
+    if (VK_API_VERSION_MINOR(info.api_version) < 3)
+        expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_LAYOUT_NEEDS_SYNCHRONIZATION2);
+}
+
+TEST_F(RenderErrors, AccessFlagsMustBeInTheirStages) {
+    csk_vk_image image = describe(color_);
+    image.access_after = VK_ACCESS_TRANSFER_READ_BIT; // a copy...
+    image.stage_after = VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT; // ...is no fragment-shader access
+    csk_frame f = frame(&image);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_ACCESS_NOT_IN_STAGE);
+    image = describe(color_);
+    image.access_before = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+    image.stage_before = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    f = frame(&image);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_ACCESS_NOT_IN_STAGE);
+    image = describe(color_);
+    image.access_after = VK_ACCESS_SHADER_READ_BIT;
+    image.stage_after = 0;
+    f = frame(&image);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_ACCESS_NOT_IN_STAGE);
+    // ALL_GRAPHICS and ALL_COMMANDS cover what their stages do.
+    image = describe(color_);
+    image.access_after = VK_ACCESS_SHADER_READ_BIT;
+    image.stage_after = VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT;
+    f = frame(&image);
+    auto& session = gpu::shared_session();
+    EXPECT_EQ(csk_vk_cmd_render(session.context(), cmd_, &f), CSK_SUCCESS);
+}
+
+// One rule for `next` everywhere: a chained struct of a type this version does not define
+// for the struct it hangs from is refused, with the same message ID.
+TEST_F(RenderErrors, UnknownChainedStructsAreRefusedEverywhere) {
+    auto& session = gpu::shared_session();
+    const csk_chain_header unknown{csk_structure_type(4242), nullptr};
+    auto expect_logged = [&](csk_result got) {
+        EXPECT_EQ(got, CSK_ERROR_INVALID_ARGUMENT);
+        ASSERT_FALSE(session.log_messages().empty());
+        EXPECT_EQ(session.log_messages().back().first, CSK_LOG_ID_UNKNOWN_STRUCTURE) << session.log_messages().back().second;
+    };
+    csk_vk_image image = describe(color_);
+    image.next = &unknown;
+    csk_frame f = frame(&image);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_STRUCTURE);
+
+    csk_settings settings{};
+    csk_get_settings(session.context(), &settings);
+    settings.next = &unknown;
+    expect_logged(csk_set_settings(session.context(), &settings));
+
+    csk_view_create_info view_info{};
+    view_info.width = view_info.height = 8;
+    view_info.next = &unknown;
+    csk_view* view = nullptr;
+    expect_logged(csk_view_create(session.context(), &view_info, &view));
+    EXPECT_EQ(view, nullptr);
+
+    csk_timings timings{};
+    timings.next = &unknown;
+    expect_logged(csk_view_get_timings(view_, &timings));
+    expect_logged(csk_view_get_frame_timings(view_, 0, &timings));
+    expect_logged(csk_get_prepare_timings(session.context(), &timings));
+
+    csk_memory_usage usage{};
+    usage.next = &unknown;
+    expect_logged(csk_get_memory_usage(session.context(), &usage));
+
+    std::vector<csk_log_id> ids;
+    csk_vk_context_create_info info = host::context_create_info(gpu::vulkan());
+    info.next = &unknown;
+    info.log_user_data = &ids;
+    info.log = [](void* user, csk_log_level, csk_log_id id, const char*) {
+        static_cast<std::vector<csk_log_id>*>(user)->push_back(id);
+    };
+    csk_context* context = nullptr;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_INVALID_ARGUMENT);
+    ASSERT_FALSE(ids.empty());
+    EXPECT_EQ(ids.back(), CSK_LOG_ID_UNKNOWN_STRUCTURE);
 }
 
 TEST_F(RenderErrors, NumbersThatMakeNoFrame) {

@@ -1,0 +1,607 @@
+// The integration contract of C API 0.2, each rule tried as a host would (lavapipe, the
+// validation layer with synchronization validation on): initialisation outside the frame
+// and dropped command buffers, zeroed settings, RGBA8 cloud images, timings of every frame
+// with 3 in flight, resizing, versions, and device memory through the host.
+#include "gpu_environment.h"
+
+#include <cloudsky/cloudsky_vulkan.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Relative RMSE of two RGBA float images over RGB.
+double relative_rmse(const std::vector<float>& a, const std::vector<float>& b) {
+    double num = 0.0, den = 0.0;
+    for (size_t i = 0; i < a.size(); ++i) {
+        if (i % 4 == 3) continue;
+        num += double(a[i] - b[i]) * double(a[i] - b[i]);
+        den += double(b[i]) * double(b[i]);
+    }
+    return std::sqrt(num / std::max(den, 1e-30));
+}
+
+// A host with its own command buffers, written like an engine's: it records, submits,
+// drops and waits exactly as each test says. Images are RGBA32F (colour) and `cloud_format`
+// (cloud), both left in TRANSFER_SRC_OPTIMAL after every frame, and read back on request.
+class RawHost {
+  public:
+    struct Options {
+        uint32_t width = 48, height = 27;
+        uint32_t frames_in_flight = 2;
+        const csk_settings* settings = nullptr;
+        const csk_vk_memory_callbacks* memory = nullptr;
+        VkFormat cloud_format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    };
+
+    explicit RawHost(const Options& options) : vk_(gpu::vulkan()), options_(options) {
+        csk_vk_context_create_info info = host::context_create_info(vk_);
+        info.frames_in_flight = options.frames_in_flight;
+        info.settings = options.settings;
+        info.memory_callbacks = options.memory;
+        info.log = &RawHost::on_log;
+        info.log_user_data = this;
+        result_ = csk_vk_context_create(&info, &context_);
+        if (result_ != CSK_SUCCESS) return;
+        csk_view_create_info view_info{};
+        view_info.width = options.width;
+        view_info.height = options.height;
+        result_ = csk_view_create(context_, &view_info, &view_);
+        std::string error;
+        const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+        EXPECT_TRUE(vk_.create_image(options.width, options.height, VK_FORMAT_R32G32B32A32_SFLOAT, usage, &color_, &error))
+            << error;
+        EXPECT_TRUE(vk_.create_image(options.width, options.height, options.cloud_format, usage, &cloud_, &error))
+            << error;
+    }
+    ~RawHost() {
+        vkDeviceWaitIdle(vk_.device());
+        csk_view_destroy(view_);
+        csk_context_destroy(context_);
+        if (color_.image) vk_.destroy_image(color_);
+        if (cloud_.image) vk_.destroy_image(cloud_);
+    }
+    RawHost(const RawHost&) = delete;
+    RawHost& operator=(const RawHost&) = delete;
+
+    csk_result created() const { return result_; }
+    csk_context* context() const { return context_; }
+    csk_view* view() const { return view_; }
+    const std::vector<std::pair<csk_log_id, std::string>>& log() const { return log_; }
+
+    VkCommandBuffer begin() {
+        VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+        alloc.commandPool = vk_.command_pool();
+        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        alloc.commandBufferCount = 1;
+        VkCommandBuffer cmd = VK_NULL_HANDLE;
+        EXPECT_EQ(vkAllocateCommandBuffers(vk_.device(), &alloc, &cmd), VK_SUCCESS);
+        VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+        begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+        vkBeginCommandBuffer(cmd, &begin);
+        return cmd;
+    }
+
+    // Frame `frame_index` of the test view (the picture of frame 0 of gpu::small_request,
+    // whatever the index, so that runs with different indices compare).
+    csk_result record(VkCommandBuffer cmd, uint64_t frame_index, bool with_cloud = true) {
+        host::FrameRequest request = gpu::small_request(options_.width, options_.height);
+        std::array<double, 3> camera{};
+        csk_frame frame = host::describe_frame(request, 0, &camera);
+        frame.view = view_;
+        frame.frame_index = frame_index;
+        // Submitted frames left the images TRANSFER_SRC and a read (the copy) may follow.
+        const VkImageLayout before = used_ ? VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL : VK_IMAGE_LAYOUT_UNDEFINED;
+        const VkPipelineStageFlags stage = used_ ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT;
+        const csk_vk_image color = host::describe_image(color_, before, stage, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                                        VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+        const csk_vk_image cloud = host::describe_image(cloud_, before, stage, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                                        VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+        frame.color = &color;
+        frame.cloud = with_cloud ? &cloud : nullptr;
+        return csk_vk_cmd_render(context_, cmd, &frame);
+    }
+
+    // Ends, submits and waits; the images' state is then the one the frames leave.
+    void submit_and_wait(VkCommandBuffer cmd, bool carried_a_frame = true) {
+        vkEndCommandBuffer(cmd);
+        VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        submit.commandBufferCount = 1;
+        submit.pCommandBuffers = &cmd;
+        EXPECT_EQ(vkQueueSubmit(vk_.queue(), 1, &submit, VK_NULL_HANDLE), VK_SUCCESS);
+        vkQueueWaitIdle(vk_.queue());
+        vkFreeCommandBuffers(vk_.device(), vk_.command_pool(), 1, &cmd);
+        if (carried_a_frame) used_ = true;
+    }
+    // Submits without waiting: with no fence the caller waits with wait_idle, which frees
+    // the command buffer; with a fence the caller waits for it and frees the buffer.
+    void submit(VkCommandBuffer cmd, VkFence fence = VK_NULL_HANDLE, bool carried_a_frame = true) {
+        vkEndCommandBuffer(cmd);
+        VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        submit.commandBufferCount = 1;
+        submit.pCommandBuffers = &cmd;
+        EXPECT_EQ(vkQueueSubmit(vk_.queue(), 1, &submit, fence), VK_SUCCESS);
+        if (!fence) pending_.push_back(cmd);
+        if (carried_a_frame) used_ = true; // later frames follow this one's state
+    }
+    void wait_idle() {
+        vkQueueWaitIdle(vk_.queue());
+        for (VkCommandBuffer cmd : pending_) vkFreeCommandBuffers(vk_.device(), vk_.command_pool(), 1, &cmd);
+        pending_.clear();
+    }
+    // The host gives up on a recorded command buffer: it is never submitted.
+    void drop(VkCommandBuffer cmd) {
+        vkEndCommandBuffer(cmd);
+        vkFreeCommandBuffers(vk_.device(), vk_.command_pool(), 1, &cmd);
+    }
+
+    std::vector<float> color() {
+        std::vector<float> pixels;
+        std::string error;
+        EXPECT_TRUE(vk_.read_rgba32f(color_, &pixels, &error)) << error;
+        return pixels;
+    }
+    // The cloud image as floats, whatever its format (RGBA8 is converted from 0..255).
+    std::vector<float> cloud() {
+        if (options_.cloud_format == VK_FORMAT_R32G32B32A32_SFLOAT) {
+            std::vector<float> pixels;
+            std::string error;
+            EXPECT_TRUE(vk_.read_rgba32f(cloud_, &pixels, &error)) << error;
+            return pixels;
+        }
+        return read_rgba8(cloud_);
+    }
+
+    // The pass names the GPU timed for `frame_index`.
+    std::vector<std::string> passes(uint64_t frame_index) {
+        csk_timings t{};
+        EXPECT_EQ(csk_view_get_frame_timings(view_, frame_index, &t), CSK_SUCCESS);
+        std::vector<std::string> names;
+        for (uint32_t p = 0; p < t.pass_count; ++p) names.push_back(t.passes[p].name);
+        return names;
+    }
+
+  private:
+    static void on_log(void* user, csk_log_level level, csk_log_id id, const char* message) {
+        if (level != CSK_LOG_LEVEL_INFO) static_cast<RawHost*>(user)->log_.emplace_back(id, message);
+    }
+
+    std::vector<float> read_rgba8(const host::HostImage& image) {
+        const VkDeviceSize bytes = VkDeviceSize(image.width) * image.height * 4;
+        VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+        info.size = bytes;
+        info.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+        VkBuffer buffer = VK_NULL_HANDLE;
+        vkCreateBuffer(vk_.device(), &info, nullptr, &buffer);
+        VkMemoryRequirements req;
+        vkGetBufferMemoryRequirements(vk_.device(), buffer, &req);
+        VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+        alloc.allocationSize = req.size;
+        alloc.memoryTypeIndex = vk_.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                                                             VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+        VkDeviceMemory memory = VK_NULL_HANDLE;
+        vkAllocateMemory(vk_.device(), &alloc, nullptr, &memory);
+        vkBindBufferMemory(vk_.device(), buffer, memory, 0);
+        std::string error;
+        EXPECT_TRUE(vk_.run_commands(
+            [&](VkCommandBuffer cmd) {
+                VkBufferImageCopy region{};
+                region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+                region.imageExtent = {image.width, image.height, 1};
+                vkCmdCopyImageToBuffer(cmd, image.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
+                VkMemoryBarrier to_host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+                to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+                to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+                vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &to_host,
+                                     0, nullptr, 0, nullptr);
+            },
+            &error))
+            << error;
+        void* mapped = nullptr;
+        vkMapMemory(vk_.device(), memory, 0, bytes, 0, &mapped);
+        std::vector<float> pixels(static_cast<size_t>(bytes));
+        for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = float(static_cast<const uint8_t*>(mapped)[i]) / 255.0f;
+        vkUnmapMemory(vk_.device(), memory);
+        vkDestroyBuffer(vk_.device(), buffer, nullptr);
+        vkFreeMemory(vk_.device(), memory, nullptr);
+        return pixels;
+    }
+
+    host::HeadlessVulkan& vk_;
+    Options options_;
+    csk_result result_ = CSK_SUCCESS;
+    csk_context* context_ = nullptr;
+    csk_view* view_ = nullptr;
+    host::HostImage color_, cloud_;
+    bool used_ = false; // a submitted frame has written the images
+    std::vector<VkCommandBuffer> pending_;
+    std::vector<std::pair<csk_log_id, std::string>> log_;
+};
+
+bool has(const std::vector<std::string>& names, const char* name) {
+    return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+// The same frame rendered by a host that did nothing unusual: frame 0, then frame 1.
+std::vector<float> clean_frame_1() {
+    RawHost clean({});
+    VkCommandBuffer cmd = clean.begin();
+    EXPECT_EQ(clean.record(cmd, 0), CSK_SUCCESS);
+    clean.submit_and_wait(cmd);
+    cmd = clean.begin();
+    EXPECT_EQ(clean.record(cmd, 1), CSK_SUCCESS);
+    clean.submit_and_wait(cmd);
+    return clean.color();
+}
+
+TEST(Initialisation, DroppedFrameIsFollowedByAGoodFrame) {
+    gpu::ValidationCheck validation;
+    const std::vector<float> reference = clean_frame_1();
+    RawHost host({});
+    VkCommandBuffer cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 0), CSK_SUCCESS); // carries the noise generation...
+    host.drop(cmd);                              // ...which never reaches the GPU
+    cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    EXPECT_TRUE(has(host.passes(1), "noise")) << "the frame after a dropped one generates again";
+    EXPECT_LT(relative_rmse(host.color(), reference), 1e-6) << "no garbage from the dropped frame";
+    // Once a recording of the generation has run, later frames do not repeat it.
+    cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 2), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    EXPECT_EQ(host.passes(2), std::vector<std::string>{"clouds"});
+}
+
+TEST(Initialisation, PrepareAtLoadTimeTakesGenerationOutOfTheFirstFrame) {
+    gpu::ValidationCheck validation;
+    const std::vector<float> reference = clean_frame_1();
+
+    // Without prepare: the first frame carries the generation.
+    RawHost implicit({});
+    auto start = std::chrono::steady_clock::now();
+    VkCommandBuffer cmd = implicit.begin();
+    ASSERT_EQ(implicit.record(cmd, 0), CSK_SUCCESS);
+    implicit.submit_and_wait(cmd);
+    const double implicit_first = seconds_since(start);
+    EXPECT_TRUE(has(implicit.passes(0), "noise"));
+
+    // With prepare, submitted and waited for at load time.
+    RawHost prepared({});
+    start = std::chrono::steady_clock::now();
+    cmd = prepared.begin();
+    ASSERT_EQ(csk_vk_cmd_prepare(prepared.context(), cmd), CSK_SUCCESS);
+    prepared.submit_and_wait(cmd, false);
+    const double prepare_time = seconds_since(start);
+    start = std::chrono::steady_clock::now();
+    cmd = prepared.begin();
+    ASSERT_EQ(prepared.record(cmd, 1), CSK_SUCCESS);
+    prepared.submit_and_wait(cmd);
+    const double prepared_first = seconds_since(start);
+    EXPECT_EQ(prepared.passes(1), std::vector<std::string>{"clouds"}) << "nothing left to generate";
+    EXPECT_LT(relative_rmse(prepared.color(), reference), 1e-6);
+    csk_timings prepare_timings{};
+    ASSERT_EQ(csk_get_prepare_timings(prepared.context(), &prepare_timings), CSK_SUCCESS);
+    ASSERT_EQ(prepare_timings.pass_count, 2u);
+    EXPECT_STREQ(prepare_timings.passes[0].name, "noise");
+    EXPECT_STREQ(prepare_timings.passes[1].name, "weather");
+    // A second prepare has nothing to do: it records nothing (the command buffer stays empty).
+    cmd = prepared.begin();
+    EXPECT_EQ(csk_vk_cmd_prepare(prepared.context(), cmd), CSK_SUCCESS);
+    prepared.submit_and_wait(cmd, false);
+    EXPECT_GT(implicit_first, prepared_first);
+    std::printf("prepare (submit + wait): %.0f ms; first frame %dx%d: %.0f ms with the generation in it, %.0f ms "
+                "after prepare (wall clock, lavapipe; GPU: noise %.1f ms, weather %.1f ms)\n",
+                prepare_time * 1e3, 48, 27, implicit_first * 1e3, prepared_first * 1e3,
+                prepare_timings.passes[0].gpu_ms, prepare_timings.passes[1].gpu_ms);
+}
+
+TEST(Initialisation, DroppedPrepareIsRecordedAgainByTheFrame) {
+    gpu::ValidationCheck validation;
+    const std::vector<float> reference = clean_frame_1();
+    RawHost host({});
+    VkCommandBuffer cmd = host.begin();
+    ASSERT_EQ(csk_vk_cmd_prepare(host.context(), cmd), CSK_SUCCESS);
+    host.drop(cmd);
+    cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    EXPECT_TRUE(has(host.passes(1), "noise"));
+    EXPECT_LT(relative_rmse(host.color(), reference), 1e-6);
+}
+
+TEST(Initialisation, PrepareSubmittedLetsFramesSkipTheRepeat) {
+    gpu::ValidationCheck validation;
+    const std::vector<float> reference = clean_frame_1();
+    RawHost host({});
+    VkCommandBuffer prepare = host.begin();
+    ASSERT_EQ(csk_vk_cmd_prepare(host.context(), prepare), CSK_SUCCESS);
+    host.submit(prepare, VK_NULL_HANDLE, false); // not waited for
+    EXPECT_EQ(csk_vk_prepare_submitted(host.context()), CSK_SUCCESS);
+    VkCommandBuffer cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS);
+    host.submit(cmd);
+    host.wait_idle();
+    EXPECT_EQ(host.passes(1), std::vector<std::string>{"clouds"});
+    EXPECT_LT(relative_rmse(host.color(), reference), 1e-6);
+    EXPECT_EQ(csk_vk_prepare_submitted(nullptr), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_vk_cmd_prepare(host.context(), VK_NULL_HANDLE), CSK_ERROR_INVALID_ARGUMENT);
+}
+
+TEST(Initialisation, PresetSwitchKeepingTheSeedRegeneratesNothing) {
+    gpu::ValidationCheck validation;
+    RawHost host({});
+    VkCommandBuffer cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 0), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    csk_settings low{};
+    csk_settings_default(CSK_PRESET_LOW, &low);
+    ASSERT_EQ(csk_set_settings(host.context(), &low), CSK_SUCCESS);
+    cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    EXPECT_EQ(host.passes(1), std::vector<std::string>{"clouds"});
+    low.seed = 7;
+    ASSERT_EQ(csk_set_settings(host.context(), &low), CSK_SUCCESS);
+    cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 2), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    EXPECT_TRUE(has(host.passes(2), "noise")) << "a new seed is new noise";
+}
+
+TEST(Settings, ZeroedStructRendersLikeThePresetDefaults) {
+    gpu::ValidationCheck validation;
+    csk_settings zeroed{};
+    zeroed.preset = CSK_PRESET_MEDIUM;
+    csk_settings medium{};
+    csk_settings_default(CSK_PRESET_MEDIUM, &medium);
+    RawHost a({48, 27, 2, &zeroed}), b({48, 27, 2, &medium});
+    for (RawHost* host : {&a, &b}) {
+        VkCommandBuffer cmd = host->begin();
+        ASSERT_EQ(host->record(cmd, 0), CSK_SUCCESS);
+        host->submit_and_wait(cmd);
+    }
+    const std::vector<float> image = a.color(), expected = b.color();
+    EXPECT_EQ(relative_rmse(image, expected), 0.0);
+    double cloud = 0.0;
+    for (float v : a.cloud()) cloud += v;
+    EXPECT_GT(cloud, 0.0) << "the zeroed request shows clouds, not a black empty sky";
+}
+
+TEST(Images, Rgba8CloudImageHoldsTheOpacity) {
+    gpu::ValidationCheck validation;
+    RawHost rgba8({48, 27, 2, nullptr, nullptr, VK_FORMAT_R8G8B8A8_UNORM});
+    RawHost rgba32({48, 27, 2});
+    for (RawHost* host : {&rgba8, &rgba32}) {
+        VkCommandBuffer cmd = host->begin();
+        ASSERT_EQ(host->record(cmd, 0), CSK_SUCCESS);
+        host->submit_and_wait(cmd);
+    }
+    const std::vector<float> a = rgba8.cloud(), b = rgba32.cloud();
+    ASSERT_EQ(a.size(), b.size());
+    double worst = 0.0, mean_opacity = 0.0;
+    for (size_t i = 3; i < a.size(); i += 4) {
+        worst = std::max(worst, std::fabs(double(a[i]) - double(b[i])));
+        mean_opacity += b[i];
+    }
+    EXPECT_GT(mean_opacity, 0.0);
+    EXPECT_LE(worst, 1.0 / 255.0 + 1e-6) << "8-bit opacity is the float opacity to within one step";
+}
+
+TEST(Timings, EveryFrameIsReadableWithThreeInFlight) {
+    gpu::ValidationCheck validation;
+    auto& vk = gpu::vulkan();
+    RawHost host({48, 27, 3});
+    // Frames in flight with fences, as an engine keeps them.
+    VkFence fences[3];
+    VkCommandBuffer cmds[3] = {};
+    for (VkFence& f : fences) {
+        VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+        info.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+        vkCreateFence(vk.device(), &info, nullptr, &f);
+    }
+    std::set<uint64_t> read;
+    const uint64_t frames = 12;
+    for (uint64_t n = 0; n < frames; ++n) {
+        const uint32_t slot = uint32_t(n % 3);
+        vkWaitForFences(vk.device(), 1, &fences[slot], VK_TRUE, UINT64_MAX);
+        if (cmds[slot]) vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[slot]);
+        if (n >= 3) { // the frame that used this slot has finished: its timings are there
+            csk_timings t{};
+            ASSERT_EQ(csk_view_get_frame_timings(host.view(), n - 3, &t), CSK_SUCCESS) << "frame " << n - 3;
+            EXPECT_EQ(t.frame_index, n - 3);
+            EXPECT_GT(t.total_gpu_ms, 0.0);
+            read.insert(t.frame_index);
+        }
+        cmds[slot] = host.begin();
+        ASSERT_EQ(host.record(cmds[slot], n), CSK_SUCCESS);
+        csk_timings early{};
+        EXPECT_EQ(csk_view_get_frame_timings(host.view(), n, &early), CSK_NOT_READY) << "recorded, not submitted";
+        vkResetFences(vk.device(), 1, &fences[slot]);
+        host.submit(cmds[slot], fences[slot]);
+    }
+    vkQueueWaitIdle(vk.queue());
+    for (uint64_t n = frames - 3; n < frames; ++n) {
+        csk_timings t{};
+        ASSERT_EQ(csk_view_get_frame_timings(host.view(), n, &t), CSK_SUCCESS);
+        read.insert(t.frame_index);
+    }
+    EXPECT_EQ(read.size(), frames) << "every frame's timings were read";
+    csk_timings t{};
+    EXPECT_EQ(csk_view_get_frame_timings(host.view(), 2, &t), CSK_ERROR_OUT_OF_RANGE) << "slot reused since";
+    EXPECT_EQ(host.log().back().first, CSK_LOG_ID_TIMINGS_NOT_HELD);
+    EXPECT_EQ(csk_view_get_frame_timings(host.view(), 99, &t), CSK_ERROR_OUT_OF_RANGE) << "never recorded";
+    EXPECT_EQ(csk_view_get_timings(host.view(), &t), CSK_SUCCESS);
+    EXPECT_EQ(t.frame_index, frames - 1) << "the newest finished frame";
+    for (int i = 0; i < 3; ++i) {
+        vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[i]);
+        vkDestroyFence(vk.device(), fences[i], nullptr);
+    }
+}
+
+TEST(Views, ResizeChangesTheSizeFramesMustHave) {
+    gpu::ValidationCheck validation;
+    RawHost host({48, 27});
+    VkCommandBuffer cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 0), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    ASSERT_EQ(csk_view_resize(host.view(), 32, 18), CSK_SUCCESS);
+    cmd = host.begin();
+    EXPECT_EQ(host.record(cmd, 1), CSK_ERROR_SIZE_MISMATCH) << "48x27 images no longer fit";
+    EXPECT_EQ(host.log().back().first, CSK_LOG_ID_IMAGE_SIZE_MISMATCH);
+    host.drop(cmd);
+    EXPECT_EQ(csk_view_resize(host.view(), 0, 18), CSK_ERROR_SIZE_MISMATCH);
+    EXPECT_EQ(csk_view_resize(host.view(), 32, 16385), CSK_ERROR_SIZE_MISMATCH);
+    EXPECT_EQ(csk_view_resize(nullptr, 32, 18), CSK_ERROR_INVALID_ARGUMENT);
+    ASSERT_EQ(csk_view_resize(host.view(), 48, 27), CSK_SUCCESS);
+    cmd = host.begin();
+    EXPECT_EQ(host.record(cmd, 2), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+}
+
+TEST(Versions, HeadersOfAnotherMinorAreRefusedBeforeOne) {
+    const struct {
+        uint32_t version;
+        csk_result expected;
+    } cases[] = {
+        {CSK_HEADER_VERSION, CSK_SUCCESS},
+        {CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH + 5), CSK_SUCCESS},
+        {CSK_MAKE_VERSION(0, 1, 0), CSK_ERROR_INCOMPATIBLE_VERSION}, // older layouts
+        {CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR + 1, 0), CSK_ERROR_INCOMPATIBLE_VERSION},
+        {CSK_MAKE_VERSION(1, 0, 0), CSK_ERROR_INCOMPATIBLE_VERSION},
+        {0, CSK_ERROR_INCOMPATIBLE_VERSION},
+    };
+    for (const auto& c : cases) {
+        csk_vk_context_create_info info = host::context_create_info(gpu::vulkan());
+        info.header_version = c.version;
+        csk_context* context = nullptr;
+        EXPECT_EQ(csk_vk_context_create(&info, &context), c.expected)
+            << CSK_VERSION_MAJOR(c.version) << "." << CSK_VERSION_MINOR(c.version);
+        csk_context_destroy(context);
+    }
+    EXPECT_EQ(csk_get_version(), CSK_HEADER_VERSION);
+}
+
+// Device memory through the host, the way a VMA-style allocator would hand it out: a
+// block per request with the resource at a non-zero offset inside it.
+struct HostDeviceMemory {
+    enum class Mistake { None, NullMemory, Misaligned, NoMappedPointer, OutOfMemory };
+    VkDevice device = VK_NULL_HANDLE;
+    Mistake mistake = Mistake::None;
+    int live = 0, total = 0;
+    VkDeviceSize live_bytes = 0;
+    std::set<std::string> purposes;
+
+    static VkResult allocate(void* user, const csk_vk_memory_request* request, csk_vk_memory_allocation* out) {
+        auto& self = *static_cast<HostDeviceMemory*>(user);
+        if (self.mistake == Mistake::OutOfMemory) return VK_ERROR_OUT_OF_DEVICE_MEMORY;
+        const VkDeviceSize offset = request->alignment ? request->alignment : 256;
+        VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+        info.allocationSize = request->size + offset;
+        info.memoryTypeIndex = request->memory_type_index;
+        VkDeviceMemory memory = VK_NULL_HANDLE;
+        VkResult r = vkAllocateMemory(self.device, &info, nullptr, &memory);
+        if (r != VK_SUCCESS) return r;
+        out->memory = self.mistake == Mistake::NullMemory ? VK_NULL_HANDLE : memory;
+        out->offset = self.mistake == Mistake::Misaligned ? offset + 1 : offset;
+        out->mapped = nullptr;
+        if ((request->properties & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) && self.mistake != Mistake::NoMappedPointer) {
+            void* base = nullptr;
+            vkMapMemory(self.device, memory, 0, VK_WHOLE_SIZE, 0, &base);
+            out->mapped = static_cast<char*>(base) + offset;
+        }
+        out->host_data = reinterpret_cast<void*>(memory);
+        if (self.mistake == Mistake::NullMemory) { // the host loses it: free it here
+            vkFreeMemory(self.device, memory, nullptr);
+            return VK_SUCCESS;
+        }
+        self.live += 1;
+        self.total += 1;
+        self.live_bytes += request->size;
+        self.purposes.insert(request->purpose);
+        return VK_SUCCESS;
+    }
+    static void free(void* user, const csk_vk_memory_allocation* allocation) {
+        auto& self = *static_cast<HostDeviceMemory*>(user);
+        vkFreeMemory(self.device, reinterpret_cast<VkDeviceMemory>(allocation->host_data), nullptr);
+        self.live -= 1;
+    }
+};
+
+TEST(DeviceMemory, EveryAllocationGoesThroughTheHostAndIsCounted) {
+    gpu::ValidationCheck validation;
+    HostDeviceMemory memory;
+    memory.device = gpu::vulkan().device();
+    csk_vk_memory_callbacks callbacks{&memory, &HostDeviceMemory::allocate, &HostDeviceMemory::free};
+    {
+        RawHost::Options options;
+        options.memory = &callbacks;
+        RawHost host(options);
+        ASSERT_EQ(host.created(), CSK_SUCCESS);
+        VkCommandBuffer cmd = host.begin();
+        ASSERT_EQ(host.record(cmd, 0), CSK_SUCCESS);
+        host.submit_and_wait(cmd);
+        csk_memory_usage usage{};
+        ASSERT_EQ(csk_get_memory_usage(host.context(), &usage), CSK_SUCCESS);
+        EXPECT_EQ(int(usage.gpu_allocation_count), memory.live);
+        EXPECT_GE(usage.gpu_bytes, usage.gpu_noise_bytes + usage.gpu_weather_bytes + usage.gpu_view_bytes);
+        EXPECT_GT(usage.gpu_view_bytes, 0u);
+        EXPECT_TRUE(memory.purposes.count("base noise") && memory.purposes.count("view frame parameters"));
+        // Sub-allocated memory at an offset renders the same as memory of our own.
+        double cloud = 0.0;
+        for (float v : host.cloud()) cloud += v;
+        EXPECT_GT(cloud, 0.0);
+    }
+    EXPECT_EQ(memory.live, 0) << "every allocation was given back";
+    EXPECT_GT(memory.total, 5);
+}
+
+TEST(DeviceMemory, HostMistakesAreRefusedWithoutLeaks) {
+    gpu::ValidationCheck validation;
+    const struct {
+        HostDeviceMemory::Mistake mistake;
+        csk_result expected;
+        csk_log_id id;
+    } cases[] = {
+        {HostDeviceMemory::Mistake::NullMemory, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_HOST_MEMORY_CALLBACK},
+        {HostDeviceMemory::Mistake::Misaligned, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_HOST_MEMORY_CALLBACK},
+        {HostDeviceMemory::Mistake::NoMappedPointer, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_HOST_MEMORY_CALLBACK},
+        {HostDeviceMemory::Mistake::OutOfMemory, CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_LOG_ID_OUT_OF_DEVICE_MEMORY},
+    };
+    for (const auto& c : cases) {
+        HostDeviceMemory memory;
+        memory.device = gpu::vulkan().device();
+        memory.mistake = c.mistake;
+        csk_vk_memory_callbacks callbacks{&memory, &HostDeviceMemory::allocate, &HostDeviceMemory::free};
+        std::vector<csk_log_id> ids;
+        csk_vk_context_create_info info = host::context_create_info(gpu::vulkan());
+        info.memory_callbacks = &callbacks;
+        info.log_user_data = &ids;
+        info.log = [](void* user, csk_log_level level, csk_log_id id, const char*) {
+            if (level == CSK_LOG_LEVEL_ERROR) static_cast<std::vector<csk_log_id>*>(user)->push_back(id);
+        };
+        csk_context* context = nullptr;
+        EXPECT_EQ(csk_vk_context_create(&info, &context), c.expected);
+        EXPECT_EQ(context, nullptr);
+        ASSERT_FALSE(ids.empty());
+        EXPECT_EQ(ids.front(), c.id);
+        EXPECT_EQ(memory.live, 0) << "what the host gave was given back";
+    }
+    csk_vk_memory_callbacks half{nullptr, &HostDeviceMemory::allocate, nullptr};
+    csk_vk_context_create_info info = host::context_create_info(gpu::vulkan());
+    info.memory_callbacks = &half;
+    csk_context* context = nullptr;
+    EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_INVALID_ARGUMENT);
+}
+
+} // namespace
