@@ -15,6 +15,7 @@ option(CSK_WERROR "Treat warnings in cloudsky's own code as errors" ${CSK_TOP_LE
 option(CSK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CSK_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 option(CSK_SHARED "Build libcloudsky as a shared library (OFF: static)" ON)
+option(CSK_TSAN "Build with ThreadSanitizer (scripts/tsan.sh)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -37,6 +38,11 @@ endif()
 if(CSK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(CSK_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(Vulkan REQUIRED)

@@ -44,7 +44,8 @@ start=$(date +%s)
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCSK_SANITIZE=ON \
   -DCSK_BUILD_BENCH=OFF "-DCMAKE_CROSSCOMPILING_EMULATOR=$emulator" >/dev/null
 # What the unit and gpu labels run (headers_compile builds its own objects).
-cmake --build "$build_dir" --parallel "$(nproc)" --target csk_unit_tests csk_gpu_tests
+cmake --build "$build_dir" --parallel "$(nproc)" --target csk_unit_tests csk_cli_unit_tests csk_gpu_tests \
+  csk_thread_tests csk_c_host
 echo "sanitize: build $(( $(date +%s) - start )) s"
 
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1:exitcode=66"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Quick start 2: installs what is missing, builds, and runs every test (unit, GPU on
 # lavapipe with the Khronos validation layer, command line), then the sanitizer build
-# (scripts/sanitize.sh) and a short fuzzing run (scripts/fuzz.sh). Exits non-zero on any failure.
+# (scripts/sanitize.sh), the thread test under ThreadSanitizer (scripts/tsan.sh) and a short
+# fuzzing run (scripts/fuzz.sh). Exits non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
@@ -9,10 +10,14 @@ scripts/build.sh
 start=$(date +%s)
 ctest --test-dir build --output-on-failure --timeout 1500 -j 2
 echo "test suite: $(( $(date +%s) - start )) s"
-# Robustness: the unit and GPU tests again under ASan+UBSan, then 20 s of each fuzz target.
+# Robustness: the unit and GPU tests again under ASan+UBSan, the thread test under
+# ThreadSanitizer, then 20 s of each fuzz target.
 step=$(date +%s)
 scripts/sanitize.sh
 echo "sanitizer suite: $(( $(date +%s) - step )) s"
+step=$(date +%s)
+scripts/tsan.sh
+echo "thread sanitizer: $(( $(date +%s) - step )) s"
 step=$(date +%s)
 scripts/fuzz.sh --seconds 20
 echo "fuzzing: $(( $(date +%s) - step )) s"

@@ -66,6 +66,13 @@ set_tests_properties(c_host PROPERTIES LABELS gpu TIMEOUT 300)
 add_test(NAME c_host_cloudsky_lines COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/c_host/count_cloudsky_lines.sh)
 set_tests_properties(c_host_cloudsky_lines PROPERTIES LABELS unit)
 
+# Threads: parallel recording of two views with a reader thread (also run under
+# ThreadSanitizer by scripts/tsan.sh).
+add_executable(csk_thread_tests gpu/gpu_environment.cpp threads/test_threads.cpp)
+target_link_libraries(csk_thread_tests PRIVATE cloudsky csk_host GTest::gtest Threads::Threads csk_warnings)
+add_test(NAME threads COMMAND csk_thread_tests)
+set_tests_properties(threads PROPERTIES LABELS gpu TIMEOUT 600)
+
 # Stress: the numerical matrix and the soak (lavapipe, validation with sync validation on).
 add_executable(csk_stress_tests gpu/gpu_environment.cpp stress/test_stress.cpp stress/test_soak.cpp)
 target_link_libraries(csk_stress_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)

@@ -36,6 +36,7 @@ VKAPI_ATTR VkBool32 VKAPI_CALL HeadlessVulkan::on_message(VkDebugUtilsMessageSev
                                                           const VkDebugUtilsMessengerCallbackDataEXT* data,
                                                           void* user) {
     auto* self = static_cast<HeadlessVulkan*>(user);
+    std::lock_guard<std::mutex> lock(self->messages_mutex_); // the layer reports from every recording thread
     self->messages_.push_back(data && data->pMessage ? data->pMessage : "(no message)");
     return VK_FALSE;
 }

@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -47,7 +48,8 @@ class HeadlessVulkan {
     std::string driver_description() const; // e.g. "Mesa 22.3.6" or the packed driver version
     uint32_t api_version() const { return api_version_; }
 
-    // Validation messages (warnings and errors) seen so far, with their text.
+    // Validation messages (warnings and errors) seen so far, with their text. Collected from
+    // any thread; read them while no other thread calls Vulkan.
     const std::vector<std::string>& validation_messages() const { return messages_; }
     // Drops the messages from index `first` on (for tests that provoke one on purpose).
     void forget_validation_messages_from(size_t first) {
@@ -84,6 +86,7 @@ class HeadlessVulkan {
     VkPhysicalDeviceMemoryProperties memory_properties_{};
     std::string driver_name_;
     std::vector<std::string> messages_;
+    std::mutex messages_mutex_;
 };
 
 } // namespace host
