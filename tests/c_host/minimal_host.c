@@ -2,8 +2,10 @@
  * minimal_host.c: the smallest complete C99 host of cloudsky, written from the public
  * headers alone. It owns everything Vulkan (instance, device, queue, image, command
  * buffers, fences) and keeps 3 frames in flight; cloudsky only records into its command
- * buffers. 6 frames are rendered into one 64x36 RGBA16F image, which is copied to a
- * host-visible buffer after every cloudsky call; the last frames are then checked.
+ * buffers. At load time it records cloudsky's initialisation (csk_vk_cmd_prepare); then 6
+ * frames are rendered into one 64x36 RGBA16F image, which is copied to a host-visible
+ * buffer after every cloudsky call, and every frame's GPU time is read once its fence has
+ * signalled; the last frames are then checked.
  *
  * Exit status 0: every cloudsky call succeeded, the image is finite and not all zero, and
  * the validation layer (with synchronization validation, when installed) said nothing.
@@ -308,6 +310,21 @@ int main(void) {
         /* cloudsky: end */
     }
 
+    /* ---- load time: the noise and weather generation, outside the frames ---- */
+    {
+        VkCommandBufferBeginInfo begin = {.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+        VkSubmitInfo submit = {.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        VK_CHECK(vkBeginCommandBuffer(cmds[0], &begin));
+        /* cloudsky: begin */
+        CSK_CHECK(csk_vk_cmd_prepare(ctx, cmds[0]));
+        /* cloudsky: end */
+        VK_CHECK(vkEndCommandBuffer(cmds[0]));
+        submit.commandBufferCount = 1;
+        submit.pCommandBuffers = &cmds[0];
+        VK_CHECK(vkQueueSubmit(queue, 1, &submit, VK_NULL_HANDLE));
+        VK_CHECK(vkQueueWaitIdle(queue));
+    }
+
     /* ---- 6 frames, 3 in flight ---- */
     for (i = 0; i < FRAME_COUNT; ++i) {
         const uint32_t slot = i % FRAMES_IN_FLIGHT;
@@ -335,6 +352,13 @@ int main(void) {
          * (cloudsky's per-frame resources rotate the same way, by frame_index % 3). */
         VK_CHECK(vkWaitForFences(device, 1, &fences[slot], VK_TRUE, UINT64_MAX));
         VK_CHECK(vkResetFences(device, 1, &fences[slot]));
+        if (i >= FRAMES_IN_FLIGHT) {
+            /* cloudsky: begin */
+            csk_timings timings = {0}; /* frame i-3 has finished: its GPU times are ready */
+            CSK_CHECK(csk_view_get_frame_timings(view, i - FRAMES_IN_FLIGHT, &timings));
+            printf("frame %u: %.3f ms on the GPU\n", (unsigned)timings.frame_index, timings.total_gpu_ms);
+            /* cloudsky: end */
+        }
         VK_CHECK(vkResetCommandBuffer(cmd, 0));
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         VK_CHECK(vkBeginCommandBuffer(cmd, &begin));
