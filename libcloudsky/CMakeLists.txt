@@ -43,7 +43,12 @@ if(CSK_SHARED)
   set_target_properties(cloudsky PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
   # Only csk_* leaves the library; nothing of the C++ runtime is asked of the host.
   target_link_options(cloudsky PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map
-                      -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+                      -Wl,--exclude-libs,ALL)
+  # Every symbol resolved at link time, except in the fuzz build, whose instrumented objects
+  # call into the sanitizer and libFuzzer runtimes that only the fuzzer executables link.
+  if(NOT CSK_FUZZ)
+    target_link_options(cloudsky PRIVATE -Wl,--no-undefined)
+  endif()
   set_target_properties(cloudsky PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
   target_compile_definitions(cloudsky INTERFACE CSK_SHARED_LIBRARY)
 else()

@@ -37,9 +37,12 @@ typedef struct csk_reference_options {
  *   out_cloud: premultiplied cloud radiance (RGB) and cloud opacity 1 - transmittance (A),
  *              optional (NULL).
  * Both arrays hold 4 * width * height floats. `options` may be NULL (defaults).
- * Fails, writing nothing, on the same bad input as csk_vk_cmd_render (NaN camera,
- * singular matrices, invalid settings...), or with CSK_ERROR_SIZE_MISMATCH for a size
- * outside 1..16384. Thread-safe; blocks until done.
+ * CSK_SUCCESS. On error it writes nothing and logs nothing (there is no context; see
+ * csk_reference_last_error): CSK_ERROR_INVALID_ARGUMENT: settings, frame or out_color
+ * NULL, a wrong type or a `next` chain; CSK_ERROR_OUT_OF_RANGE: the bad frames and settings
+ * csk_vk_cmd_render refuses (NaN camera, singular matrices, invalid settings...) or
+ * options outside their ranges; CSK_ERROR_SIZE_MISMATCH: a size outside 1..16384.
+ * Thread-safe; blocks until done.
  */
 CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_frame* frame, uint32_t width,
                                         uint32_t height, const csk_reference_options* options, float* out_color,
