@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
-#   bench/gpu_run.sh [tests|demo|bench|filtering|profile|formats ...]   (default: tests demo bench)
+#   bench/gpu_run.sh [tests|api|demo|bench|filtering|profile|formats ...]   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
 cat "$OUT/nvidia-smi.txt"
@@ -16,6 +16,12 @@ for step in "${steps[@]}"; do
     tests)  # GPU reference vs CPU reference on this card, validation layer on
       $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Render.*:Harness.*' > "$OUT/gpu_tests.log" 2>&1 || status=1
       grep -E "rel_rmse|OK|FAILED|GPU tests on" "$OUT/gpu_tests.log" ;;
+    api)  # the C API contract on a real driver: every GPU test, the thread test, the C99 host
+      $B/csk_gpu_tests --gtest_filter='-ReferenceMatch.*' > "$OUT/api_tests.log" 2>&1 || status=1
+      $B/csk_thread_tests > "$OUT/thread_tests.log" 2>&1 || status=1
+      $B/csk_c_host > "$OUT/c_host.log" 2>&1 || status=1
+      grep -hE "^\[  (PASSED|FAILED) |FAILED  \]|GPU tests on|prepare \(|views x|PASSED$|validation messages" \
+        "$OUT/api_tests.log" "$OUT/thread_tests.log" "$OUT/c_host.log" ;;
     demo)
       $B/cloudsky-sim --headless --frames 30 --out "$OUT/demo_gpu.png" --stats "$OUT/demo_gpu.json" || status=1 ;;
     bench)

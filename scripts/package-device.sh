@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Collects what a run on the GPU machine needs into .devbin/ (git-ignored): the benchmark,
-# the GPU tests, cloudsky-sim with the shared libraries it needs that the GPU machine lacks,
+# the GPU tests, the thread test, the C host, cloudsky-sim and libcloudsky, with the shared libraries it needs that the GPU machine lacks,
 # and the Khronos validation layer (so that NVIDIA runs are validated too). The Vulkan loader
 # itself comes from .gl/ (../shared/device/prepare-vulkan-loaders.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/build.sh
 rm -rf .devbin && mkdir -p .devbin/lib .devbin/layers
-cp build/bench/cloudsky-bench build/tests/csk_gpu_tests build/sample_sim/cloudsky-sim .devbin/
+cp build/bench/cloudsky-bench build/tests/csk_gpu_tests build/tests/csk_thread_tests build/tests/csk_c_host \
+  build/sample_sim/cloudsky-sim .devbin/
+# libcloudsky itself (shared by default), under its SONAME.
+cp -L build/libcloudsky/libcloudsky.so.0 .devbin/lib/
 # Non-system shared libraries of cloudsky-sim (OpenEXR and friends).
 ldd build/sample_sim/cloudsky-sim | awk '/=>/ {print $3}' | grep -E 'OpenEXR|Imath|Ilm|Iex' | xargs -r -I{} cp {} .devbin/lib/
 cp /usr/lib/x86_64-linux-gnu/libVkLayer_khronos_validation.so .devbin/layers/

@@ -109,6 +109,10 @@ void apply_pairs(Input& in, csk_settings* s) {
 void check_accepted(const csk_settings& given, const csk_settings& e) {
     if (e.type != CSK_STRUCTURE_TYPE_SETTINGS) violated("effective.type is not CSK_STRUCTURE_TYPE_SETTINGS", nullptr);
     if (e.next != nullptr) violated("effective.next is not NULL", nullptr);
+    // [look] fields (zero_is_default 0) that are all zero take the preset's look too.
+    bool look_all_zero = true;
+    for (uint32_t i = 0; i < g_count; ++i)
+        if (!info_of(i).zero_is_default && get(given, i) != 0.0) look_all_zero = false;
     for (uint32_t i = 0; i < g_count; ++i) {
         const csk_param_info info = info_of(i);
         const double v = get(e, i);
@@ -123,11 +127,13 @@ void check_accepted(const csk_settings& given, const csk_settings& e) {
         if (v < lo || v > hi) violated("effective value out of range", detail);
         if (info.kind != CSK_PARAM_KIND_FLOAT && v != std::floor(v)) violated("effective integer not whole", detail);
         if (info.kind == CSK_PARAM_KIND_ENUM && v < 1.0) violated("effective enum not resolved", detail);
-        // What was given is kept; only a zero of a [0 = preset] field takes the preset's value.
+        // What was given is kept; only a zero of a [0 = preset] field, or of a [look] field
+        // when every [look] field is zero, takes the preset's value.
         const double in = get(given, i);
+        const bool takes_preset = in == 0.0 && (info.zero_is_default || look_all_zero);
         if (std::strcmp(info.name, "preset") == 0) {
             if (in != 0.0 && v != in) violated("effective preset differs from the one given", detail);
-        } else if (!(info.zero_is_default && in == 0.0) && v != in) {
+        } else if (!takes_preset && v != in) {
             violated("effective value differs from the value given", detail);
         }
     }
@@ -157,10 +163,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const uint8_t mode = in.byte() % 4;
     csk_settings s;
     std::memset(&s, 0, sizeof s);
+    // A `next` chain is read (its first struct's type), so it must point at a struct: raw
+    // bytes choose whether there is one and its type, never the pointer itself.
+    csk_chain_header chained{};
     switch (mode) {
     case 0:
     case 1: {
         std::memcpy(&s, in.data, in.size < sizeof s ? in.size : sizeof s);
+        if (s.next) {
+            std::memcpy(&chained.type, &s.next, sizeof chained.type);
+            s.next = &chained;
+        }
         if (mode == 1) {
             const uint32_t type = (in.size > 0 && (in.data[0] & 1)) ? uint32_t(CSK_STRUCTURE_TYPE_SETTINGS) : 0u;
             std::memcpy(&s.type, &type, sizeof type);
