@@ -297,7 +297,16 @@ bool HeadlessVulkan::run_commands(const std::function<void(VkCommandBuffer)>& re
 }
 
 bool HeadlessVulkan::read_rgba32f(const HostImage& image, std::vector<float>* pixels, std::string* error) {
-    const VkDeviceSize size = VkDeviceSize(image.width) * image.height * 4 * sizeof(float);
+    std::vector<uint8_t> bytes;
+    if (!read_bytes(image, sizeof(float) * 4, &bytes, error)) return false;
+    pixels->resize(size_t(image.width) * image.height * 4);
+    std::memcpy(pixels->data(), bytes.data(), bytes.size());
+    return true;
+}
+
+bool HeadlessVulkan::read_bytes(const HostImage& image, uint32_t pixel_bytes, std::vector<uint8_t>* bytes,
+                                std::string* error) {
+    const VkDeviceSize size = VkDeviceSize(image.width) * image.height * pixel_bytes;
     VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     info.size = size;
     info.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
@@ -340,8 +349,8 @@ bool HeadlessVulkan::read_rgba32f(const HostImage& image, std::vector<float>* pi
     if (ok) {
         void* mapped = nullptr;
         vkMapMemory(device_, memory, 0, size, 0, &mapped);
-        pixels->resize(size_t(image.width) * image.height * 4);
-        std::memcpy(pixels->data(), mapped, size_t(size));
+        bytes->resize(size_t(size));
+        std::memcpy(bytes->data(), mapped, size_t(size));
         vkUnmapMemory(device_, memory);
     }
     vkDestroyBuffer(device_, buffer, nullptr);

@@ -65,6 +65,8 @@ class HeadlessVulkan {
 
     // Copies a whole RGBA32F image (in TRANSFER_SRC_OPTIMAL layout) to host memory.
     bool read_rgba32f(const HostImage& image, std::vector<float>* pixels, std::string* error);
+    // The same for any format: `pixel_bytes` per pixel, as the image stores them.
+    bool read_bytes(const HostImage& image, uint32_t pixel_bytes, std::vector<uint8_t>* bytes, std::string* error);
 
     VkCommandPool command_pool() const { return command_pool_; }
     uint32_t find_memory_type(uint32_t bits, VkMemoryPropertyFlags flags) const;

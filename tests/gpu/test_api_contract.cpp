@@ -177,43 +177,11 @@ class RawHost {
     }
 
     std::vector<float> read_rgba8(const host::HostImage& image) {
-        const VkDeviceSize bytes = VkDeviceSize(image.width) * image.height * 4;
-        VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-        info.size = bytes;
-        info.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-        VkBuffer buffer = VK_NULL_HANDLE;
-        vkCreateBuffer(vk_.device(), &info, nullptr, &buffer);
-        VkMemoryRequirements req;
-        vkGetBufferMemoryRequirements(vk_.device(), buffer, &req);
-        VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-        alloc.allocationSize = req.size;
-        alloc.memoryTypeIndex = vk_.find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                                                             VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-        VkDeviceMemory memory = VK_NULL_HANDLE;
-        vkAllocateMemory(vk_.device(), &alloc, nullptr, &memory);
-        vkBindBufferMemory(vk_.device(), buffer, memory, 0);
+        std::vector<uint8_t> bytes;
         std::string error;
-        EXPECT_TRUE(vk_.run_commands(
-            [&](VkCommandBuffer cmd) {
-                VkBufferImageCopy region{};
-                region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-                region.imageExtent = {image.width, image.height, 1};
-                vkCmdCopyImageToBuffer(cmd, image.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
-                VkMemoryBarrier to_host{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-                to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-                to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-                vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &to_host,
-                                     0, nullptr, 0, nullptr);
-            },
-            &error))
-            << error;
-        void* mapped = nullptr;
-        vkMapMemory(vk_.device(), memory, 0, bytes, 0, &mapped);
-        std::vector<float> pixels(static_cast<size_t>(bytes));
-        for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = float(static_cast<const uint8_t*>(mapped)[i]) / 255.0f;
-        vkUnmapMemory(vk_.device(), memory);
-        vkDestroyBuffer(vk_.device(), buffer, nullptr);
-        vkFreeMemory(vk_.device(), memory, nullptr);
+        EXPECT_TRUE(vk_.read_bytes(image, 4, &bytes, &error)) << error;
+        std::vector<float> pixels(bytes.size());
+        for (size_t i = 0; i < bytes.size(); ++i) pixels[i] = float(bytes[i]) / 255.0f;
         return pixels;
     }
 
