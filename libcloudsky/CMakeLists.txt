@@ -21,6 +21,7 @@ set(csk_library_sources
   src/passes/noise_pass.cpp
   src/passes/weather_pass.cpp
   src/passes/cloud_pass.cpp
+  src/passes/temporal_pass.cpp
   src/context.cpp
   src/host_images.cpp
   src/frame_setup.cpp

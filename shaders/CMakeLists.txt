@@ -28,13 +28,17 @@ endfunction()
 csk_add_shader(csk_spv_noise_base noise_base.comp)
 csk_add_shader(csk_spv_noise_detail noise_detail.comp)
 csk_add_shader(csk_spv_weather weather.comp)
-# The cloud pass, one variant per (colour format, cloud image format, frame parameter block:
-# uniform buffer for GPUs, storage buffer for CPU implementations).
+# The cloud and temporal passes, one variant per (colour format, cloud image format, frame
+# parameter block: uniform buffer for GPUs, storage buffer for CPU implementations).
 foreach(color rgba16f rgba32f rgba8)
   foreach(cloud rgba16f rgba32f rgba8)
     csk_add_shader(csk_spv_clouds_${color}_${cloud}_ubo clouds.comp
                    CSK_COLOR_FORMAT=${color} CSK_CLOUD_FORMAT=${cloud})
     csk_add_shader(csk_spv_clouds_${color}_${cloud}_ssbo clouds.comp
+                   CSK_COLOR_FORMAT=${color} CSK_CLOUD_FORMAT=${cloud} CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
+    csk_add_shader(csk_spv_temporal_${color}_${cloud}_ubo temporal.comp
+                   CSK_COLOR_FORMAT=${color} CSK_CLOUD_FORMAT=${cloud})
+    csk_add_shader(csk_spv_temporal_${color}_${cloud}_ssbo temporal.comp
                    CSK_COLOR_FORMAT=${color} CSK_CLOUD_FORMAT=${cloud} CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
   endforeach()
 endforeach()

@@ -3,6 +3,11 @@
 // 3.2), light each sample with a short march toward the sun, and composite the result
 // over the analytic sky or ground into the host's colour image.
 //
+// With CSK_FLAG_TEMPORAL_MARCH it marches one pixel of each pattern block instead (the one
+// at u.pattern.yz within the block), writes the cloud alone (premultiplied radiance,
+// opacity) to out_color and its representative distance to out_cloud's R, one texel per
+// block; the temporal pass (temporal.comp) rebuilds the full image from them and history.
+//
 // Output image formats are compile-time variants (CSK_COLOR_FORMAT, CSK_CLOUD_FORMAT);
 // every other choice is a bit of the specialization constant CSK_SPEC_FLAGS, so the
 // untaken branches are compiled out.
@@ -139,8 +144,10 @@ float light_transmittance(vec3 p, float rel_alt) {
 // Long steps cross empty space on the cheap density; the first long step that finds
 // density is taken again with short steps, and `empty_samples_to_long` consecutive empty
 // short samples return to long steps.
+// `depth_sum` accumulates each step's distance weighted by the opacity it adds.
 void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, float jitter,
-                   float phase, inout vec3 radiance, inout float transmittance, inout uint steps) {
+                   float phase, inout vec3 radiance, inout float transmittance, inout uint steps,
+                   inout float depth_sum) {
     bool long_short = has_flag(CSK_FLAG_LONG_SHORT);
     bool short_mode = !long_short;
     float short_step = u.march.x * step_scale;
@@ -173,8 +180,10 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         if (density > 0.0) {
             float light = light_transmittance(p, rel_alt);
             vec3 source = csk_source_radiance(density, light, phase, u.sun.w, u.medium.z);
+            float before = transmittance;
             csk_integrate_step(radiance, transmittance, u.medium.y * density, source, dt,
                                has_flag(CSK_FLAG_ANALYTIC));
+            if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) depth_sum += (before - transmittance) * (t + 0.5 * dt);
             empty = 0u;
         } else if (long_short) {
             empty += 1u;
@@ -186,8 +195,15 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
 }
 
 void main() {
-    uvec2 pixel = gl_GlobalInvocationID.xy;
-    if (pixel.x >= u.extent.x || pixel.y >= u.extent.y) return;
+    // The pixel whose ray is marched, and where its result goes.
+    uvec2 target = gl_GlobalInvocationID.xy;
+    uvec2 pixel = target;
+    if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) {
+        if (target.x >= u.extent.z || target.y >= u.extent.w) return;
+        pixel = min(target * u.pattern.x + u.pattern.yz, u.extent.xy - 1u);
+    } else if (pixel.x >= u.extent.x || pixel.y >= u.extent.y) {
+        return;
+    }
 
     vec2 ndc = (vec2(pixel) + 0.5) / vec2(u.extent.xy) * 2.0 - 1.0;
     vec4 on_ray = u.world_from_clip * vec4(ndc, 0.5, 1.0);
@@ -196,28 +212,46 @@ void main() {
 
     float t_ground = csk_ground_distance(dir.y, u.geometry.x, u.geometry.w);
     float t_end = t_ground >= 0.0 ? min(t_ground, u.medium.x) : u.medium.x;
-    vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
-                                      : csk_sky_radiance(dir, sun, u.sun.w);
 
     vec3 radiance = vec3(0.0);
     float transmittance = 1.0;
+    float depth_sum = 0.0;
+    float layer_middle = -1.0; // where the ray crosses the layer, for rays that find no cloud
     if (has_flag(CSK_FLAG_CLOUDS)) {
         vec2 seg0 = vec2(0.0);
         vec2 seg1 = vec2(0.0);
         int segments = csk_layer_segments(dir.y, u.geometry.x, u.geometry.y, u.geometry.z, t_end, seg0, seg1);
         if (segments > 0) {
+            layer_middle = 0.5 * (seg0.x + seg0.y);
             float step_scale = mix(1.0, u.march.w, abs(dir.y));
             float jitter = 1.0;
-            if (has_flag(CSK_FLAG_JITTER)) {
+            if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) {
+                // One offset per workgroup, moving each frame along a low-discrepancy sequence:
+                // neighbouring rays sample alike (cache reuse), the history averages over frames.
+                vec2 group = vec2(gl_WorkGroupID.xy);
+                jitter = max(fract(u.temporal.w + 0.7548776662 * group.x + 0.5698402910 * group.y), 0.02);
+            } else if (has_flag(CSK_FLAG_JITTER)) {
                 jitter = max(float(csk_pcg3d(uvec3(pixel, u.counts.w)).x) * (1.0 / 4294967296.0), 0.02);
             }
             float phase = csk_phase_hg(dot(dir, sun), u.medium.w);
             uint steps = 0u;
-            march_segment(dir, seg0.x, seg0.y, step_scale, jitter, phase, radiance, transmittance, steps);
-            if (segments > 1) march_segment(dir, seg1.x, seg1.y, step_scale, jitter, phase, radiance, transmittance, steps);
+            march_segment(dir, seg0.x, seg0.y, step_scale, jitter, phase, radiance, transmittance, steps,
+                          depth_sum);
+            if (segments > 1)
+                march_segment(dir, seg1.x, seg1.y, step_scale, jitter, phase, radiance, transmittance, steps,
+                              depth_sum);
         }
     }
 
+    if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) {
+        float opacity = 1.0 - transmittance;
+        float depth = opacity > 1e-4 ? depth_sum / opacity : layer_middle;
+        imageStore(out_color, ivec2(target), vec4(radiance, opacity));
+        imageStore(out_cloud, ivec2(target), vec4(depth, 0.0, 0.0, 0.0));
+        return;
+    }
+    vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
+                                      : csk_sky_radiance(dir, sun, u.sun.w);
     imageStore(out_color, ivec2(pixel), vec4(background * transmittance + radiance, 1.0));
     if (has_flag(CSK_FLAG_FETCH_COUNTS)) {
         imageStore(out_cloud, ivec2(pixel), vec4(float(g_fetches), float(g_light_fetches), float(g_steps),

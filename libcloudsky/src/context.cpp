@@ -108,6 +108,7 @@ csk_result create_context(const csk_vk_context_create_info& info, Context** out)
     if (r == CSK_SUCCESS) r = c->noise.create(env);
     if (r == CSK_SUCCESS) r = c->weather.create(env);
     if (r == CSK_SUCCESS) r = c->clouds.create(env);
+    if (r == CSK_SUCCESS) r = c->temporal.create(env);
     if (r == CSK_SUCCESS) r = c->init.prepare_timeline.create(d, 1, true, "prepare completion marker");
     if (r != CSK_SUCCESS) {
         destroy_context(c);
@@ -126,6 +127,7 @@ void destroy_context(Context* c) {
     const vk::Device& d = c->device;
     if (d.device && d.fn.vkDestroyPipeline) {
         const PassEnvironment env = c->env();
+        c->temporal.destroy(env);
         c->clouds.destroy(env);
         c->weather.destroy(env);
         c->noise.destroy(env);
@@ -143,6 +145,7 @@ csk_result create_view(Context& c, const csk_view_create_info& info, View** out)
     v->width = info.width;
     v->height = info.height;
     csk_result r = c.clouds.create_view(c.env(), &v->clouds);
+    if (r == CSK_SUCCESS) r = c.temporal.create_view(c.env(), &v->temporal);
     if (r == CSK_SUCCESS) r = v->timeline.create(c.device, c.frames_in_flight, true, "view completion marker");
     if (r != CSK_SUCCESS) {
         destroy_view(v);
@@ -168,6 +171,7 @@ void destroy_view(View* v) {
         }
     }
     v->timeline.destroy(c.device);
+    c.temporal.destroy_view(c.env(), v->temporal);
     c.clouds.destroy_view(c.env(), v->clouds);
     c.host.destroy(v);
 }

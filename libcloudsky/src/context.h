@@ -12,7 +12,9 @@
 #include "core/host_memory.h"
 #include "core/log.h"
 #include "passes/cloud_pass.h"
+#include "frame_setup.h"
 #include "passes/noise_pass.h"
+#include "passes/temporal_pass.h"
 #include "passes/weather_pass.h"
 #include "vk/timeline.h"
 #include "vk/vk_device.h"
@@ -54,6 +56,7 @@ struct Context {
     NoisePass noise;
     WeatherPass weather;
     CloudPass clouds;
+    TemporalPass temporal;
     Initialisation init;
     View* views = nullptr; // intrusive list of live views
 };
@@ -63,6 +66,8 @@ struct View {
     View* next_view = nullptr; // guarded by the context's mutex
     uint32_t width = 0, height = 0;
     CloudViewState clouds;
+    TemporalViewState temporal;
+    TemporalHistory temporal_history; // the last temporal frame's camera (CPU)
     vk::Timeline timeline;
     uint32_t init_first_serial = 0; // guarded by the context's mutex: see Initialisation
     bool has_rendered = false;

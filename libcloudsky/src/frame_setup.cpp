@@ -162,6 +162,8 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     gpu::FrameUniforms& u = out->uniforms;
     u = gpu::FrameUniforms{};
     u.world_from_clip = glm::mat4(g.world_from_clip);
+    out->clip_from_world = glm::inverse(g.world_from_clip);
+    u.pattern = glm::uvec4(1, 0, 0, 0);
     u.geometry = glm::vec4(float(g.rh), float(g.delta_bottom), float(g.delta_top), float(g.delta_ground));
     u.sun = glm::vec4(glm::vec3(g.sun), s.sun_intensity);
     u.medium = glm::vec4(s.max_distance_m, s.absorption, s.ambient, s.phase_g);
@@ -200,6 +202,53 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     if (s.exact_filtering == CSK_TOGGLE_ON) flags |= CSK_FLAG_EXACT_FILTER;
     out->flags = flags;
     return CSK_SUCCESS;
+}
+
+void setup_temporal(const csk_frame& frame, const csk_settings& s, uint32_t block, bool usable,
+                    TemporalHistory* h, FrameSetup* setup) {
+    // Interleaved (Bayer) order: consecutive frames march pixels far apart in the block.
+    static const uint8_t kBayer2[4] = {0, 2, 3, 1};
+    static const uint8_t kBayer4[16] = {0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5};
+    const glm::dvec3 camera(frame.camera_position[0], frame.camera_position[1], frame.camera_position[2]);
+    const bool cut = (frame.flags & CSK_FRAME_RESET_HISTORY) != 0;
+    bool valid = usable && !cut && h->has_previous && h->prev_block == block && h->prev_seed == s.seed &&
+                 glm::length(camera - h->prev_camera) <= kHistoryMaxMove &&
+                 std::fabs(frame.time_s - h->prev_time) <= kHistoryMaxTimeJump;
+    if (!valid) h->frames_since_reset = 0;
+
+    const uint32_t cells = block * block;
+    const uint32_t phase = uint32_t(h->frames_since_reset % cells);
+    uint32_t index = 0;
+    for (uint32_t i = 0; i < cells; ++i)
+        if ((block == 2 ? kBayer2[i] : kBayer4[i]) == phase) index = i;
+    gpu::FrameUniforms& u = setup->uniforms;
+    u.pattern = glm::uvec4(block, index % block, index / block, 0);
+    u.extent.z = (u.extent.x + block - 1) / block;
+    u.extent.w = (u.extent.y + block - 1) / block;
+
+    // A point that is at p (relative to this camera) now was at p - wind * dt, which the last
+    // camera saw at p + (camera - last camera) - wind * dt.
+    const double wind_angle = double(s.wind_direction_deg) * kPi / 180.0;
+    const glm::dvec3 wind(std::sin(wind_angle) * s.wind_speed_mps, 0.0, -std::cos(wind_angle) * s.wind_speed_mps);
+    const glm::dvec3 shift = valid ? camera - h->prev_camera - wind * (frame.time_s - h->prev_time) : glm::dvec3(0.0);
+    glm::dmat4 translate(1.0);
+    translate[3] = glm::dvec4(shift, 1.0);
+    u.prev_clip_from_world = glm::mat4(h->prev_clip_from_world * translate);
+
+    // Each pixel is marched once per `cells` frames; its k-th sample gets weight 1/k, down to
+    // the configured floor, so a still camera averages its samples.
+    const double samples = 1.0 + double(h->frames_since_reset / cells);
+    const double weight = std::max(1.0 / samples, double(s.temporal_new_weight));
+    const double jitter = std::fmod(0.5 + 0.6180339887498949 * double(h->frames_since_reset % 1000003), 1.0);
+    u.temporal = glm::vec4(float(weight), valid ? 1.0f : 0.0f, 1.25f, float(jitter));
+
+    h->has_previous = true;
+    h->prev_clip_from_world = setup->clip_from_world;
+    h->prev_camera = camera;
+    h->prev_time = frame.time_s;
+    h->prev_block = block;
+    h->prev_seed = s.seed;
+    h->frames_since_reset += 1;
 }
 
 } // namespace csk

@@ -33,7 +33,32 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& ef
 struct FrameSetup {
     gpu::FrameUniforms uniforms{};
     uint32_t flags = 0; // CSK_FLAG_* of the cloud pass (without CSK_FLAG_CLOUD_OUTPUT)
+    glm::dmat4 clip_from_world{1.0}; // camera-relative world point -> clip, in double
 };
+
+// What a view remembers of its last temporal frame, for reprojection and resets.
+struct TemporalHistory {
+    bool has_previous = false;
+    glm::dmat4 prev_clip_from_world{1.0}; // camera-relative at the last camera
+    glm::dvec3 prev_camera{0.0};
+    double prev_time = 0.0;
+    uint32_t prev_block = 0, prev_seed = 0;
+    uint64_t frames_since_reset = 0;
+};
+
+// The camera may move this far, and time jump this much, between two frames before the
+// history is dropped as unrelated (CSK_FRAME_RESET_HISTORY does it explicitly).
+constexpr double kHistoryMaxMove = 1000.0; // m
+constexpr double kHistoryMaxTimeJump = 2.0; // s
+
+// Fills the temporal fields of `setup` (already made by setup_frame for this frame) for a
+// pattern of `block` x `block` pixels: which pixel of each block is marched, the march
+// image size, the reprojection from this camera into the last frame's clip space (moved
+// back by the wind), the new-sample weight and whether the history is valid. `usable` is
+// false when the view's history images cannot be trusted (just created, layouts unproven).
+// Then records this frame in `history`.
+void setup_temporal(const csk_frame& frame, const csk_settings& effective, uint32_t block, bool usable,
+                    TemporalHistory* history, FrameSetup* setup);
 
 // Validates the numeric content of `frame` (camera, matrices, sun, time) and computes the
 // uniforms for an output of width x height. On error fills `problem`.

@@ -1,8 +1,13 @@
 // One frame: the checks, then the passes in order with the barriers between them.
 //
 //   [until proven on the GPU] noise volumes, weather map  (context.cpp: Initialisation)
-//   barrier: host images -> GENERAL (one batched barrier)
-//   clouds: march + sky + composite into frame->color (and frame->cloud)
+//   barrier: host images (and the view's temporal images) -> GENERAL, one batched barrier
+//   without a temporal pattern:
+//     clouds: march + sky + composite into frame->color (and frame->cloud)
+//   with one:
+//     clouds: march one pixel per block into the view's march images
+//     barrier: march images written -> read
+//     temporal: history + samples -> history, and composite into the host's images
 //   barrier: host images -> the state the host asked for (one batched barrier)
 //   completion marker (vk/timeline.h)
 #include "context.h"
@@ -20,9 +25,20 @@ struct FramePlan {
     FrameSetup setup;
     OutputFormat color_format = OutputFormat::Rgba16f, cloud_format = OutputFormat::Rgba16f;
     VkPipeline cloud_pipeline = VK_NULL_HANDLE;
-    bool initialise = false; // record the shared content's generation first
-    uint32_t seed = 0;       // of that content
+    VkPipeline temporal_pipeline = VK_NULL_HANDLE; // set: march a pattern, then the temporal pass
+    bool initialise = false;      // record the shared content's generation first
+    uint32_t seed = 0;            // of that content
+    bool history_layouts = false; // transition the history image that is read, too
 };
+
+// The pattern's block size: 1 (every pixel), 2 or 4.
+uint32_t pattern_block(const csk_settings& s) {
+    switch (s.temporal_pattern) {
+    case CSK_TEMPORAL_PATTERN_QUARTER: return 2;
+    case CSK_TEMPORAL_PATTERN_SIXTEENTH: return 4;
+    default: return 1;
+    }
+}
 
 csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, FramePlan* plan) {
     const Logger& log = c.logger;
@@ -54,20 +70,49 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
     if (r != CSK_SUCCESS) return r;
 
     // The shared part, under the context's lock: settings, initialisation, pipelines.
-    std::lock_guard<std::mutex> lock(c.mutex);
-    Problem problem;
-    r = setup_frame(frame, c.settings, v.width, v.height, &plan->setup, &problem);
-    if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
-    if (frame.cloud) {
-        plan->setup.flags |= CSK_FLAG_CLOUD_OUTPUT;
-        if (c.settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS) plan->setup.flags |= CSK_FLAG_FETCH_COUNTS;
+    csk_settings settings;
+    uint32_t block = 1;
+    {
+        std::lock_guard<std::mutex> lock(c.mutex);
+        settings = c.settings;
+        Problem problem;
+        r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem);
+        if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
+        const bool fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
+        // A pattern needs clouds to march; fetch counts are per ray, so they march every pixel.
+        if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts) block = pattern_block(settings);
+        const PassEnvironment env = c.env();
+        if (block > 1) {
+            r = c.clouds.pipeline(env, OutputFormat::Rgba16f, OutputFormat::Rgba16f,
+                                  plan->setup.flags | CSK_FLAG_TEMPORAL_MARCH, &plan->cloud_pipeline);
+            if (r == CSK_SUCCESS)
+                r = c.temporal.pipeline(env, plan->color_format,
+                                        frame.cloud ? plan->cloud_format : OutputFormat::Rgba16f, frame.cloud != nullptr,
+                                        &plan->temporal_pipeline);
+        } else {
+            if (frame.cloud) plan->setup.flags |= CSK_FLAG_CLOUD_OUTPUT | (fetch_counts ? CSK_FLAG_FETCH_COUNTS : 0u);
+            r = c.clouds.pipeline(env, plan->color_format, plan->cloud_format, plan->setup.flags,
+                                  &plan->cloud_pipeline);
+        }
+        if (r != CSK_SUCCESS) return r;
+        plan->initialise = initialisation_pending(c);
+        plan->seed = c.init.seed;
+        // This frame will carry the initialisation (should it fail below, the next one that
+        // records gets the same serial, so the rule holds).
+        if (plan->initialise && v.init_first_serial == 0) v.init_first_serial = v.timeline.next_serial();
     }
-    r = c.clouds.pipeline(c.env(), plan->color_format, plan->cloud_format, plan->setup.flags, &plan->cloud_pipeline);
-    if (r != CSK_SUCCESS) return r;
-    plan->initialise = initialisation_pending(c);
-    plan->seed = c.init.seed;
-    // From here on nothing can fail: this frame will carry the initialisation.
-    if (plan->initialise && v.init_first_serial == 0) v.init_first_serial = v.timeline.next_serial();
+
+    // The view's own part: its temporal images and history (no lock: one thread per view).
+    if (block > 1) {
+        TemporalViewState& t = v.temporal;
+        r = c.temporal.ensure_images(c.env(), t, v.width, v.height);
+        if (r != CSK_SUCCESS) return r;
+        if (!t.layout_proven && t.layout_first_serial && v.timeline.has_completed(t.layout_first_serial))
+            t.layout_proven = true;
+        plan->history_layouts = !t.layout_proven;
+        if (plan->history_layouts && t.layout_first_serial == 0) t.layout_first_serial = v.timeline.next_serial();
+        setup_temporal(frame, settings, block, t.layout_proven, &v.temporal_history, &plan->setup);
+    }
     *out_view = &v;
     return CSK_SUCCESS;
 }
@@ -87,27 +132,56 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
 
     if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
 
-    VkImageMemoryBarrier in[2] = {barrier_into_compute_write(*frame.color)};
+    VkImageMemoryBarrier in[6] = {barrier_into_compute_write(*frame.color)};
     VkImageMemoryBarrier out[2] = {barrier_out_of_compute_write(*frame.color)};
     VkPipelineStageFlags before = frame.color->stage_before, after = frame.color->stage_after;
-    const uint32_t images = frame.cloud ? 2 : 1;
+    uint32_t in_count = 1, out_count = 1;
     if (frame.cloud) {
-        in[1] = barrier_into_compute_write(*frame.cloud);
-        out[1] = barrier_out_of_compute_write(*frame.cloud);
+        in[in_count++] = barrier_into_compute_write(*frame.cloud);
+        out[out_count++] = barrier_out_of_compute_write(*frame.cloud);
         before |= frame.cloud->stage_before;
         after |= frame.cloud->stage_after;
     }
+    TemporalViewState& t = v.temporal;
+    const bool temporal = plan.temporal_pipeline != VK_NULL_HANDLE;
+    if (temporal) {
+        // The view's images are rewritten whole each frame (the previous frame's reads of
+        // them came first); the history being read only needs its layout until proven.
+        const uint32_t write = 1 - t.history_read;
+        for (const vk::Image* image : {&t.march_color, &t.march_depth, &t.history[write]})
+            in[in_count++] = image_barrier(image->image, 0, VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                                           VK_IMAGE_LAYOUT_GENERAL);
+        if (plan.history_layouts)
+            in[in_count++] = image_barrier(t.history[t.history_read].image, 0, VK_ACCESS_SHADER_READ_BIT,
+                                           VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
+        before |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    }
     fn.vkCmdPipelineBarrier(cmd, before ? before : VkPipelineStageFlags(VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT),
-                            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0, nullptr, images, in);
+                            VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0, nullptr, in_count, in);
 
-    const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), c.weather.view(), frame.color->view,
-                                      frame.cloud ? frame.cloud->view : VK_NULL_HANDLE};
-    c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, pass_images, v.width,
-                    v.height);
+    if (!temporal) {
+        const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), c.weather.view(),
+                                          frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE};
+        c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, pass_images,
+                        v.width, v.height);
+    } else {
+        const CloudPassImages march_images{c.noise.base_view(), c.noise.detail_view(), c.weather.view(),
+                                           t.march_color.view, t.march_depth.view};
+        c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, march_images,
+                        plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w);
+        VkMemoryBarrier samples{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+        samples.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+        samples.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+        fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1,
+                                &samples, 0, nullptr, 0, nullptr);
+        c.temporal.record(env, cmd, timing, t, slot, v.clouds.uniforms, slot * v.clouds.uniform_stride,
+                          sizeof(gpu::FrameUniforms), plan.temporal_pipeline,
+                          {frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE});
+    }
 
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                            after ? after : VkPipelineStageFlags(VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT), 0, 0, nullptr, 0, nullptr, images,
-                            out);
+                            after ? after : VkPipelineStageFlags(VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT), 0, 0, nullptr,
+                            0, nullptr, out_count, out);
     timing.end();
     v.has_rendered = true;
     v.last_frame_index = frame.frame_index;

@@ -28,6 +28,13 @@ CSK_CONST CSK_BINDING_WEATHER = 3;        // sampler2D, RGBA8: R coverage, B typ
 CSK_CONST CSK_BINDING_OUT_COLOR = 4;      // storage image: final linear HDR
 CSK_CONST CSK_BINDING_OUT_CLOUD = 5;      // storage image: premultiplied cloud, A opacity
 
+// Temporal pass: set 0. Binding 0 is the frame parameters, 4 and 5 the host's images, as
+// in the cloud pass.
+CSK_CONST CSK_BINDING_MARCH_COLOR = 1;  // sampler2D: this frame's samples, premultiplied + opacity
+CSK_CONST CSK_BINDING_MARCH_DEPTH = 2;  // sampler2D: their representative distance (m) in R
+CSK_CONST CSK_BINDING_HISTORY_IN = 3;   // sampler2D: last frame's result, linear filtering
+CSK_CONST CSK_BINDING_HISTORY_OUT = 6;  // storage image rgba16f: this frame's result
+
 // Bits of the cloud pass's specialization constant 0 (CSK_SPEC_FLAGS).
 CSK_CONST CSK_FLAG_CLOUDS = 1u;            // 0: sky only (nothing to march)
 CSK_CONST CSK_FLAG_LONG_SHORT = 2u;        // adaptive long/short steps
@@ -38,6 +45,7 @@ CSK_CONST CSK_FLAG_ANALYTIC = 32u;         // energy-conserving step integration
 CSK_CONST CSK_FLAG_CLOUD_OUTPUT = 64u;     // write the cloud image
 CSK_CONST CSK_FLAG_FETCH_COUNTS = 128u;    // the cloud image receives fetch counts (diagnostic)
 CSK_CONST CSK_FLAG_EXACT_FILTER = 256u;    // trilinear filtering in the shader, float weights
+CSK_CONST CSK_FLAG_TEMPORAL_MARCH = 512u;  // march one pixel per pattern block into the march images
 
 // Noise volume sizes (texels per side) and the weather map size.
 CSK_CONST CSK_BASE_NOISE_SIZE = 128;
@@ -85,11 +93,19 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     vec4 light;
     // x: max steps; y: empty samples before long steps; z: light steps; w: jitter seed.
     uvec4 counts;
-    // xy: output size in pixels; zw: unused.
+    // xy: output size in pixels; zw: march image size (temporal pattern: one per block).
     uvec4 extent;
+    // Temporal: maps a point relative to the current camera (moved back by the wind since
+    // the last frame) to the last frame's clip space.
+    mat4 prev_clip_from_world;
+    // x: weight of a new sample; y: 1 when the history is valid; z: clip box width in
+    // standard deviations; w: this frame's march jitter base, 0..1.
+    vec4 temporal;
+    // x: pattern block size k (1, 2, 4); yz: this frame's marched pixel within each block.
+    uvec4 pattern;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 64 + 10 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 2 * 64 + 12 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

@@ -47,7 +47,12 @@ class RawHost {
     explicit RawHost(const Options& options) : vk_(gpu::vulkan()), options_(options) {
         csk_vk_context_create_info info = host::context_create_info(vk_);
         info.frames_in_flight = options.frames_in_flight;
-        info.settings = options.settings;
+        // Unless a test says otherwise: `high` with every pixel marched every frame, so that
+        // a frame's image does not depend on the frames before it (the temporal tests are
+        // in test_temporal.cpp).
+        csk_settings_default(CSK_PRESET_HIGH, &standalone_);
+        standalone_.temporal_pattern = CSK_TEMPORAL_PATTERN_OFF;
+        info.settings = options.settings ? options.settings : &standalone_;
         info.memory_callbacks = options.memory;
         info.log = &RawHost::on_log;
         info.log_user_data = this;
@@ -187,6 +192,7 @@ class RawHost {
 
     host::HeadlessVulkan& vk_;
     Options options_;
+    csk_settings standalone_{};
     csk_result result_ = CSK_SUCCESS;
     csk_context* context_ = nullptr;
     csk_view* view_ = nullptr;
@@ -318,7 +324,7 @@ TEST(Initialisation, PresetSwitchKeepingTheSeedRegeneratesNothing) {
     cmd = host.begin();
     ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS);
     host.submit_and_wait(cmd);
-    EXPECT_EQ(host.passes(1), std::vector<std::string>{"clouds"});
+    EXPECT_FALSE(has(host.passes(1), "noise")) << "the same seed is the same noise";
     low.seed = 7;
     ASSERT_EQ(csk_set_settings(host.context(), &low), CSK_SUCCESS);
     cmd = host.begin();

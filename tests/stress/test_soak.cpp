@@ -127,11 +127,11 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     uint32_t seed_index = 0;
     csk_param_find("seed", &seed_index);
 
-    // Every specialization variant of the cloud pass once, before measuring, so that the
+    // Every specialization variant of the cloud and temporal passes once, before measuring, so that the
     // driver's compiled pipelines are in place (they are cached for the context's lifetime).
     const char* toggles[] = {"long_short_steps", "cheap_sample_first", "light_detail", "jitter", "exact_filtering"};
     constexpr uint32_t kToggles = sizeof(toggles) / sizeof(toggles[0]);
-    for (uint32_t variant = 0; variant < (8u << kToggles); ++variant) {
+    for (uint32_t variant = 0; variant < (16u << kToggles); ++variant) {
         csk_settings v = settings;
         for (uint32_t t = 0; t < kToggles; ++t) {
             uint32_t index;
@@ -142,6 +142,8 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
         v.integrator = (rest & 1) ? CSK_INTEGRATOR_PAPER : CSK_INTEGRATOR_ANALYTIC;
         v.coverage = (rest & 2) ? 0.0f : 1.0f;
         v.debug_output = (rest & 4) ? CSK_DEBUG_OUTPUT_FETCH_COUNTS : CSK_DEBUG_OUTPUT_NONE;
+        // The march-into-pattern variant and the temporal pass's (2x2 and 4x4 share them).
+        v.temporal_pattern = (rest & 8) ? CSK_TEMPORAL_PATTERN_SIXTEENTH : CSK_TEMPORAL_PATTERN_OFF;
         ASSERT_EQ(csk_set_settings(session.context(), &v), CSK_SUCCESS);
         host::FrameResult warm;
         ASSERT_EQ(session.render(request, &warm, &error), CSK_SUCCESS) << error;

@@ -224,6 +224,19 @@ typedef enum csk_integrator {
     CSK_INTEGRATOR_MAX_ENUM = 0x7FFFFFFF
 } csk_integrator;
 
+/* Which pixels the march covers each frame, and whether a history carries the rest. */
+typedef enum csk_temporal_pattern {
+    CSK_TEMPORAL_PATTERN_DEFAULT = 0,
+    /* Every pixel marched every frame, no history: each frame stands alone (reference, paper). */
+    CSK_TEMPORAL_PATTERN_OFF = 1,
+    /* One pixel of each 2x2 block per frame (1/4 of the rays), in an interleaved order; the
+     * others are reprojected from the view's history, clamped to the new samples around them. */
+    CSK_TEMPORAL_PATTERN_QUARTER = 2,
+    /* One pixel of each 4x4 block per frame (1/16 of the rays), likewise. */
+    CSK_TEMPORAL_PATTERN_SIXTEENTH = 3,
+    CSK_TEMPORAL_PATTERN_MAX_ENUM = 0x7FFFFFFF
+} csk_temporal_pattern;
+
 /* Diagnostic outputs written to frame->cloud instead of the cloud radiance. */
 typedef enum csk_debug_output {
     CSK_DEBUG_OUTPUT_DEFAULT = 0, /* = NONE */
@@ -294,7 +307,15 @@ typedef struct csk_settings {
                                     * thin, distant cloud; for validation (docs/validation.md) */
 
     /* --- diagnostics [0 = preset] --------------------------------------- */
-    csk_debug_output debug_output; /* what frame->cloud receives; default: the cloud image */
+    csk_debug_output debug_output; /* what frame->cloud receives; default: the cloud image.
+                                    * FETCH_COUNTS marches every pixel (no temporal pattern) */
+
+    /* --- temporal [0 = preset] ------------------------------------------ */
+    csk_temporal_pattern temporal_pattern;
+    /* Weight of a pixel's new sample against its history, 0.01..1: low converges further
+     * for a still camera, high follows change faster (the neighbourhood clamp bounds ghosting
+     * either way). The weight starts at 1 after a reset and falls to this floor. */
+    float temporal_new_weight;
 } csk_settings;
 
 /* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH).
@@ -430,13 +451,24 @@ typedef struct csk_frame {
     /* Optional output: cloud in-scattered radiance premultiplied (RGB) and cloud opacity
      * 1 - transmittance (A). NULL when not wanted. An RGBA8 image clamps radiance to 0..1. */
     const struct csk_vk_image* cloud;
+    /* CSK_FRAME_* bits; 0 for none. */
+    uint32_t flags;
 } csk_frame;
+
+/* The camera cut to an unrelated view (a new scene, a replay jump, a teleport): the
+ * temporal history is dropped and this frame is built from its own samples only. The view
+ * also drops it by itself when the camera moves more than 1 km or time jumps more than 2 s
+ * between two frames, after csk_view_resize, a change of temporal pattern or seed, and
+ * while a dropped command buffer could have left it unwritten. After dropping a recorded
+ * frame, set this flag on the next one (otherwise one frame reprojects a history one frame
+ * older than it assumes, clamped to the new samples). */
+#define CSK_FRAME_RESET_HISTORY 0x1u
 
 /* ---- timings and memory --------------------------------------------------- */
 #define CSK_MAX_PASSES 8
 
 typedef struct csk_pass_timing {
-    const char* name; /* static string: "noise", "weather", "clouds" */
+    const char* name; /* static string: "noise", "weather", "clouds", "temporal" */
     double gpu_ms;    /* GPU time between the pass's timestamps */
 } csk_pass_timing;
 

@@ -29,6 +29,8 @@ void fill_common(csk_settings& s) {
     s.cheap_sample_first = CSK_TOGGLE_ON;
     s.exact_filtering = CSK_TOGGLE_OFF;
     s.debug_output = CSK_DEBUG_OUTPUT_NONE;
+    s.temporal_pattern = CSK_TEMPORAL_PATTERN_SIXTEENTH;
+    s.temporal_new_weight = 0.1f;
 }
 
 struct QualityRow {
@@ -72,9 +74,11 @@ bool preset_values(csk_preset preset, csk_settings* out) {
         // The sampler's filter weights have 8 bits: a bias of up to 0.015 in the opacity
         // of thin cloud seen at the horizon (docs/validation.md).
         s.exact_filtering = on;
+        s.temporal_pattern = CSK_TEMPORAL_PATTERN_OFF; // each frame stands alone
         break;
     case CSK_PRESET_ULTRA:
         fill_quality(s, {40.0f, 160.0f, 6, 2.0f, 0.005f, 768, 8, on, on, on});
+        s.temporal_pattern = CSK_TEMPORAL_PATTERN_QUARTER;
         break;
     case CSK_PRESET_HIGH:
         fill_quality(s, {60.0f, 240.0f, 5, 3.0f, 0.01f, 384, 6, on, on, on});
@@ -95,6 +99,7 @@ bool preset_values(csk_preset preset, csk_settings* out) {
         s.planet_radius_m = 1e12f;
         s.integrator = CSK_INTEGRATOR_PAPER;
         fill_quality(s, {50.0f, 200.0f, 5, 2.0f, 1e-3f, 1024, 6, on, on, off});
+        s.temporal_pattern = CSK_TEMPORAL_PATTERN_OFF;
         break;
     default:
         return false;

@@ -45,6 +45,7 @@ static_assert(sizeof(csk_preset) == sizeof(uint32_t), "enum size");
 static_assert(sizeof(csk_toggle) == sizeof(uint32_t), "enum size");
 static_assert(sizeof(csk_integrator) == sizeof(uint32_t), "enum size");
 static_assert(sizeof(csk_debug_output) == sizeof(uint32_t), "enum size");
+static_assert(sizeof(csk_temporal_pattern) == sizeof(uint32_t), "enum size");
 
 double read_field(const csk_settings& s, const ParamEntry& p) {
     const char* base = reinterpret_cast<const char*>(&s) + p.offset;

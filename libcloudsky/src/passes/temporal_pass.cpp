@@ -1,0 +1,232 @@
+#include "temporal_pass.h"
+
+#include "../vk/vk_pipeline.h"
+
+#include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba32f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba8_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba8_ssbo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba32f_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba32f_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba32f_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba32f_rgba32f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba32f_rgba8_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba32f_rgba8_ssbo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba8_rgba16f_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba8_rgba16f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba8_rgba32f_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba8_rgba32f_ssbo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba8_rgba8_ubo.h"
+#include "cloudsky_spirv/csk_spv_temporal_rgba8_rgba8_ssbo.h"
+
+namespace csk {
+namespace {
+
+#define CSK_TEMPORAL_VARIANT(color, cloud, block) {csk_spv_temporal_##color##_##cloud##_##block, sizeof csk_spv_temporal_##color##_##cloud##_##block}
+#define CSK_TEMPORAL_VARIANTS(block)                                                                                   \
+    {{CSK_TEMPORAL_VARIANT(rgba16f, rgba16f, block), CSK_TEMPORAL_VARIANT(rgba16f, rgba32f, block),                    \
+      CSK_TEMPORAL_VARIANT(rgba16f, rgba8, block)},                                                                    \
+     {CSK_TEMPORAL_VARIANT(rgba32f, rgba16f, block), CSK_TEMPORAL_VARIANT(rgba32f, rgba32f, block),                    \
+      CSK_TEMPORAL_VARIANT(rgba32f, rgba8, block)},                                                                    \
+     {CSK_TEMPORAL_VARIANT(rgba8, rgba16f, block), CSK_TEMPORAL_VARIANT(rgba8, rgba32f, block),                        \
+      CSK_TEMPORAL_VARIANT(rgba8, rgba8, block)}}
+const vk::ShaderCode kWithUniformBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_TEMPORAL_VARIANTS(ubo);
+const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_TEMPORAL_VARIANTS(ssbo);
+#undef CSK_TEMPORAL_VARIANTS
+#undef CSK_TEMPORAL_VARIANT
+
+constexpr uint32_t kBindingCount = 7;
+
+} // namespace
+
+VkDescriptorType TemporalPass::frame_params_type(const PassEnvironment& env) const {
+    return env.frame_params_in_storage_buffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC
+                                              : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
+}
+
+csk_result TemporalPass::create(const PassEnvironment& env) {
+    const vk::Device& d = env.device;
+    VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    sampler.magFilter = VK_FILTER_LINEAR;
+    sampler.minFilter = VK_FILTER_LINEAR;
+    sampler.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    sampler.addressModeU = sampler.addressModeV = sampler.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    sampler.maxLod = 0.0f;
+    VkResult vr = d.fn.vkCreateSampler(d.device, &sampler, d.allocator, &sampler_);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateSampler", "temporal pass");
+
+    const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    const VkDescriptorSetLayoutBinding bindings[kBindingCount] = {
+        {CSK_BINDING_FRAME_UNIFORMS, frame_params_type(env), 1, stage, nullptr},
+        {CSK_BINDING_MARCH_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_MARCH_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_HISTORY_IN, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_OUT_COLOR, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+        {CSK_BINDING_OUT_CLOUD, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+        {CSK_BINDING_HISTORY_OUT, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+    };
+    VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    set_info.bindingCount = kBindingCount;
+    set_info.pBindings = bindings;
+    vr = d.fn.vkCreateDescriptorSetLayout(d.device, &set_info, d.allocator, &set_layout_);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorSetLayout", "temporal pass");
+    VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layout_info.setLayoutCount = 1;
+    layout_info.pSetLayouts = &set_layout_;
+    vr = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, &layout_);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreatePipelineLayout", "temporal pass");
+
+    const auto& variants = env.frame_params_in_storage_buffer ? kWithStorageBuffer : kWithUniformBuffer;
+    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
+        for (uint32_t j = 0; j < kOutputFormatCount; ++j) {
+            csk_result r = vk::create_shader_module(d, variants[i][j], "temporal pass", &modules_[i][j]);
+            if (r != CSK_SUCCESS) return r;
+        }
+    }
+    return CSK_SUCCESS;
+}
+
+void TemporalPass::destroy(const PassEnvironment& env) {
+    const vk::Device& d = env.device;
+    for (auto& by_color : pipelines_)
+        for (auto& by_cloud : by_color)
+            for (VkPipeline& p : by_cloud) {
+                if (p) d.fn.vkDestroyPipeline(d.device, p, d.allocator);
+                p = VK_NULL_HANDLE;
+            }
+    for (auto& row : modules_)
+        for (VkShaderModule& m : row) {
+            if (m) d.fn.vkDestroyShaderModule(d.device, m, d.allocator);
+            m = VK_NULL_HANDLE;
+        }
+    if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
+    if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
+    if (sampler_) d.fn.vkDestroySampler(d.device, sampler_, d.allocator);
+    layout_ = VK_NULL_HANDLE;
+    set_layout_ = VK_NULL_HANDLE;
+    sampler_ = VK_NULL_HANDLE;
+}
+
+csk_result TemporalPass::create_view(const PassEnvironment& env, TemporalViewState* out) const {
+    const vk::Device& d = env.device;
+    const uint32_t n = env.frames_in_flight;
+    VkDescriptorPoolSize sizes[] = {
+        {frame_params_type(env), n},
+        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * n},
+        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 3 * n},
+    };
+    VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool_info.maxSets = n;
+    pool_info.poolSizeCount = 3;
+    pool_info.pPoolSizes = sizes;
+    VkResult vr = d.fn.vkCreateDescriptorPool(d.device, &pool_info, d.allocator, &out->pool);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorPool", "view (temporal)");
+    VkDescriptorSetLayout layouts[kMaxFramesInFlight];
+    for (uint32_t i = 0; i < n; ++i) layouts[i] = set_layout_;
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = out->pool;
+    alloc.descriptorSetCount = n;
+    alloc.pSetLayouts = layouts;
+    vr = d.fn.vkAllocateDescriptorSets(d.device, &alloc, out->sets);
+    return vr == VK_SUCCESS ? CSK_SUCCESS : vk::vulkan_failure(d, vr, "vkAllocateDescriptorSets", "view (temporal)");
+}
+
+void TemporalPass::destroy_view(const PassEnvironment& env, TemporalViewState& view) const {
+    const vk::Device& d = env.device;
+    for (vk::Image* image : {&view.march_color, &view.march_depth, &view.history[0], &view.history[1]})
+        vk::destroy_image(d, *image);
+    if (view.pool) d.fn.vkDestroyDescriptorPool(d.device, view.pool, d.allocator);
+    view = TemporalViewState{};
+}
+
+csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewState& view, uint32_t width,
+                                       uint32_t height) const {
+    if (view.width == width && view.height == height) return CSK_SUCCESS;
+    const vk::Device& d = env.device;
+    for (vk::Image* image : {&view.march_color, &view.march_depth, &view.history[0], &view.history[1]})
+        vk::destroy_image(d, *image);
+    view.width = view.height = 0;
+    view.layout_first_serial = 0;
+    view.layout_proven = false;
+    const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
+    const VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
+    const VkExtent3D march{(width + 1) / 2, (height + 1) / 2, 1}, full{width, height, 1};
+    csk_result r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, march, usage, "view march samples", &view.march_color);
+    if (r == CSK_SUCCESS)
+        r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, march, usage, "view march distances", &view.march_depth);
+    if (r == CSK_SUCCESS) r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, full, usage, "view history", &view.history[0]);
+    if (r == CSK_SUCCESS) r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, full, usage, "view history", &view.history[1]);
+    if (r != CSK_SUCCESS) {
+        for (vk::Image* image : {&view.march_color, &view.march_depth, &view.history[0], &view.history[1]})
+            vk::destroy_image(d, *image);
+        return r;
+    }
+    view.width = width;
+    view.height = height;
+    return CSK_SUCCESS;
+}
+
+csk_result TemporalPass::pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud,
+                                  bool cloud_output, VkPipeline* out) {
+    VkPipeline& slot = pipelines_[uint32_t(color)][uint32_t(cloud)][cloud_output ? 1 : 0];
+    if (!slot) {
+        csk_result r = vk::create_compute_pipeline(env.device, env.pipeline_cache,
+                                                   modules_[uint32_t(color)][uint32_t(cloud)], layout_,
+                                                   cloud_output ? CSK_FLAG_CLOUD_OUTPUT : 0u, "temporal pass", &slot);
+        if (r != CSK_SUCCESS) return r;
+    }
+    *out = slot;
+    return CSK_SUCCESS;
+}
+
+void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing,
+                          TemporalViewState& view, uint32_t slot, const vk::Buffer& frame_params,
+                          VkDeviceSize frame_params_offset, VkDeviceSize frame_params_size, VkPipeline pipeline,
+                          const TemporalPassImages& images) const {
+    const vk::Functions& fn = env.device.fn;
+    const uint32_t read = view.history_read, write = 1 - view.history_read;
+    VkDescriptorBufferInfo params{frame_params.buffer, 0, frame_params_size};
+    // A host that wants no cloud image gets the history written twice: harmless, and no
+    // stand-in image is needed (the shader's store is compiled out without CLOUD_OUTPUT).
+    const VkDescriptorImageInfo image_infos[6] = {
+        {sampler_, view.march_color.view, VK_IMAGE_LAYOUT_GENERAL},
+        {sampler_, view.march_depth.view, VK_IMAGE_LAYOUT_GENERAL},
+        {sampler_, view.history[read].view, VK_IMAGE_LAYOUT_GENERAL},
+        {VK_NULL_HANDLE, images.color, VK_IMAGE_LAYOUT_GENERAL},
+        {VK_NULL_HANDLE, images.cloud ? images.cloud : view.history[write].view, VK_IMAGE_LAYOUT_GENERAL},
+        {VK_NULL_HANDLE, view.history[write].view, VK_IMAGE_LAYOUT_GENERAL},
+    };
+    const uint32_t binding_of[6] = {CSK_BINDING_MARCH_COLOR, CSK_BINDING_MARCH_DEPTH, CSK_BINDING_HISTORY_IN,
+                                    CSK_BINDING_OUT_COLOR,   CSK_BINDING_OUT_CLOUD,   CSK_BINDING_HISTORY_OUT};
+    VkWriteDescriptorSet writes[kBindingCount];
+    for (uint32_t i = 0; i < kBindingCount; ++i) {
+        writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[i].dstSet = view.sets[slot];
+        writes[i].descriptorCount = 1;
+        if (i == 0) {
+            writes[i].dstBinding = CSK_BINDING_FRAME_UNIFORMS;
+            writes[i].descriptorType = frame_params_type(env);
+            writes[i].pBufferInfo = &params;
+        } else {
+            writes[i].dstBinding = binding_of[i - 1];
+            writes[i].descriptorType =
+                i <= 3 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+            writes[i].pImageInfo = &image_infos[i - 1];
+        }
+    }
+    fn.vkUpdateDescriptorSets(env.device.device, kBindingCount, writes, 0, nullptr);
+
+    timing.begin_pass(kTimingName);
+    const uint32_t dynamic_offset = uint32_t(frame_params_offset);
+    fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+    fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.sets[slot], 1,
+                               &dynamic_offset);
+    fn.vkCmdDispatch(cmd, (view.width + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP,
+                     (view.height + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP, 1);
+    timing.end_pass();
+    view.history_read = write;
+}
+
+} // namespace csk

@@ -1,0 +1,76 @@
+// Pass 3: temporal reconstruction and composite (shaders/temporal.comp). With a temporal
+// pattern the cloud pass marches one pixel per 2x2 or 4x4 block into the view's march
+// images; this pass rebuilds every pixel from them and the view's history (reprojected with
+// the last camera, moved by the wind, clipped to this frame's samples), writes the new
+// history, and composites the cloud layer over the analytic sky into the host's images.
+//
+// Per view: two full-size history images (ping-pong), two march images (a quarter of the
+// pixels each: the 2x2 pattern's size, which the 4x4 pattern uses a corner of), descriptor
+// sets per frame slot, and the last frame's camera. Images are created on a view's first
+// temporal frame and again after csk_view_resize.
+#pragma once
+
+#include "cloud_pass.h"
+#include "pass.h"
+
+namespace csk {
+
+struct TemporalViewState {
+    vk::Image march_color, march_depth; // this frame's samples: premultiplied + opacity; distance in R
+    vk::Image history[2];               // RGBA16F, premultiplied cloud radiance + opacity
+    uint32_t width = 0, height = 0;     // of the history images; 0: not created yet
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VkDescriptorSet sets[kMaxFramesInFlight] = {};
+    uint32_t history_read = 0; // history[history_read] holds the last frame's result
+
+    // The history images are in GENERAL only once a frame that put them there has run
+    // (the same proof as the context's initialisation, from the view's own timeline);
+    // until then every frame transitions them again and treats the history as void.
+    uint32_t layout_first_serial = 0;
+    bool layout_proven = false;
+
+    VkDeviceSize gpu_bytes() const {
+        return march_color.bytes() + march_depth.bytes() + history[0].bytes() + history[1].bytes();
+    }
+};
+
+// What one temporal frame binds.
+struct TemporalPassImages {
+    VkImageView color, cloud; // the host's, in GENERAL; cloud VK_NULL_HANDLE: not wanted
+};
+
+class TemporalPass {
+  public:
+    static constexpr const char* kTimingName = "temporal";
+
+    csk_result create(const PassEnvironment& env);
+    void destroy(const PassEnvironment& env);
+    csk_result create_view(const PassEnvironment& env, TemporalViewState* out) const;
+    void destroy_view(const PassEnvironment& env, TemporalViewState& view) const;
+
+    // Creates (or re-creates, at a new size) the view's images; the GPU must not use the old
+    // ones any more. Their layouts are unproven again, so the history restarts.
+    csk_result ensure_images(const PassEnvironment& env, TemporalViewState& view, uint32_t width,
+                             uint32_t height) const;
+
+    // The pipeline for the host's formats, created on first use. Under the context's lock.
+    csk_result pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud, bool cloud_output,
+                        VkPipeline* out);
+
+    // Records the dispatch; the march images must hold this frame's samples (readable), the
+    // history images and the host's images be in GENERAL.
+    void record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, TemporalViewState& view,
+                uint32_t slot, const vk::Buffer& frame_params, VkDeviceSize frame_params_offset,
+                VkDeviceSize frame_params_size, VkPipeline pipeline, const TemporalPassImages& images) const;
+
+  private:
+    VkDescriptorType frame_params_type(const PassEnvironment& env) const;
+
+    VkSampler sampler_ = VK_NULL_HANDLE; // bilinear, clamp to edge
+    VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    VkShaderModule modules_[kOutputFormatCount][kOutputFormatCount] = {};
+    VkPipeline pipelines_[kOutputFormatCount][kOutputFormatCount][2] = {}; // [.][.][cloud output]
+};
+
+} // namespace csk

@@ -1,0 +1,176 @@
+#version 450
+// The temporal pass: rebuilds the full-resolution cloud layer from this frame's samples
+// (one pixel per pattern block, clouds.comp with CSK_FLAG_TEMPORAL_MARCH) and the view's
+// history, then composites it over the analytic sky or ground into the host's image.
+//
+// Per pixel: the cloud point it shows (this frame's nearest sample's representative
+// distance along its ray) is reprojected into the last frame with the last camera, moved
+// back by the wind; the history there is clipped to a box around this frame's samples
+// nearby (mean +- z sigma in YCoCg and opacity), so stale cloud cannot persist where new
+// samples disagree. A pixel marched this frame blends its sample in with weight
+// u.temporal.x; the others keep the clipped history; where there is no valid history
+// (first frame, cut, off-screen) they take the bilinear mix of the samples around them.
+// The sky is evaluated fresh for every pixel and never reprojected: no smearing of the sky.
+#extension GL_GOOGLE_include_directive : require
+#include "csk_glsl_prelude.glsl"
+#include "csk_shader_interface.h"
+#include "csk_noise.glsl"
+#include "csk_geometry.glsl"
+#include "csk_cloud_model.glsl"
+
+#ifndef CSK_COLOR_FORMAT
+#define CSK_COLOR_FORMAT rgba16f
+#endif
+#ifndef CSK_CLOUD_FORMAT
+#define CSK_CLOUD_FORMAT rgba16f
+#endif
+
+layout(local_size_x = CSK_IMAGE_GROUP, local_size_y = CSK_IMAGE_GROUP) in;
+layout(constant_id = 0) const uint CSK_SPEC_FLAGS = 0u;
+
+layout(set = 0, binding = CSK_BINDING_MARCH_COLOR) uniform sampler2D march_color;
+layout(set = 0, binding = CSK_BINDING_MARCH_DEPTH) uniform sampler2D march_depth;
+layout(set = 0, binding = CSK_BINDING_HISTORY_IN) uniform sampler2D history_in;
+layout(set = 0, binding = CSK_BINDING_OUT_COLOR, CSK_COLOR_FORMAT) uniform writeonly image2D out_color;
+layout(set = 0, binding = CSK_BINDING_OUT_CLOUD, CSK_CLOUD_FORMAT) uniform writeonly image2D out_cloud;
+layout(set = 0, binding = CSK_BINDING_HISTORY_OUT, rgba16f) uniform writeonly image2D history_out;
+
+bool has_flag(uint flag) {
+    return (CSK_SPEC_FLAGS & flag) != 0u;
+}
+
+vec3 to_ycocg(vec3 c) {
+    return vec3(0.25 * c.r + 0.5 * c.g + 0.25 * c.b, 0.5 * c.r - 0.5 * c.b, -0.25 * c.r + 0.5 * c.g - 0.25 * c.b);
+}
+
+vec3 from_ycocg(vec3 y) {
+    return vec3(y.x + y.y - y.z, y.x + y.z, y.x - y.y - y.z);
+}
+
+ivec2 march_size() {
+    return ivec2(u.extent.zw);
+}
+
+// This frame's sample of block `cell` (clamped to the march image).
+vec4 sample_of(ivec2 cell) {
+    return texelFetch(march_color, clamp(cell, ivec2(0), march_size() - 1), 0);
+}
+
+// The full-resolution pixel that block `cell` marched this frame.
+ivec2 marched_pixel(ivec2 cell) {
+    ivec2 k = ivec2(u.pattern.x);
+    return min(cell * k + ivec2(u.pattern.yz), ivec2(u.extent.xy) - 1);
+}
+
+// The history at `uv` through a Catmull-Rom filter (9 bilinear taps over the 4x4 texels):
+// bilinear resampling blurs a moving history a little every frame, which adds up.
+vec4 history_at(vec2 uv) {
+    vec2 size = vec2(textureSize(history_in, 0));
+    vec2 position = uv * size;
+    vec2 center = floor(position - 0.5) + 0.5;
+    vec2 f = position - center;
+    vec2 w0 = f * (-0.5 + f * (1.0 - 0.5 * f));
+    vec2 w1 = 1.0 + f * f * (-2.5 + 1.5 * f);
+    vec2 w2 = f * (0.5 + f * (2.0 - 1.5 * f));
+    vec2 w3 = f * f * (-0.5 + 0.5 * f);
+    vec2 w12 = w1 + w2;
+    vec2 t0 = (center - 1.0) / size, t3 = (center + 2.0) / size, t12 = (center + w2 / w12) / size;
+    vec4 r = vec4(0.0);
+    r += textureLod(history_in, vec2(t0.x, t0.y), 0.0) * (w0.x * w0.y);
+    r += textureLod(history_in, vec2(t12.x, t0.y), 0.0) * (w12.x * w0.y);
+    r += textureLod(history_in, vec2(t3.x, t0.y), 0.0) * (w3.x * w0.y);
+    r += textureLod(history_in, vec2(t0.x, t12.y), 0.0) * (w0.x * w12.y);
+    r += textureLod(history_in, vec2(t12.x, t12.y), 0.0) * (w12.x * w12.y);
+    r += textureLod(history_in, vec2(t3.x, t12.y), 0.0) * (w3.x * w12.y);
+    r += textureLod(history_in, vec2(t0.x, t3.y), 0.0) * (w0.x * w3.y);
+    r += textureLod(history_in, vec2(t12.x, t3.y), 0.0) * (w12.x * w3.y);
+    r += textureLod(history_in, vec2(t3.x, t3.y), 0.0) * (w3.x * w3.y);
+    return r;
+}
+
+void main() {
+    ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
+    if (pixel.x >= int(u.extent.x) || pixel.y >= int(u.extent.y)) return;
+
+    vec2 ndc = (vec2(pixel) + 0.5) / vec2(u.extent.xy) * 2.0 - 1.0;
+    vec4 on_ray = u.world_from_clip * vec4(ndc, 0.5, 1.0);
+    vec3 dir = normalize(on_ray.xyz / on_ray.w);
+    vec3 sun = u.sun.xyz;
+    float t_ground = csk_ground_distance(dir.y, u.geometry.x, u.geometry.w);
+    vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
+                                      : csk_sky_radiance(dir, sun, u.sun.w);
+
+    // Where this pixel lies among the blocks' samples, in block units.
+    float k = float(u.pattern.x);
+    vec2 at = (vec2(pixel) - vec2(u.pattern.yz)) / k;
+    ivec2 nearest = ivec2(floor(at + 0.5));
+    bool marched = marched_pixel(nearest) == pixel && all(lessThan(nearest, march_size())) &&
+                   all(greaterThanEqual(nearest, ivec2(0)));
+    vec4 current = sample_of(nearest);
+
+    // The box of this frame's samples around the pixel: 3x3 blocks.
+    // Also the distance to reproject with: the nearest cloud among them (its motion is what
+    // an edge pixel shows), else the nearest sample's (the layer, for rays without cloud).
+    vec4 sum = vec4(0.0), sum_sq = vec4(0.0);
+    vec4 lo = vec4(1e30), hi = vec4(-1e30);
+    float cloud_depth = 1e30;
+    // Radiance per unit opacity never exceeds what the sun and ambient supply; clipping colour
+    // and opacity separately could break that, so the result is held to the inputs' ratio.
+    float radiance_per_opacity = 0.0;
+    for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+            vec4 s = sample_of(nearest + ivec2(dx, dy));
+            if (s.a > 0.0) radiance_per_opacity = max(radiance_per_opacity, max(s.r, max(s.g, s.b)) / s.a);
+            if (s.a > 0.05) {
+                ivec2 cell = clamp(nearest + ivec2(dx, dy), ivec2(0), march_size() - 1);
+                cloud_depth = min(cloud_depth, texelFetch(march_depth, cell, 0).r);
+            }
+            vec4 y = vec4(to_ycocg(s.rgb), s.a);
+            sum += y;
+            sum_sq += y * y;
+            lo = min(lo, y);
+            hi = max(hi, y);
+        }
+    }
+    vec4 mean = sum / 9.0;
+    vec4 sigma = sqrt(max(sum_sq / 9.0 - mean * mean, vec4(0.0)));
+
+    // Without history: the bilinear mix of the four samples around the pixel.
+    vec2 base = floor(at);
+    vec2 f = at - base;
+    ivec2 b = ivec2(base);
+    vec4 spatial = mix(mix(sample_of(b), sample_of(b + ivec2(1, 0)), f.x),
+                       mix(sample_of(b + ivec2(0, 1)), sample_of(b + ivec2(1, 1)), f.x), f.y);
+    vec4 result = marched ? current : spatial;
+
+    if (u.temporal.y > 0.5) {
+        // The cloud point this pixel shows, from the nearest sample's distance along its ray.
+        float depth = cloud_depth < 1e29 ? cloud_depth
+                                         : texelFetch(march_depth, clamp(nearest, ivec2(0), march_size() - 1), 0).r;
+        if (!(depth > 0.0)) depth = 20000.0; // no layer on the ray: any distance reprojects the sky alike
+        vec4 prev = u.prev_clip_from_world * vec4(dir * depth, 1.0);
+        vec2 uv = prev.xy / prev.w * 0.5 + 0.5;
+        if (prev.w > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) {
+            vec4 h = history_at(uv);
+            if (!any(isnan(h)) && !any(isinf(h))) {
+                // The clip box tightens with the motion: a still pixel keeps detail finer than
+                // the pattern's blocks (which the samples around it cannot see), a moving one
+                // is held to what this frame's samples allow (no ghosts, no smear).
+                float motion = length(uv * vec2(u.extent.xy) - (vec2(pixel) + 0.5)) / k;
+                float z = mix(8.0, u.temporal.z, clamp(motion, 0.0, 1.0));
+                vec4 box_lo = motion < 0.05 ? vec4(-1e30) : max(lo - (hi - lo) * (1.0 - motion), mean - z * sigma);
+                vec4 box_hi = motion < 0.05 ? vec4(1e30) : min(hi + (hi - lo) * (1.0 - motion), mean + z * sigma);
+                vec4 y = clamp(vec4(to_ycocg(h.rgb), h.a), box_lo, box_hi);
+                vec4 clipped = vec4(from_ycocg(y.xyz), y.w);
+                if (h.a > 0.0) radiance_per_opacity = max(radiance_per_opacity, max(h.r, max(h.g, h.b)) / h.a);
+                result = marched ? mix(clipped, current, u.temporal.x) : clipped;
+            }
+        }
+    }
+    result.a = clamp(result.a, 0.0, 1.0);
+    result.rgb = min(max(result.rgb, vec3(0.0)), vec3(radiance_per_opacity * result.a));
+
+    imageStore(history_out, pixel, result);
+    imageStore(out_color, pixel, vec4(background * (1.0 - result.a) + result.rgb, 1.0));
+    if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, result);
+}
