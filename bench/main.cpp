@@ -32,7 +32,7 @@ const char* const kQualityFields[] = {"integrator",         "short_step_m",     
                                       "long_short_steps",   "empty_samples_to_long", "step_angle_scale",
                                       "cheap_sample_first", "min_transmittance",  "max_steps",
                                       "light_steps",        "light_detail",       "jitter",
-                                      "exact_filtering"};
+                                      "exact_filtering",    "temporal_pattern",   "temporal_new_weight"};
 
 struct Options {
     std::vector<bench::Configuration> configurations;
@@ -349,6 +349,7 @@ int main(int argc, char** argv) {
                                    .count() < options.warmup_ms) {
                         host::FrameRequest warm = timed;
                         warm.frames = std::max<uint32_t>(options.warmup, 1);
+                        warm.reset_history = warmed == 0; // nothing of the previous row's history
                         if (session.render(warm, &timing, &error) != CSK_SUCCESS) {
                             std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
                             return kExitRuntime;
@@ -356,13 +357,22 @@ int main(int argc, char** argv) {
                         warmed += warm.frames;
                     }
                     timed.frames = options.frames;
+                    timed.reset_history = false; // the warm-up's sequence goes on
                     if (session.render(timed, &timing, &error) != CSK_SUCCESS) {
                         std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
                         return kExitRuntime;
                     }
                     // The error: the same view as the reference (the last timed frame's camera
-                    // and time), read back in RGBA32F with the cloud image.
-                    const host::FrameRequest measured = last_frame_view(request, options.frames);
+                    // and time), read back in RGBA32F with the cloud image. With a temporal
+                    // pattern, the last of `frames` frames flown from a reset history (the
+                    // scenario's flight, or a still camera): converged, or in motion.
+                    const bool temporal = settings.temporal_pattern != CSK_TEMPORAL_PATTERN_OFF;
+                    host::FrameRequest measured = last_frame_view(request, options.frames);
+                    if (temporal) {
+                        measured = request;
+                        measured.frames = options.frames;
+                        measured.reset_history = true;
+                    }
                     host::FrameResult result;
                     if (session.render(measured, &result, &error) != CSK_SUCCESS) {
                         std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
@@ -389,6 +399,8 @@ int main(int argc, char** argv) {
                         {"coverage_scale", coverage_scale},
                         {"coverage", settings.coverage},
                         {"frames_timed", timing.frame_gpu_ms.size()},
+                        {"temporal_pattern", int(settings.temporal_pattern)},
+                        {"error_after_frames", temporal ? options.frames : 1u},
                         {"gpu_ms_median", bench::median(timing.frame_gpu_ms)},
                         {"gpu_ms_p95", bench::percentile(timing.frame_gpu_ms, 95.0)},
                         {"target", options.target_name + ", no cloud image"},

@@ -34,6 +34,8 @@ layout(set = 0, binding = CSK_BINDING_HISTORY_IN) uniform sampler2D history_in;
 layout(set = 0, binding = CSK_BINDING_OUT_COLOR, CSK_COLOR_FORMAT) uniform writeonly image2D out_color;
 layout(set = 0, binding = CSK_BINDING_OUT_CLOUD, CSK_CLOUD_FORMAT) uniform writeonly image2D out_cloud;
 layout(set = 0, binding = CSK_BINDING_HISTORY_OUT, rgba16f) uniform writeonly image2D history_out;
+layout(set = 0, binding = CSK_BINDING_SAMPLES_IN) uniform sampler2D samples_in;
+layout(set = 0, binding = CSK_BINDING_SAMPLES_OUT, rgba8) uniform writeonly image2D samples_out;
 
 bool has_flag(uint flag) {
     return (CSK_SPEC_FLAGS & flag) != 0u;
@@ -114,13 +116,9 @@ void main() {
     vec4 sum = vec4(0.0), sum_sq = vec4(0.0);
     vec4 lo = vec4(1e30), hi = vec4(-1e30);
     float cloud_depth = 1e30;
-    // Radiance per unit opacity never exceeds what the sun and ambient supply; clipping colour
-    // and opacity separately could break that, so the result is held to the inputs' ratio.
-    float radiance_per_opacity = 0.0;
     for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
             vec4 s = sample_of(nearest + ivec2(dx, dy));
-            if (s.a > 0.0) radiance_per_opacity = max(radiance_per_opacity, max(s.r, max(s.g, s.b)) / s.a);
             if (s.a > 0.05) {
                 ivec2 cell = clamp(nearest + ivec2(dx, dy), ivec2(0), march_size() - 1);
                 cloud_depth = min(cloud_depth, texelFetch(march_depth, cell, 0).r);
@@ -142,6 +140,10 @@ void main() {
     vec4 spatial = mix(mix(sample_of(b), sample_of(b + ivec2(1, 0)), f.x),
                        mix(sample_of(b + ivec2(0, 1)), sample_of(b + ivec2(1, 1)), f.x), f.y);
     vec4 result = marched ? current : spatial;
+    // How many of the pixel's own samples its value averages (0: only the estimate from the
+    // samples around it). A value that never met a sample of its own is not kept: it is
+    // estimated again from this frame's samples, which are always fresh.
+    float samples = marched ? 1.0 : 0.0;
 
     if (u.temporal.y > 0.5) {
         // The cloud point this pixel shows, from the nearest sample's distance along its ray.
@@ -153,24 +155,45 @@ void main() {
         if (prev.w > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) {
             vec4 h = history_at(uv);
             if (!any(isnan(h)) && !any(isinf(h))) {
-                // The clip box tightens with the motion: a still pixel keeps detail finer than
-                // the pattern's blocks (which the samples around it cannot see), a moving one
-                // is held to what this frame's samples allow (no ghosts, no smear).
-                float motion = length(uv * vec2(u.extent.xy) - (vec2(pixel) + 0.5)) / k;
+                // The clip box tightens with the parallax, the part of the motion that depends
+                // on the distance and so on an estimate (rotation reprojects exactly): a pixel
+                // without parallax keeps detail finer than the pattern's blocks, which the
+                // samples around it cannot see; one with parallax is held to what this
+                // frame's samples allow (no ghosts).
+                vec4 far = u.prev_clip_from_world * vec4(dir, 0.0);
+                vec2 uv_far = far.xy / far.w * 0.5 + 0.5;
+                float motion = far.w > 0.0 ? length((uv - uv_far) * vec2(u.extent.xy)) / k : 1.0;
                 float z = mix(8.0, u.temporal.z, clamp(motion, 0.0, 1.0));
                 vec4 box_lo = motion < 0.05 ? vec4(-1e30) : max(lo - (hi - lo) * (1.0 - motion), mean - z * sigma);
                 vec4 box_hi = motion < 0.05 ? vec4(1e30) : min(hi + (hi - lo) * (1.0 - motion), mean + z * sigma);
                 vec4 y = clamp(vec4(to_ycocg(h.rgb), h.a), box_lo, box_hi);
                 vec4 clipped = vec4(from_ycocg(y.xyz), y.w);
-                if (h.a > 0.0) radiance_per_opacity = max(radiance_per_opacity, max(h.r, max(h.g, h.b)) / h.a);
-                result = marched ? mix(clipped, current, u.temporal.x) : clipped;
+                // Every resampling of a moving history blurs it a little, and a pixel gets a
+                // new sample only once per block cycle: the faster the image moves, the more
+                // of the new sample it takes, down to the still camera's averaging weight.
+                float moved = length(uv * vec2(u.extent.xy) - (vec2(pixel) + 0.5));
+                ivec2 texel = clamp(ivec2(uv * vec2(u.extent.xy)), ivec2(0), ivec2(u.extent.xy) - 1);
+                float had = floor(texelFetch(samples_in, texel, 0).r * 255.0 + 0.5);
+                if (marched) {
+                    samples = min(had + 1.0, 255.0);
+                    float weight = max(max(1.0 / samples, u.temporal.x), clamp(2.0 * moved, 0.0, 1.0));
+                    result = mix(clipped, current, weight);
+                } else if (had > 0.0) {
+                    samples = had;
+                    result = clipped;
+                }
             }
         }
     }
+    // Clipping colour and opacity separately, and the filter's negative lobes, could leave
+    // more radiance than the opacity can carry: hold it to what the sun and ambient supply
+    // along this ray (the phase function at this angle; ambient (1 - e^-rho), rho <= 1).
     result.a = clamp(result.a, 0.0, 1.0);
-    result.rgb = min(max(result.rgb, vec3(0.0)), vec3(radiance_per_opacity * result.a));
+    float supply = u.sun.w * csk_phase_hg(dot(dir, sun), u.medium.w) + u.medium.z * (1.0 - exp(-1.0));
+    result.rgb = min(max(result.rgb, vec3(0.0)), vec3(supply * result.a));
 
     imageStore(history_out, pixel, result);
+    imageStore(samples_out, pixel, vec4(samples / 255.0, 0.0, 0.0, 0.0));
     imageStore(out_color, pixel, vec4(background * (1.0 - result.a) + result.rgb, 1.0));
     if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, result);
 }

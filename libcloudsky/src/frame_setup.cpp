@@ -211,10 +211,32 @@ void setup_temporal(const csk_frame& frame, const csk_settings& s, uint32_t bloc
     static const uint8_t kBayer4[16] = {0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5};
     const glm::dvec3 camera(frame.camera_position[0], frame.camera_position[1], frame.camera_position[2]);
     const bool cut = (frame.flags & CSK_FRAME_RESET_HISTORY) != 0;
-    bool valid = usable && !cut && h->has_previous && h->prev_block == block && h->prev_seed == s.seed &&
+    bool valid = usable && !cut && h->has_previous && h->prev_seed == s.seed &&
                  glm::length(camera - h->prev_camera) <= kHistoryMaxMove &&
                  std::fabs(frame.time_s - h->prev_time) <= kHistoryMaxTimeJump;
     if (!valid) h->frames_since_reset = 0;
+
+    // A fast turn moves the image by pixels a frame, and a pixel marched once per 16 frames
+    // then shows little but its neighbours' estimate: while the turn alone moves the image by
+    // more than a pixel a frame, march one pixel in 2x2 instead.
+    if (valid && block > 2) {
+        const glm::dmat4 world_from_clip = glm::inverse(setup->clip_from_world);
+        double moved = 0.0;
+        const double points[5][2] = {{0.0, 0.0}, {-0.9, -0.9}, {0.9, -0.9}, {-0.9, 0.9}, {0.9, 0.9}};
+        for (const auto& ndc : points) {
+            const glm::dvec4 on_ray = world_from_clip * glm::dvec4(ndc[0], ndc[1], 0.5, 1.0);
+            const glm::dvec3 dir = glm::dvec3(on_ray) / on_ray.w;
+            const glm::dvec4 prev = h->prev_clip_from_world * glm::dvec4(dir, 0.0);
+            if (!(prev.w > 0.0)) {
+                moved = 1e9;
+                break;
+            }
+            const double dx = (prev.x / prev.w - ndc[0]) * 0.5 * setup->uniforms.extent.x;
+            const double dy = (prev.y / prev.w - ndc[1]) * 0.5 * setup->uniforms.extent.y;
+            moved = std::max(moved, std::sqrt(dx * dx + dy * dy));
+        }
+        if (moved > 1.0) block = 2;
+    }
 
     const uint32_t cells = block * block;
     const uint32_t phase = uint32_t(h->frames_since_reset % cells);
@@ -235,10 +257,9 @@ void setup_temporal(const csk_frame& frame, const csk_settings& s, uint32_t bloc
     translate[3] = glm::dvec4(shift, 1.0);
     u.prev_clip_from_world = glm::mat4(h->prev_clip_from_world * translate);
 
-    // Each pixel is marched once per `cells` frames; its k-th sample gets weight 1/k, down to
-    // the configured floor, so a still camera averages its samples.
-    const double samples = 1.0 + double(h->frames_since_reset / cells);
-    const double weight = std::max(1.0 / samples, double(s.temporal_new_weight));
+    // Each pixel's n-th own sample gets weight 1/n (counted per pixel on the GPU), down to
+    // this floor, so a still camera averages its samples.
+    const double weight = s.temporal_new_weight;
     const double jitter = std::fmod(0.5 + 0.6180339887498949 * double(h->frames_since_reset % 1000003), 1.0);
     u.temporal = glm::vec4(float(weight), valid ? 1.0f : 0.0f, 1.25f, float(jitter));
 
@@ -246,7 +267,6 @@ void setup_temporal(const csk_frame& frame, const csk_settings& s, uint32_t bloc
     h->prev_clip_from_world = setup->clip_from_world;
     h->prev_camera = camera;
     h->prev_time = frame.time_s;
-    h->prev_block = block;
     h->prev_seed = s.seed;
     h->frames_since_reset += 1;
 }

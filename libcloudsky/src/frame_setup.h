@@ -42,7 +42,7 @@ struct TemporalHistory {
     glm::dmat4 prev_clip_from_world{1.0}; // camera-relative at the last camera
     glm::dvec3 prev_camera{0.0};
     double prev_time = 0.0;
-    uint32_t prev_block = 0, prev_seed = 0;
+    uint32_t prev_seed = 0;
     uint64_t frames_since_reset = 0;
 };
 
@@ -52,7 +52,8 @@ constexpr double kHistoryMaxMove = 1000.0; // m
 constexpr double kHistoryMaxTimeJump = 2.0; // s
 
 // Fills the temporal fields of `setup` (already made by setup_frame for this frame) for a
-// pattern of `block` x `block` pixels: which pixel of each block is marched, the march
+// pattern of `block` x `block` pixels (2 instead of 4 while the camera turns by more than a
+// pixel a frame; the history does not depend on it): which pixel of each block is marched, the march
 // image size, the reprojection from this camera into the last frame's clip space (moved
 // back by the wind), the new-sample weight and whether the history is valid. `usable` is
 // false when the view's history images cannot be trusted (just created, layouts unproven).

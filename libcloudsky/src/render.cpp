@@ -132,7 +132,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
 
     if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
 
-    VkImageMemoryBarrier in[6] = {barrier_into_compute_write(*frame.color)};
+    VkImageMemoryBarrier in[8] = {barrier_into_compute_write(*frame.color)};
     VkImageMemoryBarrier out[2] = {barrier_out_of_compute_write(*frame.color)};
     VkPipelineStageFlags before = frame.color->stage_before, after = frame.color->stage_after;
     uint32_t in_count = 1, out_count = 1;
@@ -148,12 +148,13 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         // The view's images are rewritten whole each frame (the previous frame's reads of
         // them came first); the history being read only needs its layout until proven.
         const uint32_t write = 1 - t.history_read;
-        for (const vk::Image* image : {&t.march_color, &t.march_depth, &t.history[write]})
+        for (const vk::Image* image : {&t.march_color, &t.march_depth, &t.history[write], &t.samples[write]})
             in[in_count++] = image_barrier(image->image, 0, VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                                            VK_IMAGE_LAYOUT_GENERAL);
         if (plan.history_layouts)
-            in[in_count++] = image_barrier(t.history[t.history_read].image, 0, VK_ACCESS_SHADER_READ_BIT,
-                                           VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
+            for (const vk::Image* image : {&t.history[t.history_read], &t.samples[t.history_read]})
+                in[in_count++] = image_barrier(image->image, 0, VK_ACCESS_SHADER_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                                               VK_IMAGE_LAYOUT_GENERAL);
         before |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     }
     fn.vkCmdPipelineBarrier(cmd, before ? before : VkPipelineStageFlags(VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT),

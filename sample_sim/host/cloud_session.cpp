@@ -65,17 +65,22 @@ bool CloudSession::ensure_targets(uint32_t width, uint32_t height, VkFormat colo
         return true;
     vkDeviceWaitIdle(vulkan_.device());
     release_targets();
-    csk_view_destroy(view_);
-    view_ = nullptr;
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
     if (!vulkan_.create_image(width, height, color_format, usage, &color_, error)) return false;
     if (!vulkan_.create_image(width, height, VK_FORMAT_R32G32B32A32_SFLOAT, usage, &cloud_, error)) return false;
-    csk_view_create_info info{};
-    info.width = width;
-    info.height = height;
-    csk_result r = csk_view_create(context_, &info, &view_);
+    // The view (and its temporal history) outlives a change of target format; a new size is
+    // a resize.
+    csk_result r = CSK_SUCCESS;
+    if (!view_) {
+        csk_view_create_info info{};
+        info.width = width;
+        info.height = height;
+        r = csk_view_create(context_, &info, &view_);
+    } else {
+        r = csk_view_resize(view_, width, height);
+    }
     if (r != CSK_SUCCESS) {
-        *error = std::string("csk_view_create: ") + csk_result_to_string(r);
+        *error = std::string("csk_view_create/resize: ") + csk_result_to_string(r);
         return false;
     }
     return true;
@@ -127,6 +132,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         csk_frame frame = describe_frame(request, k, &last_camera);
         frame.view = view_;
         frame.frame_index = next_frame_index_;
+        if (k == 0 && request.reset_history) frame.flags |= CSK_FRAME_RESET_HISTORY;
 
         // Between frames the images stay in GENERAL; the last frame leaves them ready to copy.
         VkImageLayout layout_before = VK_IMAGE_LAYOUT_UNDEFINED;

@@ -27,6 +27,9 @@ struct FrameRequest {
     VkFormat color_format = VK_FORMAT_R32G32B32A32_SFLOAT;
     bool read_back = true;    // read the last frame's images into the result
     bool cloud_output = true; // also write the cloud image (needed for read_back's cloud and opacity)
+    // CSK_FRAME_RESET_HISTORY on the first frame: each request is its own sequence unless
+    // the caller continues the last one.
+    bool reset_history = true;
 };
 
 struct PassStats {

@@ -34,6 +34,8 @@ CSK_CONST CSK_BINDING_MARCH_COLOR = 1;  // sampler2D: this frame's samples, prem
 CSK_CONST CSK_BINDING_MARCH_DEPTH = 2;  // sampler2D: their representative distance (m) in R
 CSK_CONST CSK_BINDING_HISTORY_IN = 3;   // sampler2D: last frame's result, linear filtering
 CSK_CONST CSK_BINDING_HISTORY_OUT = 6;  // storage image rgba16f: this frame's result
+CSK_CONST CSK_BINDING_SAMPLES_IN = 7;   // sampler2D rgba8: R = own samples in each history pixel / 255
+CSK_CONST CSK_BINDING_SAMPLES_OUT = 8;  // storage image rgba8: the same, this frame
 
 // Bits of the cloud pass's specialization constant 0 (CSK_SPEC_FLAGS).
 CSK_CONST CSK_FLAG_CLOUDS = 1u;            // 0: sky only (nothing to march)
@@ -98,7 +100,7 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // Temporal: maps a point relative to the current camera (moved back by the wind since
     // the last frame) to the last frame's clip space.
     mat4 prev_clip_from_world;
-    // x: weight of a new sample; y: 1 when the history is valid; z: clip box width in
+    // x: least weight of a new sample; y: 1 when the history is valid; z: clip box width in
     // standard deviations; w: this frame's march jitter base, 0..1.
     vec4 temporal;
     // x: pattern block size k (1, 2, 4); yz: this frame's marched pixel within each block.

@@ -159,3 +159,45 @@ TEST(FrameSetup, WrapPeriod) {
 }
 
 } // namespace
+
+// The reprojection a temporal frame hands the GPU: a point seen now, mapped into the last
+// frame's clip space, lands where the last camera saw it (rotation, translation and wind).
+TEST(FrameSetup, TemporalReprojectionFindsThePointInTheLastFrame) {
+    csk_settings s = effective_defaults();
+    s.wind_speed_mps = 25.0f;
+    s.wind_direction_deg = 30.0f;
+    const csk_frame last = make_frame(100.0, 900.0, -50.0);
+    csk_frame now = make_frame(100.0 + 40.0, 900.0 + 3.0, -50.0 - 20.0);
+    host::CameraPose pose{36.0, 7.0, 60.0}; // the camera turned, too
+    const auto v = host::view_matrix(pose);
+    std::memcpy(now.view_matrix, v.data(), sizeof now.view_matrix);
+    now.time_s = last.time_s + 0.5;
+
+    csk::TemporalHistory history;
+    csk::FrameSetup a, b;
+    ASSERT_EQ(csk::setup_frame(last, s, 64, 36, &a, nullptr), CSK_SUCCESS);
+    csk::setup_temporal(last, s, 4, true, &history, &a);
+    ASSERT_EQ(csk::setup_frame(now, s, 64, 36, &b, nullptr), CSK_SUCCESS);
+    csk::setup_temporal(now, s, 4, true, &history, &b);
+    ASSERT_EQ(b.uniforms.temporal.y, 1.0f) << "the history is valid";
+
+    // A cloud point 3 km along the ray of screen point (0.3, -0.2) now.
+    const glm::dvec4 on_ray = glm::dmat4(b.uniforms.world_from_clip) * glm::dvec4(0.3, -0.2, 0.5, 1.0);
+    const glm::dvec3 dir = glm::normalize(glm::dvec3(on_ray) / on_ray.w);
+    const glm::dvec3 p_now = dir * 3000.0; // relative to the camera now
+    // The same cloud point half a second ago: the wind carried it since.
+    const double a_wind = 30.0 * 3.14159265358979323846 / 180.0;
+    const glm::dvec3 wind(std::sin(a_wind) * 25.0, 0.0, -std::cos(a_wind) * 25.0);
+    const glm::dvec3 camera_now(now.camera_position[0], now.camera_position[1], now.camera_position[2]);
+    const glm::dvec3 camera_last(last.camera_position[0], last.camera_position[1], last.camera_position[2]);
+    const glm::dvec3 p_last = camera_now + p_now - wind * 0.5 - camera_last; // relative to the last camera
+    const glm::dvec4 expected = a.clip_from_world * glm::dvec4(p_last, 1.0);
+    const glm::dvec4 got = glm::dmat4(b.uniforms.prev_clip_from_world) * glm::dvec4(p_now, 1.0);
+    EXPECT_NEAR(got.x / got.w, expected.x / expected.w, 1e-5);
+    EXPECT_NEAR(got.y / got.w, expected.y / expected.w, 1e-5);
+    // And that is where the last frame's own ray through that point came from.
+    const glm::dvec4 back = glm::dmat4(a.uniforms.world_from_clip) *
+                            glm::dvec4(expected.x / expected.w, expected.y / expected.w, 0.5, 1.0);
+    const glm::dvec3 last_dir = glm::normalize(glm::dvec3(back) / back.w);
+    EXPECT_GT(glm::dot(last_dir, glm::normalize(p_last)), 1.0 - 1e-9);
+}

@@ -2,6 +2,8 @@
 
 #include "../vk/vk_pipeline.h"
 
+#include <array>
+
 #include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba16f_ubo.h"
 #include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba16f_ssbo.h"
 #include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba32f_ubo.h"
@@ -37,7 +39,12 @@ const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] 
 #undef CSK_TEMPORAL_VARIANTS
 #undef CSK_TEMPORAL_VARIANT
 
-constexpr uint32_t kBindingCount = 7;
+constexpr uint32_t kBindingCount = 9;
+
+std::array<vk::Image*, 6> all_images(TemporalViewState& view) {
+    return {&view.march_color, &view.march_depth, &view.history[0], &view.history[1], &view.samples[0],
+            &view.samples[1]};
+}
 
 } // namespace
 
@@ -66,6 +73,8 @@ csk_result TemporalPass::create(const PassEnvironment& env) {
         {CSK_BINDING_OUT_COLOR, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_OUT_CLOUD, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_HISTORY_OUT, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+        {CSK_BINDING_SAMPLES_IN, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_SAMPLES_OUT, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
     };
     VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     set_info.bindingCount = kBindingCount;
@@ -114,8 +123,8 @@ csk_result TemporalPass::create_view(const PassEnvironment& env, TemporalViewSta
     const uint32_t n = env.frames_in_flight;
     VkDescriptorPoolSize sizes[] = {
         {frame_params_type(env), n},
-        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * n},
-        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 3 * n},
+        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4 * n},
+        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 4 * n},
     };
     VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool_info.maxSets = n;
@@ -135,8 +144,7 @@ csk_result TemporalPass::create_view(const PassEnvironment& env, TemporalViewSta
 
 void TemporalPass::destroy_view(const PassEnvironment& env, TemporalViewState& view) const {
     const vk::Device& d = env.device;
-    for (vk::Image* image : {&view.march_color, &view.march_depth, &view.history[0], &view.history[1]})
-        vk::destroy_image(d, *image);
+    for (vk::Image* image : all_images(view)) vk::destroy_image(d, *image);
     if (view.pool) d.fn.vkDestroyDescriptorPool(d.device, view.pool, d.allocator);
     view = TemporalViewState{};
 }
@@ -145,8 +153,7 @@ csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewS
                                        uint32_t height) const {
     if (view.width == width && view.height == height) return CSK_SUCCESS;
     const vk::Device& d = env.device;
-    for (vk::Image* image : {&view.march_color, &view.march_depth, &view.history[0], &view.history[1]})
-        vk::destroy_image(d, *image);
+    for (vk::Image* image : all_images(view)) vk::destroy_image(d, *image);
     view.width = view.height = 0;
     view.layout_first_serial = 0;
     view.layout_proven = false;
@@ -158,9 +165,12 @@ csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewS
         r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, march, usage, "view march distances", &view.march_depth);
     if (r == CSK_SUCCESS) r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, full, usage, "view history", &view.history[0]);
     if (r == CSK_SUCCESS) r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, full, usage, "view history", &view.history[1]);
+    for (vk::Image& counts : view.samples)
+        if (r == CSK_SUCCESS)
+            r = vk::create_image(d, VK_IMAGE_TYPE_2D, VK_FORMAT_R8G8B8A8_UNORM, full, usage, "view history sample counts",
+                                 &counts);
     if (r != CSK_SUCCESS) {
-        for (vk::Image* image : {&view.march_color, &view.march_depth, &view.history[0], &view.history[1]})
-            vk::destroy_image(d, *image);
+        for (vk::Image* image : all_images(view)) vk::destroy_image(d, *image);
         return r;
     }
     view.width = width;
@@ -190,16 +200,20 @@ void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::R
     VkDescriptorBufferInfo params{frame_params.buffer, 0, frame_params_size};
     // A host that wants no cloud image gets the history written twice: harmless, and no
     // stand-in image is needed (the shader's store is compiled out without CLOUD_OUTPUT).
-    const VkDescriptorImageInfo image_infos[6] = {
+    const VkDescriptorImageInfo image_infos[kBindingCount - 1] = {
         {sampler_, view.march_color.view, VK_IMAGE_LAYOUT_GENERAL},
         {sampler_, view.march_depth.view, VK_IMAGE_LAYOUT_GENERAL},
         {sampler_, view.history[read].view, VK_IMAGE_LAYOUT_GENERAL},
+        {sampler_, view.samples[read].view, VK_IMAGE_LAYOUT_GENERAL},
         {VK_NULL_HANDLE, images.color, VK_IMAGE_LAYOUT_GENERAL},
         {VK_NULL_HANDLE, images.cloud ? images.cloud : view.history[write].view, VK_IMAGE_LAYOUT_GENERAL},
         {VK_NULL_HANDLE, view.history[write].view, VK_IMAGE_LAYOUT_GENERAL},
+        {VK_NULL_HANDLE, view.samples[write].view, VK_IMAGE_LAYOUT_GENERAL},
     };
-    const uint32_t binding_of[6] = {CSK_BINDING_MARCH_COLOR, CSK_BINDING_MARCH_DEPTH, CSK_BINDING_HISTORY_IN,
-                                    CSK_BINDING_OUT_COLOR,   CSK_BINDING_OUT_CLOUD,   CSK_BINDING_HISTORY_OUT};
+    const uint32_t binding_of[kBindingCount - 1] = {CSK_BINDING_MARCH_COLOR, CSK_BINDING_MARCH_DEPTH,
+                                                    CSK_BINDING_HISTORY_IN,  CSK_BINDING_SAMPLES_IN,
+                                                    CSK_BINDING_OUT_COLOR,   CSK_BINDING_OUT_CLOUD,
+                                                    CSK_BINDING_HISTORY_OUT, CSK_BINDING_SAMPLES_OUT};
     VkWriteDescriptorSet writes[kBindingCount];
     for (uint32_t i = 0; i < kBindingCount; ++i) {
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -212,7 +226,7 @@ void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::R
         } else {
             writes[i].dstBinding = binding_of[i - 1];
             writes[i].descriptorType =
-                i <= 3 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+                i <= 4 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
             writes[i].pImageInfo = &image_infos[i - 1];
         }
     }

@@ -4,7 +4,7 @@
 // the last camera, moved by the wind, clipped to this frame's samples), writes the new
 // history, and composites the cloud layer over the analytic sky into the host's images.
 //
-// Per view: two full-size history images (ping-pong), two march images (a quarter of the
+// Per view: two full-size history images and two sample-count images (ping-pong), two march images (a quarter of the
 // pixels each: the 2x2 pattern's size, which the 4x4 pattern uses a corner of), descriptor
 // sets per frame slot, and the last frame's camera. Images are created on a view's first
 // temporal frame and again after csk_view_resize.
@@ -18,6 +18,7 @@ namespace csk {
 struct TemporalViewState {
     vk::Image march_color, march_depth; // this frame's samples: premultiplied + opacity; distance in R
     vk::Image history[2];               // RGBA16F, premultiplied cloud radiance + opacity
+    vk::Image samples[2];               // RGBA8, R: the pixel's own samples in its history value
     uint32_t width = 0, height = 0;     // of the history images; 0: not created yet
     VkDescriptorPool pool = VK_NULL_HANDLE;
     VkDescriptorSet sets[kMaxFramesInFlight] = {};
@@ -30,7 +31,8 @@ struct TemporalViewState {
     bool layout_proven = false;
 
     VkDeviceSize gpu_bytes() const {
-        return march_color.bytes() + march_depth.bytes() + history[0].bytes() + history[1].bytes();
+        return march_color.bytes() + march_depth.bytes() + history[0].bytes() + history[1].bytes() +
+               samples[0].bytes() + samples[1].bytes();
     }
 };
 
