@@ -412,7 +412,8 @@ typedef struct csk_view_create_info {
 CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_info* info,
                                    csk_view** out_view);
 /* Changes the view's output size (a window resize). Later frames must pass images of the
- * new size; per-view history restarts; frame indices go on increasing. The host must have
+ * new size; the temporal history restarts (its images are made anew by the next frame);
+ * frame indices go on increasing. The host must have
  * waited for every frame of this view it submitted (their fences); other views may go on
  * recording and rendering meanwhile. CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: view is
  * NULL; CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384 (nothing changes). */
@@ -458,8 +459,8 @@ typedef struct csk_frame {
 /* The camera cut to an unrelated view (a new scene, a replay jump, a teleport): the
  * temporal history is dropped and this frame is built from its own samples only. The view
  * also drops it by itself when the camera moves more than 1 km or time jumps more than 2 s
- * between two frames, after csk_view_resize, a change of temporal pattern or seed, and
- * while a dropped command buffer could have left it unwritten. After dropping a recorded
+ * between two frames, after csk_view_resize or a change of seed, and while a dropped
+ * command buffer could have left it unwritten. After dropping a recorded
  * frame, set this flag on the next one (otherwise one frame reprojects a history one frame
  * older than it assumes, clamped to the new samples). */
 #define CSK_FRAME_RESET_HISTORY 0x1u

@@ -214,7 +214,16 @@ CSK_API csk_result csk_get_prepare_timings(const csk_context* context, csk_timin
  * CSK_ERROR_SIZE_MISMATCH: an image's size differs from the view's;
  * CSK_ERROR_INVALID_STATE: frame_index does not increase;
  * CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_ERROR_VULKAN: creating the frame's pipeline variant
- *   (on first use of a format or settings combination) failed.
+ *   (on first use of a format or settings combination) failed;
+ * CSK_ERROR_OUT_OF_DEVICE_MEMORY: the view's temporal images (created by its first frame
+ *   with a temporal pattern, and again after csk_view_resize) could not be allocated.
+ *
+ * With a temporal pattern (csk_settings.temporal_pattern) the view keeps a history of its
+ * last result: about 24 bytes per output pixel (two RGBA16F and two RGBA8 images at the
+ * view's size, two RGBA16F images at a quarter of it), counted in csk_get_memory_usage.
+ * Each frame marches a quarter or a sixteenth of the pixels and rebuilds the others from
+ * the history, so consecutive frames of a view must be consecutive in time; a camera cut
+ * takes CSK_FRAME_RESET_HISTORY (cloudsky.h).
  */
 CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer command_buffer,
                                      const csk_frame* frame);
