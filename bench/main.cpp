@@ -380,6 +380,42 @@ int main(int argc, char** argv) {
                     }
                     const bench::ImageError e =
                         bench::compare_images(result.color, result.cloud, reference.color, reference.cloud);
+                    // Temporal figures. Flicker: two more frames of a still camera at the last
+                    // pose, continuing the history: the relative RMS change of the cloud between
+                    // them. Ghosting (flights): the cloud error over the pixels whose reference
+                    // opacity changed by more than 0.1 between the first and the last pose.
+                    double flicker = 0.0, ghost_error = 0.0;
+                    size_t ghost_pixels = 0;
+                    if (temporal) {
+                        host::FrameRequest still = last_frame_view(request, options.frames);
+                        still.reset_history = false;
+                        host::FrameResult a, b;
+                        if (session.render(still, &a, &error) != CSK_SUCCESS ||
+                            (still.time_s += 1.0 / request.fps, session.render(still, &b, &error)) != CSK_SUCCESS) {
+                            std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+                            return kExitRuntime;
+                        }
+                        std::vector<bool> everywhere(a.cloud.size() / 4, true);
+                        flicker = bench::masked_cloud_rel_rmse(b.cloud, a.cloud, everywhere);
+                        if (request.velocity != std::array<double, 3>{0.0, 0.0, 0.0}) {
+                            host::FrameRequest first = request;
+                            first.frames = 1;
+                            first.velocity = {0.0, 0.0, 0.0};
+                            host::FrameResult ref_first;
+                            if (csk_set_settings(session.context(), &ref_settings) != CSK_SUCCESS ||
+                                session.render(first, &ref_first, &error) != CSK_SUCCESS ||
+                                csk_set_settings(session.context(), &settings) != CSK_SUCCESS) {
+                                std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+                                return kExitRuntime;
+                            }
+                            std::vector<bool> changed(ref_first.cloud.size() / 4);
+                            for (size_t i = 0; i < changed.size(); ++i) {
+                                changed[i] = std::fabs(ref_first.cloud[i * 4 + 3] - reference.cloud[i * 4 + 3]) > 0.1f;
+                                ghost_pixels += changed[i] ? 1 : 0;
+                            }
+                            ghost_error = bench::masked_cloud_rel_rmse(result.cloud, reference.cloud, changed);
+                        }
+                    }
                     csk_memory_usage memory{};
                     csk_get_memory_usage(session.context(), &memory);
 
@@ -409,7 +445,10 @@ int main(int argc, char** argv) {
                          {{"rel_rmse", e.rel_rmse},
                           {"cloud_rel_rmse", e.cloud_rel_rmse},
                           {"opacity_max", e.opacity_max},
-                          {"opacity_mean", e.opacity_mean}}},
+                          {"opacity_mean", e.opacity_mean},
+                          {"flicker", flicker},
+                          {"ghost_cloud_rel_rmse", ghost_error},
+                          {"ghost_pixels", ghost_pixels}}},
                         {"memory_gpu_bytes", memory.gpu_bytes},
                     };
                     nlohmann::json overrides = nlohmann::json::object();

@@ -29,6 +29,20 @@ ImageError compare_images(const std::vector<float>& color, const std::vector<flo
     return e;
 }
 
+double masked_cloud_rel_rmse(const std::vector<float>& cloud, const std::vector<float>& ref_cloud,
+                             const std::vector<bool>& mask) {
+    double num = 0.0, den = 0.0;
+    for (size_t i = 0; i < mask.size(); ++i) {
+        if (!mask[i]) continue;
+        for (size_t c = 0; c < 3; ++c) {
+            const double d = double(cloud[i * 4 + c]) - ref_cloud[i * 4 + c];
+            num += d * d;
+            den += double(ref_cloud[i * 4 + c]) * ref_cloud[i * 4 + c];
+        }
+    }
+    return den > 0.0 ? std::sqrt(num / den) : 0.0;
+}
+
 double median(std::vector<double> v) {
     if (v.empty()) return 0.0;
     std::sort(v.begin(), v.end());

@@ -17,6 +17,11 @@ struct ImageError {
 ImageError compare_images(const std::vector<float>& color, const std::vector<float>& cloud,
                           const std::vector<float>& ref_color, const std::vector<float>& ref_cloud);
 
+// Relative RMSE of the cloud radiance over the pixels where `mask` (one per pixel) is set;
+// 0 when none is.
+double masked_cloud_rel_rmse(const std::vector<float>& cloud, const std::vector<float>& ref_cloud,
+                             const std::vector<bool>& mask);
+
 double median(std::vector<double> values);
 // Nearest-rank percentile, p in (0, 100].
 double percentile(std::vector<double> values, double p);

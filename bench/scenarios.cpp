@@ -87,6 +87,23 @@ const std::vector<Scenario>& all_scenarios() {
         down.sun_azimuth_deg = 35.0;
         down.sun_elevation_deg = 50.0;
         s.push_back(down);
+
+        // The paper's own view (Loboda et al. 2025, its figures): camera 1 m up looking along
+        // +X, fov 60, sun azimuth 57 and elevation 45 degrees, a flat slab 11-16 km; coverage
+        // x1.4 gives the 17.4% of cloudy pixels its shader shows at 20 degrees up.
+        for (double pitch : {0.0, 20.0}) {
+            Scenario paper;
+            paper.name = pitch == 0.0 ? "paper_view_level" : "paper_view_20";
+            paper.description = pitch == 0.0 ? "the paper's view, level: flat slab 11-16 km, coverage x1.4"
+                                             : "the paper's view, 20 degrees up: flat slab 11-16 km, coverage x1.4";
+            paper.camera = {0.0, 1.0, 0.0};
+            paper.pose = {90.0, pitch, 60.0};
+            paper.sun_azimuth_deg = 57.0;
+            paper.sun_elevation_deg = 45.0;
+            paper.look = {{"coverage", 1.4}, {"layer_bottom_m", 11000.0}, {"layer_top_m", 16000.0},
+                          {"planet_radius_m", 1e12}};
+            s.push_back(paper);
+        }
         return s;
     }();
     return scenarios;
