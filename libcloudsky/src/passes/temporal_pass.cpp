@@ -146,7 +146,9 @@ void TemporalPass::destroy_view(const PassEnvironment& env, TemporalViewState& v
     const vk::Device& d = env.device;
     for (vk::Image* image : all_images(view)) vk::destroy_image(d, *image);
     if (view.pool) d.fn.vkDestroyDescriptorPool(d.device, view.pool, d.allocator);
-    view = TemporalViewState{};
+    view.pool = VK_NULL_HANDLE;
+    view.width = view.height = 0;
+    view.allocated_bytes = 0;
 }
 
 csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewState& view, uint32_t width,
@@ -154,6 +156,7 @@ csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewS
     if (view.width == width && view.height == height) return CSK_SUCCESS;
     const vk::Device& d = env.device;
     for (vk::Image* image : all_images(view)) vk::destroy_image(d, *image);
+    view.allocated_bytes = 0;
     view.width = view.height = 0;
     view.layout_first_serial = 0;
     view.layout_proven = false;
@@ -175,6 +178,9 @@ csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewS
     }
     view.width = width;
     view.height = height;
+    uint64_t bytes = 0;
+    for (vk::Image* image : all_images(view)) bytes += image->bytes();
+    view.allocated_bytes = bytes;
     return CSK_SUCCESS;
 }
 

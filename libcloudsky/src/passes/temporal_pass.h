@@ -13,6 +13,8 @@
 #include "cloud_pass.h"
 #include "pass.h"
 
+#include <atomic>
+
 namespace csk {
 
 struct TemporalViewState {
@@ -30,10 +32,10 @@ struct TemporalViewState {
     uint32_t layout_first_serial = 0;
     bool layout_proven = false;
 
-    VkDeviceSize gpu_bytes() const {
-        return march_color.bytes() + march_depth.bytes() + history[0].bytes() + history[1].bytes() +
-               samples[0].bytes() + samples[1].bytes();
-    }
+    // The images' bytes, for csk_get_memory_usage on any thread while the view's own
+    // thread (re)creates them.
+    std::atomic<uint64_t> allocated_bytes{0};
+    VkDeviceSize gpu_bytes() const { return allocated_bytes.load(); }
 };
 
 // What one temporal frame binds.
