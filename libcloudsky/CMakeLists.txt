@@ -18,6 +18,7 @@ set(csk_library_sources
   src/vk/vk_functions.cpp
   src/vk/vk_pipeline.cpp
   src/vk/timeline.cpp
+  src/passes/pass.cpp
   src/passes/noise_pass.cpp
   src/passes/weather_pass.cpp
   src/passes/cloud_pass.cpp

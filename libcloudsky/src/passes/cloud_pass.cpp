@@ -55,11 +55,6 @@ bool output_format_from_vk(uint32_t format, OutputFormat* out) {
     return false;
 }
 
-VkDescriptorType CloudPass::frame_params_type(const PassEnvironment& env) const {
-    return env.frame_params_in_storage_buffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC
-                                              : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
-}
-
 csk_result CloudPass::create(const PassEnvironment& env) {
     const vk::Device& d = env.device;
     for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
@@ -83,7 +78,7 @@ csk_result CloudPass::create(const PassEnvironment& env) {
 
     const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
     VkDescriptorSetLayoutBinding bindings[] = {
-        {CSK_BINDING_FRAME_UNIFORMS, frame_params_type(env), 1, stage, nullptr},
+        {CSK_BINDING_FRAME_UNIFORMS, env.frame_params_type(), 1, stage, nullptr},
         {CSK_BINDING_BASE_NOISE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_DETAIL_NOISE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_WEATHER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
@@ -147,25 +142,7 @@ csk_result CloudPass::create_view(const PassEnvironment& env, CloudViewState* ou
                                             "view frame parameters", &out->uniforms);
     if (r != CSK_SUCCESS) return r;
 
-    VkDescriptorPoolSize sizes[] = {
-        {frame_params_type(env), n},
-        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3 * n},
-        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 2 * n},
-    };
-    VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool_info.maxSets = n;
-    pool_info.poolSizeCount = 3;
-    pool_info.pPoolSizes = sizes;
-    VkResult vr = d.fn.vkCreateDescriptorPool(d.device, &pool_info, d.allocator, &out->pool);
-    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorPool", "view");
-    VkDescriptorSetLayout layouts[kMaxFramesInFlight];
-    for (uint32_t i = 0; i < n; ++i) layouts[i] = set_layout_;
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = out->pool;
-    alloc.descriptorSetCount = n;
-    alloc.pSetLayouts = layouts;
-    vr = d.fn.vkAllocateDescriptorSets(d.device, &alloc, out->sets);
-    return vr == VK_SUCCESS ? CSK_SUCCESS : vk::vulkan_failure(d, vr, "vkAllocateDescriptorSets", "view");
+    return create_frame_sets(env, set_layout_, 3, 2, "view", &out->pool, out->sets);
 }
 
 void CloudPass::destroy_view(const PassEnvironment& env, CloudViewState& view) const {
@@ -227,7 +204,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
         writes[i].dstSet = view.sets[slot];
         writes[i].dstBinding = i; // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_OUT_CLOUD
         writes[i].descriptorCount = 1;
-        writes[i].descriptorType = i == 0   ? frame_params_type(env)
+        writes[i].descriptorType = i == 0   ? env.frame_params_type()
                                    : i < 4 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
                                            : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
         if (i == 0) writes[i].pBufferInfo = &frame_params;

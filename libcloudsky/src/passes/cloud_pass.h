@@ -64,7 +64,6 @@ class CloudPass {
     VkDeviceSize gpu_bytes() const { return unused_cloud_target_.bytes(); }
 
   private:
-    VkDescriptorType frame_params_type(const PassEnvironment& env) const;
 
     VkSampler sampler_ = VK_NULL_HANDLE; // trilinear, repeat: noise and weather
     vk::Image unused_cloud_target_;      // bound when the host wants no cloud image

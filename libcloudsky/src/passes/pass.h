@@ -30,7 +30,19 @@ struct PassEnvironment {
     // The frame parameters live in a uniform buffer on GPUs and in a storage buffer on CPU
     // implementations (see csk_shader_interface.h for why).
     bool frame_params_in_storage_buffer;
+
+    VkDescriptorType frame_params_type() const {
+        return frame_params_in_storage_buffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC
+                                              : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
+    }
 };
+
+// A view's descriptor sets of a pass: one per frame in flight, of `layout` (the frame
+// parameters, then `samplers` combined image samplers and `storage_images` storage images),
+// from a pool of their own.
+csk_result create_frame_sets(const PassEnvironment& env, VkDescriptorSetLayout layout, uint32_t samplers,
+                             uint32_t storage_images, const char* what, VkDescriptorPool* pool,
+                             VkDescriptorSet* sets);
 
 // A barrier of one whole colour image (one mip level, one layer).
 inline VkImageMemoryBarrier image_barrier(VkImage image, VkAccessFlags src_access, VkAccessFlags dst_access,

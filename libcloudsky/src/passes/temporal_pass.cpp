@@ -48,11 +48,6 @@ std::array<vk::Image*, 6> all_images(TemporalViewState& view) {
 
 } // namespace
 
-VkDescriptorType TemporalPass::frame_params_type(const PassEnvironment& env) const {
-    return env.frame_params_in_storage_buffer ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER_DYNAMIC
-                                              : VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER_DYNAMIC;
-}
-
 csk_result TemporalPass::create(const PassEnvironment& env) {
     const vk::Device& d = env.device;
     VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
@@ -66,7 +61,7 @@ csk_result TemporalPass::create(const PassEnvironment& env) {
 
     const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
     const VkDescriptorSetLayoutBinding bindings[kBindingCount] = {
-        {CSK_BINDING_FRAME_UNIFORMS, frame_params_type(env), 1, stage, nullptr},
+        {CSK_BINDING_FRAME_UNIFORMS, env.frame_params_type(), 1, stage, nullptr},
         {CSK_BINDING_MARCH_COLOR, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_MARCH_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_HISTORY_IN, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
@@ -119,27 +114,7 @@ void TemporalPass::destroy(const PassEnvironment& env) {
 }
 
 csk_result TemporalPass::create_view(const PassEnvironment& env, TemporalViewState* out) const {
-    const vk::Device& d = env.device;
-    const uint32_t n = env.frames_in_flight;
-    VkDescriptorPoolSize sizes[] = {
-        {frame_params_type(env), n},
-        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 4 * n},
-        {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 4 * n},
-    };
-    VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-    pool_info.maxSets = n;
-    pool_info.poolSizeCount = 3;
-    pool_info.pPoolSizes = sizes;
-    VkResult vr = d.fn.vkCreateDescriptorPool(d.device, &pool_info, d.allocator, &out->pool);
-    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorPool", "view (temporal)");
-    VkDescriptorSetLayout layouts[kMaxFramesInFlight];
-    for (uint32_t i = 0; i < n; ++i) layouts[i] = set_layout_;
-    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-    alloc.descriptorPool = out->pool;
-    alloc.descriptorSetCount = n;
-    alloc.pSetLayouts = layouts;
-    vr = d.fn.vkAllocateDescriptorSets(d.device, &alloc, out->sets);
-    return vr == VK_SUCCESS ? CSK_SUCCESS : vk::vulkan_failure(d, vr, "vkAllocateDescriptorSets", "view (temporal)");
+    return create_frame_sets(env, set_layout_, 4, 4, "view (temporal)", &out->pool, out->sets);
 }
 
 void TemporalPass::destroy_view(const PassEnvironment& env, TemporalViewState& view) const {
@@ -227,7 +202,7 @@ void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::R
         writes[i].descriptorCount = 1;
         if (i == 0) {
             writes[i].dstBinding = CSK_BINDING_FRAME_UNIFORMS;
-            writes[i].descriptorType = frame_params_type(env);
+            writes[i].descriptorType = env.frame_params_type();
             writes[i].pBufferInfo = &params;
         } else {
             writes[i].dstBinding = binding_of[i - 1];

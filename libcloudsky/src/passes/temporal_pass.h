@@ -68,7 +68,6 @@ class TemporalPass {
                 VkDeviceSize frame_params_size, VkPipeline pipeline, const TemporalPassImages& images) const;
 
   private:
-    VkDescriptorType frame_params_type(const PassEnvironment& env) const;
 
     VkSampler sampler_ = VK_NULL_HANDLE; // bilinear, clamp to edge
     VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
