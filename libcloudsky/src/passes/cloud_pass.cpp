@@ -29,19 +29,9 @@ namespace {
 const VkFormat kOutputFormats[kOutputFormatCount] = {VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT,
                                                      VK_FORMAT_R8G8B8A8_UNORM};
 
-#define CSK_CLOUD_VARIANT(color, cloud, block) {csk_spv_clouds_##color##_##cloud##_##block, sizeof csk_spv_clouds_##color##_##cloud##_##block}
-#define CSK_CLOUD_VARIANTS(block)                                                                                      \
-    {{CSK_CLOUD_VARIANT(rgba16f, rgba16f, block), CSK_CLOUD_VARIANT(rgba16f, rgba32f, block),                          \
-      CSK_CLOUD_VARIANT(rgba16f, rgba8, block)},                                                                       \
-     {CSK_CLOUD_VARIANT(rgba32f, rgba16f, block), CSK_CLOUD_VARIANT(rgba32f, rgba32f, block),                          \
-      CSK_CLOUD_VARIANT(rgba32f, rgba8, block)},                                                                       \
-     {CSK_CLOUD_VARIANT(rgba8, rgba16f, block), CSK_CLOUD_VARIANT(rgba8, rgba32f, block),                              \
-      CSK_CLOUD_VARIANT(rgba8, rgba8, block)}}
 // [colour format][cloud format], frame parameters in a uniform buffer (GPUs) or a storage buffer (CPUs).
-const vk::ShaderCode kWithUniformBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_CLOUD_VARIANTS(ubo);
-const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_CLOUD_VARIANTS(ssbo);
-#undef CSK_CLOUD_VARIANTS
-#undef CSK_CLOUD_VARIANT
+const vk::ShaderCode kWithUniformBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_OUTPUT_VARIANTS(clouds, ubo);
+const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_OUTPUT_VARIANTS(clouds, ssbo);
 
 } // namespace
 

@@ -10,6 +10,8 @@
 
 #include "pass.h"
 
+#include "../vk/vk_pipeline.h"
+
 namespace csk {
 
 // Formats the pass can write, one SPIR-V variant each (storage images need the format in
@@ -20,6 +22,19 @@ constexpr uint32_t kCloudFlagCombinations = 1024; // every subset of the CSK_FLA
 
 // False for a VkFormat (given as its raw value) the pass has no variant for.
 bool output_format_from_vk(uint32_t format, OutputFormat* out);
+
+// The embedded SPIR-V of a pass that writes the host's images, [colour format][cloud format]
+// in OutputFormat order, for frame parameters in a uniform buffer (`ubo`, GPUs) or a storage
+// buffer (`ssbo`, CPUs): csk_spv_<pass>_<colour>_<cloud>_<block> (shaders/CMakeLists.txt).
+#define CSK_OUTPUT_VARIANT(pass, color, cloud, block)                                                                 \
+    vk::ShaderCode { csk_spv_##pass##_##color##_##cloud##_##block, sizeof csk_spv_##pass##_##color##_##cloud##_##block }
+#define CSK_OUTPUT_VARIANTS(pass, block)                                                                               \
+    {{CSK_OUTPUT_VARIANT(pass, rgba16f, rgba16f, block), CSK_OUTPUT_VARIANT(pass, rgba16f, rgba32f, block),          \
+       CSK_OUTPUT_VARIANT(pass, rgba16f, rgba8, block)},                                                               \
+      {CSK_OUTPUT_VARIANT(pass, rgba32f, rgba16f, block), CSK_OUTPUT_VARIANT(pass, rgba32f, rgba32f, block),          \
+       CSK_OUTPUT_VARIANT(pass, rgba32f, rgba8, block)},                                                               \
+      {CSK_OUTPUT_VARIANT(pass, rgba8, rgba16f, block), CSK_OUTPUT_VARIANT(pass, rgba8, rgba32f, block),              \
+       CSK_OUTPUT_VARIANT(pass, rgba8, rgba8, block)}}
 
 struct CloudViewState {
     vk::Buffer uniforms; // frames_in_flight slots of uniform_stride bytes

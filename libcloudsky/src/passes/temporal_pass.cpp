@@ -26,18 +26,9 @@
 namespace csk {
 namespace {
 
-#define CSK_TEMPORAL_VARIANT(color, cloud, block) {csk_spv_temporal_##color##_##cloud##_##block, sizeof csk_spv_temporal_##color##_##cloud##_##block}
-#define CSK_TEMPORAL_VARIANTS(block)                                                                                   \
-    {{CSK_TEMPORAL_VARIANT(rgba16f, rgba16f, block), CSK_TEMPORAL_VARIANT(rgba16f, rgba32f, block),                    \
-      CSK_TEMPORAL_VARIANT(rgba16f, rgba8, block)},                                                                    \
-     {CSK_TEMPORAL_VARIANT(rgba32f, rgba16f, block), CSK_TEMPORAL_VARIANT(rgba32f, rgba32f, block),                    \
-      CSK_TEMPORAL_VARIANT(rgba32f, rgba8, block)},                                                                    \
-     {CSK_TEMPORAL_VARIANT(rgba8, rgba16f, block), CSK_TEMPORAL_VARIANT(rgba8, rgba32f, block),                        \
-      CSK_TEMPORAL_VARIANT(rgba8, rgba8, block)}}
-const vk::ShaderCode kWithUniformBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_TEMPORAL_VARIANTS(ubo);
-const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_TEMPORAL_VARIANTS(ssbo);
-#undef CSK_TEMPORAL_VARIANTS
-#undef CSK_TEMPORAL_VARIANT
+// [colour format][cloud format], frame parameters in a uniform buffer (GPUs) or a storage buffer (CPUs).
+const vk::ShaderCode kWithUniformBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_OUTPUT_VARIANTS(temporal, ubo);
+const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_OUTPUT_VARIANTS(temporal, ssbo);
 
 constexpr uint32_t kBindingCount = 9;
 
