@@ -35,6 +35,27 @@ const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] 
 
 } // namespace
 
+csk_result create_output_modules(const PassEnvironment& env, const OutputVariants& with_uniform_buffer,
+                                 const OutputVariants& with_storage_buffer, const char* what, OutputModules& out) {
+    const OutputVariants& variants = env.frame_params_in_storage_buffer ? with_storage_buffer : with_uniform_buffer;
+    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
+        for (uint32_t j = 0; j < kOutputFormatCount; ++j) {
+            csk_result r = vk::create_shader_module(env.device, variants[i][j], what, &out[i][j]);
+            if (r != CSK_SUCCESS) return r;
+        }
+    }
+    return CSK_SUCCESS;
+}
+
+void destroy_output_modules(const PassEnvironment& env, OutputModules& modules) {
+    const vk::Device& d = env.device;
+    for (auto& row : modules)
+        for (VkShaderModule& m : row) {
+            if (m) d.fn.vkDestroyShaderModule(d.device, m, d.allocator);
+            m = VK_NULL_HANDLE;
+        }
+}
+
 bool output_format_from_vk(uint32_t format, OutputFormat* out) {
     for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
         if (uint32_t(kOutputFormats[i]) == format) {
@@ -75,25 +96,10 @@ csk_result CloudPass::create(const PassEnvironment& env) {
         {CSK_BINDING_OUT_COLOR, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_OUT_CLOUD, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
     };
-    VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    set_info.bindingCount = uint32_t(sizeof bindings / sizeof bindings[0]);
-    set_info.pBindings = bindings;
-    vr = d.fn.vkCreateDescriptorSetLayout(d.device, &set_info, d.allocator, &set_layout_);
-    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorSetLayout", "cloud pass");
-    VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layout_info.setLayoutCount = 1;
-    layout_info.pSetLayouts = &set_layout_;
-    vr = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, &layout_);
-    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreatePipelineLayout", "cloud pass");
-
-    const auto& variants = env.frame_params_in_storage_buffer ? kWithStorageBuffer : kWithUniformBuffer;
-    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
-        for (uint32_t j = 0; j < kOutputFormatCount; ++j) {
-            r = vk::create_shader_module(d, variants[i][j], "cloud pass", &modules_[i][j]);
-            if (r != CSK_SUCCESS) return r;
-        }
-    }
-    return CSK_SUCCESS;
+    csk_result result = create_pass_layouts(env, bindings, uint32_t(sizeof bindings / sizeof bindings[0]), "cloud pass", &set_layout_, &layout_);
+    if (result == CSK_SUCCESS)
+        result = create_output_modules(env, kWithUniformBuffer, kWithStorageBuffer, "cloud pass", modules_);
+    return result;
 }
 
 void CloudPass::destroy(const PassEnvironment& env) {
@@ -106,10 +112,9 @@ void CloudPass::destroy(const PassEnvironment& env) {
                 env.host.free(table, kCloudFlagCombinations * sizeof(VkPipeline));
                 pipelines_[i][j] = nullptr;
             }
-            if (modules_[i][j]) d.fn.vkDestroyShaderModule(d.device, modules_[i][j], d.allocator);
-            modules_[i][j] = VK_NULL_HANDLE;
         }
     }
+    destroy_output_modules(env, modules_);
     if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
     if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
     if (sampler_) d.fn.vkDestroySampler(d.device, sampler_, d.allocator);

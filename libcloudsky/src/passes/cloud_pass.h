@@ -36,6 +36,15 @@ bool output_format_from_vk(uint32_t format, OutputFormat* out);
       {CSK_OUTPUT_VARIANT(pass, rgba8, rgba16f, block), CSK_OUTPUT_VARIANT(pass, rgba8, rgba32f, block),              \
        CSK_OUTPUT_VARIANT(pass, rgba8, rgba8, block)}}
 
+using OutputVariants = vk::ShaderCode[kOutputFormatCount][kOutputFormatCount];
+using OutputModules = VkShaderModule[kOutputFormatCount][kOutputFormatCount];
+
+// A module per (colour format, cloud format), from the uniform- or storage-buffer variants
+// as the device needs (PassEnvironment::frame_params_in_storage_buffer).
+csk_result create_output_modules(const PassEnvironment& env, const OutputVariants& with_uniform_buffer,
+                                 const OutputVariants& with_storage_buffer, const char* what, OutputModules& out);
+void destroy_output_modules(const PassEnvironment& env, OutputModules& modules);
+
 struct CloudViewState {
     vk::Buffer uniforms; // frames_in_flight slots of uniform_stride bytes
     VkDeviceSize uniform_stride = 0;
@@ -84,7 +93,7 @@ class CloudPass {
     vk::Image unused_cloud_target_;      // bound when the host wants no cloud image
     VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkShaderModule modules_[kOutputFormatCount][kOutputFormatCount] = {};
+    OutputModules modules_ = {};
     VkPipeline* pipelines_[kOutputFormatCount][kOutputFormatCount] = {}; // kCloudFlagCombinations each, on first use
     bool format_supported_[kOutputFormatCount] = {};
 };

@@ -2,6 +2,22 @@
 
 namespace csk {
 
+csk_result create_pass_layouts(const PassEnvironment& env, const VkDescriptorSetLayoutBinding* bindings,
+                               uint32_t binding_count, const char* what, VkDescriptorSetLayout* set_layout,
+                               VkPipelineLayout* layout) {
+    const vk::Device& d = env.device;
+    VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    set_info.bindingCount = binding_count;
+    set_info.pBindings = bindings;
+    VkResult vr = d.fn.vkCreateDescriptorSetLayout(d.device, &set_info, d.allocator, set_layout);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorSetLayout", what);
+    VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layout_info.setLayoutCount = 1;
+    layout_info.pSetLayouts = set_layout;
+    vr = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, layout);
+    return vr == VK_SUCCESS ? CSK_SUCCESS : vk::vulkan_failure(d, vr, "vkCreatePipelineLayout", what);
+}
+
 csk_result create_frame_sets(const PassEnvironment& env, VkDescriptorSetLayout layout, uint32_t samplers,
                              uint32_t storage_images, const char* what, VkDescriptorPool* pool,
                              VkDescriptorSet* sets) {

@@ -37,6 +37,12 @@ struct PassEnvironment {
     }
 };
 
+// A pass's descriptor set layout of `bindings` and its pipeline layout (one set, no push
+// constants).
+csk_result create_pass_layouts(const PassEnvironment& env, const VkDescriptorSetLayoutBinding* bindings,
+                               uint32_t binding_count, const char* what, VkDescriptorSetLayout* set_layout,
+                               VkPipelineLayout* layout);
+
 // A view's descriptor sets of a pass: one per frame in flight, of `layout` (the frame
 // parameters, then `samplers` combined image samplers and `storage_images` storage images),
 // from a pool of their own.

@@ -62,25 +62,10 @@ csk_result TemporalPass::create(const PassEnvironment& env) {
         {CSK_BINDING_SAMPLES_IN, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_SAMPLES_OUT, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
     };
-    VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    set_info.bindingCount = kBindingCount;
-    set_info.pBindings = bindings;
-    vr = d.fn.vkCreateDescriptorSetLayout(d.device, &set_info, d.allocator, &set_layout_);
-    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorSetLayout", "temporal pass");
-    VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layout_info.setLayoutCount = 1;
-    layout_info.pSetLayouts = &set_layout_;
-    vr = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, &layout_);
-    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreatePipelineLayout", "temporal pass");
-
-    const auto& variants = env.frame_params_in_storage_buffer ? kWithStorageBuffer : kWithUniformBuffer;
-    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
-        for (uint32_t j = 0; j < kOutputFormatCount; ++j) {
-            csk_result r = vk::create_shader_module(d, variants[i][j], "temporal pass", &modules_[i][j]);
-            if (r != CSK_SUCCESS) return r;
-        }
-    }
-    return CSK_SUCCESS;
+    csk_result result = create_pass_layouts(env, bindings, kBindingCount, "temporal pass", &set_layout_, &layout_);
+    if (result == CSK_SUCCESS)
+        result = create_output_modules(env, kWithUniformBuffer, kWithStorageBuffer, "temporal pass", modules_);
+    return result;
 }
 
 void TemporalPass::destroy(const PassEnvironment& env) {
@@ -91,11 +76,7 @@ void TemporalPass::destroy(const PassEnvironment& env) {
                 if (p) d.fn.vkDestroyPipeline(d.device, p, d.allocator);
                 p = VK_NULL_HANDLE;
             }
-    for (auto& row : modules_)
-        for (VkShaderModule& m : row) {
-            if (m) d.fn.vkDestroyShaderModule(d.device, m, d.allocator);
-            m = VK_NULL_HANDLE;
-        }
+    destroy_output_modules(env, modules_);
     if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
     if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
     if (sampler_) d.fn.vkDestroySampler(d.device, sampler_, d.allocator);

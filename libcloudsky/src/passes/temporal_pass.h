@@ -72,7 +72,7 @@ class TemporalPass {
     VkSampler sampler_ = VK_NULL_HANDLE; // bilinear, clamp to edge
     VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkShaderModule modules_[kOutputFormatCount][kOutputFormatCount] = {};
+    OutputModules modules_ = {};
     VkPipeline pipelines_[kOutputFormatCount][kOutputFormatCount][2] = {}; // [.][.][cloud output]
 };
 
