@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
-#   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|formats ...]   (default: tests demo bench)
+#   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats ...]   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
 cat "$OUT/nvidia-smi.txt"
@@ -52,6 +52,14 @@ for step in "${steps[@]}"; do
         --resolutions 1920x1080,2560x1440,3840x2160 --scenarios all \
         --frames 40 --warmup 10 --json "$OUT/temporal_gpu.json" 2> "$OUT/temporal_gpu.log" || status=1
       tail -3 "$OUT/temporal_gpu.log" ;;
+    batching)  # the march's fetch order: work-efficient (CPU default) against batched (GPU default)
+      for b in off on; do
+        CLOUDSKY_FETCH_BATCHING=$b $B/cloudsky-bench --presets high,low \
+          --variant high_every_pixel=high,temporal_pattern=1 --variant low_every_pixel=low,temporal_pattern=1 \
+          --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 \
+          --json "$OUT/batching_$b.json" 2> "$OUT/batching_$b.log" || status=1
+        tail -1 "$OUT/batching_$b.log"
+      done ;;
     formats)  # the sky-only pass (empty sky) and one cloud scenario per target format
       for f in rgba8 rgba16f rgba32f; do
         $B/cloudsky-bench --presets high --scenarios empty_sky,cumulus_ground \

@@ -12,6 +12,7 @@
 // every other choice is a bit of the specialization constant CSK_SPEC_FLAGS, so the
 // untaken branches are compiled out.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "csk_glsl_prelude.glsl"
 #include "csk_shader_interface.h"
 #include "csk_noise.glsl"
@@ -93,27 +94,51 @@ float height_fraction(float rel_alt) {
     return (rel_alt - u.geometry.y) / (u.geometry.z - u.geometry.y);
 }
 
-// The cheap density at camera-relative point p: weather map and base noise.
+// Texture coordinates of camera-relative point p (relative altitude `rel_alt`).
+vec2 weather_uv(vec3 p) {
+    return (vec2(p.x, p.z) + u.weather.xy) * u.weather.z;
+}
+vec3 base_uvw(vec3 p, float rel_alt) {
+    return (vec3(p.x, rel_alt, p.z) + u.base_noise.xyz) * u.base_noise.w;
+}
+vec3 detail_uvw(vec3 p, float rel_alt) {
+    return (vec3(p.x, rel_alt, p.z) + u.detail_noise.xyz) * u.detail_noise.w;
+}
+
+// The cheap density from the weather texel and the base noise texel of a point.
+float base_density_from(vec4 weather, vec4 base, float h) {
+    return csk_base_density(base, weather.x * u.weather.w, weather.z, h);
+}
+
+// The cheap density at camera-relative point p: weather map and base noise, the noise read
+// only where the weather allows cloud (work-efficient order, for CPU implementations).
 float base_density_at(vec3 p, float rel_alt, float h) {
     if (h <= 0.0 || h >= 1.0) return 0.0;
-    vec4 weather = sample_2d(weather_map, (vec2(p.x, p.z) + u.weather.xy) * u.weather.z);
+    vec4 weather = sample_2d(weather_map, weather_uv(p));
     float coverage = weather.x * u.weather.w;
     count_fetches(coverage > 0.0 ? reads_2d() + reads_3d() : reads_2d());
     if (coverage <= 0.0) return 0.0;
-    vec3 q = (vec3(p.x, rel_alt, p.z) + u.base_noise.xyz) * u.base_noise.w;
-    return csk_base_density(sample_3d(base_noise, q), coverage, weather.z, h);
+    return base_density_from(weather, sample_3d(base_noise, base_uvw(p, rel_alt)), h);
 }
 
 // The detailed density, given the cheap one at the same point.
 float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
-    vec3 q = (vec3(p.x, rel_alt, p.z) + u.detail_noise.xyz) * u.detail_noise.w;
     count_fetches(reads_3d());
-    return csk_detailed_density(base_density, sample_3d(detail_noise, q), h, u.light.y);
+    return csk_detailed_density(base_density, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
 }
 
 // Transmittance from camera-relative point p toward the sun: the planet's shadow, then
 // `light_steps` midpoint samples over the light distance, stopping where the light ray
 // leaves the layer.
+//
+// With CSK_FLAG_BATCHED_FETCH the samples are taken CSK_LIGHT_BATCH at a time, and every
+// texture read of a batch (weather, base and detail noise of each sample) is issued before
+// any result is used: a GPU then waits for one read latency per batch instead of up to three
+// per sample, which is what bounds a long ray (the reads are independent of one another;
+// only the work-efficient order made them wait). The result is the same: a sample beyond
+// the layer's exit is read but not counted.
+const uint CSK_LIGHT_BATCH = 4u;
+
 float light_transmittance(vec3 p, float rel_alt) {
     vec3 sun = u.sun.xyz;
     float rh_point = u.geometry.x + rel_alt;
@@ -126,15 +151,48 @@ float light_transmittance(vec3 p, float rel_alt) {
     float ds = u.light.x / float(steps);
     float optical_depth = 0.0;
     uint fetches_before = g_fetches;
-    for (uint i = 0u; i < steps; ++i) {
-        vec3 q = p + sun * ((float(i) + 0.5) * ds);
-        float q_alt = csk_relative_altitude(q, u.geometry.x);
-        float h = height_fraction(q_alt);
-        if (h <= 0.0 || h >= 1.0) break;
-        if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_samples += 1u;
-        float density = base_density_at(q, q_alt, h);
-        if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
-        optical_depth += density;
+    if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
+        bool inside = true;
+        for (uint first = 0u; first < steps && inside; first += CSK_LIGHT_BATCH) {
+            float h[CSK_LIGHT_BATCH];
+            vec4 weather[CSK_LIGHT_BATCH];
+            vec4 base[CSK_LIGHT_BATCH];
+            vec4 detail[CSK_LIGHT_BATCH];
+            [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
+                vec3 q = p + sun * ((float(first + k) + 0.5) * ds);
+                float q_alt = csk_relative_altitude(q, u.geometry.x);
+                h[k] = height_fraction(q_alt);
+                weather[k] = vec4(0.0);
+                base[k] = vec4(0.0);
+                detail[k] = vec4(0.0);
+                if (first + k < steps) { // the same for every ray: no divergence
+                    weather[k] = sample_2d(weather_map, weather_uv(q));
+                    base[k] = sample_3d(base_noise, base_uvw(q, q_alt));
+                    if (has_flag(CSK_FLAG_LIGHT_DETAIL)) detail[k] = sample_3d(detail_noise, detail_uvw(q, q_alt));
+                    count_fetches(reads_2d() + reads_3d() + (has_flag(CSK_FLAG_LIGHT_DETAIL) ? reads_3d() : 0u));
+                }
+            }
+            [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
+                inside = inside && first + k < steps && h[k] > 0.0 && h[k] < 1.0;
+                if (!inside) break;
+                if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_samples += 1u;
+                float density = base_density_from(weather[k], base[k], h[k]);
+                if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0)
+                    density = csk_detailed_density(density, detail[k], h[k], u.light.y);
+                optical_depth += density;
+            }
+        }
+    } else {
+        for (uint i = 0u; i < steps; ++i) {
+            vec3 q = p + sun * ((float(i) + 0.5) * ds);
+            float q_alt = csk_relative_altitude(q, u.geometry.x);
+            float h = height_fraction(q_alt);
+            if (h <= 0.0 || h >= 1.0) break;
+            if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_samples += 1u;
+            float density = base_density_at(q, q_alt, h);
+            if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
+            optical_depth += density;
+        }
     }
     if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_fetches += g_fetches - fetches_before;
     return exp(-u.medium.y * optical_depth * ds);
@@ -165,7 +223,18 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         vec3 p = dir * (t + 0.5 * dt);
         float rel_alt = csk_relative_altitude(p, u.geometry.x);
         float h = height_fraction(rel_alt);
-        float density = base_density_at(p, rel_alt, h);
+        float density;
+        vec4 detail = vec4(0.0);
+        if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
+            // All of this sample's reads at once (see light_transmittance).
+            vec4 weather = sample_2d(weather_map, weather_uv(p));
+            vec4 base = sample_3d(base_noise, base_uvw(p, rel_alt));
+            if (short_mode) detail = sample_3d(detail_noise, detail_uvw(p, rel_alt));
+            count_fetches(reads_2d() + reads_3d() + (short_mode ? reads_3d() : 0u));
+            density = base_density_from(weather, base, h);
+        } else {
+            density = base_density_at(p, rel_alt, h);
+        }
         if (!short_mode) {
             if (density > 0.0) {
                 short_mode = true; // step back: redo this stretch with short steps
@@ -176,7 +245,9 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             first_fraction = 1.0;
             continue;
         }
-        if (density > 0.0 || !has_flag(CSK_FLAG_CHEAP_FIRST)) density = detailed_density_at(p, rel_alt, h, density);
+        if (density > 0.0 || !has_flag(CSK_FLAG_CHEAP_FIRST))
+            density = has_flag(CSK_FLAG_BATCHED_FETCH) ? csk_detailed_density(density, detail, h, u.light.y)
+                                                       : detailed_density_at(p, rel_alt, h, density);
         if (density > 0.0) {
             float light = light_transmittance(p, rel_alt);
             vec3 source = csk_source_radiance(density, light, phase, u.sun.w, u.medium.z);

@@ -2,6 +2,9 @@
 // the initialisation of shared content.
 #include "context.h"
 
+#include <cstdlib>
+#include <cstring>
+
 #include "api/settings.h"
 
 namespace csk {
@@ -97,6 +100,17 @@ csk_result create_context(const csk_vk_context_create_info& info, Context** out)
     d.fn.vkGetPhysicalDeviceProperties(d.physical_device, &d.properties);
     d.fn.vkGetPhysicalDeviceMemoryProperties(d.physical_device, &d.memory_properties);
     c->frame_params_in_storage_buffer = d.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    c->batched_fetches = d.properties.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU;
+    if (const char* batching = std::getenv("CLOUDSKY_FETCH_BATCHING")) {
+        const bool on = std::strcmp(batching, "on") == 0;
+        if (on || std::strcmp(batching, "off") == 0) {
+            c->batched_fetches = on;
+            c->logger.log(CSK_LOG_LEVEL_INFO, CSK_LOG_ID_ENVIRONMENT_OVERRIDE, "CLOUDSKY_FETCH_BATCHING=%s", batching);
+        } else {
+            c->logger.log(CSK_LOG_LEVEL_WARNING, CSK_LOG_ID_ENVIRONMENT_OVERRIDE,
+                          "CLOUDSKY_FETCH_BATCHING=%s ignored: it takes on or off", batching);
+        }
+    }
 
     r = check_device(*c, info);
     if (r == CSK_SUCCESS) {

@@ -48,6 +48,10 @@ struct Context {
     uint32_t queue_family_index = 0;
     uint32_t frames_in_flight = 2;
     bool frame_params_in_storage_buffer = false;
+    // The march issues each sample's texture reads together (CSK_FLAG_BATCHED_FETCH): GPUs
+    // hide the read latency that bounds long rays; CPU implementations would only do more
+    // reads. CLOUDSKY_FETCH_BATCHING=on|off overrides (docs/architecture.md).
+    bool batched_fetches = false;
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }
 

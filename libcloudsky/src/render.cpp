@@ -78,6 +78,7 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         Problem problem;
         r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem);
         if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
+        if (c.batched_fetches) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH;
         const bool fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
         // A pattern needs clouds to march; fetch counts are per ray, so they march every pixel.
         if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts) block = pattern_block(settings);

@@ -48,6 +48,7 @@ CSK_CONST CSK_FLAG_CLOUD_OUTPUT = 64u;     // write the cloud image
 CSK_CONST CSK_FLAG_FETCH_COUNTS = 128u;    // the cloud image receives fetch counts (diagnostic)
 CSK_CONST CSK_FLAG_EXACT_FILTER = 256u;    // trilinear filtering in the shader, float weights
 CSK_CONST CSK_FLAG_TEMPORAL_MARCH = 512u;  // march one pixel per pattern block into the march images
+CSK_CONST CSK_FLAG_BATCHED_FETCH = 1024u;  // issue a sample's texture reads together (GPUs; same result)
 
 // Noise volume sizes (texels per side) and the weather map size.
 CSK_CONST CSK_BASE_NOISE_SIZE = 128;

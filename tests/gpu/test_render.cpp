@@ -1,7 +1,9 @@
 // Rendered images have the properties the model promises (on lavapipe, validation on).
 #include "gpu_environment.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 
 namespace {
@@ -91,6 +93,47 @@ TEST(Render, FixedSeedIsStableAcrossContexts) {
     EXPECT_EQ(std::memcmp(results[0].color.data(), results[1].color.data(), results[0].color.size() * sizeof(float)), 0);
     EXPECT_EQ(std::memcmp(results[0].cloud.data(), results[1].cloud.data(), results[0].cloud.size() * sizeof(float)), 0);
     EXPECT_GT(stats(results[0]).cloudy_pixels, 0u);
+}
+
+// The batched fetch order (GPUs' default: every read of a sample issued at once) is a
+// schedule, not an approximation: it renders what the work-efficient order (CPUs' default)
+// renders, for every march variant (hardware and exact filtering, the temporal march, fetch
+// counts aside). CLOUDSKY_FETCH_BATCHING picks the order when a context is created.
+TEST(Render, BatchedFetchesRenderTheSameImage) {
+    gpu::ValidationCheck validation;
+    struct Case {
+        const char* name;
+        csk_preset preset;
+        csk_temporal_pattern pattern;
+    };
+    const Case cases[] = {{"high, every pixel", CSK_PRESET_HIGH, CSK_TEMPORAL_PATTERN_OFF},
+                          {"high, 1/16 march", CSK_PRESET_HIGH, CSK_TEMPORAL_PATTERN_DEFAULT},
+                          {"low, 1/16 march", CSK_PRESET_LOW, CSK_TEMPORAL_PATTERN_DEFAULT},
+                          {"reference (exact filtering, 48 light steps)", CSK_PRESET_REFERENCE,
+                           CSK_TEMPORAL_PATTERN_DEFAULT}};
+    auto request = gpu::small_request(64, 36);
+    request.frames = 3;
+    for (const Case& c : cases) {
+        csk_settings settings{};
+        csk_settings_default(c.preset, &settings);
+        if (c.pattern != CSK_TEMPORAL_PATTERN_DEFAULT) settings.temporal_pattern = c.pattern;
+        host::FrameResult results[2];
+        for (int batched = 0; batched < 2; ++batched) {
+            setenv("CLOUDSKY_FETCH_BATCHING", batched ? "on" : "off", 1);
+            host::CloudSession session(gpu::vulkan());
+            std::string error;
+            ASSERT_EQ(session.init(settings, 2, &error), CSK_SUCCESS) << error;
+            ASSERT_EQ(session.render(request, &results[batched], &error), CSK_SUCCESS) << error;
+        }
+        unsetenv("CLOUDSKY_FETCH_BATCHING");
+        double max_difference = 0.0, max_value = 0.0;
+        for (size_t i = 0; i < results[0].cloud.size(); ++i) {
+            max_difference = std::max(max_difference, double(std::fabs(results[0].cloud[i] - results[1].cloud[i])));
+            max_value = std::max(max_value, double(std::fabs(results[0].cloud[i])));
+        }
+        EXPECT_LE(max_difference, 1e-5 * max_value) << c.name;
+        EXPECT_GT(stats(results[0]).cloudy_pixels, 0u) << c.name;
+    }
 }
 
 TEST(Render, TranslationByWholeWorldPeriodsRendersTheSameImage) {

@@ -178,6 +178,8 @@ typedef enum csk_log_id {
     CSK_LOG_ID_IMAGE_STAGE_NOT_ON_QUEUE = 31,  /* a stage the context's queue family lacks */
     CSK_LOG_ID_HOST_MEMORY_CALLBACK = 32,      /* the host's device-memory callback broke its contract */
     CSK_LOG_ID_TIMINGS_NOT_HELD = 33,          /* timings asked for a frame the view does not hold */
+    CSK_LOG_ID_ENVIRONMENT_OVERRIDE = 34,      /* a CLOUDSKY_* diagnostic environment variable was
+                                                * applied (info) or ignored (warning) */
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 

@@ -18,7 +18,7 @@ namespace csk {
 // the shader). The same three for the colour and the cloud image.
 enum class OutputFormat : uint32_t { Rgba16f = 0, Rgba32f = 1, Rgba8 = 2, Count = 3 };
 constexpr uint32_t kOutputFormatCount = uint32_t(OutputFormat::Count);
-constexpr uint32_t kCloudFlagCombinations = 1024; // every subset of the CSK_FLAG_* bits
+constexpr uint32_t kCloudFlagCombinations = 2048; // every subset of the CSK_FLAG_* bits
 
 // False for a VkFormat (given as its raw value) the pass has no variant for.
 bool output_format_from_vk(uint32_t format, OutputFormat* out);
