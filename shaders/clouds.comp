@@ -4,7 +4,7 @@
 // over the analytic sky or ground into the host's colour image.
 //
 // With CSK_FLAG_TEMPORAL_MARCH it marches one pixel of each pattern block instead (the one
-// at u.pattern.yz within the block), writes the cloud alone (premultiplied radiance,
+// at u.pattern.yz within the block, or with a resolution pattern the block's centre), writes the cloud alone (premultiplied radiance,
 // opacity) to out_color and its representative distance to out_cloud's R, one texel per
 // block; the temporal pass (temporal.comp) rebuilds the full image from them and history.
 //
@@ -269,14 +269,17 @@ void main() {
     // The pixel whose ray is marched, and where its result goes.
     uvec2 target = gl_GlobalInvocationID.xy;
     uvec2 pixel = target;
+    vec2 position = vec2(pixel) + 0.5; // where on the image the ray goes through
     if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) {
         if (target.x >= u.extent.z || target.y >= u.extent.w) return;
         pixel = min(target * u.pattern.x + u.pattern.yz, u.extent.xy - 1u);
+        // A resolution pattern marches the block's centre instead of one of its pixels.
+        position = u.pattern.w != 0u ? (vec2(target) + 0.5) * float(u.pattern.x) : vec2(pixel) + 0.5;
     } else if (pixel.x >= u.extent.x || pixel.y >= u.extent.y) {
         return;
     }
 
-    vec2 ndc = (vec2(pixel) + 0.5) / vec2(u.extent.xy) * 2.0 - 1.0;
+    vec2 ndc = position / vec2(u.extent.xy) * 2.0 - 1.0;
     vec4 on_ray = u.world_from_clip * vec4(ndc, 0.5, 1.0);
     vec3 dir = normalize(on_ray.xyz / on_ray.w);
     vec3 sun = u.sun.xyz;

@@ -102,15 +102,23 @@ void main() {
     vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
                                       : csk_sky_radiance(dir, sun, u.sun.w);
 
-    // Where this pixel lies among the blocks' samples, in block units.
+    // Where this pixel lies among the blocks' samples, in block units. A resolution pattern's
+    // samples lie at the blocks' centres and belong to no pixel: every pixel takes the
+    // upsampled estimate as its new sample, every frame.
     float k = float(u.pattern.x);
-    vec2 at = (vec2(pixel) - vec2(u.pattern.yz)) / k;
+    bool resolution = u.pattern.w != 0u;
+    vec2 at = resolution ? (vec2(pixel) + 0.5) / k - 0.5 : (vec2(pixel) - vec2(u.pattern.yz)) / k;
     ivec2 nearest = ivec2(floor(at + 0.5));
-    bool marched = marched_pixel(nearest) == pixel && all(lessThan(nearest, march_size())) &&
+    bool marched = !resolution && marched_pixel(nearest) == pixel && all(lessThan(nearest, march_size())) &&
                    all(greaterThanEqual(nearest, ivec2(0)));
-    vec4 current = sample_of(nearest);
+    // This frame's samples of the 3x3 blocks around the pixel, read once: the clip box, the
+    // reprojection distance and the bilinear estimate all use them.
+    vec4 around[9];
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) around[(dy + 1) * 3 + dx + 1] = sample_of(nearest + ivec2(dx, dy));
+    vec4 current = around[4];
 
-    // The box of this frame's samples around the pixel: 3x3 blocks.
+    // The box of this frame's samples around the pixel.
     // Also the distance to reproject with: the nearest cloud among them (its motion is what
     // an edge pixel shows), else the nearest sample's (the layer, for rays without cloud).
     vec4 sum = vec4(0.0), sum_sq = vec4(0.0);
@@ -118,7 +126,7 @@ void main() {
     float cloud_depth = 1e30;
     for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
-            vec4 s = sample_of(nearest + ivec2(dx, dy));
+            vec4 s = around[(dy + 1) * 3 + dx + 1];
             if (s.a > 0.05) {
                 ivec2 cell = clamp(nearest + ivec2(dx, dy), ivec2(0), march_size() - 1);
                 cloud_depth = min(cloud_depth, texelFetch(march_depth, cell, 0).r);
@@ -133,17 +141,19 @@ void main() {
     vec4 mean = sum / 9.0;
     vec4 sigma = sqrt(max(sum_sq / 9.0 - mean * mean, vec4(0.0)));
 
-    // Without history: the bilinear mix of the four samples around the pixel.
+    // Without history: the bilinear mix of the four samples around the pixel (the lower-left
+    // one is the nearest or the one before it, so all four are among the 3x3).
     vec2 base = floor(at);
     vec2 f = at - base;
-    ivec2 b = ivec2(base);
-    vec4 spatial = mix(mix(sample_of(b), sample_of(b + ivec2(1, 0)), f.x),
-                       mix(sample_of(b + ivec2(0, 1)), sample_of(b + ivec2(1, 1)), f.x), f.y);
-    vec4 result = marched ? current : spatial;
+    int b = (int(base.y) - nearest.y + 1) * 3 + (int(base.x) - nearest.x + 1);
+    vec4 spatial = mix(mix(around[b], around[b + 1], f.x), mix(around[b + 3], around[b + 4], f.x), f.y);
+    bool fresh = marched || resolution; // a new sample of this pixel this frame
+    vec4 fresh_value = resolution ? spatial : current;
+    vec4 result = fresh ? fresh_value : spatial;
     // How many of the pixel's own samples its value averages (0: only the estimate from the
     // samples around it). A value that never met a sample of its own is not kept: it is
     // estimated again from this frame's samples, which are always fresh.
-    float samples = marched ? 1.0 : 0.0;
+    float samples = fresh ? 1.0 : 0.0;
 
     if (u.temporal.y > 0.5) {
         // The cloud point this pixel shows, from the nearest sample's distance along its ray.
@@ -174,10 +184,10 @@ void main() {
                 float moved = length(uv * vec2(u.extent.xy) - (vec2(pixel) + 0.5));
                 ivec2 texel = clamp(ivec2(uv * vec2(u.extent.xy)), ivec2(0), ivec2(u.extent.xy) - 1);
                 float had = floor(texelFetch(samples_in, texel, 0).r * 255.0 + 0.5);
-                if (marched) {
+                if (fresh) {
                     samples = min(had + 1.0, 255.0);
                     float weight = max(max(1.0 / samples, u.temporal.x), clamp(2.0 * moved, 0.0, 1.0));
-                    result = mix(clipped, current, weight);
+                    result = mix(clipped, fresh_value, weight);
                 } else if (had > 0.0) {
                     samples = had;
                     result = clipped;

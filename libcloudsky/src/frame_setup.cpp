@@ -244,7 +244,9 @@ void setup_temporal(const csk_frame& frame, const csk_settings& s, uint32_t bloc
     for (uint32_t i = 0; i < cells; ++i)
         if ((block == 2 ? kBayer2[i] : kBayer4[i]) == phase) index = i;
     gpu::FrameUniforms& u = setup->uniforms;
-    u.pattern = glm::uvec4(block, index % block, index / block, 0);
+    const bool resolution = s.temporal_pattern == CSK_TEMPORAL_PATTERN_HALF_RESOLUTION ||
+                            s.temporal_pattern == CSK_TEMPORAL_PATTERN_QUARTER_RESOLUTION;
+    u.pattern = resolution ? glm::uvec4(block, 0, 0, 1) : glm::uvec4(block, index % block, index / block, 0);
     u.extent.z = (u.extent.x + block - 1) / block;
     u.extent.w = (u.extent.y + block - 1) / block;
 

@@ -36,6 +36,8 @@ uint32_t pattern_block(const csk_settings& s) {
     switch (s.temporal_pattern) {
     case CSK_TEMPORAL_PATTERN_QUARTER: return 2;
     case CSK_TEMPORAL_PATTERN_SIXTEENTH: return 4;
+    case CSK_TEMPORAL_PATTERN_HALF_RESOLUTION: return 2;
+    case CSK_TEMPORAL_PATTERN_QUARTER_RESOLUTION: return 4;
     default: return 1;
     }
 }

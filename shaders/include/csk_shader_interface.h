@@ -104,7 +104,8 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // x: least weight of a new sample; y: 1 when the history is valid; z: clip box width in
     // standard deviations; w: this frame's march jitter base, 0..1.
     vec4 temporal;
-    // x: pattern block size k (1, 2, 4); yz: this frame's marched pixel within each block.
+    // x: pattern block size k (1, 2, 4); yz: this frame's marched pixel within each block;
+    // w: 1 for the resolution patterns (the ray through each block's centre, every frame).
     uvec4 pattern;
 #ifdef __cplusplus
 };

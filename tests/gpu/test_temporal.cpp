@@ -85,6 +85,30 @@ TEST_F(Temporal, StillCameraConverges) {
     EXPECT_LT(high, high_one_frame);
 }
 
+TEST_F(Temporal, ResolutionPatternsRefreshEveryPixelEveryFrame) {
+    // A resolution pattern marches the blocks' centres every frame: its first frame is as
+    // good as its later ones (no cycle through the block to wait for), unlike the 4x4
+    // interleaved pattern, whose first frame shows one pixel in 16; averaging over frames
+    // still lowers its error a little (the march jitter moves). At this size a 4x4 block is
+    // as big as the small clouds, so the absolute errors are large (blur, not noise).
+    host::FrameRequest request = gpu::small_request(kWidth, kHeight);
+    request.frames = 16;
+    const host::FrameResult reference = reference_at_end(request);
+    const double quarter_res = cloud_error(render(CSK_PRESET_HIGH, request, CSK_TEMPORAL_PATTERN_QUARTER_RESOLUTION), reference);
+    const double half_res = cloud_error(render(CSK_PRESET_HIGH, request, CSK_TEMPORAL_PATTERN_HALF_RESOLUTION), reference);
+    request.frames = 1;
+    const host::FrameResult reference_1 = reference_at_end(request);
+    const double quarter_res_1 = cloud_error(render(CSK_PRESET_HIGH, request, CSK_TEMPORAL_PATTERN_QUARTER_RESOLUTION), reference_1);
+    const double sixteenth_1 = cloud_error(render(CSK_PRESET_HIGH, request, CSK_TEMPORAL_PATTERN_SIXTEENTH), reference_1);
+    std::printf("resolution patterns, %ux%u, cloud error: quarter resolution after 1 frame %.2f%%, after 16 %.2f%%; "
+                "half resolution after 16 %.2f%%; 4x4 interleaved after 1 frame %.2f%%\n",
+                kWidth, kHeight, 100 * quarter_res_1, 100 * quarter_res, 100 * half_res, 100 * sixteenth_1);
+    EXPECT_LT(quarter_res_1, 1.5 * quarter_res) << "the first frame is nearly converged";
+    EXPECT_LT(quarter_res, quarter_res_1) << "averaging the moving jitter still helps";
+    EXPECT_LT(half_res, quarter_res) << "more rays, finer detail";
+    EXPECT_LT(quarter_res_1, sixteenth_1) << "the same ray count, all of the image refreshed";
+}
+
 TEST_F(Temporal, LateralFlightStaysCloseToReference) {
     host::FrameRequest request = gpu::small_request(kWidth, kHeight);
     request.frames = 30;

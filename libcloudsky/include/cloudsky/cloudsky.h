@@ -236,6 +236,13 @@ typedef enum csk_temporal_pattern {
     CSK_TEMPORAL_PATTERN_QUARTER = 2,
     /* One pixel of each 4x4 block per frame (1/16 of the rays), likewise. */
     CSK_TEMPORAL_PATTERN_SIXTEENTH = 3,
+    /* Half resolution per axis: one ray through the centre of each 2x2 block every frame
+     * (1/4 of the rays), upsampled bilinearly and averaged over frames in the history. Detail
+     * finer than the blocks is lost, but every pixel is refreshed every frame: no pattern
+     * cycle to wait for after a cut or in fast motion. */
+    CSK_TEMPORAL_PATTERN_HALF_RESOLUTION = 4,
+    /* Quarter resolution per axis: likewise per 4x4 block (1/16 of the rays). */
+    CSK_TEMPORAL_PATTERN_QUARTER_RESOLUTION = 5,
     CSK_TEMPORAL_PATTERN_MAX_ENUM = 0x7FFFFFFF
 } csk_temporal_pattern;
 
