@@ -24,6 +24,9 @@
 
 namespace {
 
+constexpr double kDegrees = 3.14159265358979323846 / 180.0;
+
+
 constexpr int kExitRuntime = 1;
 constexpr int kExitBadArguments = 2;
 
@@ -417,6 +420,49 @@ int main(int argc, char** argv) {
                         }
                     }
                     csk_memory_usage memory{};
+                    // Flights (scenarios of a still camera): 100 m/s to the right and 250 m/s
+                    // forward, `frames` frames from a reset history, against the reference at the
+                    // final pose; a pattern must hold up in motion, not only converge.
+                    nlohmann::json flights = nlohmann::json::object();
+                    if (request.velocity == std::array<double, 3>{0.0, 0.0, 0.0}) {
+                        const double yaw = request.pose.yaw_deg * kDegrees, pitch = request.pose.pitch_deg * kDegrees;
+                        const std::array<double, 3> right = {std::cos(yaw), 0.0, std::sin(yaw)};
+                        const std::array<double, 3> forward = {std::sin(yaw) * std::cos(pitch), std::sin(pitch),
+                                                               -std::cos(yaw) * std::cos(pitch)};
+                        const std::pair<const char*, std::array<double, 3>> kinds[2] = {
+                            {"lateral_100mps", {100.0 * right[0], 0.0, 100.0 * right[2]}},
+                            {"forward_250mps", {250.0 * forward[0], 250.0 * forward[1], 250.0 * forward[2]}}};
+                        for (const auto& [kind, velocity] : kinds) {
+                            host::FrameRequest flown_request = request;
+                            flown_request.velocity = velocity;
+                            const host::FrameRequest final_pose = last_frame_view(flown_request, options.frames);
+                            host::FrameRequest flight = final_pose; // without history, only the last frame counts
+                            if (temporal) {
+                                flight = flown_request;
+                                flight.frames = options.frames;
+                                flight.reset_history = true;
+                            }
+                            const std::string key = ref_key + "/" + kind;
+                            host::FrameResult flown;
+                            if (!references.count(key)) {
+                                host::FrameResult ref;
+                                if (csk_set_settings(session.context(), &ref_settings) != CSK_SUCCESS ||
+                                    session.render(final_pose, &ref, &error) != CSK_SUCCESS) {
+                                    std::fprintf(stderr, "cloudsky-bench: reference render failed: %s\n", error.c_str());
+                                    return kExitRuntime;
+                                }
+                                references[key] = std::move(ref);
+                            }
+                            if (csk_set_settings(session.context(), &settings) != CSK_SUCCESS ||
+                                session.render(flight, &flown, &error) != CSK_SUCCESS) {
+                                std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
+                                return kExitRuntime;
+                            }
+                            const bench::ImageError fe = bench::compare_images(flown.color, flown.cloud,
+                                                                               references[key].color, references[key].cloud);
+                            flights[kind] = {{"cloud_rel_rmse", fe.cloud_rel_rmse}, {"opacity_mean", fe.opacity_mean}};
+                        }
+                    }
                     csk_get_memory_usage(session.context(), &memory);
 
                     nlohmann::json passes = nlohmann::json::object();
@@ -450,6 +496,7 @@ int main(int argc, char** argv) {
                           {"ghost_cloud_rel_rmse", ghost_error},
                           {"ghost_pixels", ghost_pixels}}},
                         {"memory_gpu_bytes", memory.gpu_bytes},
+                        {"flights", flights},
                     };
                     nlohmann::json overrides = nlohmann::json::object();
                     for (const auto& [field, value] : configuration.overrides) overrides[field] = value;

@@ -221,8 +221,9 @@ CSK_API csk_result csk_get_prepare_timings(const csk_context* context, csk_timin
  * With a temporal pattern (csk_settings.temporal_pattern) the view keeps a history of its
  * last result: about 24 bytes per output pixel (two RGBA16F and two RGBA8 images at the
  * view's size, two RGBA16F images at a quarter of it), counted in csk_get_memory_usage.
- * Each frame marches a quarter or a sixteenth of the pixels and rebuilds the others from
- * the history, so consecutive frames of a view must be consecutive in time; a camera cut
+ * Each frame marches a quarter or a sixteenth of the rays (pixels of an interleaved pattern,
+ * or the centres of 2x2 / 4x4 blocks) and rebuilds the image from them and the history, so
+ * consecutive frames of a view must be consecutive in time; a camera cut
  * takes CSK_FRAME_RESET_HISTORY (cloudsky.h).
  */
 CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer command_buffer,
