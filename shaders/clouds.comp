@@ -32,12 +32,16 @@ layout(constant_id = 0) const uint CSK_SPEC_FLAGS = 0u;
 layout(set = 0, binding = CSK_BINDING_BASE_NOISE) uniform sampler3D base_noise;
 layout(set = 0, binding = CSK_BINDING_DETAIL_NOISE) uniform sampler3D detail_noise;
 layout(set = 0, binding = CSK_BINDING_WEATHER) uniform sampler2D weather_map;
-layout(set = 0, binding = CSK_BINDING_OUT_COLOR, CSK_COLOR_FORMAT) uniform writeonly image2D out_color;
+// Read too with CSK_FLAG_SCENE: it holds the host's scene, composited over.
+layout(set = 0, binding = CSK_BINDING_OUT_COLOR, CSK_COLOR_FORMAT) uniform image2D out_color;
 layout(set = 0, binding = CSK_BINDING_OUT_CLOUD, CSK_CLOUD_FORMAT) uniform writeonly image2D out_cloud;
+layout(set = 0, binding = CSK_BINDING_SCENE_DEPTH) uniform sampler2D scene_depth;
 
 bool has_flag(uint flag) {
     return (CSK_SPEC_FLAGS & flag) != 0u;
 }
+
+#include "csk_scene.glsl"
 
 // Fetch counters of this invocation (CSK_FLAG_FETCH_COUNTS only; compiled out otherwise).
 uint g_fetches = 0u;
@@ -286,6 +290,12 @@ void main() {
 
     float t_ground = csk_ground_distance(dir.y, u.geometry.x, u.geometry.w);
     float t_end = t_ground >= 0.0 ? min(t_ground, u.medium.x) : u.medium.x;
+    // The host's geometry ends the ray (the pixel under the ray's position: a resolution
+    // pattern's block centre reads the pixel there).
+    ivec2 depth_pixel = min(ivec2(position), ivec2(u.extent.xy) - 1);
+    float t_scene = csk_scene_distance(depth_pixel, ndc);
+    bool geometry = t_scene < CSK_NO_SCENE;
+    t_end = min(t_end, t_scene);
 
     vec3 radiance = vec3(0.0);
     float transmittance = 1.0;
@@ -321,12 +331,20 @@ void main() {
         float opacity = 1.0 - transmittance;
         float depth = opacity > 1e-4 ? depth_sum / opacity : layer_middle;
         imageStore(out_color, ivec2(target), vec4(radiance, opacity));
-        imageStore(out_cloud, ivec2(target), vec4(depth, 0.0, 0.0, 0.0));
+        imageStore(out_cloud, ivec2(target), vec4(depth, t_scene, 0.0, 0.0));
         return;
     }
-    vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
-                                      : csk_sky_radiance(dir, sun, u.sun.w);
-    imageStore(out_color, ivec2(pixel), vec4(background * transmittance + radiance, 1.0));
+    if (geometry) {
+        // Over the host's scene. No cloud in front: its colour stays exactly as it was.
+        if (transmittance < 1.0) {
+            vec4 scene = imageLoad(out_color, ivec2(pixel));
+            imageStore(out_color, ivec2(pixel), vec4(scene.rgb * transmittance + radiance, scene.a));
+        }
+    } else {
+        vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
+                                          : csk_sky_radiance(dir, sun, u.sun.w);
+        imageStore(out_color, ivec2(pixel), vec4(background * transmittance + radiance, 1.0));
+    }
     if (has_flag(CSK_FLAG_FETCH_COUNTS)) {
         imageStore(out_cloud, ivec2(pixel), vec4(float(g_fetches), float(g_light_fetches), float(g_steps),
                                                  float(g_light_samples)));

@@ -31,15 +31,19 @@ layout(constant_id = 0) const uint CSK_SPEC_FLAGS = 0u;
 layout(set = 0, binding = CSK_BINDING_MARCH_COLOR) uniform sampler2D march_color;
 layout(set = 0, binding = CSK_BINDING_MARCH_DEPTH) uniform sampler2D march_depth;
 layout(set = 0, binding = CSK_BINDING_HISTORY_IN) uniform sampler2D history_in;
-layout(set = 0, binding = CSK_BINDING_OUT_COLOR, CSK_COLOR_FORMAT) uniform writeonly image2D out_color;
+// Read too with CSK_FLAG_SCENE: it holds the host's scene, composited over.
+layout(set = 0, binding = CSK_BINDING_OUT_COLOR, CSK_COLOR_FORMAT) uniform image2D out_color;
 layout(set = 0, binding = CSK_BINDING_OUT_CLOUD, CSK_CLOUD_FORMAT) uniform writeonly image2D out_cloud;
 layout(set = 0, binding = CSK_BINDING_HISTORY_OUT, rgba16f) uniform writeonly image2D history_out;
 layout(set = 0, binding = CSK_BINDING_SAMPLES_IN) uniform sampler2D samples_in;
 layout(set = 0, binding = CSK_BINDING_SAMPLES_OUT, rgba8) uniform writeonly image2D samples_out;
+layout(set = 0, binding = CSK_BINDING_TEMPORAL_SCENE_DEPTH) uniform sampler2D scene_depth;
 
 bool has_flag(uint flag) {
     return (CSK_SPEC_FLAGS & flag) != 0u;
 }
+
+#include "csk_scene.glsl"
 
 vec3 to_ycocg(vec3 c) {
     return vec3(0.25 * c.r + 0.5 * c.g + 0.25 * c.b, 0.5 * c.r - 0.5 * c.b, -0.25 * c.r + 0.5 * c.g - 0.25 * c.b);
@@ -99,8 +103,21 @@ void main() {
     vec3 dir = normalize(on_ray.xyz / on_ray.w);
     vec3 sun = u.sun.xyz;
     float t_ground = csk_ground_distance(dir.y, u.geometry.x, u.geometry.w);
-    vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
-                                      : csk_sky_radiance(dir, sun, u.sun.w);
+
+    // The host's scene: a pixel whose geometry is nearer than the cloud layer shows no cloud
+    // (and costs next to nothing): the host's colour stays exactly as it was drawn.
+    float t_scene = csk_scene_distance(pixel, ndc);
+    bool geometry = t_scene < CSK_NO_SCENE;
+    if (geometry) {
+        vec2 seg0 = vec2(0.0), seg1 = vec2(0.0);
+        float t_end = min(t_ground >= 0.0 ? min(t_ground, u.medium.x) : u.medium.x, t_scene);
+        if (csk_layer_segments(dir.y, u.geometry.x, u.geometry.y, u.geometry.z, t_end, seg0, seg1) == 0) {
+            imageStore(history_out, pixel, vec4(0.0));
+            imageStore(samples_out, pixel, vec4(0.0, csk_scene_code(t_scene), 0.0, 0.0));
+            if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, vec4(0.0));
+            return;
+        }
+    }
 
     // Where this pixel lies among the blocks' samples, in block units. A resolution pattern's
     // samples lie at the blocks' centres and belong to no pixel: every pixel takes the
@@ -118,7 +135,25 @@ void main() {
         for (int dx = -1; dx <= 1; ++dx) around[(dy + 1) * 3 + dx + 1] = sample_of(nearest + ivec2(dx, dy));
     vec4 current = around[4];
 
-    // The box of this frame's samples around the pixel.
+    // With a scene, only samples whose rays met the same surface (or, like this pixel, none)
+    // stand for this pixel: across a silhouette the other side's samples saw other geometry,
+    // and taking them would draw a halo of sky around it or cloud on it.
+    float usable[9];
+    float usable_count = 0.0;
+    for (int i = 0; i < 9; ++i) {
+        usable[i] = 1.0;
+        if (has_flag(CSK_FLAG_SCENE)) {
+            ivec2 cell = clamp(nearest + ivec2(i % 3 - 1, i / 3 - 1), ivec2(0), march_size() - 1);
+            usable[i] = csk_same_surface(t_scene, texelFetch(march_depth, cell, 0).g) ? 1.0 : 0.0;
+        }
+        usable_count += usable[i];
+    }
+    if (usable_count == 0.0) { // no sample saw this pixel's surface: take them all
+        for (int i = 0; i < 9; ++i) usable[i] = 1.0;
+        usable_count = 9.0;
+    }
+
+    // The box of this frame's usable samples around the pixel.
     // Also the distance to reproject with: the nearest cloud among them (its motion is what
     // an edge pixel shows), else the nearest sample's (the layer, for rays without cloud).
     vec4 sum = vec4(0.0), sum_sq = vec4(0.0);
@@ -126,7 +161,9 @@ void main() {
     float cloud_depth = 1e30;
     for (int dy = -1; dy <= 1; ++dy) {
         for (int dx = -1; dx <= 1; ++dx) {
-            vec4 s = around[(dy + 1) * 3 + dx + 1];
+            int i = (dy + 1) * 3 + dx + 1;
+            if (usable[i] == 0.0) continue;
+            vec4 s = around[i];
             if (s.a > 0.05) {
                 ivec2 cell = clamp(nearest + ivec2(dx, dy), ivec2(0), march_size() - 1);
                 cloud_depth = min(cloud_depth, texelFetch(march_depth, cell, 0).r);
@@ -138,15 +175,26 @@ void main() {
             hi = max(hi, y);
         }
     }
-    vec4 mean = sum / 9.0;
-    vec4 sigma = sqrt(max(sum_sq / 9.0 - mean * mean, vec4(0.0)));
+    vec4 mean = sum / usable_count;
+    vec4 sigma = sqrt(max(sum_sq / usable_count - mean * mean, vec4(0.0)));
 
     // Without history: the bilinear mix of the four samples around the pixel (the lower-left
-    // one is the nearest or the one before it, so all four are among the 3x3).
+    // one is the nearest or the one before it, so all four are among the 3x3), of the usable
+    // ones; if none of the four is, the usable ones' mean.
     vec2 base = floor(at);
     vec2 f = at - base;
     int b = (int(base.y) - nearest.y + 1) * 3 + (int(base.x) - nearest.x + 1);
-    vec4 spatial = mix(mix(around[b], around[b + 1], f.x), mix(around[b + 3], around[b + 4], f.x), f.y);
+    vec4 corner_weights = vec4((1.0 - f.x) * (1.0 - f.y) * usable[b], f.x * (1.0 - f.y) * usable[b + 1],
+                               (1.0 - f.x) * f.y * usable[b + 3], f.x * f.y * usable[b + 4]);
+    float corner_total = corner_weights.x + corner_weights.y + corner_weights.z + corner_weights.w;
+    vec4 spatial = vec4(0.0);
+    if (corner_total > 1e-6) {
+        spatial = (around[b] * corner_weights.x + around[b + 1] * corner_weights.y + around[b + 3] * corner_weights.z +
+                   around[b + 4] * corner_weights.w) / corner_total;
+    } else {
+        for (int i = 0; i < 9; ++i) spatial += around[i] * usable[i];
+        spatial /= usable_count;
+    }
     bool fresh = marched || resolution; // a new sample of this pixel this frame
     vec4 fresh_value = resolution ? spatial : current;
     vec4 result = fresh ? fresh_value : spatial;
@@ -160,6 +208,7 @@ void main() {
         float depth = cloud_depth < 1e29 ? cloud_depth
                                          : texelFetch(march_depth, clamp(nearest, ivec2(0), march_size() - 1), 0).r;
         if (!(depth > 0.0)) depth = 20000.0; // no layer on the ray: any distance reprojects the sky alike
+        depth = min(depth, t_scene);          // geometry in front of the cloud moves as geometry
         vec4 prev = u.prev_clip_from_world * vec4(dir * depth, 1.0);
         vec2 uv = prev.xy / prev.w * 0.5 + 0.5;
         if (prev.w > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) {
@@ -183,8 +232,14 @@ void main() {
                 // of the new sample it takes, down to the still camera's averaging weight.
                 float moved = length(uv * vec2(u.extent.xy) - (vec2(pixel) + 0.5));
                 ivec2 texel = clamp(ivec2(uv * vec2(u.extent.xy)), ivec2(0), ivec2(u.extent.xy) - 1);
-                float had = floor(texelFetch(samples_in, texel, 0).r * 255.0 + 0.5);
-                if (fresh) {
+                vec4 kept = texelFetch(samples_in, texel, 0);
+                float had = floor(kept.r * 255.0 + 0.5);
+                // A history pixel of other geometry (the silhouette moved over it) is not this
+                // pixel's past: start again from this frame's samples.
+                bool same_surface = !has_flag(CSK_FLAG_SCENE) || abs(kept.g - csk_scene_code(t_scene)) <= 3.0 / 255.0;
+                if (!same_surface) {
+                    // keep this frame's estimate
+                } else if (fresh) {
                     samples = min(had + 1.0, 255.0);
                     float weight = max(max(1.0 / samples, u.temporal.x), clamp(2.0 * moved, 0.0, 1.0));
                     result = mix(clipped, fresh_value, weight);
@@ -203,7 +258,14 @@ void main() {
     result.rgb = min(max(result.rgb, vec3(0.0)), vec3(supply * result.a));
 
     imageStore(history_out, pixel, result);
-    imageStore(samples_out, pixel, vec4(samples / 255.0, 0.0, 0.0, 0.0));
-    imageStore(out_color, pixel, vec4(background * (1.0 - result.a) + result.rgb, 1.0));
+    imageStore(samples_out, pixel, vec4(samples / 255.0, csk_scene_code(t_scene), 0.0, 0.0));
+    if (geometry) {
+        vec4 scene = imageLoad(out_color, pixel);
+        imageStore(out_color, pixel, vec4(scene.rgb * (1.0 - result.a) + result.rgb, scene.a));
+    } else {
+        vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
+                                          : csk_sky_radiance(dir, sun, u.sun.w);
+        imageStore(out_color, pixel, vec4(background * (1.0 - result.a) + result.rgb, 1.0));
+    }
     if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, result);
 }

@@ -66,6 +66,11 @@ void setup_temporal(const csk_frame& frame, const csk_settings& effective, uint3
 csk_result setup_frame(const csk_frame& frame, const csk_settings& effective, uint32_t width,
                        uint32_t height, FrameSetup* out, Problem* problem);
 
+// Marks `setup` as bounded by the host's depth image (CSK_FLAG_SCENE) and fills the
+// uniforms that read it: which depth value means "no geometry" and which way depth runs,
+// both read from the frame's projection (standard or reversed Z).
+void setup_scene(const csk_frame& frame, FrameSetup* setup);
+
 // x - period * floor(x / period), in [0, period).
 double wrap_period(double x, double period);
 

@@ -126,7 +126,88 @@ csk_result check_stage_access(const vk::Device& d, const Logger& log, const char
     return CSK_SUCCESS;
 }
 
+// The layouts a depth image may come in and leave in, and the usage each needs.
+bool depth_layout_need(uint32_t layout, LayoutNeed* need) {
+    switch (layout) {
+    case VK_IMAGE_LAYOUT_GENERAL:
+    case VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL:
+    case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL: *need = {0, CSK_LOG_ID_NONE, ""}; return true;
+    case VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL:
+        *need = {VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, CSK_LOG_ID_IMAGE_MISSING_USAGE,
+                 "VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT"};
+        return true;
+    case VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL:
+    case VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL: return layout_need(layout, need);
+    default: return false;
+    }
+}
+
+VkImageMemoryBarrier depth_barrier(const csk_vk_image& depth, VkAccessFlags src_access, VkAccessFlags dst_access,
+                                   VkImageLayout old_layout, VkImageLayout new_layout) {
+    VkImageMemoryBarrier b = image_barrier(depth.image, src_access, dst_access, old_layout, new_layout);
+    b.subresourceRange.aspectMask =
+        VK_IMAGE_ASPECT_DEPTH_BIT | (depth_format_has_stencil(depth.format) ? VkImageAspectFlags(VK_IMAGE_ASPECT_STENCIL_BIT) : 0u);
+    return b;
+}
+
 } // namespace
+
+csk_result check_depth_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,
+                             const HostImageCheck& expected, const CloudPass& clouds) {
+    const char* name = expected.name;
+    if (!has_type(image, CSK_STRUCTURE_TYPE_VK_IMAGE))
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
+                        "%s->type is %u, expected CSK_STRUCTURE_TYPE_VK_IMAGE or 0", name, raw_enum(image.type));
+    csk_result r = check_chain(log, image.next, name, "csk_vk_image");
+    if (r != CSK_SUCCESS) return r;
+    if (!image.image || !image.view)
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "%s has a null image or view", name);
+    if (image.width != expected.width || image.height != expected.height)
+        return log.fail(CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_IMAGE_SIZE_MISMATCH, "%s is %ux%u but the view is %ux%u",
+                        name, image.width, image.height, expected.width, expected.height);
+    if (!clouds.supports_depth(raw_enum(image.format)))
+        return log.fail(CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT,
+                        "%s has VkFormat %u; supported: D16_UNORM, D32_SFLOAT, X8_D24_UNORM_PACK32, "
+                        "D24_UNORM_S8_UINT, D32_SFLOAT_S8_UINT (each where the device can sample it)",
+                        name, raw_enum(image.format));
+    if (!(image.usage & VK_IMAGE_USAGE_SAMPLED_BIT))
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_MISSING_USAGE,
+                        "%s->usage lacks VK_IMAGE_USAGE_SAMPLED_BIT (cloudsky samples the depth)", name);
+    const struct {
+        const char* field;
+        uint32_t layout;
+    } layouts[2] = {{"layout_before", raw_enum(image.layout_before)}, {"layout_after", raw_enum(image.layout_after)}};
+    for (const auto& l : layouts) {
+        LayoutNeed need;
+        if (l.layout == VK_IMAGE_LAYOUT_UNDEFINED)
+            return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
+                            "%s->%s is VK_IMAGE_LAYOUT_UNDEFINED: the depth must hold the host's scene", name,
+                            l.field);
+        if (!depth_layout_need(l.layout, &need))
+            return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
+                            "%s->%s (%u) is not a layout cloudsky can take or leave a depth image in "
+                            "(GENERAL, DEPTH_STENCIL_ATTACHMENT_OPTIMAL, DEPTH_STENCIL_READ_ONLY_OPTIMAL, "
+                            "SHADER_READ_ONLY_OPTIMAL, TRANSFER_SRC_OPTIMAL, TRANSFER_DST_OPTIMAL)",
+                            name, l.field, l.layout);
+        if (need.usage && !(image.usage & need.usage))
+            return log.fail(CSK_ERROR_INVALID_ARGUMENT, need.id, "%s->%s (%u) needs %s in %s->usage (0x%x)", name,
+                            l.field, l.layout, need.usage_names, name, unsigned(image.usage));
+    }
+    r = check_stage_access(d, log, name, "before", image.stage_before, image.access_before);
+    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "after", image.stage_after, image.access_after);
+    return r;
+}
+
+VkImageMemoryBarrier barrier_into_depth_read(const csk_vk_image& depth) {
+    return depth_barrier(depth, depth.access_before, VK_ACCESS_SHADER_READ_BIT, depth.layout_before,
+                         VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL);
+}
+
+VkImageMemoryBarrier barrier_out_of_depth_read(const csk_vk_image& depth) {
+    // Reads need no availability: the host's later accesses only wait for them (stage_after).
+    return depth_barrier(depth, 0, depth.access_after, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL,
+                         depth.layout_after);
+}
 
 csk_result check_output_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,
                               const HostImageCheck& expected, const CloudPass& clouds, OutputFormat* format) {
@@ -160,9 +241,13 @@ csk_result check_output_image(const vk::Device& d, const Logger& log, const csk_
     return r;
 }
 
-VkImageMemoryBarrier barrier_into_compute_write(const csk_vk_image& image) {
-    // Every pixel is overwritten: the old contents are discarded (old layout UNDEFINED), but
-    // the barrier still waits for the host's last use (stage_before, access_before).
+VkImageMemoryBarrier barrier_into_compute_write(const csk_vk_image& image, bool keep_contents) {
+    // Without contents to keep every pixel is overwritten: the old contents are discarded
+    // (old layout UNDEFINED), but the barrier still waits for the host's last use
+    // (stage_before, access_before).
+    if (keep_contents)
+        return image_barrier(image.image, image.access_before, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT,
+                             image.layout_before, VK_IMAGE_LAYOUT_GENERAL);
     return image_barrier(image.image, image.access_before, VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                          VK_IMAGE_LAYOUT_GENERAL);
 }

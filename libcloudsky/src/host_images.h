@@ -19,9 +19,19 @@ struct HostImageCheck {
 csk_result check_output_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,
                               const HostImageCheck& expected, const CloudPass& clouds, OutputFormat* format);
 
-// The barrier from the host's state into GENERAL for compute writes (contents discarded),
-// and from there into the state the host asked for.
-VkImageMemoryBarrier barrier_into_compute_write(const csk_vk_image& image);
+// Checks the depth image of a scene (csk_vk_scene: read, never written).
+csk_result check_depth_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,
+                             const HostImageCheck& expected, const CloudPass& clouds);
+
+// The barrier from the host's state into GENERAL for compute writes (contents discarded,
+// or with `keep_contents` read and written: the host's scene in frame->color), and from
+// there into the state the host asked for.
+VkImageMemoryBarrier barrier_into_compute_write(const csk_vk_image& image, bool keep_contents = false);
 VkImageMemoryBarrier barrier_out_of_compute_write(const csk_vk_image& image);
+
+// The depth image's barriers into DEPTH_STENCIL_READ_ONLY_OPTIMAL for compute reads, and
+// back into the host's layout_after.
+VkImageMemoryBarrier barrier_into_depth_read(const csk_vk_image& depth);
+VkImageMemoryBarrier barrier_out_of_depth_read(const csk_vk_image& depth);
 
 } // namespace csk

@@ -29,6 +29,7 @@ struct FramePlan {
     bool initialise = false;      // record the shared content's generation first
     uint32_t seed = 0;            // of that content
     bool history_layouts = false; // transition the history image that is read, too
+    const csk_vk_image* scene_depth = nullptr; // the host's depth (csk_vk_scene), or none
 };
 
 // The pattern's block size: 1 (every pixel), 2 or 4.
@@ -47,8 +48,11 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
     if (!has_type(frame, CSK_STRUCTURE_TYPE_FRAME))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                         "frame->type is %u, expected CSK_STRUCTURE_TYPE_FRAME or 0", raw_enum(frame.type));
-    csk_result r = check_chain(log, frame.next, "frame", "csk_frame");
+    const void* extension = nullptr;
+    csk_result r = check_chain_with(log, frame.next, "frame", "csk_frame", CSK_STRUCTURE_TYPE_VK_SCENE, "csk_vk_scene",
+                                    &extension);
     if (r != CSK_SUCCESS) return r;
+    const auto* scene = static_cast<const csk_vk_scene*>(extension);
     if (!frame.view) return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "frame->view is NULL");
     View& v = *reinterpret_cast<View*>(frame.view);
     if (v.context != &c)
@@ -70,6 +74,17 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
                          "frame->cloud and frame->color must be different images");
     }
     if (r != CSK_SUCCESS) return r;
+    if (scene) {
+        if (!scene->depth)
+            return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "frame's csk_vk_scene has a NULL depth");
+        r = check_depth_image(c.device, log, *scene->depth, {"scene->depth", v.width, v.height}, c.clouds);
+        if (r != CSK_SUCCESS) return r;
+        if (raw_enum(frame.color->layout_before) == VK_IMAGE_LAYOUT_UNDEFINED)
+            return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
+                            "frame->color->layout_before is VK_IMAGE_LAYOUT_UNDEFINED, but with a csk_vk_scene "
+                            "frame->color holds the host's scene, which cloudsky composites over");
+        plan->scene_depth = scene->depth;
+    }
 
     // The shared part, under the context's lock: settings, initialisation, pipelines.
     csk_settings settings;
@@ -81,6 +96,7 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem);
         if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
         if (c.batched_fetches) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH;
+        if (plan->scene_depth) setup_scene(frame, &plan->setup);
         const bool fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
         // A pattern needs clouds to march; fetch counts are per ray, so they march every pixel.
         if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts) block = pattern_block(settings);
@@ -91,7 +107,7 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
             if (r == CSK_SUCCESS)
                 r = c.temporal.pipeline(env, plan->color_format,
                                         frame.cloud ? plan->cloud_format : OutputFormat::Rgba16f, frame.cloud != nullptr,
-                                        &plan->temporal_pipeline);
+                                        plan->scene_depth != nullptr, &plan->temporal_pipeline);
         } else {
             if (frame.cloud) plan->setup.flags |= CSK_FLAG_CLOUD_OUTPUT | (fetch_counts ? CSK_FLAG_FETCH_COUNTS : 0u);
             r = c.clouds.pipeline(env, plan->color_format, plan->cloud_format, plan->setup.flags,
@@ -135,10 +151,17 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
 
     if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
 
-    VkImageMemoryBarrier in[8] = {barrier_into_compute_write(*frame.color)};
-    VkImageMemoryBarrier out[2] = {barrier_out_of_compute_write(*frame.color)};
+    const csk_vk_image* depth = plan.scene_depth;
+    VkImageMemoryBarrier in[9] = {barrier_into_compute_write(*frame.color, depth != nullptr)};
+    VkImageMemoryBarrier out[3] = {barrier_out_of_compute_write(*frame.color)};
     VkPipelineStageFlags before = frame.color->stage_before, after = frame.color->stage_after;
     uint32_t in_count = 1, out_count = 1;
+    if (depth) {
+        in[in_count++] = barrier_into_depth_read(*depth);
+        out[out_count++] = barrier_out_of_depth_read(*depth);
+        before |= depth->stage_before;
+        after |= depth->stage_after;
+    }
     if (frame.cloud) {
         in[in_count++] = barrier_into_compute_write(*frame.cloud);
         out[out_count++] = barrier_out_of_compute_write(*frame.cloud);
@@ -165,12 +188,13 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
 
     if (!temporal) {
         const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), c.weather.view(),
-                                          frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE};
+                                          frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
+                                          depth ? depth->view : VK_NULL_HANDLE};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, pass_images,
                         v.width, v.height);
     } else {
         const CloudPassImages march_images{c.noise.base_view(), c.noise.detail_view(), c.weather.view(),
-                                           t.march_color.view, t.march_depth.view};
+                                           t.march_color.view, t.march_depth.view, depth ? depth->view : VK_NULL_HANDLE};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, march_images,
                         plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w);
         VkMemoryBarrier samples{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -180,7 +204,8 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
                                 &samples, 0, nullptr, 0, nullptr);
         c.temporal.record(env, cmd, timing, t, slot, v.clouds.uniforms, slot * v.clouds.uniform_stride,
                           sizeof(gpu::FrameUniforms), plan.temporal_pipeline,
-                          {frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE});
+                          {frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
+                           c.clouds.scene_depth_descriptor(depth ? depth->view : VK_NULL_HANDLE, c.weather.view())});
     }
 
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,

@@ -1,7 +1,7 @@
 // The one rule for `next` chains, applied by every call that takes a struct: each chained
 // struct must be of a type this library version defines as an extension of the struct it
 // hangs from; anything else is refused (CSK_LOG_ID_UNKNOWN_STRUCTURE). This version
-// defines no extension structs, so every non-NULL `next` is refused.
+// defines one extension struct, csk_vk_scene of csk_frame (check_chain_with).
 #pragma once
 
 #include "core/log.h"
@@ -20,6 +20,22 @@ inline csk_result check_chain(const Logger& log, const void* next, const char* o
                     "of %s",
                     owner, raw_enum(header->type), CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR,
                     CSK_HEADER_VERSION_PATCH, owner_type);
+}
+
+// The same rule for a struct that takes one extension of type `allowed`: a chain of exactly
+// that struct (whose own `next` must be NULL) is accepted and returned in *found.
+inline csk_result check_chain_with(const Logger& log, const void* next, const char* owner, const char* owner_type,
+                                   csk_structure_type allowed, const char* allowed_name, const void** found) {
+    *found = nullptr;
+    if (!next) return CSK_SUCCESS;
+    const auto* header = static_cast<const csk_chain_header*>(next);
+    if (header->type != allowed) return check_chain(log, next, owner, owner_type);
+    if (header->next)
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_STRUCTURE,
+                        "%s->next is a %s whose own next is not NULL (nothing extends it in cloudsky %u.%u.%u)", owner,
+                        allowed_name, CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH);
+    *found = next;
+    return CSK_SUCCESS;
 }
 
 } // namespace csk

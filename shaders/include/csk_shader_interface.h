@@ -27,6 +27,7 @@ CSK_CONST CSK_BINDING_DETAIL_NOISE = 2;   // sampler3D, 32^3 RGBA8
 CSK_CONST CSK_BINDING_WEATHER = 3;        // sampler2D, RGBA8: R coverage, B type
 CSK_CONST CSK_BINDING_OUT_COLOR = 4;      // storage image: final linear HDR
 CSK_CONST CSK_BINDING_OUT_CLOUD = 5;      // storage image: premultiplied cloud, A opacity
+CSK_CONST CSK_BINDING_SCENE_DEPTH = 6;    // sampler2D: the host's depth (a stand-in without a scene)
 
 // Temporal pass: set 0. Binding 0 is the frame parameters, 4 and 5 the host's images, as
 // in the cloud pass.
@@ -36,6 +37,7 @@ CSK_CONST CSK_BINDING_HISTORY_IN = 3;   // sampler2D: last frame's result, linea
 CSK_CONST CSK_BINDING_HISTORY_OUT = 6;  // storage image rgba16f: this frame's result
 CSK_CONST CSK_BINDING_SAMPLES_IN = 7;   // sampler2D rgba8: R = own samples in each history pixel / 255
 CSK_CONST CSK_BINDING_SAMPLES_OUT = 8;  // storage image rgba8: the same, this frame
+CSK_CONST CSK_BINDING_TEMPORAL_SCENE_DEPTH = 9; // sampler2D: the host's depth, as in the cloud pass
 
 // Bits of the cloud pass's specialization constant 0 (CSK_SPEC_FLAGS).
 CSK_CONST CSK_FLAG_CLOUDS = 1u;            // 0: sky only (nothing to march)
@@ -49,6 +51,7 @@ CSK_CONST CSK_FLAG_FETCH_COUNTS = 128u;    // the cloud image receives fetch cou
 CSK_CONST CSK_FLAG_EXACT_FILTER = 256u;    // trilinear filtering in the shader, float weights
 CSK_CONST CSK_FLAG_TEMPORAL_MARCH = 512u;  // march one pixel per pattern block into the march images
 CSK_CONST CSK_FLAG_BATCHED_FETCH = 1024u;  // issue a sample's texture reads together (GPUs; same result)
+CSK_CONST CSK_FLAG_SCENE = 2048u;          // the host's depth bounds the rays; composite over its colour
 
 // Noise volume sizes (texels per side) and the weather map size.
 CSK_CONST CSK_BASE_NOISE_SIZE = 128;
@@ -107,9 +110,12 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // x: pattern block size k (1, 2, 4); yz: this frame's marched pixel within each block;
     // w: 1 for the resolution patterns (the ray through each block's centre, every frame).
     uvec4 pattern;
+    // The host's depth (CSK_FLAG_SCENE): x: the depth of "no geometry" (the far plane: 1, or
+    // 0 with reversed Z); y: +1 when depth grows with distance, -1 when it falls (reversed).
+    vec4 scene;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 2 * 64 + 12 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 2 * 64 + 13 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

@@ -123,6 +123,7 @@ typedef enum csk_structure_type {
     CSK_STRUCTURE_TYPE_MEMORY_USAGE = 5,
     CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO = 100,
     CSK_STRUCTURE_TYPE_VK_IMAGE = 101,
+    CSK_STRUCTURE_TYPE_VK_SCENE = 102, /* csk_vk_scene, chained to csk_frame.next */
     CSK_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } csk_structure_type;
 
@@ -436,7 +437,7 @@ struct csk_vk_image; /* cloudsky_vulkan.h */
 
 typedef struct csk_frame {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_FRAME or 0 */
-    const void* next;        /* NULL */
+    const void* next;        /* NULL, or a csk_vk_scene (cloudsky_vulkan.h): the host's depth */
     csk_view* view;
     /* Strictly increasing per view (gaps allowed). frame_index % frames_in_flight selects
      * the per-frame resources, so before recording frame N the host must have waited
@@ -455,11 +456,14 @@ typedef struct csk_frame {
     float projection_matrix[16];
     float sun_direction[3]; /* toward the sun, world space, normalised by the library; not 0 */
     double time_s;          /* simulation time in seconds, drives the wind; any magnitude */
-    /* Output: sky and clouds over everything (this version draws no host geometry).
-     * Required. Receives linear HDR radiance, alpha 1. */
+    /* Output, required: linear HDR radiance, alpha 1. Without a scene (see `next`): sky and
+     * clouds over everything. With a csk_vk_scene: it holds the host's rendered scene on
+     * entry, and cloudsky composites over it in place (scene * transmittance + cloud where the
+     * depth has geometry, sky and clouds where it has none). */
     const struct csk_vk_image* color;
     /* Optional output: cloud in-scattered radiance premultiplied (RGB) and cloud opacity
-     * 1 - transmittance (A). NULL when not wanted. An RGBA8 image clamps radiance to 0..1. */
+     * 1 - transmittance (A), in front of the scene's geometry when there is a scene. NULL
+     * when not wanted. An RGBA8 image clamps radiance to 0..1. */
     const struct csk_vk_image* cloud;
     /* CSK_FRAME_* bits; 0 for none. */
     uint32_t flags;

@@ -154,6 +154,38 @@ typedef struct csk_vk_image {
 } csk_vk_image;
 
 /*
+ * The host's scene, chained to csk_frame.next (type CSK_STRUCTURE_TYPE_VK_SCENE): its depth
+ * image, so that the clouds sit around the geometry. The march stops at the scene surface;
+ * geometry inside the cloud layer is veiled by the cloud in front of it; rays whose geometry
+ * is nearer than the cloud layer cost next to nothing and leave the host's colour exactly
+ * as it was; the sky is drawn only where the depth holds no geometry.
+ *
+ * frame->color then holds the host's rendered scene on entry, and is composited in place:
+ * its layout_before must not be UNDEFINED, and stage_before/access_before must cover the
+ * host's writes of the scene (e.g. COLOR_ATTACHMENT_OUTPUT / COLOR_ATTACHMENT_WRITE).
+ *
+ * The depth image: VK_FORMAT_D16_UNORM, VK_FORMAT_D32_SFLOAT, VK_FORMAT_X8_D24_UNORM_PACK32,
+ * VK_FORMAT_D24_UNORM_S8_UINT or VK_FORMAT_D32_SFLOAT_S8_UINT, where the device can sample
+ * it; the view's size; usage with VK_IMAGE_USAGE_SAMPLED_BIT; `view` a 2D view of the depth
+ * aspect alone. Layouts, before and after: DEPTH_STENCIL_ATTACHMENT_OPTIMAL (needs usage
+ * DEPTH_STENCIL_ATTACHMENT), DEPTH_STENCIL_READ_ONLY_OPTIMAL, SHADER_READ_ONLY_OPTIMAL,
+ * GENERAL, TRANSFER_DST_OPTIMAL (needs TRANSFER_DST) or TRANSFER_SRC_OPTIMAL (TRANSFER_SRC);
+ * never UNDEFINED (cloudsky reads it). cloudsky only reads it (in
+ * DEPTH_STENCIL_READ_ONLY_OPTIMAL) and leaves it in layout_after.
+ *
+ * The depth is read as the projection of csk_frame.projection_matrix writes it: standard or
+ * reversed Z, finite or infinite far plane. The far plane's value (1, or 0 with reversed Z,
+ * read from the projection) means "no geometry". Errors: as for the output images
+ * (CSK_ERROR_UNSUPPORTED_FORMAT, CSK_ERROR_SIZE_MISMATCH, CSK_ERROR_INVALID_ARGUMENT with the
+ * CSK_LOG_ID_* of the problem).
+ */
+typedef struct csk_vk_scene {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_VK_SCENE (required: it identifies the struct) */
+    const void* next;        /* NULL */
+    const csk_vk_image* depth; /* required */
+} csk_vk_scene;
+
+/*
  * Records the context's pending initialisation into `command_buffer`: the noise volumes
  * and the default weather map of the current seed (and later: weather uploads, sky
  * tables). Call it at load time and after a seed change, submit the command buffer

@@ -35,6 +35,20 @@ const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] 
 
 } // namespace
 
+const VkFormat kDepthFormats[kDepthFormatCount] = {VK_FORMAT_D16_UNORM, VK_FORMAT_D32_SFLOAT,
+                                                   VK_FORMAT_X8_D24_UNORM_PACK32, VK_FORMAT_D24_UNORM_S8_UINT,
+                                                   VK_FORMAT_D32_SFLOAT_S8_UINT};
+
+bool depth_format_has_stencil(VkFormat format) {
+    return format == VK_FORMAT_D24_UNORM_S8_UINT || format == VK_FORMAT_D32_SFLOAT_S8_UINT;
+}
+
+bool CloudPass::supports_depth(uint32_t format) const {
+    for (uint32_t i = 0; i < kDepthFormatCount; ++i)
+        if (uint32_t(kDepthFormats[i]) == format) return depth_supported_[i];
+    return false;
+}
+
 csk_result create_output_modules(const PassEnvironment& env, const OutputVariants& with_uniform_buffer,
                                  const OutputVariants& with_storage_buffer, const char* what, OutputModules& out) {
     const OutputVariants& variants = env.frame_params_in_storage_buffer ? with_storage_buffer : with_uniform_buffer;
@@ -73,6 +87,11 @@ csk_result CloudPass::create(const PassEnvironment& env) {
         d.fn.vkGetPhysicalDeviceFormatProperties(d.physical_device, kOutputFormats[i], &props);
         format_supported_[i] = (props.optimalTilingFeatures & VK_FORMAT_FEATURE_STORAGE_IMAGE_BIT) != 0;
     }
+    for (uint32_t i = 0; i < kDepthFormatCount; ++i) {
+        VkFormatProperties props{};
+        d.fn.vkGetPhysicalDeviceFormatProperties(d.physical_device, kDepthFormats[i], &props);
+        depth_supported_[i] = (props.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT) != 0;
+    }
 
     csk_result r = vk::create_image(d, VK_IMAGE_TYPE_2D, VK_FORMAT_R16G16B16A16_SFLOAT, {1, 1, 1},
                                     VK_IMAGE_USAGE_STORAGE_BIT, "unused cloud target", &unused_cloud_target_);
@@ -86,6 +105,13 @@ csk_result CloudPass::create(const PassEnvironment& env) {
     sampler.maxLod = 0.0f;
     VkResult vr = d.fn.vkCreateSampler(d.device, &sampler, d.allocator, &sampler_);
     if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateSampler", "noise sampler");
+    VkSamplerCreateInfo depth_sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    depth_sampler.magFilter = depth_sampler.minFilter = VK_FILTER_NEAREST;
+    depth_sampler.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+    depth_sampler.addressModeU = depth_sampler.addressModeV = depth_sampler.addressModeW =
+        VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    vr = d.fn.vkCreateSampler(d.device, &depth_sampler, d.allocator, &depth_sampler_);
+    if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateSampler", "scene depth sampler");
 
     const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
     VkDescriptorSetLayoutBinding bindings[] = {
@@ -95,6 +121,7 @@ csk_result CloudPass::create(const PassEnvironment& env) {
         {CSK_BINDING_WEATHER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_OUT_COLOR, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_OUT_CLOUD, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+        {CSK_BINDING_SCENE_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
     };
     csk_result result = create_pass_layouts(env, bindings, uint32_t(sizeof bindings / sizeof bindings[0]), "cloud pass", &set_layout_, &layout_);
     if (result == CSK_SUCCESS)
@@ -118,6 +145,8 @@ void CloudPass::destroy(const PassEnvironment& env) {
     if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
     if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
     if (sampler_) d.fn.vkDestroySampler(d.device, sampler_, d.allocator);
+    if (depth_sampler_) d.fn.vkDestroySampler(d.device, depth_sampler_, d.allocator);
+    depth_sampler_ = VK_NULL_HANDLE;
     layout_ = VK_NULL_HANDLE;
     set_layout_ = VK_NULL_HANDLE;
     sampler_ = VK_NULL_HANDLE;
@@ -137,7 +166,7 @@ csk_result CloudPass::create_view(const PassEnvironment& env, CloudViewState* ou
                                             "view frame parameters", &out->uniforms);
     if (r != CSK_SUCCESS) return r;
 
-    return create_frame_sets(env, set_layout_, 3, 2, "view", &out->pool, out->sets);
+    return create_frame_sets(env, set_layout_, 4, 2, "view", &out->pool, out->sets);
 }
 
 void CloudPass::destroy_view(const PassEnvironment& env, CloudViewState& view) const {
@@ -186,26 +215,27 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
     // The host has waited for the frame that used this slot last, so it is free to overwrite.
     std::memcpy(static_cast<char*>(view.uniforms.mapped()) + slot * view.uniform_stride, &uniforms, sizeof uniforms);
     VkDescriptorBufferInfo frame_params{view.uniforms.buffer, 0, sizeof(gpu::FrameUniforms)};
-    const VkDescriptorImageInfo image_infos[5] = {
+    const VkDescriptorImageInfo image_infos[6] = {
         {sampler_, images.base_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler_, images.detail_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler_, images.weather, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {VK_NULL_HANDLE, images.color, VK_IMAGE_LAYOUT_GENERAL},
         {VK_NULL_HANDLE, images.cloud ? images.cloud : unused_cloud_target_.view, VK_IMAGE_LAYOUT_GENERAL},
+        scene_depth_descriptor(images.scene_depth, images.weather),
     };
-    VkWriteDescriptorSet writes[6];
-    for (uint32_t i = 0; i < 6; ++i) {
+    VkWriteDescriptorSet writes[7];
+    for (uint32_t i = 0; i < 7; ++i) {
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstSet = view.sets[slot];
-        writes[i].dstBinding = i; // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_OUT_CLOUD
+        writes[i].dstBinding = i; // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_SCENE_DEPTH
         writes[i].descriptorCount = 1;
-        writes[i].descriptorType = i == 0   ? env.frame_params_type()
-                                   : i < 4 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
-                                           : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+        writes[i].descriptorType = i == 0          ? env.frame_params_type()
+                                   : i < 4 || i == 6 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
+                                                     : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
         if (i == 0) writes[i].pBufferInfo = &frame_params;
         else writes[i].pImageInfo = &image_infos[i - 1];
     }
-    fn.vkUpdateDescriptorSets(env.device.device, 6, writes, 0, nullptr);
+    fn.vkUpdateDescriptorSets(env.device.device, 7, writes, 0, nullptr);
 
     timing.begin_pass(kTimingName);
     const uint32_t dynamic_offset = uint32_t(slot * view.uniform_stride);

@@ -18,10 +18,16 @@ namespace csk {
 // the shader). The same three for the colour and the cloud image.
 enum class OutputFormat : uint32_t { Rgba16f = 0, Rgba32f = 1, Rgba8 = 2, Count = 3 };
 constexpr uint32_t kOutputFormatCount = uint32_t(OutputFormat::Count);
-constexpr uint32_t kCloudFlagCombinations = 2048; // every subset of the CSK_FLAG_* bits
+constexpr uint32_t kCloudFlagCombinations = 4096; // every subset of the CSK_FLAG_* bits
 
 // False for a VkFormat (given as its raw value) the pass has no variant for.
 bool output_format_from_vk(uint32_t format, OutputFormat* out);
+
+// The depth formats a scene's depth image may have (csk_vk_scene), and whether one has a
+// stencil aspect too (its barriers must name both).
+constexpr uint32_t kDepthFormatCount = 5;
+extern const VkFormat kDepthFormats[kDepthFormatCount];
+bool depth_format_has_stencil(VkFormat format);
 
 // The embedded SPIR-V of a pass that writes the host's images, [colour format][cloud format]
 // in OutputFormat order, for frame parameters in a uniform buffer (`ubo`, GPUs) or a storage
@@ -53,10 +59,12 @@ struct CloudViewState {
     VkDeviceSize gpu_bytes() const { return uniforms.bytes(); }
 };
 
-// What one dispatch reads and writes. `cloud` VK_NULL_HANDLE: no cloud image wanted.
+// What one dispatch reads and writes. `cloud` VK_NULL_HANDLE: no cloud image wanted;
+// `scene_depth` VK_NULL_HANDLE: no scene (a stand-in is bound).
 struct CloudPassImages {
     VkImageView base_noise, detail_noise, weather; // SHADER_READ_ONLY_OPTIMAL
     VkImageView color, cloud;                      // GENERAL
+    VkImageView scene_depth;                       // DEPTH_STENCIL_READ_ONLY_OPTIMAL
 };
 
 class CloudPass {
@@ -70,6 +78,8 @@ class CloudPass {
 
     // Whether the device can write `format` as a storage image.
     bool supports(OutputFormat format) const { return format_supported_[uint32_t(format)]; }
+    // Whether `format` (raw VkFormat) is one of kDepthFormats that the device can sample.
+    bool supports_depth(uint32_t format) const;
 
     // The pipeline of (color, cloud, flags), created on first use. Not thread-safe: the
     // context calls it under its lock.
@@ -87,9 +97,18 @@ class CloudPass {
 
     VkDeviceSize gpu_bytes() const { return unused_cloud_target_.bytes(); }
 
+    // The descriptor of the scene's depth: the host's view, or without a scene a stand-in
+    // (the weather map: any sampled image will do, the shader does not read it then).
+    VkDescriptorImageInfo scene_depth_descriptor(VkImageView scene_depth, VkImageView stand_in) const {
+        return scene_depth ? VkDescriptorImageInfo{depth_sampler_, scene_depth, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL}
+                           : VkDescriptorImageInfo{depth_sampler_, stand_in, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+    }
+
   private:
 
     VkSampler sampler_ = VK_NULL_HANDLE; // trilinear, repeat: noise and weather
+    VkSampler depth_sampler_ = VK_NULL_HANDLE; // nearest, clamp: the scene's depth (texelFetch)
+    bool depth_supported_[kDepthFormatCount] = {};
     vk::Image unused_cloud_target_;      // bound when the host wants no cloud image
     VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;

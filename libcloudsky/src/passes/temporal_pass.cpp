@@ -30,7 +30,7 @@ namespace {
 const vk::ShaderCode kWithUniformBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_OUTPUT_VARIANTS(temporal, ubo);
 const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_OUTPUT_VARIANTS(temporal, ssbo);
 
-constexpr uint32_t kBindingCount = 9;
+constexpr uint32_t kBindingCount = 10;
 
 std::array<vk::Image*, 6> all_images(TemporalViewState& view) {
     return {&view.march_color, &view.march_depth, &view.history[0], &view.history[1], &view.samples[0],
@@ -61,6 +61,7 @@ csk_result TemporalPass::create(const PassEnvironment& env) {
         {CSK_BINDING_HISTORY_OUT, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_SAMPLES_IN, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_SAMPLES_OUT, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+        {CSK_BINDING_TEMPORAL_SCENE_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
     };
     csk_result result = create_pass_layouts(env, bindings, kBindingCount, "temporal pass", &set_layout_, &layout_);
     if (result == CSK_SUCCESS)
@@ -72,10 +73,11 @@ void TemporalPass::destroy(const PassEnvironment& env) {
     const vk::Device& d = env.device;
     for (auto& by_color : pipelines_)
         for (auto& by_cloud : by_color)
-            for (VkPipeline& p : by_cloud) {
-                if (p) d.fn.vkDestroyPipeline(d.device, p, d.allocator);
-                p = VK_NULL_HANDLE;
-            }
+            for (auto& by_output : by_cloud)
+                for (VkPipeline& p : by_output) {
+                    if (p) d.fn.vkDestroyPipeline(d.device, p, d.allocator);
+                    p = VK_NULL_HANDLE;
+                }
     destroy_output_modules(env, modules_);
     if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
     if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
@@ -86,7 +88,7 @@ void TemporalPass::destroy(const PassEnvironment& env) {
 }
 
 csk_result TemporalPass::create_view(const PassEnvironment& env, TemporalViewState* out) const {
-    return create_frame_sets(env, set_layout_, 4, 4, "view (temporal)", &out->pool, out->sets);
+    return create_frame_sets(env, set_layout_, 5, 4, "view (temporal)", &out->pool, out->sets);
 }
 
 void TemporalPass::destroy_view(const PassEnvironment& env, TemporalViewState& view) const {
@@ -132,12 +134,13 @@ csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewS
 }
 
 csk_result TemporalPass::pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud,
-                                  bool cloud_output, VkPipeline* out) {
-    VkPipeline& slot = pipelines_[uint32_t(color)][uint32_t(cloud)][cloud_output ? 1 : 0];
+                                  bool cloud_output, bool scene, VkPipeline* out) {
+    VkPipeline& slot = pipelines_[uint32_t(color)][uint32_t(cloud)][cloud_output ? 1 : 0][scene ? 1 : 0];
     if (!slot) {
+        const uint32_t flags = (cloud_output ? CSK_FLAG_CLOUD_OUTPUT : 0u) | (scene ? CSK_FLAG_SCENE : 0u);
         csk_result r = vk::create_compute_pipeline(env.device, env.pipeline_cache,
-                                                   modules_[uint32_t(color)][uint32_t(cloud)], layout_,
-                                                   cloud_output ? CSK_FLAG_CLOUD_OUTPUT : 0u, "temporal pass", &slot);
+                                                   modules_[uint32_t(color)][uint32_t(cloud)], layout_, flags,
+                                                   "temporal pass", &slot);
         if (r != CSK_SUCCESS) return r;
     }
     *out = slot;
@@ -162,11 +165,13 @@ void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::R
         {VK_NULL_HANDLE, images.cloud ? images.cloud : view.history[write].view, VK_IMAGE_LAYOUT_GENERAL},
         {VK_NULL_HANDLE, view.history[write].view, VK_IMAGE_LAYOUT_GENERAL},
         {VK_NULL_HANDLE, view.samples[write].view, VK_IMAGE_LAYOUT_GENERAL},
+        images.scene_depth,
     };
     const uint32_t binding_of[kBindingCount - 1] = {CSK_BINDING_MARCH_COLOR, CSK_BINDING_MARCH_DEPTH,
                                                     CSK_BINDING_HISTORY_IN,  CSK_BINDING_SAMPLES_IN,
                                                     CSK_BINDING_OUT_COLOR,   CSK_BINDING_OUT_CLOUD,
-                                                    CSK_BINDING_HISTORY_OUT, CSK_BINDING_SAMPLES_OUT};
+                                                    CSK_BINDING_HISTORY_OUT, CSK_BINDING_SAMPLES_OUT,
+                                                    CSK_BINDING_TEMPORAL_SCENE_DEPTH};
     VkWriteDescriptorSet writes[kBindingCount];
     for (uint32_t i = 0; i < kBindingCount; ++i) {
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -178,8 +183,8 @@ void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::R
             writes[i].pBufferInfo = &params;
         } else {
             writes[i].dstBinding = binding_of[i - 1];
-            writes[i].descriptorType =
-                i <= 4 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+            writes[i].descriptorType = i <= 4 || i == kBindingCount - 1 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER
+                                                                        : VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
             writes[i].pImageInfo = &image_infos[i - 1];
         }
     }

@@ -41,6 +41,7 @@ struct TemporalViewState {
 // What one temporal frame binds.
 struct TemporalPassImages {
     VkImageView color, cloud; // the host's, in GENERAL; cloud VK_NULL_HANDLE: not wanted
+    VkDescriptorImageInfo scene_depth; // CloudPass::scene_depth_descriptor
 };
 
 class TemporalPass {
@@ -59,7 +60,7 @@ class TemporalPass {
 
     // The pipeline for the host's formats, created on first use. Under the context's lock.
     csk_result pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud, bool cloud_output,
-                        VkPipeline* out);
+                        bool scene, VkPipeline* out);
 
     // Records the dispatch; the march images must hold this frame's samples (readable), the
     // history images and the host's images be in GENERAL.
@@ -73,7 +74,7 @@ class TemporalPass {
     VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     OutputModules modules_ = {};
-    VkPipeline pipelines_[kOutputFormatCount][kOutputFormatCount][2] = {}; // [.][.][cloud output]
+    VkPipeline pipelines_[kOutputFormatCount][kOutputFormatCount][2][2] = {}; // [.][.][cloud output][scene]
 };
 
 } // namespace csk
