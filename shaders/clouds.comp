@@ -295,7 +295,7 @@ void main() {
     ivec2 depth_pixel = min(ivec2(position), ivec2(u.extent.xy) - 1);
     float t_scene = csk_scene_distance(depth_pixel, ndc);
     bool geometry = t_scene < CSK_NO_SCENE;
-    t_end = min(t_end, t_scene);
+    if (geometry) t_end = min(t_end, t_scene);
 
     vec3 radiance = vec3(0.0);
     float transmittance = 1.0;

@@ -38,6 +38,7 @@ add_executable(csk_gpu_tests
   gpu/test_api_errors.cpp
   gpu/test_api_contract.cpp
   gpu/test_temporal.cpp
+  gpu/test_scene.cpp
   gpu/test_reference_match.cpp)
 target_link_libraries(csk_gpu_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)
 add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=-ReferenceMatch.*)

@@ -130,9 +130,9 @@ csk_result check_stage_access(const vk::Device& d, const Logger& log, const char
 bool depth_layout_need(uint32_t layout, LayoutNeed* need) {
     switch (layout) {
     case VK_IMAGE_LAYOUT_GENERAL:
-    case VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL:
     case VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL: *need = {0, CSK_LOG_ID_NONE, ""}; return true;
     case VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL:
+    case VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL:
         *need = {VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, CSK_LOG_ID_IMAGE_MISSING_USAGE,
                  "VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT"};
         return true;
@@ -199,14 +199,15 @@ csk_result check_depth_image(const vk::Device& d, const Logger& log, const csk_v
 }
 
 VkImageMemoryBarrier barrier_into_depth_read(const csk_vk_image& depth) {
+    // SHADER_READ_ONLY_OPTIMAL needs only the SAMPLED usage the check required;
+    // DEPTH_STENCIL_READ_ONLY_OPTIMAL would need DEPTH_STENCIL_ATTACHMENT too.
     return depth_barrier(depth, depth.access_before, VK_ACCESS_SHADER_READ_BIT, depth.layout_before,
-                         VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL);
+                         VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
 }
 
 VkImageMemoryBarrier barrier_out_of_depth_read(const csk_vk_image& depth) {
     // Reads need no availability: the host's later accesses only wait for them (stage_after).
-    return depth_barrier(depth, 0, depth.access_after, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL,
-                         depth.layout_after);
+    return depth_barrier(depth, 0, depth.access_after, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, depth.layout_after);
 }
 
 csk_result check_output_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,

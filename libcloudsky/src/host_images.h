@@ -29,7 +29,7 @@ csk_result check_depth_image(const vk::Device& d, const Logger& log, const csk_v
 VkImageMemoryBarrier barrier_into_compute_write(const csk_vk_image& image, bool keep_contents = false);
 VkImageMemoryBarrier barrier_out_of_compute_write(const csk_vk_image& image);
 
-// The depth image's barriers into DEPTH_STENCIL_READ_ONLY_OPTIMAL for compute reads, and
+// The depth image's barriers into SHADER_READ_ONLY_OPTIMAL for compute reads, and
 // back into the host's layout_after.
 VkImageMemoryBarrier barrier_into_depth_read(const csk_vk_image& depth);
 VkImageMemoryBarrier barrier_out_of_depth_read(const csk_vk_image& depth);

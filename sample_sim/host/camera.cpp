@@ -28,15 +28,20 @@ std::array<float, 16> view_matrix(const CameraPose& pose) {
     return m;
 }
 
-std::array<float, 16> projection_matrix(const CameraPose& pose, double aspect) {
+std::array<float, 16> projection_matrix(const CameraPose& pose, double aspect, bool reversed_z) {
     const double focal = 1.0 / std::tan(0.5 * pose.fov_y_deg * kDegToRad);
     const double near_plane = 0.5, far_plane = 1.0e6;
     std::array<float, 16> m{};
     m[0] = float(focal / aspect);
     m[5] = float(-focal); // Vulkan clip space: y down
-    m[10] = float(far_plane / (near_plane - far_plane));
     m[11] = -1.0f;
-    m[14] = float(near_plane * far_plane / (near_plane - far_plane));
+    if (reversed_z) {
+        m[10] = 0.0f;
+        m[14] = float(near_plane);
+    } else {
+        m[10] = float(far_plane / (near_plane - far_plane));
+        m[14] = float(near_plane * far_plane / (near_plane - far_plane));
+    }
     return m;
 }
 

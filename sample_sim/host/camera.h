@@ -19,7 +19,8 @@ std::array<double, 3> direction_from_angles(double azimuth_deg, double elevation
 // Column-major world-to-view rotation (view space: +X right, +Y up, looking -Z).
 std::array<float, 16> view_matrix(const CameraPose& pose);
 
-// Column-major Vulkan perspective projection (y down, depth 0..1).
-std::array<float, 16> projection_matrix(const CameraPose& pose, double aspect);
+// Column-major Vulkan perspective projection (y down, depth 0..1): standard Z (near 0.5 m
+// at 0, far 1e6 m at 1), or reversed Z with an infinite far plane (near at 1, infinity at 0).
+std::array<float, 16> projection_matrix(const CameraPose& pose, double aspect, bool reversed_z = false);
 
 } // namespace host

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace host {
@@ -17,6 +18,7 @@ CloudSession::~CloudSession() {
     csk_view_destroy(view_);
     csk_context_destroy(context_);
     release_targets();
+    for (HostBuffer& b : scene_staging_) vulkan_.destroy_buffer(b);
     for (VkFence f : fences_) vkDestroyFence(vulkan_.device(), f, nullptr);
     if (!commands_.empty())
         vkFreeCommandBuffers(vulkan_.device(), vulkan_.command_pool(), uint32_t(commands_.size()), commands_.data());
@@ -57,6 +59,7 @@ csk_result CloudSession::init(const csk_settings& settings, uint32_t frames_in_f
 void CloudSession::release_targets() {
     if (color_.image) vulkan_.destroy_image(color_);
     if (cloud_.image) vulkan_.destroy_image(cloud_);
+    if (scene_depth_.image) vulkan_.destroy_image(scene_depth_);
     targets_state_ = TargetState::Fresh;
 }
 
@@ -65,7 +68,8 @@ bool CloudSession::ensure_targets(uint32_t width, uint32_t height, VkFormat colo
         return true;
     vkDeviceWaitIdle(vulkan_.device());
     release_targets();
-    const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+    const VkImageUsageFlags usage =
+        VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
     if (!vulkan_.create_image(width, height, color_format, usage, &color_, error)) return false;
     if (!vulkan_.create_image(width, height, VK_FORMAT_R32G32B32A32_SFLOAT, usage, &cloud_, error)) return false;
     // The view (and its temporal history) outlives a change of target format; a new size is
@@ -109,6 +113,97 @@ void CloudSession::collect_timings(uint64_t frame_index, FrameResult* result) {
     result->frame_gpu_ms.push_back(timings.total_gpu_ms);
 }
 
+bool CloudSession::record_scene_upload(const FrameRequest& request, const std::array<double, 3>& camera,
+                                       VkCommandBuffer cmd, uint32_t slot, std::vector<float>* distances,
+                                       std::vector<float>* colors, std::string* error) {
+    const uint32_t w = request.width, h = request.height;
+    const size_t pixels = size_t(w) * h;
+    const VkFormat depth_format = request.scene_depth_format;
+    if (request.color_format != VK_FORMAT_R32G32B32A32_SFLOAT) {
+        *error = "a scene needs an RGBA32F colour target in this host";
+        return false;
+    }
+    if (!scene_depth_.image || scene_depth_.width != w || scene_depth_.height != h ||
+        scene_depth_.format != depth_format) {
+        vkDeviceWaitIdle(vulkan_.device());
+        if (scene_depth_.image) vulkan_.destroy_image(scene_depth_);
+        if (!vulkan_.create_image(w, h, depth_format, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                                  &scene_depth_, error))
+            return false;
+    }
+    const VkDeviceSize color_bytes = VkDeviceSize(pixels) * 16, depth_bytes = VkDeviceSize(pixels) * 4;
+    scene_staging_.resize(frames_in_flight_);
+    HostBuffer& staging = scene_staging_[slot];
+    if (staging.size < color_bytes + depth_bytes) {
+        vulkan_.destroy_buffer(staging);
+        if (!vulkan_.create_host_buffer(color_bytes + depth_bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, &staging, error))
+            return false;
+    }
+
+    // Draw the scene: per pixel ray, the surface's colour and its depth as the projection
+    // writes it (view-space z is the distance along the ray times its cosine to the axis).
+    const auto forward = direction_from_angles(request.pose.yaw_deg, request.pose.pitch_deg);
+    const auto p = projection_matrix(request.pose, double(w) / double(h), request.reversed_z);
+    const float far_depth = request.reversed_z ? 0.0f : 1.0f;
+    auto* color_out = static_cast<float*>(staging.mapped);
+    auto* depth_out = static_cast<uint8_t*>(staging.mapped) + color_bytes;
+    distances->assign(pixels, std::numeric_limits<float>::infinity());
+    colors->assign(pixels * 4, 0.0f);
+    for (uint32_t y = 0; y < h; ++y) {
+        for (uint32_t x = 0; x < w; ++x) {
+            const size_t i = size_t(y) * w + x;
+            const auto dir = pixel_ray(request, x, y);
+            double t = 0.0;
+            std::array<float, 4> c{0.0f, 0.0f, 0.0f, 1.0f};
+            float depth = far_depth;
+            if (request.scene(camera, dir, &t, &c)) {
+                const double z = -t * (dir[0] * forward[0] + dir[1] * forward[1] + dir[2] * forward[2]);
+                depth = float((double(p[10]) * z + double(p[14])) / (double(p[11]) * z + double(p[15])));
+                depth = std::min(std::max(depth, 0.0f), 1.0f);
+                (*distances)[i] = float(t);
+            }
+            for (int k = 0; k < 4; ++k) color_out[i * 4 + k] = (*colors)[i * 4 + k] = c[size_t(k)];
+            if (depth_format == VK_FORMAT_D16_UNORM) {
+                const uint16_t v = uint16_t(std::lround(double(depth) * 65535.0));
+                std::memcpy(depth_out + i * 2, &v, 2);
+            } else if (depth_format == VK_FORMAT_X8_D24_UNORM_PACK32 || depth_format == VK_FORMAT_D24_UNORM_S8_UINT) {
+                const uint32_t v = uint32_t(std::lround(double(depth) * 16777215.0));
+                std::memcpy(depth_out + i * 4, &v, 4);
+            } else {
+                std::memcpy(depth_out + i * 4, &depth, 4);
+            }
+        }
+    }
+
+    // Colour target and depth image into TRANSFER_DST (both are overwritten whole), copy.
+    VkImageMemoryBarrier to_transfer[2] = {{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER},
+                                           {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER}};
+    to_transfer[0].srcAccessMask = targets_state_ == TargetState::General ? VkAccessFlags(VK_ACCESS_SHADER_WRITE_BIT) : 0u;
+    to_transfer[0].dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    to_transfer[0].oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    to_transfer[0].newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    to_transfer[0].srcQueueFamilyIndex = to_transfer[0].dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    to_transfer[0].image = color_.image;
+    to_transfer[0].subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    to_transfer[1] = to_transfer[0];
+    to_transfer[1].srcAccessMask = 0; // cloudsky only read it (and ordered that before TRANSFER)
+    to_transfer[1].image = scene_depth_.image;
+    to_transfer[1].subresourceRange.aspectMask =
+        VK_IMAGE_ASPECT_DEPTH_BIT | (depth_format == VK_FORMAT_D24_UNORM_S8_UINT || depth_format == VK_FORMAT_D32_SFLOAT_S8_UINT
+                                         ? VkImageAspectFlags(VK_IMAGE_ASPECT_STENCIL_BIT)
+                                         : 0u);
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr, 0, nullptr, 2, to_transfer);
+    VkBufferImageCopy region{};
+    region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    region.imageExtent = {w, h, 1};
+    vkCmdCopyBufferToImage(cmd, staging.buffer, color_.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    region.bufferOffset = color_bytes;
+    region.imageSubresource.aspectMask = VK_IMAGE_ASPECT_DEPTH_BIT;
+    vkCmdCopyBufferToImage(cmd, staging.buffer, scene_depth_.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    return true;
+}
+
 csk_result CloudSession::render(const FrameRequest& request, FrameResult* result, std::string* error) {
     if (!ensure_targets(request.width, request.height, request.color_format, error)) return CSK_ERROR_VULKAN;
     *result = FrameResult{};
@@ -150,7 +245,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
                         : describe_image(img, layout_before, stage_before, VK_IMAGE_LAYOUT_GENERAL,
                                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0);
         };
-        const csk_vk_image color = describe(color_);
+        csk_vk_image color = describe(color_);
         const csk_vk_image cloud = describe(cloud_);
         frame.color = &color;
         frame.cloud = request.cloud_output ? &cloud : nullptr;
@@ -160,6 +255,26 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
         begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
         vkBeginCommandBuffer(cmd, &begin);
+        // A scene: drawn (uploaded) into the colour target and the depth image first, in this
+        // command buffer, as an engine's raster pass would be.
+        csk_vk_image depth{};
+        csk_vk_scene scene{};
+        if (request.scene) {
+            if (!record_scene_upload(request, last_camera, cmd, slot, &result->depth, &result->scene_color, error)) {
+                vkEndCommandBuffer(cmd);
+                return CSK_ERROR_VULKAN;
+            }
+            color.layout_before = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+            color.stage_before = VK_PIPELINE_STAGE_TRANSFER_BIT;
+            color.access_before = VK_ACCESS_TRANSFER_WRITE_BIT;
+            depth = describe_image(scene_depth_, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                                   VK_ACCESS_TRANSFER_WRITE_BIT);
+            depth.access_before = VK_ACCESS_TRANSFER_WRITE_BIT;
+            scene.type = CSK_STRUCTURE_TYPE_VK_SCENE;
+            scene.depth = &depth;
+            frame.next = &scene;
+        }
         csk_result r = csk_vk_cmd_render(context_, cmd, &frame);
         vkEndCommandBuffer(cmd);
         if (r != CSK_SUCCESS) {
@@ -194,7 +309,11 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         csk_settings settings{};
         csk_get_settings(context_, &settings);
         FrameRequest last_request = request;
-        result->depth = ground_depth(last_request, last_camera, settings.planet_radius_m);
+        std::vector<float> ground = ground_depth(last_request, last_camera, settings.planet_radius_m);
+        if (result->depth.size() == ground.size())
+            for (size_t i = 0; i < ground.size(); ++i) result->depth[i] = std::min(result->depth[i], ground[i]);
+        else
+            result->depth = std::move(ground);
     }
     return CSK_SUCCESS;
 }
@@ -233,7 +352,8 @@ csk_vk_image describe_image(const HostImage& image, VkImageLayout layout_before,
 
 csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera) {
     const auto view = view_matrix(request.pose);
-    const auto projection = projection_matrix(request.pose, double(request.width) / double(request.height));
+    const auto projection =
+        projection_matrix(request.pose, double(request.width) / double(request.height), request.reversed_z);
     const auto sun = direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
     const double t = double(k) / request.fps;
     csk_frame frame{};
@@ -247,10 +367,9 @@ csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<dou
     return frame;
 }
 
-std::vector<float> ground_depth(const FrameRequest& request, const std::array<double, 3>& camera,
-                                double planet_radius_m) {
-    // Pixel rays exactly as the library builds them: the inverse projection at depth 0.5,
-    // then the inverse view rotation.
+std::array<double, 3> pixel_ray(const FrameRequest& request, uint32_t x, uint32_t y) {
+    // Exactly as the library builds them: the inverse projection, then the inverse view
+    // rotation.
     const auto f = direction_from_angles(request.pose.yaw_deg, request.pose.pitch_deg);
     const double yaw = request.pose.yaw_deg * 3.14159265358979323846 / 180.0;
     const double right[3] = {std::cos(yaw), 0.0, std::sin(yaw)};
@@ -258,18 +377,24 @@ std::vector<float> ground_depth(const FrameRequest& request, const std::array<do
                           right[0] * f[1] - right[1] * f[0]};
     const double tan_half = std::tan(0.5 * request.pose.fov_y_deg * 3.14159265358979323846 / 180.0);
     const double aspect = double(request.width) / double(request.height);
+    const double nx = ((x + 0.5) / request.width * 2.0 - 1.0) * tan_half * aspect;
+    const double ny = -((y + 0.5) / request.height * 2.0 - 1.0) * tan_half;
+    std::array<double, 3> d;
+    for (int i = 0; i < 3; ++i) d[size_t(i)] = f[size_t(i)] + nx * right[i] + ny * up[i];
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (double& c : d) c /= len;
+    return d;
+}
+
+std::vector<float> ground_depth(const FrameRequest& request, const std::array<double, 3>& camera,
+                                double planet_radius_m) {
     const double altitude = camera[1];
     const double rh = planet_radius_m + altitude;
     std::vector<float> depth(size_t(request.width) * request.height, std::numeric_limits<float>::infinity());
     if (altitude <= 0.0) return depth;
     for (uint32_t y = 0; y < request.height; ++y) {
         for (uint32_t x = 0; x < request.width; ++x) {
-            const double nx = ((x + 0.5) / request.width * 2.0 - 1.0) * tan_half * aspect;
-            const double ny = -((y + 0.5) / request.height * 2.0 - 1.0) * tan_half;
-            double d[3];
-            for (int i = 0; i < 3; ++i) d[i] = f[i] + nx * right[i] + ny * up[i];
-            const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-            const double dy = d[1] / len;
+            const double dy = pixel_ray(request, x, y)[1];
             // Ray from altitude h meets the sphere of radius R: t^2 + 2 rh dy t + (rh^2 - R^2) = 0,
             // with rh^2 - R^2 = h (2R + h); take the nearer root without cancellation.
             const double c = altitude * (2.0 * planet_radius_m + altitude);

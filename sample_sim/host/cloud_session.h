@@ -9,6 +9,7 @@
 #include <cloudsky/cloudsky_vulkan.h>
 
 #include <array>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -30,6 +31,16 @@ struct FrameRequest {
     // CSK_FRAME_RESET_HISTORY on the first frame: each request is its own sequence unless
     // the caller continues the last one.
     bool reset_history = true;
+    // A host scene (depth-aware compositing): for a pixel's view ray (camera position, unit
+    // direction), the distance to the surface it meets and that surface's colour; false where
+    // it meets none. Each frame the session draws it into a depth image (scene_depth_format,
+    // standard or reversed Z) and into the colour target (RGBA32F only), and passes the depth
+    // to cloudsky in a csk_vk_scene. Empty: no scene, sky and clouds over everything.
+    std::function<bool(const std::array<double, 3>& camera, const std::array<double, 3>& dir, double* distance,
+                       std::array<float, 4>* color)>
+        scene;
+    VkFormat scene_depth_format = VK_FORMAT_D32_SFLOAT;
+    bool reversed_z = false; // the projection (and so the depth): reversed Z, infinite far plane
 };
 
 struct PassStats {
@@ -40,7 +51,8 @@ struct FrameResult {
     uint32_t width = 0, height = 0;
     std::vector<float> color; // RGBA, linear HDR
     std::vector<float> cloud; // RGBA: premultiplied cloud radiance, A = 1 - transmittance
-    std::vector<float> depth; // metres to the scene surface (the ground), +inf where none
+    std::vector<float> depth; // metres to the scene surface (host geometry or the ground), +inf where none
+    std::vector<float> scene_color; // RGBA: the host scene's colour the last frame drew (with a scene)
     std::map<std::string, PassStats> passes;
     std::vector<double> frame_gpu_ms; // first to last timestamp, per timed frame
 };
@@ -81,6 +93,12 @@ class CloudSession {
     csk_view* view_ = nullptr;
     uint32_t frames_in_flight_ = 2;
     HostImage color_, cloud_;
+    HostImage scene_depth_;               // with a scene: its depth, in TRANSFER_DST_OPTIMAL between frames
+    std::vector<HostBuffer> scene_staging_; // one per frame in flight: colour (RGBA32F) then depth
+    // Draws request.scene for frame k into slot's staging buffer and records the copies into
+    // the colour target and the depth image; fills `depth` / `color` with what it drew.
+    bool record_scene_upload(const FrameRequest& request, const std::array<double, 3>& camera, VkCommandBuffer cmd,
+                             uint32_t slot, std::vector<float>* depth, std::vector<float>* color, std::string* error);
     enum class TargetState { Fresh, General, TransferSource };
     TargetState targets_state_ = TargetState::Fresh; // layout and last use of color_ and cloud_
     std::vector<VkCommandBuffer> commands_;
@@ -101,6 +119,9 @@ csk_vk_image describe_image(const HostImage& image, VkImageLayout layout_before,
 // The camera, matrices, sun and time of frame k of `request` (no view, no images), and the
 // camera position it used.
 csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera);
+
+// The unit view ray of pixel (x, y) of `request`, as the library builds it.
+std::array<double, 3> pixel_ray(const FrameRequest& request, uint32_t x, uint32_t y);
 
 // Distance from the camera to the ground along each pixel's view ray (+inf where the ray
 // misses it), with the same camera model as the library.

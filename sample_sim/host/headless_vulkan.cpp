@@ -249,7 +249,9 @@ bool HeadlessVulkan::create_image(uint32_t width, uint32_t height, VkFormat form
     view.image = img.image;
     view.viewType = VK_IMAGE_VIEW_TYPE_2D;
     view.format = format;
-    view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    view.subresourceRange = {is_depth_format(format) ? VkImageAspectFlags(VK_IMAGE_ASPECT_DEPTH_BIT)
+                                                     : VkImageAspectFlags(VK_IMAGE_ASPECT_COLOR_BIT),
+                             0, 1, 0, 1};
     r = vkCreateImageView(device_, &view, nullptr, &img.view);
     if (r != VK_SUCCESS) {
         destroy_image(img);
@@ -265,6 +267,54 @@ void HeadlessVulkan::destroy_image(HostImage& image) {
     if (image.image) vkDestroyImage(device_, image.image, nullptr);
     if (image.memory) vkFreeMemory(device_, image.memory, nullptr);
     image = HostImage{};
+}
+
+bool is_depth_format(VkFormat format) {
+    switch (format) {
+    case VK_FORMAT_D16_UNORM:
+    case VK_FORMAT_D32_SFLOAT:
+    case VK_FORMAT_X8_D24_UNORM_PACK32:
+    case VK_FORMAT_D24_UNORM_S8_UINT:
+    case VK_FORMAT_D32_SFLOAT_S8_UINT:
+    case VK_FORMAT_D16_UNORM_S8_UINT: return true;
+    default: return false;
+    }
+}
+
+bool HeadlessVulkan::create_host_buffer(VkDeviceSize size, VkBufferUsageFlags usage, HostBuffer* out,
+                                        std::string* error) {
+    HostBuffer b;
+    b.size = size;
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = size;
+    info.usage = usage;
+    VkResult r = vkCreateBuffer(device_, &info, nullptr, &b.buffer);
+    if (r != VK_SUCCESS) {
+        *error = vk_error("vkCreateBuffer", r);
+        return false;
+    }
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(device_, b.buffer, &req);
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
+                                                                     VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    r = vkAllocateMemory(device_, &alloc, nullptr, &b.memory);
+    if (r == VK_SUCCESS) r = vkBindBufferMemory(device_, b.buffer, b.memory, 0);
+    if (r == VK_SUCCESS) r = vkMapMemory(device_, b.memory, 0, size, 0, &b.mapped);
+    if (r != VK_SUCCESS) {
+        destroy_buffer(b);
+        *error = vk_error("vkAllocateMemory/vkBindBufferMemory/vkMapMemory", r);
+        return false;
+    }
+    *out = b;
+    return true;
+}
+
+void HeadlessVulkan::destroy_buffer(HostBuffer& b) {
+    if (b.buffer) vkDestroyBuffer(device_, b.buffer, nullptr);
+    if (b.memory) vkFreeMemory(device_, b.memory, nullptr);
+    b = HostBuffer{};
 }
 
 bool HeadlessVulkan::run_commands(const std::function<void(VkCommandBuffer)>& record, std::string* error) {

@@ -29,6 +29,17 @@ struct HostImage {
     uint32_t width = 0, height = 0;
 };
 
+// A host-visible, mapped buffer (staging for uploads).
+struct HostBuffer {
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    void* mapped = nullptr;
+    VkDeviceSize size = 0;
+};
+
+// Whether `format` is a depth(-stencil) format: its view and copies take the depth aspect.
+bool is_depth_format(VkFormat format);
+
 class HeadlessVulkan {
   public:
     HeadlessVulkan() = default;
@@ -59,6 +70,8 @@ class HeadlessVulkan {
     bool create_image(uint32_t width, uint32_t height, VkFormat format, VkImageUsageFlags usage, HostImage* out,
                       std::string* error);
     void destroy_image(HostImage& image);
+    bool create_host_buffer(VkDeviceSize size, VkBufferUsageFlags usage, HostBuffer* out, std::string* error);
+    void destroy_buffer(HostBuffer& buffer);
 
     // One-off command buffer: records with `record`, submits and waits.
     bool run_commands(const std::function<void(VkCommandBuffer)>& record, std::string* error);

@@ -386,6 +386,68 @@ TEST_F(RenderErrors, UnknownChainedStructsAreRefusedEverywhere) {
     EXPECT_EQ(ids.back(), CSK_LOG_ID_UNKNOWN_STRUCTURE);
 }
 
+// The host's depth (csk_vk_scene) is checked like the output images, with its own rules:
+// a depth format the device can sample, SAMPLED usage, a layout that keeps its contents,
+// and frame->color must hold the scene (not UNDEFINED before).
+TEST_F(RenderErrors, SceneDepthThatDoesNotFit) {
+    auto& vk = gpu::vulkan();
+    std::string error;
+    host::HostImage depth, small_depth, unsampled_depth;
+    ASSERT_TRUE(vk.create_image(32, 16, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT, &depth, &error)) << error;
+    ASSERT_TRUE(vk.create_image(16, 16, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_SAMPLED_BIT, &small_depth, &error));
+    ASSERT_TRUE(vk.create_image(32, 16, VK_FORMAT_D32_SFLOAT, VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                                &unsampled_depth, &error));
+    csk_vk_image color = host::describe_image(color_, VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                                              VK_IMAGE_LAYOUT_GENERAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0);
+    auto describe_depth = [](const host::HostImage& img) {
+        return host::describe_image(img, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                                    VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0);
+    };
+    csk_vk_image d = describe_depth(depth);
+    csk_vk_scene scene{CSK_STRUCTURE_TYPE_VK_SCENE, nullptr, nullptr};
+    csk_frame f = frame(&color);
+    f.next = &scene;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER); // no depth
+    scene.depth = &d;
+    const csk_chain_header unknown{csk_structure_type(4242), nullptr};
+    scene.next = &unknown;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_STRUCTURE);
+    scene.next = nullptr;
+
+    csk_vk_image wrong = describe_depth(small_depth);
+    scene.depth = &wrong;
+    expect_failure(&f, CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_IMAGE_SIZE_MISMATCH);
+    wrong = describe(color_); // a colour image as depth
+    wrong.layout_before = VK_IMAGE_LAYOUT_GENERAL;
+    expect_failure(&f, CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT);
+    wrong = describe_depth(unsampled_depth);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_MISSING_USAGE);
+    wrong = describe_depth(depth);
+    wrong.layout_before = VK_IMAGE_LAYOUT_UNDEFINED;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
+    wrong = describe_depth(depth);
+    wrong.layout_after = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
+    wrong = describe_depth(depth);
+    wrong.layout_after = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL; // without that usage
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_MISSING_USAGE);
+    wrong.layout_after = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL; // the same usage rule
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_MISSING_USAGE);
+    wrong = describe_depth(depth);
+    wrong.access_before = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT; // not a compute-stage access
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_ACCESS_NOT_IN_STAGE);
+
+    // With a scene, frame->color holds the host's scene: its contents cannot be UNDEFINED.
+    scene.depth = &d;
+    csk_vk_image discarded = describe(color_);
+    f.color = &discarded;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
+
+    vk.destroy_image(depth);
+    vk.destroy_image(small_depth);
+    vk.destroy_image(unsampled_depth);
+}
+
 TEST_F(RenderErrors, NumbersThatMakeNoFrame) {
     const csk_vk_image color = describe(color_);
     csk_frame f = frame(&color);

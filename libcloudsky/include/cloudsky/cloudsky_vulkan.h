@@ -167,11 +167,11 @@ typedef struct csk_vk_image {
  * The depth image: VK_FORMAT_D16_UNORM, VK_FORMAT_D32_SFLOAT, VK_FORMAT_X8_D24_UNORM_PACK32,
  * VK_FORMAT_D24_UNORM_S8_UINT or VK_FORMAT_D32_SFLOAT_S8_UINT, where the device can sample
  * it; the view's size; usage with VK_IMAGE_USAGE_SAMPLED_BIT; `view` a 2D view of the depth
- * aspect alone. Layouts, before and after: DEPTH_STENCIL_ATTACHMENT_OPTIMAL (needs usage
- * DEPTH_STENCIL_ATTACHMENT), DEPTH_STENCIL_READ_ONLY_OPTIMAL, SHADER_READ_ONLY_OPTIMAL,
- * GENERAL, TRANSFER_DST_OPTIMAL (needs TRANSFER_DST) or TRANSFER_SRC_OPTIMAL (TRANSFER_SRC);
- * never UNDEFINED (cloudsky reads it). cloudsky only reads it (in
- * DEPTH_STENCIL_READ_ONLY_OPTIMAL) and leaves it in layout_after.
+ * aspect alone. Layouts, before and after: DEPTH_STENCIL_ATTACHMENT_OPTIMAL and
+ * DEPTH_STENCIL_READ_ONLY_OPTIMAL (both need usage DEPTH_STENCIL_ATTACHMENT),
+ * SHADER_READ_ONLY_OPTIMAL, GENERAL, TRANSFER_DST_OPTIMAL (needs TRANSFER_DST) or
+ * TRANSFER_SRC_OPTIMAL (TRANSFER_SRC); never UNDEFINED (cloudsky reads it). cloudsky only
+ * reads it (in SHADER_READ_ONLY_OPTIMAL) and leaves it in layout_after.
  *
  * The depth is read as the projection of csk_frame.projection_matrix writes it: standard or
  * reversed Z, finite or infinite far plane. The far plane's value (1, or 0 with reversed Z,

@@ -64,7 +64,7 @@ struct CloudViewState {
 struct CloudPassImages {
     VkImageView base_noise, detail_noise, weather; // SHADER_READ_ONLY_OPTIMAL
     VkImageView color, cloud;                      // GENERAL
-    VkImageView scene_depth;                       // DEPTH_STENCIL_READ_ONLY_OPTIMAL
+    VkImageView scene_depth;                       // SHADER_READ_ONLY_OPTIMAL
 };
 
 class CloudPass {
@@ -100,7 +100,7 @@ class CloudPass {
     // The descriptor of the scene's depth: the host's view, or without a scene a stand-in
     // (the weather map: any sampled image will do, the shader does not read it then).
     VkDescriptorImageInfo scene_depth_descriptor(VkImageView scene_depth, VkImageView stand_in) const {
-        return scene_depth ? VkDescriptorImageInfo{depth_sampler_, scene_depth, VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL}
+        return scene_depth ? VkDescriptorImageInfo{depth_sampler_, scene_depth, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}
                            : VkDescriptorImageInfo{depth_sampler_, stand_in, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
     }
 
