@@ -10,6 +10,35 @@ add_library(csk_host STATIC
 target_include_directories(csk_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(csk_host PUBLIC cloudsky Vulkan::Vulkan PRIVATE csk_warnings)
 
+# The sample's scene: glTF loading (tinygltf), the embedded default scene, and its raster
+# renderer, whose two shaders are compiled to SPIR-V headers here.
+find_package(TinyGLTF REQUIRED)
+find_package(glm REQUIRED)
+find_program(CSK_SAMPLE_GLSLANG glslangValidator REQUIRED)
+set(scene_spirv_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
+file(MAKE_DIRECTORY ${scene_spirv_dir})
+set(scene_spirv_headers "")
+foreach(stage vert frag)
+  string(TOUPPER ${stage} upper)
+  set(header ${scene_spirv_dir}/scene_${stage}.h)
+  add_custom_command(OUTPUT ${header}
+    COMMAND ${CSK_SAMPLE_GLSLANG} -V --target-env vulkan1.1 --vn kScene${stage}_spv -o ${header}
+            ${CMAKE_CURRENT_SOURCE_DIR}/shaders/scene.${stage}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/scene.${stage}
+    COMMENT "SPIR-V sample scene.${stage}" VERBATIM)
+  list(APPEND scene_spirv_headers ${header})
+endforeach()
+file(WRITE ${scene_spirv_dir}/scene_spirv.h.in
+  "#pragma once\n#include <cstdint>\n#include \"scene_vert.h\"\n#include \"scene_frag.h\"\n"
+  "#define kSceneVert kScenevert_spv\n#define kSceneFrag kScenefrag_spv\n")
+configure_file(${scene_spirv_dir}/scene_spirv.h.in ${scene_spirv_dir}/scene_spirv.h COPYONLY)
+add_custom_target(csk_scene_spirv DEPENDS ${scene_spirv_headers})
+
+add_library(csk_scene STATIC scene/gltf_loader.cpp scene/default_scene.cpp scene/scene_renderer.cpp)
+target_include_directories(csk_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${scene_spirv_dir})
+target_link_libraries(csk_scene PUBLIC csk_host PRIVATE TinyGLTF::TinyGLTF glm::glm csk_warnings)
+add_dependencies(csk_scene csk_scene_spirv)
+
 # Command line and image output, shared with the tests (which exercise the CLI contract).
 add_library(csk_sim_core STATIC cli.cpp image_io.cpp)
 target_include_directories(csk_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -17,5 +46,5 @@ target_link_libraries(csk_sim_core PUBLIC csk_host PRIVATE OpenEXR::OpenEXR csk_
 
 if(CSK_BUILD_SAMPLE)
   add_executable(cloudsky-sim main.cpp)
-  target_link_libraries(cloudsky-sim PRIVATE csk_sim_core nlohmann_json::nlohmann_json csk_warnings)
+  target_link_libraries(cloudsky-sim PRIVATE csk_sim_core csk_scene nlohmann_json::nlohmann_json csk_warnings)
 endif()

@@ -172,6 +172,13 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
             if (!need_value() || !ends_with(value, ".json")) return bad("--stats needs a path ending in .json");
             o->stats_path = value;
             ++i;
+        } else if (arg == "--scene") {
+            if (!need_value()) return bad("--scene needs PATH.gltf, PATH.glb, default or none");
+            const std::string scene = value;
+            if (scene != "none" && scene != "default" && !ends_with(scene, ".gltf") && !ends_with(scene, ".glb"))
+                return bad("--scene " + scene + ": give a path ending in .gltf or .glb, default or none");
+            o->scene = scene;
+            ++i;
         } else if (arg == "--device") {
             if (!need_value()) return bad("--device needs a substring of the device name");
             o->device_filter = value;
@@ -221,6 +228,8 @@ std::string usage_text() {
            "  --reference                 render with the CPU reference renderer (double precision, no GPU)\n"
            "  --threads N                 CPU threads for --reference (0 = all)\n"
            "  --device TEXT               pick the Vulkan device whose name contains TEXT\n"
+           "  --scene PATH|default|none   glTF 2.0 scene (.gltf, .glb) drawn under the clouds; default: the\n"
+           "                              embedded terrain, mountain, runway and aircraft; none: sky only\n"
            "  --list-presets --list-params --help\n"
            "exit status: 0 success, 2 bad arguments, 1 runtime failure\n";
 }

@@ -28,6 +28,8 @@ struct Options {
     double exposure = 1.0;
     uint32_t frames_in_flight = 2;
     std::string device_filter;
+    // --scene: "default" (the embedded scene), "none" (sky and clouds only), or a .gltf/.glb.
+    std::string scene = "default";
 };
 
 enum class ParseStatus { Ok, BadArguments };

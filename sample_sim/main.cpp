@@ -1,11 +1,15 @@
 // cloudsky-sim: the sample flight-simulator host. This version renders headless: it flies
-// the camera for --frames frames over the default scene (the planet's ground under the
-// embedded default weather), writes the last frame and prints per-pass GPU times.
+// the camera for --frames frames over a scene (the embedded default, a glTF file, or none:
+// the planet's ground only) under the embedded default weather, writes the last frame and
+// prints per-pass GPU times.
 #include "cli.h"
 #include "image_io.h"
 
+#include "host/camera.h"
 #include "host/cloud_session.h"
 #include "host/headless_vulkan.h"
+#include "scene/scene.h"
+#include "scene/scene_renderer.h"
 
 #include <cloudsky/cloudsky_reference.h>
 
@@ -113,7 +117,24 @@ int main(int argc, char** argv) {
         return kExitBadArguments;
     }
 
-    if (options.reference) return render_reference(options);
+    if (options.reference) {
+        if (options.scene != "none" && options.scene != "default")
+            std::fprintf(stderr, "cloudsky-sim: --reference draws no scene geometry; %s is not loaded\n",
+                         options.scene.c_str());
+        return render_reference(options);
+    }
+
+    // The scene first: a file that does not load is bad input (exit status 2), found before
+    // any GPU work.
+    scene::Scene scene;
+    if (options.scene == "default") {
+        scene = scene::default_scene();
+    } else if (options.scene != "none") {
+        if (!scene::load_gltf(options.scene, &scene, &error)) {
+            std::fprintf(stderr, "cloudsky-sim: --scene %s\n", error.c_str());
+            return kExitBadArguments;
+        }
+    }
 
     host::VulkanOptions vulkan_options;
     const char* env_validation = std::getenv("CSK_VALIDATION");
@@ -127,6 +148,28 @@ int main(int argc, char** argv) {
     csk_memory_usage memory{};
     double prepare_wall_ms = 0.0;
     {
+        scene::SceneRenderer renderer;
+        if (options.scene != "none") {
+            if (!renderer.init(vulkan, scene, options.request.color_format, VK_FORMAT_D32_SFLOAT, &error))
+                return fail("scene renderer: " + error);
+            const host::FrameRequest& request = options.request;
+            const csk_settings& settings = options.settings;
+            options.request.draw_scene = [&renderer, &request, &settings](VkCommandBuffer cmd,
+                                                                          const host::HostImage& color,
+                                                                          const host::HostImage& depth,
+                                                                          const std::array<double, 3>& camera,
+                                                                          std::string* draw_error) {
+                scene::DrawCamera c;
+                c.position = camera;
+                c.view = host::view_matrix(request.pose);
+                c.projection = host::projection_matrix(request.pose, double(request.width) / double(request.height));
+                const auto sun = host::direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
+                c.sun = {float(sun[0]), float(sun[1]), float(sun[2])};
+                c.sun_radiance = settings.sun_intensity;
+                c.ambient = settings.ambient;
+                return renderer.record(cmd, color, depth, c, draw_error);
+            };
+        }
         host::CloudSession session(vulkan);
         if (session.init(options.settings, options.frames_in_flight, &error) != CSK_SUCCESS) return fail(error);
         // Initialisation outside the frame, as an engine does at load time.

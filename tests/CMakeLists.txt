@@ -26,6 +26,12 @@ add_executable(csk_unit_tests
 target_link_libraries(csk_unit_tests PRIVATE cloudsky_internal GTest::gtest_main csk_warnings)
 add_test(NAME unit COMMAND csk_unit_tests)
 set_tests_properties(unit PROPERTIES LABELS unit)
+# The sample's glTF loader and default scene (no GPU).
+find_package(nlohmann_json REQUIRED)
+add_executable(csk_gltf_tests unit/test_gltf.cpp)
+target_link_libraries(csk_gltf_tests PRIVATE csk_scene nlohmann_json::nlohmann_json GTest::gtest_main csk_warnings)
+add_test(NAME unit_gltf COMMAND csk_gltf_tests)
+set_tests_properties(unit_gltf PROPERTIES LABELS unit)
 # The command-line parser of cloudsky-sim, over the public library.
 add_executable(csk_cli_unit_tests unit/test_cli.cpp)
 target_link_libraries(csk_cli_unit_tests PRIVATE csk_sim_core GTest::gtest_main csk_warnings)
@@ -48,7 +54,7 @@ add_test(NAME gpu_reference_match COMMAND csk_gpu_tests --gtest_filter=Reference
 set_tests_properties(gpu_reference_match PROPERTIES LABELS gpu TIMEOUT 1200)
 
 add_executable(csk_cli_tests integration/test_sim_cli.cpp)
-target_link_libraries(csk_cli_tests PRIVATE OpenEXR::OpenEXR GTest::gtest_main csk_warnings)
+target_link_libraries(csk_cli_tests PRIVATE OpenEXR::OpenEXR nlohmann_json::nlohmann_json GTest::gtest_main csk_warnings)
 target_compile_definitions(csk_cli_tests PRIVATE CSK_SIM_PATH="$<TARGET_FILE:cloudsky-sim>")
 add_test(NAME cli COMMAND csk_cli_tests)
 set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 1200)

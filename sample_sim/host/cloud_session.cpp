@@ -63,14 +63,26 @@ void CloudSession::release_targets() {
     targets_state_ = TargetState::Fresh;
 }
 
-bool CloudSession::ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, std::string* error) {
-    if (color_.image && color_.width == width && color_.height == height && color_.format == color_format)
-        return true;
+bool CloudSession::ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, bool drawn_scene,
+                                  std::string* error) {
+    const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+                                    VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                    (drawn_scene ? VkImageUsageFlags(VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT) : 0u);
+    if (color_.image && color_.width == width && color_.height == height && color_.format == color_format &&
+        color_.usage == usage) {
+        if (!drawn_scene || (scene_depth_.image && scene_depth_.width == width && scene_depth_.height == height &&
+                             (scene_depth_.usage & VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT)))
+            return true;
+    }
     vkDeviceWaitIdle(vulkan_.device());
     release_targets();
-    const VkImageUsageFlags usage =
-        VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
     if (!vulkan_.create_image(width, height, color_format, usage, &color_, error)) return false;
+    if (drawn_scene &&
+        !vulkan_.create_image(width, height, VK_FORMAT_D32_SFLOAT,
+                              VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
+                                  VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                              &scene_depth_, error))
+        return false;
     if (!vulkan_.create_image(width, height, VK_FORMAT_R32G32B32A32_SFLOAT, usage, &cloud_, error)) return false;
     // The view (and its temporal history) outlives a change of target format; a new size is
     // a resize.
@@ -205,7 +217,8 @@ bool CloudSession::record_scene_upload(const FrameRequest& request, const std::a
 }
 
 csk_result CloudSession::render(const FrameRequest& request, FrameResult* result, std::string* error) {
-    if (!ensure_targets(request.width, request.height, request.color_format, error)) return CSK_ERROR_VULKAN;
+    if (!ensure_targets(request.width, request.height, request.color_format, bool(request.draw_scene), error))
+        return CSK_ERROR_VULKAN;
     *result = FrameResult{};
     result->width = request.width;
     result->height = request.height;
@@ -274,6 +287,24 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             scene.type = CSK_STRUCTURE_TYPE_VK_SCENE;
             scene.depth = &depth;
             frame.next = &scene;
+        } else if (request.draw_scene) {
+            if (!request.draw_scene(cmd, color_, scene_depth_, last_camera, error)) {
+                vkEndCommandBuffer(cmd);
+                return CSK_ERROR_VULKAN;
+            }
+            color.layout_before = VK_IMAGE_LAYOUT_GENERAL;
+            color.stage_before = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+            color.access_before = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+            // The last frame leaves the depth ready to be read back (the EXR's Z).
+            depth = describe_image(scene_depth_, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                   VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT,
+                                   last ? VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL : VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                                   last ? VK_PIPELINE_STAGE_TRANSFER_BIT : VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT,
+                                   last ? VkAccessFlags(VK_ACCESS_TRANSFER_READ_BIT) : 0u);
+            depth.access_before = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
+            scene.type = CSK_STRUCTURE_TYPE_VK_SCENE;
+            scene.depth = &depth;
+            frame.next = &scene;
         }
         csk_result r = csk_vk_cmd_render(context_, cmd, &frame);
         vkEndCommandBuffer(cmd);
@@ -310,6 +341,25 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         csk_get_settings(context_, &settings);
         FrameRequest last_request = request;
         std::vector<float> ground = ground_depth(last_request, last_camera, settings.planet_radius_m);
+        if (request.draw_scene) {
+            std::vector<uint8_t> bytes;
+            if (!vulkan_.read_bytes(scene_depth_, 4, &bytes, error)) return CSK_ERROR_VULKAN;
+            std::vector<float> depth(bytes.size() / 4);
+            std::memcpy(depth.data(), bytes.data(), bytes.size());
+            // Standard Z: view-space z from the depth, then the distance along the pixel ray.
+            const auto p = projection_matrix(request.pose, double(request.width) / double(request.height), false);
+            const auto forward = direction_from_angles(request.pose.yaw_deg, request.pose.pitch_deg);
+            result->depth.assign(depth.size(), std::numeric_limits<float>::infinity());
+            for (uint32_t y = 0; y < request.height; ++y)
+                for (uint32_t x = 0; x < request.width; ++x) {
+                    const size_t i = size_t(y) * request.width + x;
+                    if (!(depth[i] < 1.0f)) continue;
+                    const double z = -double(p[14]) / (double(depth[i]) + double(p[10])); // view-space, < 0
+                    const auto dir = pixel_ray(request, x, y);
+                    const double cosine = dir[0] * forward[0] + dir[1] * forward[1] + dir[2] * forward[2];
+                    result->depth[i] = float(-z / cosine);
+                }
+        }
         if (result->depth.size() == ground.size())
             for (size_t i = 0; i < ground.size(); ++i) result->depth[i] = std::min(result->depth[i], ground[i]);
         else

@@ -40,6 +40,13 @@ struct FrameRequest {
                        std::array<float, 4>* color)>
         scene;
     VkFormat scene_depth_format = VK_FORMAT_D32_SFLOAT;
+    // Or a scene drawn on the GPU (cloudsky-sim's raster renderer): records into `cmd` the
+    // drawing of colour into `color` and depth (D32, standard Z) into `depth` for a camera at
+    // `camera`, leaving them as SceneRenderer::record does. The EXR Z of the result is then
+    // read back from that depth.
+    std::function<bool(VkCommandBuffer cmd, const HostImage& color, const HostImage& depth,
+                       const std::array<double, 3>& camera, std::string* error)>
+        draw_scene;
     bool reversed_z = false; // the projection (and so the depth): reversed Z, infinite far plane
 };
 
@@ -84,7 +91,7 @@ class CloudSession {
 
   private:
     static void on_log(void* user, csk_log_level level, csk_log_id id, const char* message);
-    bool ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, std::string* error);
+    bool ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, bool drawn_scene, std::string* error);
     void release_targets();
     void collect_timings(uint64_t frame_index, FrameResult* result);
 

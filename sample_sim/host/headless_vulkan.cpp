@@ -383,7 +383,9 @@ bool HeadlessVulkan::read_bytes(const HostImage& image, uint32_t pixel_bytes, st
     bool ok = run_commands(
         [&](VkCommandBuffer cmd) {
             VkBufferImageCopy region{};
-            region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            region.imageSubresource = {is_depth_format(image.format) ? VkImageAspectFlags(VK_IMAGE_ASPECT_DEPTH_BIT)
+                                                                     : VkImageAspectFlags(VK_IMAGE_ASPECT_COLOR_BIT),
+                                       0, 0, 1};
             region.imageExtent = {image.width, image.height, 1};
             vkCmdCopyImageToBuffer(cmd, image.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, buffer, 1, &region);
             VkBufferMemoryBarrier to_host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/gltf_writer.h"
+
 #include <sys/wait.h>
 
 #include <cmath>
@@ -18,6 +20,20 @@
 #include <vector>
 
 namespace {
+
+// The Z channel (and its size) of an EXR cloudsky-sim wrote.
+std::vector<float> read_z(const std::string& path, int* w, int* h) {
+    Imf::InputFile file(path.c_str());
+    const auto window = file.header().dataWindow();
+    *w = window.max.x - window.min.x + 1;
+    *h = window.max.y - window.min.y + 1;
+    std::vector<float> Z(size_t(*w) * size_t(*h));
+    Imf::FrameBuffer fb;
+    fb.insert("Z", Imf::Slice(Imf::FLOAT, (char*)Z.data(), sizeof(float), sizeof(float) * size_t(*w)));
+    file.setFrameBuffer(fb);
+    file.readPixels(window.min.y, window.max.y);
+    return Z;
+}
 
 struct SimRun {
     int status = -1;
@@ -165,6 +181,61 @@ TEST(SimCli, WindowedModeIsRefusedClearly) {
     const SimRun r = run_sim("--width 32");
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.output.find("--headless"), std::string::npos) << r.output;
+}
+
+} // namespace
+
+namespace {
+
+TEST(SimCli, SceneZIsTheDistanceToTheSurface) {
+    // A quad 500 m ahead (the default camera at (0, 350, 0) looks along -Z, 8 degrees up; here
+    // level), spanning the middle of the view: Z is the distance along each pixel's ray.
+    const std::string dir = temp_dir();
+    const std::string gltf = dir + "/quad.gltf", exr = dir + "/quad.exr";
+    std::ofstream(gltf) << testgltf::quad_document(-200.0, 200.0, 250.0, 450.0, -500.0).dump();
+    const SimRun r = run_sim("--headless --validation --width 64 --height 36 --pitch 0 --camera 0,350,0 --scene " +
+                             gltf + " --out " + exr);
+    ASSERT_EQ(r.status, 0) << r.output;
+    int w = 0, h = 0;
+    const std::vector<float> Z = read_z(exr, &w, &h);
+    const double tan_half = std::tan(30.0 * 3.14159265358979323846 / 180.0), aspect = double(w) / h;
+    size_t on_quad = 0;
+    double worst = 0.0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            // The pixel ray, level camera looking along -Z: (nx, ny, -1) normalised.
+            const double nx = ((x + 0.5) / w * 2.0 - 1.0) * tan_half * aspect, ny = -((y + 0.5) / h * 2.0 - 1.0) * tan_half;
+            const double px = 500.0 * nx, py = 350.0 + 500.0 * ny;
+            const bool inside = px > -199.0 && px < 199.0 && py > 251.0 && py < 449.0; // clear of the edges
+            if (!inside) continue;
+            ++on_quad;
+            const double expected = 500.0 * std::sqrt(nx * nx + ny * ny + 1.0);
+            worst = std::max(worst, std::fabs(Z[size_t(y) * w + x] - expected) / expected);
+        }
+    EXPECT_GT(on_quad, 100u);
+    EXPECT_LT(worst, 1e-3) << "relative error of Z on the quad";
+    EXPECT_TRUE(std::isinf(Z[0])) << "sky above the quad";
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, BadScenesExitWithTwoAndNameTheFile) {
+    const std::string dir = temp_dir();
+    const std::string truncated = dir + "/truncated.gltf", broken = dir + "/broken.glb", absent_buffer = dir + "/nobuf.gltf";
+    const std::string text = testgltf::quad_document(-1, 1, 0, 1, -5).dump();
+    std::ofstream(truncated) << text.substr(0, text.size() / 2);
+    std::ofstream(broken) << "glTF\x02\x00\x00\x00garbage";
+    nlohmann::json doc = testgltf::quad_document(-1, 1, 0, 1, -5);
+    doc["buffers"][0]["uri"] = "missing.bin";
+    std::ofstream(absent_buffer) << doc.dump();
+    for (const std::string& path : {truncated, broken, absent_buffer, dir + "/nothing-here.glb"}) {
+        const SimRun r = run_sim("--headless --width 16 --height 9 --scene " + path);
+        EXPECT_EQ(r.status, 2) << path << ": " << r.output;
+        EXPECT_NE(r.output.find(path), std::string::npos) << "the message names the file: " << r.output;
+    }
+    const SimRun r = run_sim("--headless --width 16 --height 9 --scene scene.obj");
+    EXPECT_EQ(r.status, 2);
+    EXPECT_NE(r.output.find("--scene"), std::string::npos) << r.output;
+    std::filesystem::remove_all(dir);
 }
 
 } // namespace

@@ -1,0 +1,342 @@
+// glTF 2.0 into scene::Scene, through tinygltf (Debian's libtinygltf, linked as
+// TinyGLTF::TinyGLTF). tinygltf parses and decodes; everything it leaves to the caller is
+// checked here before it is used: accessor types and bounds, index ranges, node cycles,
+// image sizes, and the scene's total size.
+#include "scene.h"
+
+#include <tiny_gltf.h>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace scene {
+namespace {
+
+constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
+
+class Loader {
+  public:
+    Loader(const tinygltf::Model& model, const std::string& name, Scene* out) : m_(model), name_(name), out_(*out) {}
+
+    bool run(std::string* error) {
+        error_ = error;
+        out_ = Scene{};
+        out_.materials.push_back(Material{}); // 0: glTF's default material
+        for (const tinygltf::Material& material : m_.materials) {
+            Material mat;
+            const auto& factor = material.pbrMetallicRoughness.baseColorFactor;
+            if (factor.size() == 4)
+                for (int i = 0; i < 4; ++i) mat.base_color[size_t(i)] = float(factor[size_t(i)]);
+            for (float c : mat.base_color)
+                if (!std::isfinite(c)) return fail("a material's baseColorFactor is not finite");
+            const int texture = material.pbrMetallicRoughness.baseColorTexture.index;
+            if (texture >= 0) {
+                int image = -1;
+                if (size_t(texture) >= m_.textures.size() || (image = m_.textures[size_t(texture)].source) < 0 ||
+                    size_t(image) >= m_.images.size())
+                    return fail("a material names texture " + std::to_string(texture) + ", which has no image");
+                if (!load_image(m_.images[size_t(image)], &mat.texture)) return false;
+            }
+            out_.materials.push_back(mat);
+        }
+        std::vector<int> roots;
+        if (!m_.scenes.empty()) {
+            const int s = m_.defaultScene >= 0 ? m_.defaultScene : 0;
+            if (size_t(s) >= m_.scenes.size()) return fail("the default scene does not exist");
+            roots = m_.scenes[size_t(s)].nodes;
+        } else {
+            std::vector<bool> is_child(m_.nodes.size(), false);
+            for (const auto& node : m_.nodes)
+                for (int c : node.children)
+                    if (c >= 0 && size_t(c) < is_child.size()) is_child[size_t(c)] = true;
+            for (size_t i = 0; i < m_.nodes.size(); ++i)
+                if (!is_child[i]) roots.push_back(int(i));
+        }
+        for (int root : roots)
+            if (!visit(root, glm::dmat4(1.0), 0)) return false;
+        if (out_.meshes.empty()) return fail("no triangles to draw");
+        return true;
+    }
+
+  private:
+    bool fail(const std::string& message) {
+        *error_ = name_ + ": " + message;
+        return false;
+    }
+
+    bool load_image(const tinygltf::Image& image, int* index) {
+        if (image.bits != 8 || image.component < 1 || image.component > 4)
+            return fail("image '" + image.name + "' is not 8-bit with 1-4 channels");
+        if (image.width <= 0 || image.height <= 0 || uint32_t(image.width) > kMaxTextureSize ||
+            uint32_t(image.height) > kMaxTextureSize)
+            return fail("image '" + image.name + "' is " + std::to_string(image.width) + "x" +
+                        std::to_string(image.height) + " (at most " + std::to_string(kMaxTextureSize) + " a side)");
+        const size_t texels = size_t(image.width) * size_t(image.height);
+        if (image.image.size() != texels * size_t(image.component)) return fail("image '" + image.name + "' has no pixels");
+        Texture t;
+        t.width = uint32_t(image.width);
+        t.height = uint32_t(image.height);
+        t.rgba.resize(texels * 4);
+        for (size_t i = 0; i < texels; ++i) {
+            const uint8_t* p = &image.image[i * size_t(image.component)];
+            const uint8_t grey = p[0];
+            t.rgba[i * 4 + 0] = grey;
+            t.rgba[i * 4 + 1] = image.component >= 3 ? p[1] : grey;
+            t.rgba[i * 4 + 2] = image.component >= 3 ? p[2] : grey;
+            t.rgba[i * 4 + 3] = image.component == 4 ? p[3] : image.component == 2 ? p[1] : 255;
+        }
+        *index = int(out_.textures.size());
+        out_.textures.push_back(std::move(t));
+        return true;
+    }
+
+    static glm::dmat4 local_transform(const tinygltf::Node& node) {
+        if (node.matrix.size() == 16) {
+            glm::dmat4 m;
+            for (int c = 0; c < 4; ++c)
+                for (int r = 0; r < 4; ++r) m[c][r] = node.matrix[size_t(c * 4 + r)];
+            return m;
+        }
+        glm::dmat4 t(1.0), r(1.0), s(1.0);
+        if (node.translation.size() == 3) t[3] = glm::dvec4(node.translation[0], node.translation[1], node.translation[2], 1.0);
+        if (node.rotation.size() == 4)
+            r = glm::mat4_cast(glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]));
+        if (node.scale.size() == 3) {
+            s[0][0] = node.scale[0];
+            s[1][1] = node.scale[1];
+            s[2][2] = node.scale[2];
+        }
+        return t * r * s;
+    }
+
+    bool visit(int index, const glm::dmat4& parent, int depth) {
+        if (index < 0 || size_t(index) >= m_.nodes.size()) return fail("node " + std::to_string(index) + " does not exist");
+        if (depth > kMaxNodeDepth)
+            return fail("nodes nest deeper than " + std::to_string(kMaxNodeDepth) + " (a cycle?)");
+        const tinygltf::Node& node = m_.nodes[size_t(index)];
+        const glm::dmat4 world = parent * local_transform(node);
+        for (int c = 0; c < 4; ++c)
+            for (int r = 0; r < 4; ++r)
+                if (!std::isfinite(world[c][r])) return fail("node " + std::to_string(index) + "'s transform is not finite");
+        if (node.mesh >= 0) {
+            if (size_t(node.mesh) >= m_.meshes.size()) return fail("node " + std::to_string(index) + " names a missing mesh");
+            for (const tinygltf::Primitive& p : m_.meshes[size_t(node.mesh)].primitives)
+                if (!add_primitive(p, world)) return false;
+        }
+        for (int child : node.children)
+            if (!visit(child, world, depth + 1)) return false;
+        return true;
+    }
+
+    // The bytes of accessor `index`, checked: `type`/`component` as required, inside its
+    // buffer view and buffer. Element i is at data + i * stride.
+    bool accessor(int index, int type, const std::vector<int>& components, const char* what, const uint8_t** data,
+                  size_t* stride, size_t* count, int* component) {
+        if (index < 0 || size_t(index) >= m_.accessors.size()) return fail(std::string(what) + " accessor is missing");
+        const tinygltf::Accessor& a = m_.accessors[size_t(index)];
+        if (a.sparse.isSparse) return fail(std::string(what) + " accessor is sparse (not supported)");
+        if (a.type != type) return fail(std::string(what) + " accessor has the wrong type");
+        bool known = false;
+        for (int c : components) known |= a.componentType == c;
+        if (!known) return fail(std::string(what) + " accessor has an unsupported component type");
+        if (a.bufferView < 0 || size_t(a.bufferView) >= m_.bufferViews.size())
+            return fail(std::string(what) + " accessor has no buffer view");
+        const tinygltf::BufferView& view = m_.bufferViews[size_t(a.bufferView)];
+        if (view.buffer < 0 || size_t(view.buffer) >= m_.buffers.size())
+            return fail(std::string(what) + " accessor's buffer is missing");
+        const std::vector<unsigned char>& buffer = m_.buffers[size_t(view.buffer)].data;
+        const size_t element = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType))) *
+                               size_t(tinygltf::GetNumComponentsInType(uint32_t(a.type)));
+        const size_t step = view.byteStride ? view.byteStride : element;
+        if (step < element) return fail(std::string(what) + " accessor's stride is smaller than its element");
+        if (a.count == 0) return fail(std::string(what) + " accessor is empty");
+        const size_t start = size_t(view.byteOffset) + size_t(a.byteOffset);
+        const size_t view_end = size_t(view.byteOffset) + size_t(view.byteLength);
+        // Overflow-safe: count and stride are bounded by the buffer before they are multiplied.
+        if (view_end > buffer.size() || start > view_end || a.count > (view_end - start) / step + 1 ||
+            start + (a.count - 1) * step + element > view_end)
+            return fail(std::string(what) + " accessor reaches past its buffer");
+        *data = buffer.data() + start;
+        *stride = step;
+        *count = a.count;
+        *component = a.componentType;
+        return true;
+    }
+
+    bool add_primitive(const tinygltf::Primitive& p, const glm::dmat4& world) {
+        if (p.mode != -1 && p.mode != TINYGLTF_MODE_TRIANGLES)
+            return fail("a primitive of mode " + std::to_string(p.mode) + " (only triangles are drawn)");
+        const auto position = p.attributes.find("POSITION");
+        if (position == p.attributes.end()) return fail("a primitive has no POSITION");
+        const uint8_t* pos = nullptr;
+        size_t pos_stride = 0, vertices = 0;
+        int component = 0;
+        if (!accessor(position->second, TINYGLTF_TYPE_VEC3, {kFloat}, "POSITION", &pos, &pos_stride, &vertices,
+                      &component))
+            return false;
+        total_vertices_ += vertices;
+        if (total_vertices_ > kMaxVertices) return fail("more than " + std::to_string(kMaxVertices) + " vertices");
+
+        Mesh mesh;
+        mesh.material = p.material >= 0 ? uint32_t(p.material) + 1 : 0;
+        if (mesh.material >= out_.materials.size()) return fail("a primitive names a missing material");
+        const glm::dvec3 origin(world[3]);
+        mesh.origin = {origin.x, origin.y, origin.z};
+        const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(world)));
+        mesh.positions.resize(vertices * 3);
+        for (size_t i = 0; i < vertices; ++i) {
+            float v[3];
+            std::memcpy(v, pos + i * pos_stride, sizeof v);
+            const glm::dvec3 w = glm::dvec3(world * glm::dvec4(v[0], v[1], v[2], 1.0)) - origin;
+            if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z))
+                return fail("a POSITION is not finite");
+            mesh.positions[i * 3 + 0] = float(w.x);
+            mesh.positions[i * 3 + 1] = float(w.y);
+            mesh.positions[i * 3 + 2] = float(w.z);
+        }
+
+        if (p.indices >= 0) {
+            const uint8_t* idx = nullptr;
+            size_t idx_stride = 0, count = 0;
+            if (!accessor(p.indices, TINYGLTF_TYPE_SCALAR,
+                          {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                           TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
+                          "indices", &idx, &idx_stride, &count, &component))
+                return false;
+            total_indices_ += count;
+            if (total_indices_ > kMaxIndices) return fail("more than " + std::to_string(kMaxIndices) + " indices");
+            mesh.indices.resize(count);
+            for (size_t i = 0; i < count; ++i) {
+                uint32_t v = 0;
+                if (component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) v = idx[i * idx_stride];
+                else if (component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+                    uint16_t s;
+                    std::memcpy(&s, idx + i * idx_stride, 2);
+                    v = s;
+                } else {
+                    std::memcpy(&v, idx + i * idx_stride, 4);
+                }
+                if (v >= vertices) return fail("an index (" + std::to_string(v) + ") is past the vertices");
+                mesh.indices[i] = v;
+            }
+        } else {
+            mesh.indices.resize(vertices);
+            for (size_t i = 0; i < vertices; ++i) mesh.indices[i] = uint32_t(i);
+        }
+        mesh.indices.resize(mesh.indices.size() / 3 * 3);
+        if (mesh.indices.empty()) return true; // nothing to draw
+
+        mesh.normals.assign(vertices * 3, 0.0f);
+        const auto normal = p.attributes.find("NORMAL");
+        if (normal != p.attributes.end()) {
+            const uint8_t* n = nullptr;
+            size_t n_stride = 0, n_count = 0;
+            if (!accessor(normal->second, TINYGLTF_TYPE_VEC3, {kFloat}, "NORMAL", &n, &n_stride, &n_count, &component))
+                return false;
+            if (n_count != vertices) return fail("NORMAL and POSITION counts differ");
+            for (size_t i = 0; i < vertices; ++i) {
+                float v[3];
+                std::memcpy(v, n + i * n_stride, sizeof v);
+                const glm::dvec3 w = normal_matrix * glm::dvec3(v[0], v[1], v[2]);
+                const double len = glm::length(w);
+                if (!(len > 0.0) || !std::isfinite(len)) continue; // left 0: computed below
+                for (int k = 0; k < 3; ++k) mesh.normals[i * 3 + size_t(k)] = float(w[k] / len);
+            }
+        }
+        // Vertices without a usable normal get the mean of their faces' normals.
+        std::vector<double> sums(vertices * 3, 0.0);
+        for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+            glm::dvec3 v[3];
+            for (int k = 0; k < 3; ++k) {
+                const float* q = &mesh.positions[size_t(mesh.indices[t + size_t(k)]) * 3];
+                v[k] = glm::dvec3(q[0], q[1], q[2]);
+            }
+            const glm::dvec3 face = glm::cross(v[1] - v[0], v[2] - v[0]);
+            for (int k = 0; k < 3; ++k)
+                for (int c = 0; c < 3; ++c) sums[size_t(mesh.indices[t + size_t(k)]) * 3 + size_t(c)] += face[c];
+        }
+        for (size_t i = 0; i < vertices; ++i) {
+            float* n = &mesh.normals[i * 3];
+            if (n[0] != 0.0f || n[1] != 0.0f || n[2] != 0.0f) continue;
+            const glm::dvec3 s(sums[i * 3], sums[i * 3 + 1], sums[i * 3 + 2]);
+            const double len = glm::length(s);
+            const glm::dvec3 u = len > 0.0 ? s / len : glm::dvec3(0.0, 1.0, 0.0);
+            for (int k = 0; k < 3; ++k) n[k] = float(u[k]);
+        }
+
+        mesh.uvs.assign(vertices * 2, 0.0f);
+        const auto uv = p.attributes.find("TEXCOORD_0");
+        if (uv != p.attributes.end()) {
+            const uint8_t* t = nullptr;
+            size_t t_stride = 0, t_count = 0;
+            if (!accessor(uv->second, TINYGLTF_TYPE_VEC2, {kFloat}, "TEXCOORD_0", &t, &t_stride, &t_count, &component))
+                return false;
+            if (t_count != vertices) return fail("TEXCOORD_0 and POSITION counts differ");
+            for (size_t i = 0; i < vertices; ++i) {
+                float v[2];
+                std::memcpy(v, t + i * t_stride, sizeof v);
+                mesh.uvs[i * 2] = std::isfinite(v[0]) ? v[0] : 0.0f;
+                mesh.uvs[i * 2 + 1] = std::isfinite(v[1]) ? v[1] : 0.0f;
+            }
+        }
+        out_.meshes.push_back(std::move(mesh));
+        return true;
+    }
+
+    const tinygltf::Model& m_;
+    std::string name_;
+    Scene& out_;
+    std::string* error_ = nullptr;
+    size_t total_vertices_ = 0, total_indices_ = 0;
+};
+
+bool parse(tinygltf::TinyGLTF& gltf, tinygltf::Model* model, const uint8_t* data, size_t size, bool binary,
+           const std::string& base_dir, const std::string& name, std::string* error) {
+    if (size > (size_t(1) << 31)) {
+        *error = name + ": larger than 2 GiB";
+        return false;
+    }
+    std::string err, warn;
+    const bool ok = binary ? gltf.LoadBinaryFromMemory(model, &err, &warn, data, unsigned(size), base_dir)
+                           : gltf.LoadASCIIFromString(model, &err, &warn, reinterpret_cast<const char*>(data),
+                                                      unsigned(size), base_dir);
+    if (!ok) {
+        *error = name + ": " + (err.empty() ? "not a glTF 2.0 file" : err);
+        while (!error->empty() && (error->back() == '\n' || error->back() == ' ')) error->pop_back();
+        return false;
+    }
+    return true;
+}
+
+} // namespace
+
+bool load_gltf_from_memory(const uint8_t* data, size_t size, bool binary, const std::string& base_dir,
+                           const std::string& name, Scene* out, std::string* error) {
+    tinygltf::TinyGLTF gltf;
+    tinygltf::Model model;
+    if (!parse(gltf, &model, data, size, binary, base_dir, name, error)) return false;
+    return Loader(model, name, out).run(error);
+}
+
+bool load_gltf(const std::string& path, Scene* out, std::string* error) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file) {
+        *error = path + ": cannot be opened";
+        return false;
+    }
+    std::ostringstream bytes;
+    bytes << file.rdbuf();
+    const std::string content = bytes.str();
+    const bool binary = content.size() >= 4 && content.compare(0, 4, "glTF") == 0;
+    const size_t slash = path.find_last_of('/');
+    const std::string base_dir = slash == std::string::npos ? "." : path.substr(0, slash);
+    return load_gltf_from_memory(reinterpret_cast<const uint8_t*>(content.data()), content.size(), binary, base_dir,
+                                 path, out, error);
+}
+
+} // namespace scene

@@ -1,0 +1,125 @@
+// The sample's glTF loader (no GPU): what it reads from a document, and every way a file can
+// be wrong, each refused with a message that names the file and the problem.
+#include "scene/scene.h"
+
+#include "../common/gltf_writer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace {
+
+bool load(const nlohmann::json& document, scene::Scene* out, std::string* error) {
+    const std::string text = document.dump();
+    return scene::load_gltf_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size(), false, ".",
+                                        "test.gltf", out, error);
+}
+
+std::string load_error(const nlohmann::json& document) {
+    scene::Scene s;
+    std::string error;
+    EXPECT_FALSE(load(document, &s, &error)) << document.dump().substr(0, 200);
+    return error;
+}
+
+TEST(Gltf, ReadsMeshesTransformsAndMaterials) {
+    nlohmann::json doc = testgltf::quad_document(-1.0, 1.0, 0.0, 2.0, 0.0, {0.5, 0.25, 0.125, 1.0});
+    doc["nodes"][0]["translation"] = {1000.0, 10.0, -500.0};
+    doc["nodes"][0]["scale"] = {2.0, 2.0, 2.0};
+    scene::Scene s;
+    std::string error;
+    ASSERT_TRUE(load(doc, &s, &error)) << error;
+    ASSERT_EQ(s.meshes.size(), 1u);
+    const scene::Mesh& m = s.meshes[0];
+    EXPECT_EQ(m.origin[0], 1000.0);
+    EXPECT_EQ(m.origin[1], 10.0);
+    EXPECT_EQ(m.origin[2], -500.0);
+    // Vertex 2 is (1, 2, 0) scaled by 2, relative to the origin.
+    EXPECT_FLOAT_EQ(m.positions[6], 2.0f);
+    EXPECT_FLOAT_EQ(m.positions[7], 4.0f);
+    EXPECT_EQ(m.indices.size(), 6u);
+    // No NORMAL in the file: the face normal, +Z for this winding.
+    EXPECT_NEAR(m.normals[2], 1.0f, 1e-6f);
+    ASSERT_EQ(s.materials.size(), 2u); // the default, then the file's
+    EXPECT_EQ(m.material, 1u);
+    EXPECT_FLOAT_EQ(s.materials[1].base_color[1], 0.25f);
+}
+
+TEST(Gltf, TheDefaultSceneHasTerrainAMountainInTheLayerARunwayAndAnAircraft) {
+    const scene::Scene s = scene::default_scene();
+    ASSERT_GE(s.meshes.size(), 3u);
+    float highest = 0.0f;
+    for (size_t i = 1; i < s.meshes[0].positions.size(); i += 3) highest = std::max(highest, s.meshes[0].positions[i]);
+    EXPECT_GT(highest, 1500.0f) << "the summit reaches into the default layer (1500-4000 m)";
+    EXPECT_LT(highest, 4000.0f);
+    for (const auto& m : s.meshes) EXPECT_LT(m.material, s.materials.size());
+}
+
+TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
+    const nlohmann::json good = testgltf::quad_document(-1.0, 1.0, 0.0, 2.0, 0.0);
+    struct Case {
+        const char* what;
+        nlohmann::json doc;
+        const char* expect; // a word the message must contain
+    };
+    std::vector<Case> cases;
+    auto with = [&](auto edit) {
+        nlohmann::json d = good;
+        edit(d);
+        return d;
+    };
+    cases.push_back({"index past the vertices", with([](nlohmann::json& d) {
+                         d["buffers"][0]["uri"] = "data:application/octet-stream;base64," +
+                                                  testgltf::base64(std::vector<uint8_t>(48 + 12, 0));
+                         d["buffers"][0]["byteLength"] = 60;
+                         d["bufferViews"][1]["byteLength"] = 12;
+                         // uint16 index 0xFFFF in the first index
+                         std::vector<uint8_t> b(60, 0);
+                         b[48] = 0xFF;
+                         b[49] = 0xFF;
+                         d["buffers"][0]["uri"] = "data:application/octet-stream;base64," + testgltf::base64(b);
+                     }),
+                     "index"});
+    cases.push_back({"accessor past its buffer", with([](nlohmann::json& d) { d["accessors"][0]["count"] = 1000; }),
+                     "past"});
+    cases.push_back({"missing external buffer", with([](nlohmann::json& d) { d["buffers"][0]["uri"] = "absent.bin"; }),
+                     "absent.bin"});
+    cases.push_back({"missing mesh", with([](nlohmann::json& d) { d["nodes"][0]["mesh"] = 7; }), "mesh"});
+    cases.push_back({"node cycle", with([](nlohmann::json& d) { d["nodes"][0]["children"] = {0}; }), "deeper"});
+    cases.push_back({"texture without image", with([](nlohmann::json& d) {
+                         d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 3}};
+                     }),
+                     "texture"});
+    cases.push_back({"lines", with([](nlohmann::json& d) { d["meshes"][0]["primitives"][0]["mode"] = 1; }), "mode"});
+    cases.push_back({"positions as integers", with([](nlohmann::json& d) { d["accessors"][0]["componentType"] = 5123; }),
+                     "POSITION"});
+    cases.push_back({"non-finite transform", with([](nlohmann::json& d) {
+                         d["nodes"][0]["matrix"] = {1e308, 0, 0, 0, 0, 1e308, 0, 0, 0, 0, 1e308, 0, 1e308, 0, 0, 1};
+                         d["nodes"][0]["children"] = nlohmann::json::array();
+                     }),
+                     ""});
+    for (const Case& c : cases) {
+        const std::string error = load_error(c.doc);
+        std::printf("%s: %s\n", c.what, error.c_str());
+        EXPECT_NE(error.find("test.gltf"), std::string::npos) << c.what << ": " << error;
+        EXPECT_NE(error.find(c.expect), std::string::npos) << c.what << ": " << error;
+    }
+    // Not JSON at all, truncated, a .glb header with nothing behind it, a missing file.
+    scene::Scene s;
+    std::string error;
+    const std::string text = good.dump();
+    EXPECT_FALSE(scene::load_gltf_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size() / 2, false,
+                                              ".", "half.gltf", &s, &error));
+    EXPECT_NE(error.find("half.gltf"), std::string::npos) << error;
+    const uint8_t glb[12] = {'g', 'l', 'T', 'F', 2, 0, 0, 0, 200, 0, 0, 0};
+    EXPECT_FALSE(scene::load_gltf_from_memory(glb, sizeof glb, true, ".", "short.glb", &s, &error));
+    EXPECT_NE(error.find("short.glb"), std::string::npos) << error;
+    EXPECT_FALSE(scene::load_gltf("/nonexistent/scene.glb", &s, &error));
+    EXPECT_NE(error.find("/nonexistent/scene.glb"), std::string::npos) << error;
+}
+
+} // namespace
