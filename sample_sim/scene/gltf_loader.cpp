@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <sstream>
 
@@ -302,9 +303,17 @@ bool parse(tinygltf::TinyGLTF& gltf, tinygltf::Model* model, const uint8_t* data
         return false;
     }
     std::string err, warn;
-    const bool ok = binary ? gltf.LoadBinaryFromMemory(model, &err, &warn, data, unsigned(size), base_dir)
-                           : gltf.LoadASCIIFromString(model, &err, &warn, reinterpret_cast<const char*>(data),
-                                                      unsigned(size), base_dir);
+    bool ok = false;
+    // tinygltf reports most problems in `err`, but some malformed files make it throw (found
+    // by fuzz_gltf: std::out_of_range from a .glb whose scene lists are inconsistent).
+    try {
+        ok = binary ? gltf.LoadBinaryFromMemory(model, &err, &warn, data, unsigned(size), base_dir)
+                    : gltf.LoadASCIIFromString(model, &err, &warn, reinterpret_cast<const char*>(data), unsigned(size),
+                                               base_dir);
+    } catch (const std::exception& e) {
+        *error = name + ": malformed (" + e.what() + ")";
+        return false;
+    }
     if (!ok) {
         *error = name + ": " + (err.empty() ? "not a glTF 2.0 file" : err);
         while (!error->empty() && (error->back() == '\n' || error->back() == ' ')) error->pop_back();

@@ -69,7 +69,6 @@ class SceneRenderer {
     std::vector<int> material_textures_;          // index into textures_
     std::vector<GpuMesh> meshes_;
     std::map<std::pair<VkImageView, VkImageView>, VkFramebuffer> framebuffers_;
-    uint32_t fb_width_ = 0, fb_height_ = 0;
 };
 
 // Metres from the camera to the depth image's surface along each pixel ray (+inf where the

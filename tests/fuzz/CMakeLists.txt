@@ -7,7 +7,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 set(csk_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
-foreach(target cloudsky_objects csk_host csk_sim_core)
+foreach(target cloudsky_objects csk_host csk_sim_core csk_scene)
   if(TARGET ${target})
     target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link ${csk_fuzz_sanitizers}
       -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/coverage_ignorelist.txt
@@ -31,6 +31,7 @@ csk_add_fuzzer(fuzz_settings cloudsky)
 csk_add_fuzzer(fuzz_frame cloudsky_internal)
 if(TARGET csk_sim_core)
   csk_add_fuzzer(fuzz_cli csk_sim_core)
+  csk_add_fuzzer(fuzz_gltf csk_scene)
 else()
-  message(STATUS "fuzz_cli needs csk_sim_core (CSK_BUILD_SAMPLE or CSK_BUILD_TESTS): not built")
+  message(STATUS "fuzz_cli and fuzz_gltf need the sample's libraries (CSK_BUILD_SAMPLE or CSK_BUILD_TESTS): not built")
 endif()
