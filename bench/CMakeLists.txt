@@ -1,6 +1,7 @@
-# cloudsky-bench: depends on the Vulkan loader and the C/C++ runtime only (the EXR writer
-# is its own, JSON is header-only), so the binary runs on a bare GPU machine.
+# cloudsky-bench: the Vulkan loader, the C/C++ runtime and OpenEXR (the sample's one image
+# module, sample_sim/image_io; scripts/package-device.sh carries its libraries to the GPU
+# machine beside cloudsky-sim's). JSON is header-only.
 find_package(nlohmann_json REQUIRED)
-add_executable(cloudsky-bench main.cpp scenarios.cpp metrics.cpp exr_writer.cpp)
+add_executable(cloudsky-bench main.cpp scenarios.cpp metrics.cpp)
 target_include_directories(cloudsky-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(cloudsky-bench PRIVATE csk_host nlohmann_json::nlohmann_json csk_warnings)
+target_link_libraries(cloudsky-bench PRIVATE csk_host csk_sim_core nlohmann_json::nlohmann_json csk_warnings)

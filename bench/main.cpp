@@ -1,7 +1,7 @@
 // cloudsky-bench: frame time against error, per configuration (preset or variant),
 // scenario and resolution. A host of the public API only: it renders through
 // csk_vk_cmd_render like an engine and times each pass with the library's GPU timestamps.
-#include "exr_writer.h"
+#include "image_io.h"
 #include "metrics.h"
 #include "scenarios.h"
 
@@ -245,11 +245,7 @@ std::string iso_time() {
 }
 
 bool save_images(const std::string& path, const host::FrameResult& r, std::string* error) {
-    std::vector<bench::ExrChannel> channels = {
-        {"R", r.color.data() + 0, 4},       {"G", r.color.data() + 1, 4},       {"B", r.color.data() + 2, 4},
-        {"cloud.R", r.cloud.data() + 0, 4}, {"cloud.G", r.cloud.data() + 1, 4}, {"cloud.B", r.cloud.data() + 2, 4},
-        {"cloud.A", r.cloud.data() + 3, 4}, {"Z", r.depth.data(), 1}};
-    return bench::write_exr_float(path, int(r.width), int(r.height), channels, error);
+    return sim::write_exr(path, r.width, r.height, r.color, r.cloud, r.depth, error);
 }
 
 } // namespace
