@@ -223,6 +223,7 @@ host::FrameRequest request_for(const bench::Scenario& scenario, uint32_t width, 
     r.pose = scenario.pose;
     r.sun_azimuth_deg = scenario.sun_azimuth_deg;
     r.sun_elevation_deg = scenario.sun_elevation_deg;
+    r.scene = scenario.scene;
     return r;
 }
 

@@ -88,6 +88,23 @@ const std::vector<Scenario>& all_scenarios() {
         down.sun_elevation_deg = 50.0;
         s.push_back(down);
 
+        // The cumulus view with host geometry over 85% of it, 300 m ahead (a wall up to 520 m):
+        // what the march skips where the scene hides the sky (against cumulus_ground).
+        Scenario occluded = cumulus;
+        occluded.name = "cumulus_mostly_occluded";
+        occluded.description = "cumulus_ground with a wall of host geometry 300 m ahead over 85% of the view";
+        occluded.scene = [](const std::array<double, 3>& camera, const std::array<double, 3>& dir, double* t,
+                            std::array<float, 4>* color) {
+            if (dir[2] >= 0.0) return false;
+            const double d = (-300.0 - camera[2]) / dir[2];
+            const double x = camera[0] + d * dir[0], y = camera[1] + d * dir[1];
+            if (!(d > 0.0) || x < -5000.0 || x > 5000.0 || y < 0.0 || y > 520.0) return false;
+            *t = d;
+            *color = {0.3f, 0.3f, 0.3f, 1.0f};
+            return true;
+        };
+        s.push_back(occluded);
+
         // The paper's own view (Loboda et al. 2025, its figures): camera 1 m up looking along
         // +X, fov 60, sun azimuth 57 and elevation 45 degrees, a flat slab 11-16 km; coverage
         // x1.4 gives the 17.4% of cloudy pixels its shader shows at 20 degrees up.

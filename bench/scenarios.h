@@ -23,6 +23,8 @@ struct Scenario {
     double sun_azimuth_deg = 0.0, sun_elevation_deg = 45.0;
     // Fields of the look this scenario sets (applied to every configuration).
     std::vector<std::pair<std::string, double>> look;
+    // Host geometry in front of the clouds (host::FrameRequest::scene), or none.
+    decltype(host::FrameRequest::scene) scene;
 };
 
 const std::vector<Scenario>& all_scenarios();

@@ -7,6 +7,23 @@
 #include <limits>
 
 namespace host {
+namespace {
+
+// IEEE half from float, rounded to nearest (the scene's colours: finite, modest).
+uint16_t half_from_float(float f) {
+    uint32_t x;
+    std::memcpy(&x, &f, 4);
+    const uint32_t sign = (x >> 16) & 0x8000u;
+    const int exponent = int((x >> 23) & 0xFF) - 127 + 15;
+    uint32_t mantissa = x & 0x7FFFFFu;
+    if (exponent <= 0) return uint16_t(sign); // below half's normal range: 0
+    if (exponent >= 31) return uint16_t(sign | 0x7C00u);
+    mantissa += 0x1000u; // round
+    if (mantissa & 0x800000u) return uint16_t(sign | (uint32_t(exponent + 1) << 10));
+    return uint16_t(sign | (uint32_t(exponent) << 10) | (mantissa >> 13));
+}
+
+} // namespace
 
 void CloudSession::on_log(void* user, csk_log_level level, csk_log_id id, const char* message) {
     auto* self = static_cast<CloudSession*>(user);
@@ -131,10 +148,13 @@ bool CloudSession::record_scene_upload(const FrameRequest& request, const std::a
     const uint32_t w = request.width, h = request.height;
     const size_t pixels = size_t(w) * h;
     const VkFormat depth_format = request.scene_depth_format;
-    if (request.color_format != VK_FORMAT_R32G32B32A32_SFLOAT) {
-        *error = "a scene needs an RGBA32F colour target in this host";
+    const VkFormat color_format = request.color_format;
+    if (color_format != VK_FORMAT_R32G32B32A32_SFLOAT && color_format != VK_FORMAT_R16G16B16A16_SFLOAT &&
+        color_format != VK_FORMAT_R8G8B8A8_UNORM) {
+        *error = "a scene needs an RGBA32F, RGBA16F or RGBA8 colour target in this host";
         return false;
     }
+    const size_t texel_bytes = color_format == VK_FORMAT_R32G32B32A32_SFLOAT ? 16 : color_format == VK_FORMAT_R16G16B16A16_SFLOAT ? 8 : 4;
     if (!scene_depth_.image || scene_depth_.width != w || scene_depth_.height != h ||
         scene_depth_.format != depth_format) {
         vkDeviceWaitIdle(vulkan_.device());
@@ -157,7 +177,7 @@ bool CloudSession::record_scene_upload(const FrameRequest& request, const std::a
     const auto forward = direction_from_angles(request.pose.yaw_deg, request.pose.pitch_deg);
     const auto p = projection_matrix(request.pose, double(w) / double(h), request.reversed_z);
     const float far_depth = request.reversed_z ? 0.0f : 1.0f;
-    auto* color_out = static_cast<float*>(staging.mapped);
+    auto* color_out = static_cast<uint8_t*>(staging.mapped);
     auto* depth_out = static_cast<uint8_t*>(staging.mapped) + color_bytes;
     distances->assign(pixels, std::numeric_limits<float>::infinity());
     colors->assign(pixels * 4, 0.0f);
@@ -174,7 +194,18 @@ bool CloudSession::record_scene_upload(const FrameRequest& request, const std::a
                 depth = std::min(std::max(depth, 0.0f), 1.0f);
                 (*distances)[i] = float(t);
             }
-            for (int k = 0; k < 4; ++k) color_out[i * 4 + k] = (*colors)[i * 4 + k] = c[size_t(k)];
+            for (int k = 0; k < 4; ++k) {
+                (*colors)[i * 4 + size_t(k)] = c[size_t(k)];
+                uint8_t* out = color_out + i * texel_bytes;
+                if (texel_bytes == 16) {
+                    std::memcpy(out + k * 4, &c[size_t(k)], 4);
+                } else if (texel_bytes == 8) {
+                    const uint16_t h = half_from_float(c[size_t(k)]);
+                    std::memcpy(out + k * 2, &h, 2);
+                } else {
+                    out[k] = uint8_t(std::lround(std::min(std::max(c[size_t(k)], 0.0f), 1.0f) * 255.0f));
+                }
+            }
             if (depth_format == VK_FORMAT_D16_UNORM) {
                 const uint16_t v = uint16_t(std::lround(double(depth) * 65535.0));
                 std::memcpy(depth_out + i * 2, &v, 2);
