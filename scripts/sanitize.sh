@@ -44,7 +44,7 @@ start=$(date +%s)
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCSK_SANITIZE=ON \
   -DCSK_BUILD_BENCH=OFF "-DCMAKE_CROSSCOMPILING_EMULATOR=$emulator" >/dev/null
 # What the unit and gpu labels run (headers_compile builds its own objects).
-cmake --build "$build_dir" --parallel "$(nproc)" --target csk_unit_tests csk_cli_unit_tests csk_gpu_tests \
+cmake --build "$build_dir" --parallel "$(nproc)" --target csk_unit_tests csk_cli_unit_tests csk_gltf_tests csk_gpu_tests \
   csk_thread_tests csk_c_host
 echo "sanitize: build $(( $(date +%s) - start )) s"
 
