@@ -3,6 +3,7 @@
 #include <ImfChannelList.h>
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
+#include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
@@ -28,6 +29,36 @@ bool make_parent(const std::string& path, std::string* error) {
 }
 
 } // namespace
+
+bool read_exr(const std::string& path, ExrImage* out, std::string* error) {
+    try {
+        Imf::InputFile file(path.c_str());
+        const auto window = file.header().dataWindow();
+        const int w = window.max.x - window.min.x + 1, h = window.max.y - window.min.y + 1;
+        if (w <= 0 || h <= 0 || w > 65536 || h > 65536) {
+            *error = path + ": an image of " + std::to_string(w) + "x" + std::to_string(h);
+            return false;
+        }
+        *out = ExrImage{};
+        out->width = uint32_t(w);
+        out->height = uint32_t(h);
+        Imf::FrameBuffer fb;
+        for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it) {
+            std::vector<float>& values = out->channels[it.name()];
+            values.assign(size_t(w) * size_t(h), 0.0f);
+            // The slice's base is addressed from the data window's origin.
+            char* base = reinterpret_cast<char*>(values.data()) -
+                         (ptrdiff_t(window.min.x) + ptrdiff_t(window.min.y) * w) * ptrdiff_t(sizeof(float));
+            fb.insert(it.name(), Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * size_t(w)));
+        }
+        file.setFrameBuffer(fb);
+        file.readPixels(window.min.y, window.max.y);
+    } catch (const std::exception& e) {
+        *error = "cannot read " + path + ": " + e.what();
+        return false;
+    }
+    return true;
+}
 
 bool write_exr(const std::string& path, uint32_t width, uint32_t height, const std::vector<float>& color,
                const std::vector<float>& cloud, const std::vector<float>& depth, std::string* error) {

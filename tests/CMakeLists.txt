@@ -54,7 +54,7 @@ add_test(NAME gpu_reference_match COMMAND csk_gpu_tests --gtest_filter=Reference
 set_tests_properties(gpu_reference_match PROPERTIES LABELS gpu TIMEOUT 1200)
 
 add_executable(csk_cli_tests integration/test_sim_cli.cpp)
-target_link_libraries(csk_cli_tests PRIVATE OpenEXR::OpenEXR nlohmann_json::nlohmann_json GTest::gtest_main csk_warnings)
+target_link_libraries(csk_cli_tests PRIVATE csk_sim_core nlohmann_json::nlohmann_json GTest::gtest_main csk_warnings)
 target_compile_definitions(csk_cli_tests PRIVATE CSK_SIM_PATH="$<TARGET_FILE:cloudsky-sim>")
 add_test(NAME cli COMMAND csk_cli_tests)
 set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 1200)

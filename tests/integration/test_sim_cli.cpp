@@ -1,9 +1,6 @@
 // cloudsky-sim as scripts use it: exit statuses, and the EXR/PNG/JSON files it writes.
 // Runs the real binary (CSK_SIM_PATH) with the validation layer on.
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfInputFile.h>
+#include "image_io.h" // the sample's one image module, OpenEXR underneath
 
 #include <gtest/gtest.h>
 
@@ -21,18 +18,18 @@
 
 namespace {
 
-// The Z channel (and its size) of an EXR cloudsky-sim wrote.
-std::vector<float> read_z(const std::string& path, int* w, int* h) {
-    Imf::InputFile file(path.c_str());
-    const auto window = file.header().dataWindow();
-    *w = window.max.x - window.min.x + 1;
-    *h = window.max.y - window.min.y + 1;
-    std::vector<float> Z(size_t(*w) * size_t(*h));
-    Imf::FrameBuffer fb;
-    fb.insert("Z", Imf::Slice(Imf::FLOAT, (char*)Z.data(), sizeof(float), sizeof(float) * size_t(*w)));
-    file.setFrameBuffer(fb);
-    file.readPixels(window.min.y, window.max.y);
-    return Z;
+// An EXR cloudsky-sim wrote (the test fails when it cannot be read).
+sim::ExrImage read_exr(const std::string& path) {
+    sim::ExrImage image;
+    std::string error;
+    EXPECT_TRUE(sim::read_exr(path, &image, &error)) << error;
+    return image;
+}
+
+std::set<std::string> channel_names(const sim::ExrImage& image) {
+    std::set<std::string> names;
+    for (const auto& [name, values] : image.channels) names.insert(name);
+    return names;
 }
 
 struct SimRun {
@@ -98,24 +95,13 @@ TEST(SimCli, WritesTheContractChannelsAndStats) {
     EXPECT_NE(r.output.find("clouds"), std::string::npos) << "per-pass times are printed: " << r.output;
     EXPECT_GT(std::filesystem::file_size(png), 100u);
 
-    Imf::InputFile file(exr.c_str());
-    std::set<std::string> channels;
-    for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)
-        channels.insert(it.name());
+    sim::ExrImage image = read_exr(exr);
     const std::set<std::string> expected = {"R", "G", "B", "cloud.R", "cloud.G", "cloud.B", "cloud.A", "Z"};
-    EXPECT_EQ(channels, expected);
-
-    const auto window = file.header().dataWindow();
-    const int w = window.max.x - window.min.x + 1, h = window.max.y - window.min.y + 1;
+    ASSERT_EQ(channel_names(image), expected);
+    const int w = int(image.width), h = int(image.height);
     ASSERT_EQ(w, 48);
     ASSERT_EQ(h, 27);
-    std::vector<float> R(size_t(w) * h), A(size_t(w) * h), Z(size_t(w) * h);
-    Imf::FrameBuffer fb;
-    fb.insert("R", Imf::Slice(Imf::FLOAT, (char*)R.data(), sizeof(float), sizeof(float) * w));
-    fb.insert("cloud.A", Imf::Slice(Imf::FLOAT, (char*)A.data(), sizeof(float), sizeof(float) * w));
-    fb.insert("Z", Imf::Slice(Imf::FLOAT, (char*)Z.data(), sizeof(float), sizeof(float) * w));
-    file.setFrameBuffer(fb);
-    file.readPixels(window.min.y, window.max.y);
+    const std::vector<float>&R = image.channels["R"], &A = image.channels["cloud.A"], &Z = image.channels["Z"];
     int sky = 0, ground = 0;
     for (size_t i = 0; i < R.size(); ++i) {
         ASSERT_TRUE(std::isfinite(R[i]));
@@ -147,14 +133,9 @@ TEST(SimCli, CoverageZeroGivesAnEmptyCloudLayer) {
     const std::string exr = dir + "/empty.exr";
     const SimRun r = run_sim("--headless --validation --width 32 --height 18 --set coverage=0 --out " + exr);
     ASSERT_EQ(r.status, 0) << r.output;
-    Imf::InputFile file(exr.c_str());
-    const auto window = file.header().dataWindow();
-    const int w = window.max.x - window.min.x + 1, h = window.max.y - window.min.y + 1;
-    std::vector<float> A(size_t(w) * h, -1.0f);
-    Imf::FrameBuffer fb;
-    fb.insert("cloud.A", Imf::Slice(Imf::FLOAT, (char*)A.data(), sizeof(float), sizeof(float) * w));
-    file.setFrameBuffer(fb);
-    file.readPixels(window.min.y, window.max.y);
+    sim::ExrImage image = read_exr(exr);
+    const std::vector<float>& A = image.channels["cloud.A"];
+    ASSERT_EQ(A.size(), size_t(32 * 18));
     for (float a : A) ASSERT_EQ(a, 0.0f);
     std::filesystem::remove_all(dir);
 }
@@ -164,11 +145,8 @@ TEST(SimCli, ReferenceRendererWritesTheSameChannelsAndRefusesTheSameInput) {
     const std::string exr = dir + "/reference.exr";
     SimRun r = run_sim("--headless --reference --width 24 --height 14 --out " + exr);
     ASSERT_EQ(r.status, 0) << r.output;
-    Imf::InputFile file(exr.c_str());
-    std::set<std::string> channels;
-    for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it)
-        channels.insert(it.name());
-    EXPECT_EQ(channels, (std::set<std::string>{"R", "G", "B", "cloud.R", "cloud.G", "cloud.B", "cloud.A", "Z"}));
+    EXPECT_EQ(channel_names(read_exr(exr)),
+              (std::set<std::string>{"R", "G", "B", "cloud.R", "cloud.G", "cloud.B", "cloud.A", "Z"}));
     for (const char* args : {"--headless --reference --width 0", "--headless --reference --set phase_g=3",
                              "--headless --reference --camera 1,nan,2"}) {
         r = run_sim(args);
@@ -196,8 +174,10 @@ TEST(SimCli, SceneZIsTheDistanceToTheSurface) {
     const SimRun r = run_sim("--headless --validation --width 64 --height 36 --pitch 0 --camera 0,350,0 --scene " +
                              gltf + " --out " + exr);
     ASSERT_EQ(r.status, 0) << r.output;
-    int w = 0, h = 0;
-    const std::vector<float> Z = read_z(exr, &w, &h);
+    sim::ExrImage image = read_exr(exr);
+    const int w = int(image.width), h = int(image.height);
+    const std::vector<float>& Z = image.channels["Z"];
+    ASSERT_EQ(Z.size(), size_t(w) * size_t(h));
     const double tan_half = std::tan(30.0 * 3.14159265358979323846 / 180.0), aspect = double(w) / h;
     size_t on_quad = 0;
     double worst = 0.0;
