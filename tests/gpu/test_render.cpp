@@ -111,9 +111,10 @@ TEST(Render, BatchedFetchesRenderTheSameImage) {
                           {"low, 1/16 march", CSK_PRESET_LOW, CSK_TEMPORAL_PATTERN_DEFAULT},
                           {"reference (exact filtering, 48 light steps)", CSK_PRESET_REFERENCE,
                            CSK_TEMPORAL_PATTERN_DEFAULT}};
-    auto request = gpu::small_request(64, 36);
-    request.frames = 3;
     for (const Case& c : cases) {
+        // The reference preset marches 10 m steps with 48 light samples: a smaller image.
+        auto request = c.preset == CSK_PRESET_REFERENCE ? gpu::small_request(32, 18) : gpu::small_request(64, 36);
+        request.frames = 3;
         csk_settings settings{};
         csk_settings_default(c.preset, &settings);
         if (c.pattern != CSK_TEMPORAL_PATTERN_DEFAULT) settings.temporal_pattern = c.pattern;

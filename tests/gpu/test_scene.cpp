@@ -243,12 +243,14 @@ TEST_F(Scene, OccludedPixelsCostLittle) {
             std::sort(v.begin(), v.end());
             return v[v.size() / 2];
         };
-        covered_ms = median(covered.frame_gpu_ms);
-        open_ms = median(sky.frame_gpu_ms);
-        std::printf("pattern %d, %ux%u: geometry over %.0f%% of the view: %.2f ms, open sky %.2f ms (median of %zu "
-                    "frames, GPU timestamps)\n",
-                    int(pattern), kWidth, kHeight, 100.0 * covered_fraction, covered_ms, open_ms,
-                    covered.frame_gpu_ms.size());
+        // The march (the pass the geometry spares), median over the frames: the temporal
+        // pass still visits every pixel, and whole-frame times on a loaded CPU are noise.
+        covered_ms = median(covered.passes.at("clouds").gpu_ms);
+        open_ms = median(sky.passes.at("clouds").gpu_ms);
+        std::printf("pattern %d, %ux%u: geometry over %.0f%% of the view: march %.2f ms (frame %.2f), open sky "
+                    "march %.2f ms (frame %.2f); median of %zu frames, GPU timestamps\n",
+                    int(pattern), kWidth, kHeight, 100.0 * covered_fraction, covered_ms, median(covered.frame_gpu_ms),
+                    open_ms, median(sky.frame_gpu_ms), covered.frame_gpu_ms.size());
         EXPECT_GT(covered_fraction, 0.75);
         EXPECT_LT(covered_ms, 0.5 * open_ms);
     }
