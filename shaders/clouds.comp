@@ -334,12 +334,14 @@ void main() {
         imageStore(out_cloud, ivec2(target), vec4(depth, t_scene, 0.0, 0.0));
         return;
     }
-    if (geometry) {
+    if (geometry && u.scene.z > 0.5) {
         // Over the host's scene. No cloud in front: its colour stays exactly as it was.
         if (transmittance < 1.0) {
             vec4 scene = imageLoad(out_color, ivec2(pixel));
             imageStore(out_color, ivec2(pixel), vec4(scene.rgb * transmittance + radiance, scene.a));
         }
+    } else if (geometry) {
+        imageStore(out_color, ivec2(pixel), vec4(radiance, 1.0)); // the host composites frame->cloud
     } else {
         vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
                                           : csk_sky_radiance(dir, sun, u.sun.w);

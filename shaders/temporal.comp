@@ -115,6 +115,7 @@ void main() {
             imageStore(history_out, pixel, vec4(0.0));
             imageStore(samples_out, pixel, vec4(0.0, csk_scene_code(t_scene), 0.0, 0.0));
             if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, vec4(0.0));
+            if (u.scene.z < 0.5) imageStore(out_color, pixel, vec4(0.0, 0.0, 0.0, 1.0));
             return;
         }
     }
@@ -259,9 +260,11 @@ void main() {
 
     imageStore(history_out, pixel, result);
     imageStore(samples_out, pixel, vec4(samples / 255.0, csk_scene_code(t_scene), 0.0, 0.0));
-    if (geometry) {
+    if (geometry && u.scene.z > 0.5) {
         vec4 scene = imageLoad(out_color, pixel);
         imageStore(out_color, pixel, vec4(scene.rgb * (1.0 - result.a) + result.rgb, scene.a));
+    } else if (geometry) {
+        imageStore(out_color, pixel, vec4(result.rgb, 1.0)); // the host composites frame->cloud
     } else {
         vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
                                           : csk_sky_radiance(dir, sun, u.sun.w);

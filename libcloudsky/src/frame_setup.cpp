@@ -204,13 +204,13 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     return CSK_SUCCESS;
 }
 
-void setup_scene(const csk_frame& frame, FrameSetup* setup) {
+void setup_scene(const csk_frame& frame, bool composite, FrameSetup* setup) {
     // The depth the projection writes at view-space z (the camera looks along -z): compare a
     // near and a far point to tell standard from reversed Z.
     const float* p = frame.projection_matrix;
     auto depth_at = [p](double z) { return (double(p[10]) * z + double(p[14])) / (double(p[11]) * z + double(p[15])); };
     const bool reversed = depth_at(-1000.0) < depth_at(-10.0);
-    setup->uniforms.scene = glm::vec4(reversed ? 0.0f : 1.0f, reversed ? -1.0f : 1.0f, 0.0f, 0.0f);
+    setup->uniforms.scene = glm::vec4(reversed ? 0.0f : 1.0f, reversed ? -1.0f : 1.0f, composite ? 1.0f : 0.0f, 0.0f);
     setup->flags |= CSK_FLAG_SCENE;
 }
 

@@ -68,8 +68,9 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& effective, ui
 
 // Marks `setup` as bounded by the host's depth image (CSK_FLAG_SCENE) and fills the
 // uniforms that read it: which depth value means "no geometry" and which way depth runs,
-// both read from the frame's projection (standard or reversed Z).
-void setup_scene(const csk_frame& frame, FrameSetup* setup);
+// both read from the frame's projection (standard or reversed Z); and whether the colour
+// image holds the host's scene to composite over (`composite`).
+void setup_scene(const csk_frame& frame, bool composite, FrameSetup* setup);
 
 // x - period * floor(x / period), in [0, period).
 double wrap_period(double x, double period);

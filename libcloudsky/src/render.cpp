@@ -30,6 +30,7 @@ struct FramePlan {
     uint32_t seed = 0;            // of that content
     bool history_layouts = false; // transition the history image that is read, too
     const csk_vk_image* scene_depth = nullptr; // the host's depth (csk_vk_scene), or none
+    bool composite_over_scene = false;         // frame->color holds the host's scene
 };
 
 // The pattern's block size: 1 (every pixel), 2 or 4.
@@ -79,11 +80,12 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
             return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "frame's csk_vk_scene has a NULL depth");
         r = check_depth_image(c.device, log, *scene->depth, {"scene->depth", v.width, v.height}, c.clouds);
         if (r != CSK_SUCCESS) return r;
-        if (raw_enum(frame.color->layout_before) == VK_IMAGE_LAYOUT_UNDEFINED)
+        if (scene->composite && raw_enum(frame.color->layout_before) == VK_IMAGE_LAYOUT_UNDEFINED)
             return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
                             "frame->color->layout_before is VK_IMAGE_LAYOUT_UNDEFINED, but with a csk_vk_scene "
                             "frame->color holds the host's scene, which cloudsky composites over");
         plan->scene_depth = scene->depth;
+        plan->composite_over_scene = scene->composite != 0;
     }
 
     // The shared part, under the context's lock: settings, initialisation, pipelines.
@@ -96,7 +98,7 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem);
         if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
         if (c.batched_fetches) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH;
-        if (plan->scene_depth) setup_scene(frame, &plan->setup);
+        if (plan->scene_depth) setup_scene(frame, plan->composite_over_scene, &plan->setup);
         const bool fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
         // A pattern needs clouds to march; fetch counts are per ray, so they march every pixel.
         if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts) block = pattern_block(settings);
@@ -152,7 +154,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
 
     const csk_vk_image* depth = plan.scene_depth;
-    VkImageMemoryBarrier in[9] = {barrier_into_compute_write(*frame.color, depth != nullptr)};
+    VkImageMemoryBarrier in[9] = {barrier_into_compute_write(*frame.color, plan.composite_over_scene)};
     VkImageMemoryBarrier out[3] = {barrier_out_of_compute_write(*frame.color)};
     VkPipelineStageFlags before = frame.color->stage_before, after = frame.color->stage_after;
     uint32_t in_count = 1, out_count = 1;

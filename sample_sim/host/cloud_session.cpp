@@ -317,6 +317,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             depth.access_before = VK_ACCESS_TRANSFER_WRITE_BIT;
             scene.type = CSK_STRUCTURE_TYPE_VK_SCENE;
             scene.depth = &depth;
+            scene.composite = request.composite_over_scene ? 1u : 0u;
             frame.next = &scene;
         } else if (request.draw_scene) {
             if (!request.draw_scene(cmd, color_, scene_depth_, last_camera, error)) {
@@ -335,6 +336,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             depth.access_before = VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT;
             scene.type = CSK_STRUCTURE_TYPE_VK_SCENE;
             scene.depth = &depth;
+            scene.composite = request.composite_over_scene ? 1u : 0u;
             frame.next = &scene;
         }
         csk_result r = csk_vk_cmd_render(context_, cmd, &frame);

@@ -48,6 +48,9 @@ struct FrameRequest {
                        const std::array<double, 3>& camera, std::string* error)>
         draw_scene;
     bool reversed_z = false; // the projection (and so the depth): reversed Z, infinite far plane
+    // csk_vk_scene.composite: cloudsky composites over the scene in the colour image (true),
+    // or writes the cloud over black there for the host to composite (false).
+    bool composite_over_scene = true;
 };
 
 struct PassStats {

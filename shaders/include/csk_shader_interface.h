@@ -111,7 +111,8 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // w: 1 for the resolution patterns (the ray through each block's centre, every frame).
     uvec4 pattern;
     // The host's depth (CSK_FLAG_SCENE): x: the depth of "no geometry" (the far plane: 1, or
-    // 0 with reversed Z); y: +1 when depth grows with distance, -1 when it falls (reversed).
+    // 0 with reversed Z); y: +1 when depth grows with distance, -1 when it falls (reversed);
+    // z: 1 when the colour image holds the host's scene (composite over it), 0: black.
     vec4 scene;
 #ifdef __cplusplus
 };

@@ -404,7 +404,7 @@ TEST_F(RenderErrors, SceneDepthThatDoesNotFit) {
                                     VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0);
     };
     csk_vk_image d = describe_depth(depth);
-    csk_vk_scene scene{CSK_STRUCTURE_TYPE_VK_SCENE, nullptr, nullptr};
+    csk_vk_scene scene{CSK_STRUCTURE_TYPE_VK_SCENE, nullptr, nullptr, 1};
     csk_frame f = frame(&color);
     f.next = &scene;
     expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER); // no depth
@@ -437,7 +437,7 @@ TEST_F(RenderErrors, SceneDepthThatDoesNotFit) {
     wrong.access_before = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT; // not a compute-stage access
     expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_ACCESS_NOT_IN_STAGE);
 
-    // With a scene, frame->color holds the host's scene: its contents cannot be UNDEFINED.
+    // Compositing over the scene in frame->color: its contents cannot be UNDEFINED.
     scene.depth = &d;
     csk_vk_image discarded = describe(color_);
     f.color = &discarded;

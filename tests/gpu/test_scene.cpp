@@ -143,6 +143,31 @@ TEST_F(Scene, GeometryNearerThanTheLayerKeepsTheHostColour) {
     }
 }
 
+TEST_F(Scene, HostsThatCompositeThemselvesGetTheCloudAlone) {
+    // csk_vk_scene.composite = 0: frame->color is the cloud over black where there is
+    // geometry (here a mountain face in the layer), the sky and clouds elsewhere; the host
+    // composites frame->cloud, which is the same as when cloudsky composites.
+    host::FrameRequest request = request_with(kMountain);
+    request.frames = 3;
+    const host::FrameResult composited = render_fresh(request, CSK_TEMPORAL_PATTERN_OFF, 1.5f);
+    request.composite_over_scene = false;
+    const host::FrameResult own = render_fresh(request, CSK_TEMPORAL_PATTERN_OFF, 1.5f);
+    const std::vector<double> hits = wall_distances(request, kMountain);
+    size_t geometry = 0, veiled = 0;
+    for (size_t i = 0; i < hits.size(); ++i) {
+        for (int c = 0; c < 4; ++c) ASSERT_EQ(own.cloud[i * 4 + c], composited.cloud[i * 4 + c]);
+        if (hits[i] > 0.0) {
+            ++geometry;
+            veiled += own.cloud[i * 4 + 3] > 0.05f;
+            for (int c = 0; c < 3; ++c) ASSERT_EQ(own.color[i * 4 + c], own.cloud[i * 4 + c]) << "cloud over black";
+        } else {
+            for (int c = 0; c < 3; ++c) ASSERT_EQ(own.color[i * 4 + c], composited.color[i * 4 + c]) << "sky alike";
+        }
+    }
+    EXPECT_GT(geometry, 1000u);
+    EXPECT_GT(veiled, 100u);
+}
+
 TEST_F(Scene, DepthFormatsAndZConventionsAgree) {
     // The wall through every depth format lavapipe samples, standard and reversed Z: the host
     // colour stays untouched on it, and the clouds around it are the same.

@@ -457,9 +457,9 @@ typedef struct csk_frame {
     float sun_direction[3]; /* toward the sun, world space, normalised by the library; not 0 */
     double time_s;          /* simulation time in seconds, drives the wind; any magnitude */
     /* Output, required: linear HDR radiance, alpha 1. Without a scene (see `next`): sky and
-     * clouds over everything. With a csk_vk_scene: it holds the host's rendered scene on
-     * entry, and cloudsky composites over it in place (scene * transmittance + cloud where the
-     * depth has geometry, sky and clouds where it has none). */
+     * clouds over everything. With a csk_vk_scene that composites: it holds the host's
+     * rendered scene on entry, and cloudsky composites over it in place (scene *
+     * transmittance + cloud where the depth has geometry, sky and clouds where it has none). */
     const struct csk_vk_image* color;
     /* Optional output: cloud in-scattered radiance premultiplied (RGB) and cloud opacity
      * 1 - transmittance (A), in front of the scene's geometry when there is a scene. NULL

@@ -160,9 +160,12 @@ typedef struct csk_vk_image {
  * is nearer than the cloud layer cost next to nothing and leave the host's colour exactly
  * as it was; the sky is drawn only where the depth holds no geometry.
  *
- * frame->color then holds the host's rendered scene on entry, and is composited in place:
- * its layout_before must not be UNDEFINED, and stage_before/access_before must cover the
- * host's writes of the scene (e.g. COLOR_ATTACHMENT_OUTPUT / COLOR_ATTACHMENT_WRITE).
+ * With `composite` nonzero, frame->color holds the host's rendered scene on entry and is
+ * composited in place: its layout_before must not be UNDEFINED, and stage_before /
+ * access_before must cover the host's writes of the scene (e.g. COLOR_ATTACHMENT_OUTPUT /
+ * COLOR_ATTACHMENT_WRITE). With `composite` 0 (hosts that composite frame->cloud
+ * themselves), frame->color is only written: sky and clouds where the depth holds no
+ * geometry, the cloud in front of the geometry over black where it does.
  *
  * The depth image: VK_FORMAT_D16_UNORM, VK_FORMAT_D32_SFLOAT, VK_FORMAT_X8_D24_UNORM_PACK32,
  * VK_FORMAT_D24_UNORM_S8_UINT or VK_FORMAT_D32_SFLOAT_S8_UINT, where the device can sample
@@ -183,6 +186,7 @@ typedef struct csk_vk_scene {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_VK_SCENE (required: it identifies the struct) */
     const void* next;        /* NULL */
     const csk_vk_image* depth; /* required */
+    uint32_t composite;        /* nonzero: frame->color holds the scene, composited over in place */
 } csk_vk_scene;
 
 /*
