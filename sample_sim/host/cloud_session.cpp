@@ -36,6 +36,7 @@ CloudSession::~CloudSession() {
     csk_context_destroy(context_);
     release_targets();
     for (HostBuffer& b : scene_staging_) vulkan_.destroy_buffer(b);
+    if (scene_queries_) vkDestroyQueryPool(vulkan_.device(), scene_queries_, nullptr);
     for (VkFence f : fences_) vkDestroyFence(vulkan_.device(), f, nullptr);
     if (!commands_.empty())
         vkFreeCommandBuffers(vulkan_.device(), vulkan_.command_pool(), uint32_t(commands_.size()), commands_.data());
@@ -132,6 +133,17 @@ csk_result CloudSession::prepare(double* wall_ms, std::string* error) {
     csk_timings timings{};
     if (csk_get_prepare_timings(context_, &timings) == CSK_SUCCESS) prepare_timings_ = timings;
     return CSK_SUCCESS;
+}
+
+void CloudSession::collect_scene_timing(uint32_t slot, FrameResult* result) {
+    if (!scene_queries_ || slot >= scene_timed_.size() || !scene_timed_[slot]) return;
+    scene_timed_[slot] = false;
+    uint64_t ticks[2] = {0, 0};
+    if (vkGetQueryPoolResults(vulkan_.device(), scene_queries_, slot * 2, 2, sizeof ticks, ticks, sizeof(uint64_t),
+                              VK_QUERY_RESULT_64_BIT) != VK_SUCCESS)
+        return;
+    const double ms = double(ticks[1] - ticks[0]) * double(vulkan_.properties().limits.timestampPeriod) * 1e-6;
+    result->passes["scene"].gpu_ms.push_back(ms);
 }
 
 void CloudSession::collect_timings(uint64_t frame_index, FrameResult* result) {
@@ -267,6 +279,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         // The frame this slot carried last has finished: read its timings (every frame is read).
         if (next_frame_index_ >= first_frame + frames_in_flight_)
             collect_timings(next_frame_index_ - frames_in_flight_, result);
+        collect_scene_timing(slot, result);
         const bool last = k + 1 == request.frames;
         csk_frame frame = describe_frame(request, k, &last_camera);
         frame.view = view_;
@@ -320,9 +333,25 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             scene.composite = request.composite_over_scene ? 1u : 0u;
             frame.next = &scene;
         } else if (request.draw_scene) {
+            if (!scene_queries_) {
+                VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+                info.queryType = VK_QUERY_TYPE_TIMESTAMP;
+                info.queryCount = 2 * frames_in_flight_;
+                if (vkCreateQueryPool(vulkan_.device(), &info, nullptr, &scene_queries_) != VK_SUCCESS)
+                    scene_queries_ = VK_NULL_HANDLE;
+                scene_timed_.assign(frames_in_flight_, false);
+            }
+            if (scene_queries_) {
+                vkCmdResetQueryPool(cmd, scene_queries_, slot * 2, 2);
+                vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, scene_queries_, slot * 2);
+            }
             if (!request.draw_scene(cmd, color_, scene_depth_, last_camera, error)) {
                 vkEndCommandBuffer(cmd);
                 return CSK_ERROR_VULKAN;
+            }
+            if (scene_queries_) {
+                vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, scene_queries_, slot * 2 + 1);
+                scene_timed_[slot] = true;
             }
             color.layout_before = VK_IMAGE_LAYOUT_GENERAL;
             color.stage_before = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
@@ -360,6 +389,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
     vkQueueWaitIdle(vulkan_.queue());
     const uint64_t unread = std::max<uint64_t>(first_frame, next_frame_index_ - std::min<uint64_t>(next_frame_index_, frames_in_flight_));
     for (uint64_t f = unread; f < next_frame_index_; ++f) collect_timings(f, result);
+    for (uint32_t s = 0; s < frames_in_flight_; ++s) collect_scene_timing(s, result);
 
     if (request.read_back) {
         if (!request.cloud_output) {

@@ -97,6 +97,7 @@ class CloudSession {
     bool ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, bool drawn_scene, std::string* error);
     void release_targets();
     void collect_timings(uint64_t frame_index, FrameResult* result);
+    void collect_scene_timing(uint32_t slot, FrameResult* result);
 
     HeadlessVulkan& vulkan_;
     csk_context* context_ = nullptr;
@@ -105,6 +106,10 @@ class CloudSession {
     HostImage color_, cloud_;
     HostImage scene_depth_;               // with a scene: its depth, in TRANSFER_DST_OPTIMAL between frames
     std::vector<HostBuffer> scene_staging_; // one per frame in flight: colour (RGBA32F) then depth
+    // GPU timestamps around a drawn scene (draw_scene), two per frame slot, reported as the
+    // pass "scene" beside cloudsky's own.
+    VkQueryPool scene_queries_ = VK_NULL_HANDLE;
+    std::vector<bool> scene_timed_;       // per slot: its queries hold the last frame's scene
     // Draws request.scene for frame k into slot's staging buffer and records the copies into
     // the colour target and the depth image; fills `depth` / `color` with what it drew.
     bool record_scene_upload(const FrameRequest& request, const std::array<double, 3>& camera, VkCommandBuffer cmd,
