@@ -150,10 +150,9 @@ VkImageMemoryBarrier depth_barrier(const csk_vk_image& depth, VkAccessFlags src_
     return b;
 }
 
-} // namespace
-
-csk_result check_depth_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,
-                             const HostImageCheck& expected, const CloudPass& clouds) {
+// What every shared image must be, whatever its role: a csk_vk_image (no chain) with both
+// handles, of the view's size.
+csk_result check_description(const Logger& log, const csk_vk_image& image, const HostImageCheck& expected) {
     const char* name = expected.name;
     if (!has_type(image, CSK_STRUCTURE_TYPE_VK_IMAGE))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
@@ -165,6 +164,16 @@ csk_result check_depth_image(const vk::Device& d, const Logger& log, const csk_v
     if (image.width != expected.width || image.height != expected.height)
         return log.fail(CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_IMAGE_SIZE_MISMATCH, "%s is %ux%u but the view is %ux%u",
                         name, image.width, image.height, expected.width, expected.height);
+    return CSK_SUCCESS;
+}
+
+} // namespace
+
+csk_result check_depth_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,
+                             const HostImageCheck& expected, const CloudPass& clouds) {
+    const char* name = expected.name;
+    csk_result r = check_description(log, image, expected);
+    if (r != CSK_SUCCESS) return r;
     if (!clouds.supports_depth(raw_enum(image.format)))
         return log.fail(CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT,
                         "%s has VkFormat %u; supported: D16_UNORM, D32_SFLOAT, X8_D24_UNORM_PACK32, "
@@ -213,16 +222,8 @@ VkImageMemoryBarrier barrier_out_of_depth_read(const csk_vk_image& depth) {
 csk_result check_output_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,
                               const HostImageCheck& expected, const CloudPass& clouds, OutputFormat* format) {
     const char* name = expected.name;
-    if (!has_type(image, CSK_STRUCTURE_TYPE_VK_IMAGE))
-        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
-                        "%s->type is %u, expected CSK_STRUCTURE_TYPE_VK_IMAGE or 0", name, raw_enum(image.type));
-    csk_result r = check_chain(log, image.next, name, "csk_vk_image");
+    csk_result r = check_description(log, image, expected);
     if (r != CSK_SUCCESS) return r;
-    if (!image.image || !image.view)
-        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "%s has a null image or view", name);
-    if (image.width != expected.width || image.height != expected.height)
-        return log.fail(CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_IMAGE_SIZE_MISMATCH, "%s is %ux%u but the view is %ux%u",
-                        name, image.width, image.height, expected.width, expected.height);
     if (!output_format_from_vk(raw_enum(image.format), format) || !clouds.supports(*format))
         return log.fail(CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT,
                         "%s has VkFormat %u; supported: R16G16B16A16_SFLOAT, R32G32B32A32_SFLOAT, R8G8B8A8_UNORM "

@@ -357,29 +357,9 @@ bool HeadlessVulkan::read_rgba32f(const HostImage& image, std::vector<float>* pi
 bool HeadlessVulkan::read_bytes(const HostImage& image, uint32_t pixel_bytes, std::vector<uint8_t>* bytes,
                                 std::string* error) {
     const VkDeviceSize size = VkDeviceSize(image.width) * image.height * pixel_bytes;
-    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-    info.size = size;
-    info.usage = VK_BUFFER_USAGE_TRANSFER_DST_BIT;
-    VkBuffer buffer;
-    VkResult r = vkCreateBuffer(device_, &info, nullptr, &buffer);
-    if (r != VK_SUCCESS) {
-        *error = vk_error("vkCreateBuffer", r);
-        return false;
-    }
-    VkMemoryRequirements req;
-    vkGetBufferMemoryRequirements(device_, buffer, &req);
-    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
-    alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex = find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT |
-                                                                     VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    VkDeviceMemory memory;
-    r = vkAllocateMemory(device_, &alloc, nullptr, &memory);
-    if (r != VK_SUCCESS) {
-        vkDestroyBuffer(device_, buffer, nullptr);
-        *error = vk_error("vkAllocateMemory", r);
-        return false;
-    }
-    vkBindBufferMemory(device_, buffer, memory, 0);
+    HostBuffer staging;
+    if (!create_host_buffer(size, VK_BUFFER_USAGE_TRANSFER_DST_BIT, &staging, error)) return false;
+    VkBuffer buffer = staging.buffer;
     bool ok = run_commands(
         [&](VkCommandBuffer cmd) {
             VkBufferImageCopy region{};
@@ -399,14 +379,10 @@ bool HeadlessVulkan::read_bytes(const HostImage& image, uint32_t pixel_bytes, st
         },
         error);
     if (ok) {
-        void* mapped = nullptr;
-        vkMapMemory(device_, memory, 0, size, 0, &mapped);
         bytes->resize(size_t(size));
-        std::memcpy(bytes->data(), mapped, size_t(size));
-        vkUnmapMemory(device_, memory);
+        std::memcpy(bytes->data(), staging.mapped, size_t(size));
     }
-    vkDestroyBuffer(device_, buffer, nullptr);
-    vkFreeMemory(device_, memory, nullptr);
+    destroy_buffer(staging);
     return ok;
 }
 
