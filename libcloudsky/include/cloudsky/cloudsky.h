@@ -70,9 +70,13 @@ extern "C" {
 #define CSK_VERSION_MINOR(version) (((uint32_t)(version) >> 12U) & 0x3FFU)
 #define CSK_VERSION_PATCH(version) ((uint32_t)(version)&0xFFFU)
 
+/* 0.2.1 extends 0.2.0 (nothing renamed or removed): csk_vk_scene (the host's depth, chained
+ * to csk_frame), CSK_TEMPORAL_PATTERN_HALF_RESOLUTION / _QUARTER_RESOLUTION,
+ * CSK_LOG_ID_ENVIRONMENT_OVERRIDE. A 0.2.0 library refuses a chained csk_vk_scene
+ * (CSK_LOG_ID_UNKNOWN_STRUCTURE) and the new patterns (CSK_LOG_ID_UNKNOWN_ENUM_VALUE). */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 2
-#define CSK_HEADER_VERSION_PATCH 0
+#define CSK_HEADER_VERSION_PATCH 1
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
