@@ -139,13 +139,16 @@ void main() {
     // With a scene, only samples whose rays met the same surface (or, like this pixel, none)
     // stand for this pixel: across a silhouette the other side's samples saw other geometry,
     // and taking them would draw a halo of sky around it or cloud on it.
+    // (With a scene every sample's distances are read here, once: R the cloud's, G the scene's.)
     float usable[9];
+    vec2 distances[9];
     float usable_count = 0.0;
     for (int i = 0; i < 9; ++i) {
         usable[i] = 1.0;
         if (has_flag(CSK_FLAG_SCENE)) {
             ivec2 cell = clamp(nearest + ivec2(i % 3 - 1, i / 3 - 1), ivec2(0), march_size() - 1);
-            usable[i] = csk_same_surface(t_scene, texelFetch(march_depth, cell, 0).g) ? 1.0 : 0.0;
+            distances[i] = texelFetch(march_depth, cell, 0).rg;
+            usable[i] = csk_same_surface(t_scene, distances[i].y) ? 1.0 : 0.0;
         }
         usable_count += usable[i];
     }
@@ -167,7 +170,8 @@ void main() {
             vec4 s = around[i];
             if (s.a > 0.05) {
                 ivec2 cell = clamp(nearest + ivec2(dx, dy), ivec2(0), march_size() - 1);
-                cloud_depth = min(cloud_depth, texelFetch(march_depth, cell, 0).r);
+                float d = has_flag(CSK_FLAG_SCENE) ? distances[i].x : texelFetch(march_depth, cell, 0).r;
+                cloud_depth = min(cloud_depth, d);
             }
             vec4 y = vec4(to_ycocg(s.rgb), s.a);
             sum += y;

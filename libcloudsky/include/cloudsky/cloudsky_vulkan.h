@@ -240,14 +240,16 @@ CSK_API csk_result csk_get_prepare_timings(const csk_context* context, csk_timin
  * the view still needs a frame_index greater than the dropped one.
  *
  * CSK_SUCCESS; on error nothing is recorded and the error is logged:
- * CSK_ERROR_INVALID_ARGUMENT: NULL pointers, wrong `type`, a `next` chain, a view of
+ * CSK_ERROR_INVALID_ARGUMENT: NULL pointers, wrong `type`, a `next` chain other than one
+ *   csk_vk_scene, a view of
  *   another context, an image description the host got wrong (null handles, missing
  *   usage flags, a layout its usage does not allow, access flags its stages do not
  *   perform, stages the queue family lacks, the same image as colour and cloud);
  * CSK_ERROR_OUT_OF_RANGE: NaN or infinite camera, matrices, sun or time, a degenerate
  *   projection or view matrix, a zero sun vector;
- * CSK_ERROR_UNSUPPORTED_FORMAT: an image format listed above as unsupported;
- * CSK_ERROR_SIZE_MISMATCH: an image's size differs from the view's;
+ * CSK_ERROR_UNSUPPORTED_FORMAT: an image format listed above as unsupported (for a
+ *   csk_vk_scene's depth: not one of its depth formats the device can sample);
+ * CSK_ERROR_SIZE_MISMATCH: an image's size (the scene's depth included) differs from the view's;
  * CSK_ERROR_INVALID_STATE: frame_index does not increase;
  * CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_ERROR_VULKAN: creating the frame's pipeline variant
  *   (on first use of a format or settings combination) failed;
