@@ -28,6 +28,7 @@ set(csk_library_sources
   src/frame_setup.cpp
   src/render.cpp
   src/reference/reference_renderer.cpp
+  src/weather/metar.cpp
 )
 
 # The objects, compiled once for both the library and the white-box test library below.

@@ -40,7 +40,7 @@ target_link_libraries(csk_scene PUBLIC csk_host PRIVATE TinyGLTF::TinyGLTF glm::
 add_dependencies(csk_scene csk_scene_spirv)
 
 # Command line and image output, shared with the tests (which exercise the CLI contract).
-add_library(csk_sim_core STATIC cli.cpp image_io.cpp)
+add_library(csk_sim_core STATIC cli.cpp image_io.cpp weather_io.cpp)
 target_include_directories(csk_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(csk_sim_core PUBLIC csk_host PRIVATE OpenEXR::OpenEXR csk_warnings)
 

@@ -1,5 +1,7 @@
 #include "cli.h"
 
+#include "weather_io.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -179,6 +181,21 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
                 return bad("--scene " + scene + ": give a path ending in .gltf or .glb, default or none");
             o->scene = scene;
             ++i;
+        } else if (arg == "--weather") {
+            if (!need_value()) return bad("--weather needs PATH.png, PATH.exr or default");
+            const std::string weather = value;
+            if (weather != "default" && !ends_with(weather, ".png") && !ends_with(weather, ".exr"))
+                return bad("--weather " + weather + ": give a path ending in .png or .exr, or default");
+            o->weather = weather;
+            ++i;
+        } else if (arg == "--metar") {
+            if (!need_value()) return bad("--metar needs a report, e.g. \"EGLL 151250Z 24012KT 9999 SCT025 12/08 Q1012\"");
+            o->metar = value;
+            o->metar_given = true;
+            ++i;
+        } else if (arg == "--weather-drift") {
+            if (!number(0, 4, &v)) return bad("--weather-drift needs a fraction of the wind speed in 0..4");
+            o->weather_drift = float(v);
         } else if (arg == "--device") {
             if (!need_value()) return bad("--device needs a substring of the device name");
             o->device_filter = value;
@@ -191,6 +208,12 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
     csk_preset preset;
     csk_preset_from_name(o->preset_name.c_str(), &preset);
     csk_settings_default(preset, &o->settings);
+    if (o->metar_given) {
+        if (o->weather != "default") return bad("--weather and --metar both give the weather map: choose one");
+        std::string metar_error;
+        if (!weather_from_metar(o->metar, kWeatherMapSize, &o->settings, &o->metar_texels, &metar_error))
+            return bad("--metar: " + metar_error);
+    }
     for (const auto& [name, text] : sets) {
         uint32_t index;
         if (csk_param_find(name.c_str(), &index) != CSK_SUCCESS)
@@ -230,6 +253,11 @@ std::string usage_text() {
            "  --device TEXT               pick the Vulkan device whose name contains TEXT\n"
            "  --scene PATH|default|none   glTF 2.0 scene (.gltf, .glb) drawn under the clouds; default: the\n"
            "                              embedded terrain, mountain, runway and aircraft; none: sky only\n"
+           "  --weather PATH|default      weather image (.png, .exr: R coverage 0..1, B cloud type 0 stratus ..\n"
+           "                              1 cumulus), any size, resampled to the map; default: the seed's weather\n"
+           "  --metar \"REPORT\"            weather from a METAR report: layer, coverage, type, wind\n"
+           "                              (docs/weather-metar.md); --set may override what it sets\n"
+           "  --weather-drift F           the weather map moves with F times the wind (default 0: still)\n"
            "  --list-presets --list-params --help\n"
            "exit status: 0 success, 2 bad arguments, 1 runtime failure\n";
 }

@@ -30,7 +30,19 @@ struct Options {
     std::string device_filter;
     // --scene: "default" (the embedded scene), "none" (sky and clouds only), or a .gltf/.glb.
     std::string scene = "default";
+    // --weather: "default" (the seed's weather), or a .png/.exr weather image (R coverage, B
+    // type), resampled to the map.
+    std::string weather = "default";
+    // --metar: a METAR report; its layer, wind and coverage are applied to `settings` (before
+    // any --set, which may override them) and its weather map to `metar_texels`.
+    std::string metar;
+    bool metar_given = false; // --metar "" is a malformed report, not no report
+    std::vector<uint8_t> metar_texels; // kWeatherMapSize^2 RGBA8 when --metar was given
+    float weather_drift = 0.0f;        // --weather-drift: the map moves with this fraction of the wind
 };
+
+// The weather map size cloudsky-sim creates its context with (the library's default).
+constexpr uint32_t kWeatherMapSize = 512;
 
 enum class ParseStatus { Ok, BadArguments };
 

@@ -3,6 +3,7 @@
 // the planet's ground only) under the embedded default weather, writes the last frame and
 // prints per-pass GPU times.
 #include "cli.h"
+#include "weather_io.h"
 #include "image_io.h"
 
 #include "host/camera.h"
@@ -118,6 +119,11 @@ int main(int argc, char** argv) {
     }
 
     if (options.reference) {
+        if (options.weather != "default" || options.metar_given) {
+            std::fprintf(stderr, "cloudsky-sim: --reference renders the seed's default weather only; drop --weather "
+                                 "and --metar (or render them on the GPU)\n");
+            return kExitBadArguments;
+        }
         if (options.scene != "none" && options.scene != "default")
             std::fprintf(stderr, "cloudsky-sim: --reference draws no scene geometry; %s is not loaded\n",
                          options.scene.c_str());
@@ -134,6 +140,14 @@ int main(int argc, char** argv) {
             std::fprintf(stderr, "cloudsky-sim: --scene %s\n", error.c_str());
             return kExitBadArguments;
         }
+    }
+
+    // The weather map: a file, a METAR report (parsed with the arguments), or the seed's own.
+    std::vector<uint8_t> weather_texels = options.metar_texels;
+    if (options.weather != "default" &&
+        !sim::load_weather_image(options.weather, sim::kWeatherMapSize, &weather_texels, &error)) {
+        std::fprintf(stderr, "cloudsky-sim: --weather %s\n", error.c_str());
+        return kExitBadArguments;
     }
 
     host::VulkanOptions vulkan_options;
@@ -172,6 +186,18 @@ int main(int argc, char** argv) {
         }
         host::CloudSession session(vulkan);
         if (session.init(options.settings, options.frames_in_flight, &error) != CSK_SUCCESS) return fail(error);
+        if (!weather_texels.empty()) {
+            csk_weather_update update{};
+            update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
+            update.width = update.height = sim::kWeatherMapSize;
+            update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
+            update.texels = weather_texels.data();
+            update.data_bytes = weather_texels.size();
+            const csk_result r = csk_update_weather(session.context(), &update);
+            if (r != CSK_SUCCESS) return fail(std::string("csk_update_weather: ") + csk_result_to_string(r));
+        }
+        if (csk_set_weather_drift(session.context(), options.weather_drift) != CSK_SUCCESS)
+            return fail("csk_set_weather_drift failed");
         // Initialisation outside the frame, as an engine does at load time.
         if (session.prepare(&prepare_wall_ms, &error) != CSK_SUCCESS) return fail(error);
         if (session.render(options.request, &result, &error) != CSK_SUCCESS) return fail(error);

@@ -32,6 +32,7 @@ layout(constant_id = 0) const uint CSK_SPEC_FLAGS = 0u;
 layout(set = 0, binding = CSK_BINDING_BASE_NOISE) uniform sampler3D base_noise;
 layout(set = 0, binding = CSK_BINDING_DETAIL_NOISE) uniform sampler3D detail_noise;
 layout(set = 0, binding = CSK_BINDING_WEATHER) uniform sampler2D weather_map;
+layout(set = 0, binding = CSK_BINDING_WEATHER_TARGET) uniform sampler2D weather_target;
 // Read too with CSK_FLAG_SCENE: it holds the host's scene, composited over.
 layout(set = 0, binding = CSK_BINDING_OUT_COLOR, CSK_COLOR_FORMAT) uniform image2D out_color;
 layout(set = 0, binding = CSK_BINDING_OUT_CLOUD, CSK_CLOUD_FORMAT) uniform writeonly image2D out_cloud;
@@ -93,6 +94,17 @@ vec4 sample_2d(sampler2D tex, vec2 uv) {
                mix(texelFetch(tex, ivec2(i0.x, i1.y), 0), texelFetch(tex, i1, 0), f.x), f.y);
 }
 
+// The weather at uv: the map, blended toward a running transition's target (a branch on
+// a frame parameter, so every invocation takes the same path).
+vec4 weather_at(vec2 uv) {
+    vec4 w = sample_2d(weather_map, uv);
+    if (u.light.z > 0.0) w = mix(w, sample_2d(weather_target, uv), u.light.z);
+    return w;
+}
+uint weather_reads() {
+    return u.light.z > 0.0 ? 2u * reads_2d() : reads_2d();
+}
+
 // Height fraction within the layer of a point at relative altitude `rel_alt`.
 float height_fraction(float rel_alt) {
     return (rel_alt - u.geometry.y) / (u.geometry.z - u.geometry.y);
@@ -118,9 +130,9 @@ float base_density_from(vec4 weather, vec4 base, float h) {
 // only where the weather allows cloud (work-efficient order, for CPU implementations).
 float base_density_at(vec3 p, float rel_alt, float h) {
     if (h <= 0.0 || h >= 1.0) return 0.0;
-    vec4 weather = sample_2d(weather_map, weather_uv(p));
+    vec4 weather = weather_at(weather_uv(p));
     float coverage = weather.x * u.weather.w;
-    count_fetches(coverage > 0.0 ? reads_2d() + reads_3d() : reads_2d());
+    count_fetches(coverage > 0.0 ? weather_reads() + reads_3d() : weather_reads());
     if (coverage <= 0.0) return 0.0;
     return base_density_from(weather, sample_3d(base_noise, base_uvw(p, rel_alt)), h);
 }
@@ -170,10 +182,10 @@ float light_transmittance(vec3 p, float rel_alt) {
                 base[k] = vec4(0.0);
                 detail[k] = vec4(0.0);
                 if (first + k < steps) { // the same for every ray: no divergence
-                    weather[k] = sample_2d(weather_map, weather_uv(q));
+                    weather[k] = weather_at(weather_uv(q));
                     base[k] = sample_3d(base_noise, base_uvw(q, q_alt));
                     if (has_flag(CSK_FLAG_LIGHT_DETAIL)) detail[k] = sample_3d(detail_noise, detail_uvw(q, q_alt));
-                    count_fetches(reads_2d() + reads_3d() + (has_flag(CSK_FLAG_LIGHT_DETAIL) ? reads_3d() : 0u));
+                    count_fetches(weather_reads() + reads_3d() + (has_flag(CSK_FLAG_LIGHT_DETAIL) ? reads_3d() : 0u));
                 }
             }
             [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
@@ -231,10 +243,10 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         vec4 detail = vec4(0.0);
         if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
             // All of this sample's reads at once (see light_transmittance).
-            vec4 weather = sample_2d(weather_map, weather_uv(p));
+            vec4 weather = weather_at(weather_uv(p));
             vec4 base = sample_3d(base_noise, base_uvw(p, rel_alt));
             if (short_mode) detail = sample_3d(detail_noise, detail_uvw(p, rel_alt));
-            count_fetches(reads_2d() + reads_3d() + (short_mode ? reads_3d() : 0u));
+            count_fetches(weather_reads() + reads_3d() + (short_mode ? reads_3d() : 0u));
             density = base_density_from(weather, base, h);
         } else {
             density = base_density_at(p, rel_alt, h);

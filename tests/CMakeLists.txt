@@ -22,6 +22,7 @@ add_executable(csk_unit_tests
   unit/test_settings.cpp
   unit/test_model.cpp
   unit/test_frame_setup.cpp
+  unit/test_metar.cpp
   ${PROJECT_SOURCE_DIR}/sample_sim/host/camera.cpp)
 target_link_libraries(csk_unit_tests PRIVATE cloudsky_internal GTest::gtest_main csk_warnings)
 add_test(NAME unit COMMAND csk_unit_tests)
@@ -45,6 +46,7 @@ add_executable(csk_gpu_tests
   gpu/test_api_contract.cpp
   gpu/test_temporal.cpp
   gpu/test_scene.cpp
+  gpu/test_weather.cpp
   gpu/test_reference_match.cpp)
 target_link_libraries(csk_gpu_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)
 add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=-ReferenceMatch.*)

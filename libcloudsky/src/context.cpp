@@ -57,7 +57,7 @@ csk_result check_device(Context& c, const csk_vk_context_create_info& info) {
 
 } // namespace
 
-csk_result create_context(const csk_vk_context_create_info& info, Context** out) {
+csk_result create_context(const csk_vk_context_create_info& info, const WeatherMapConfig& weather, Context** out) {
     HostMemory host(info.allocator);
     Context* c = host.create<Context>();
     Logger logger{info.log, info.log_user_data};
@@ -120,7 +120,7 @@ csk_result create_context(const csk_vk_context_create_info& info, Context** out)
     }
     const PassEnvironment env = c->env();
     if (r == CSK_SUCCESS) r = c->noise.create(env);
-    if (r == CSK_SUCCESS) r = c->weather.create(env);
+    if (r == CSK_SUCCESS) r = c->weather.create(env, weather);
     if (r == CSK_SUCCESS) r = c->clouds.create(env);
     if (r == CSK_SUCCESS) r = c->temporal.create(env);
     if (r == CSK_SUCCESS) r = c->init.prepare_timeline.create(d, 1, true, "prepare completion marker");
@@ -184,6 +184,10 @@ void destroy_view(View* v) {
             }
         }
     }
+    {
+        std::lock_guard<std::mutex> lock(c.mutex);
+        c.weather.forget_consumer(&v->timeline);
+    }
     v->timeline.destroy(c.device);
     c.temporal.destroy_view(c.env(), v->temporal);
     c.clouds.destroy_view(c.env(), v->clouds);
@@ -211,7 +215,7 @@ bool initialisation_pending(Context& c) {
 void record_initialisation(Context& c, VkCommandBuffer cmd, vk::Recording& timing, uint32_t seed) {
     const PassEnvironment env = c.env();
     c.noise.record(env, cmd, timing, seed);
-    c.weather.record(env, cmd, timing, seed);
+    if (c.weather.default_weather()) c.weather.record_generation(env, cmd, timing, seed);
     c.clouds.record_initialisation(env, cmd);
 }
 

@@ -29,8 +29,8 @@ constexpr uint32_t kMaxViewSize = 16384;
 
 struct View;
 
-// The content every frame reads but none writes (noise volumes, weather map, the cloud
-// pass's stand-in image) exists on the GPU only once a recording of its generation has
+// The content every frame reads but none writes (noise volumes, the default weather map
+// until the host updates it, the cloud pass's stand-in image) exists on the GPU only once a recording of its generation has
 // been executed there. Until the completion marker of such a recording proves it (or the
 // host declares its csk_vk_cmd_prepare submitted), every recording records it again:
 // generation discards old contents, so a dropped command buffer costs time, never garbage.
@@ -78,7 +78,7 @@ struct View {
     uint64_t last_frame_index = 0;
 };
 
-csk_result create_context(const csk_vk_context_create_info& info, Context** out);
+csk_result create_context(const csk_vk_context_create_info& info, const WeatherMapConfig& weather, Context** out);
 void destroy_context(Context* context);
 csk_result create_view(Context& context, const csk_view_create_info& info, View** out);
 void destroy_view(View* view);
@@ -92,5 +92,6 @@ void record_initialisation(Context& context, VkCommandBuffer cmd, vk::Recording&
 
 csk_result record_frame(Context& context, VkCommandBuffer cmd, const csk_frame& frame);
 csk_result record_prepare(Context& context, VkCommandBuffer cmd);
+csk_result record_weather_image_update(Context& context, VkCommandBuffer cmd, const csk_vk_weather_image_update& update);
 
 } // namespace csk

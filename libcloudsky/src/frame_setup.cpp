@@ -58,7 +58,7 @@ double wrap_period(double x, double period) {
 }
 
 csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s, FrameGeometry* out,
-                                  Problem* problem) {
+                                  Problem* problem, double weather_drift) {
     auto fail = [&](csk_result r, csk_log_id id, const char* message) {
         if (problem) {
             problem->id = id;
@@ -148,15 +148,19 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s,
                                  wrap_period(cam_z - wind_z, detail_tile));
     g.base_frequency = 1.0 / base_tile;
     g.detail_frequency = 1.0 / detail_tile;
-    g.weather_offset = glm::dvec2(cam_x, cam_z);
+    // The map drifts with a fraction of the wind (csk_set_weather_drift): the same wrapped
+    // displacement, scaled, folded into one period again.
+    const double drift_x = wrap_period(std::sin(wind_angle) * s.wind_speed_mps * weather_drift * frame.time_s, period);
+    const double drift_z = wrap_period(-std::cos(wind_angle) * s.wind_speed_mps * weather_drift * frame.time_s, period);
+    g.weather_offset = glm::dvec2(wrap_period(cam_x - drift_x, period), wrap_period(cam_z - drift_z, period));
     g.weather_frequency = 1.0 / period;
     return CSK_SUCCESS;
 }
 
 csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t width, uint32_t height,
-                       FrameSetup* out, Problem* problem) {
+                       FrameSetup* out, Problem* problem, double weather_drift) {
     FrameGeometry g;
-    csk_result r = compute_frame_geometry(frame, s, &g, problem);
+    csk_result r = compute_frame_geometry(frame, s, &g, problem, weather_drift);
     if (r != CSK_SUCCESS) return r;
 
     gpu::FrameUniforms& u = out->uniforms;

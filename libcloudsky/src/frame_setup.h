@@ -27,8 +27,10 @@ struct FrameGeometry {
 };
 
 // Validates the numeric content of `frame` and computes its geometry.
+// `weather_drift`: the fraction of the wind at which the weather map moves
+// (csk_set_weather_drift).
 csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& effective, FrameGeometry* out,
-                                  Problem* problem);
+                                  Problem* problem, double weather_drift = 0.0);
 
 struct FrameSetup {
     gpu::FrameUniforms uniforms{};
@@ -64,7 +66,7 @@ void setup_temporal(const csk_frame& frame, const csk_settings& effective, uint3
 // Validates the numeric content of `frame` (camera, matrices, sun, time) and computes the
 // uniforms for an output of width x height. On error fills `problem`.
 csk_result setup_frame(const csk_frame& frame, const csk_settings& effective, uint32_t width,
-                       uint32_t height, FrameSetup* out, Problem* problem);
+                       uint32_t height, FrameSetup* out, Problem* problem, double weather_drift = 0.0);
 
 // Marks `setup` as bounded by the host's depth image (CSK_FLAG_SCENE) and fills the
 // uniforms that read it: which depth value means "no geometry" and which way depth runs,

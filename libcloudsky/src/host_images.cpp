@@ -243,6 +243,30 @@ csk_result check_output_image(const vk::Device& d, const Logger& log, const csk_
     return r;
 }
 
+csk_result check_transfer_source(const vk::Device& d, const Logger& log, const csk_vk_image& image, const char* name) {
+    if (!has_type(image, CSK_STRUCTURE_TYPE_VK_IMAGE))
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
+                        "%s->type is %u, expected CSK_STRUCTURE_TYPE_VK_IMAGE or 0", name, raw_enum(image.type));
+    csk_result r = check_chain(log, image.next, name, "csk_vk_image");
+    if (r != CSK_SUCCESS) return r;
+    if (!image.image) return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "%s has a null image", name);
+    if (!(image.usage & VK_IMAGE_USAGE_TRANSFER_SRC_BIT))
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_MISSING_USAGE,
+                        "%s->usage lacks VK_IMAGE_USAGE_TRANSFER_SRC_BIT (cloudsky copies from it)", name);
+    if (raw_enum(image.layout_before) == VK_IMAGE_LAYOUT_UNDEFINED)
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
+                        "%s->layout_before is VK_IMAGE_LAYOUT_UNDEFINED: cloudsky reads its contents", name);
+    r = check_layout(d, log, image, name, "layout_before", raw_enum(image.layout_before));
+    if (r != CSK_SUCCESS) return r;
+    if (raw_enum(image.layout_after) == VK_IMAGE_LAYOUT_UNDEFINED)
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
+                        "%s->layout_after is VK_IMAGE_LAYOUT_UNDEFINED: an image cannot be left in it", name);
+    r = check_layout(d, log, image, name, "layout_after", raw_enum(image.layout_after));
+    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "before", image.stage_before, image.access_before);
+    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "after", image.stage_after, image.access_after);
+    return r;
+}
+
 VkImageMemoryBarrier barrier_into_compute_write(const csk_vk_image& image, bool keep_contents) {
     // Without contents to keep every pixel is overwritten: the old contents are discarded
     // (old layout UNDEFINED), but the barrier still waits for the host's last use

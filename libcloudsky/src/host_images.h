@@ -23,6 +23,11 @@ csk_result check_output_image(const vk::Device& d, const Logger& log, const csk_
 csk_result check_depth_image(const vk::Device& d, const Logger& log, const csk_vk_image& image,
                              const HostImageCheck& expected, const CloudPass& clouds);
 
+// Checks an image that cloudsky copies from (a csk_vk_weather_image_update's source): the
+// description, TRANSFER_SRC usage, layouts (before: not UNDEFINED), stages and access
+// flags. The format and size are the caller's to check.
+csk_result check_transfer_source(const vk::Device& d, const Logger& log, const csk_vk_image& image, const char* name);
+
 // The barrier from the host's state into GENERAL for compute writes (contents discarded,
 // or with `keep_contents` read and written: the host's scene in frame->color), and from
 // there into the state the host asked for.

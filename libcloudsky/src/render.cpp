@@ -1,6 +1,7 @@
 // One frame: the checks, then the passes in order with the barriers between them.
 //
-//   [until proven on the GPU] noise volumes, weather map  (context.cpp: Initialisation)
+//   [until proven on the GPU] noise volumes, default weather map  (context.cpp: Initialisation)
+//   [when staged] weather updates: uploads, a transition's start  (passes/weather_pass.h)
 //   barrier: host images (and the view's temporal images) -> GENERAL, one batched barrier
 //   without a temporal pattern:
 //     clouds: march + sky + composite into frame->color (and frame->cloud)
@@ -95,7 +96,7 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         std::lock_guard<std::mutex> lock(c.mutex);
         settings = c.settings;
         Problem problem;
-        r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem);
+        r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem, c.weather.drift());
         if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
         if (c.batched_fetches) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH;
         if (plan->scene_depth) setup_scene(frame, plan->composite_over_scene, &plan->setup);
@@ -151,7 +152,18 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     const uint32_t slot = uint32_t(frame.frame_index % c.frames_in_flight);
     vk::Recording timing(c.device, &v.timeline, cmd, slot, frame.frame_index);
 
-    if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
+    // The shared content and the weather, under the lock: views recording on other threads
+    // meet here, and each staged update goes into exactly one recording.
+    VkImageView weather = VK_NULL_HANDLE, weather_target = VK_NULL_HANDLE;
+    {
+        std::lock_guard<std::mutex> lock(c.mutex);
+        if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
+        const float shown = c.weather.begin_frame(frame.time_s);
+        c.weather.record_updates(env, cmd, timing, &v.timeline, timing.serial(), shown);
+        plan.setup.uniforms.light.z = c.weather.end_frame(frame.time_s);
+        weather = c.weather.weather_view();
+        weather_target = c.weather.target_view();
+    }
 
     const csk_vk_image* depth = plan.scene_depth;
     VkImageMemoryBarrier in[9] = {barrier_into_compute_write(*frame.color, plan.composite_over_scene)};
@@ -189,14 +201,15 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
                             VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0, nullptr, in_count, in);
 
     if (!temporal) {
-        const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), c.weather.view(),
+        const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), weather,
                                           frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
-                                          depth ? depth->view : VK_NULL_HANDLE};
+                                          depth ? depth->view : VK_NULL_HANDLE, weather_target};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, pass_images,
                         v.width, v.height);
     } else {
-        const CloudPassImages march_images{c.noise.base_view(), c.noise.detail_view(), c.weather.view(),
-                                           t.march_color.view, t.march_depth.view, depth ? depth->view : VK_NULL_HANDLE};
+        const CloudPassImages march_images{c.noise.base_view(), c.noise.detail_view(), weather,
+                                           t.march_color.view, t.march_depth.view, depth ? depth->view : VK_NULL_HANDLE,
+                                           weather_target};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, march_images,
                         plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w);
         VkMemoryBarrier samples{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -207,7 +220,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         c.temporal.record(env, cmd, timing, t, slot, v.clouds.uniforms, slot * v.clouds.uniform_stride,
                           sizeof(gpu::FrameUniforms), plan.temporal_pipeline,
                           {frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
-                           c.clouds.scene_depth_descriptor(depth ? depth->view : VK_NULL_HANDLE, c.weather.view())});
+                           c.clouds.scene_depth_descriptor(depth ? depth->view : VK_NULL_HANDLE, weather)});
     }
 
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
@@ -221,11 +234,26 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
 
 csk_result record_prepare(Context& c, VkCommandBuffer cmd) {
     std::lock_guard<std::mutex> lock(c.mutex); // prepare recordings are rare: record under the lock
-    if (!initialisation_pending(c)) return CSK_SUCCESS;
+    const bool initialise = initialisation_pending(c);
+    if (!initialise && !c.weather.has_unrecorded()) return CSK_SUCCESS;
     Initialisation& init = c.init;
-    if (init.prepare_first_serial == 0) init.prepare_first_serial = init.prepare_timeline.next_serial();
+    if (initialise && init.prepare_first_serial == 0) init.prepare_first_serial = init.prepare_timeline.next_serial();
     vk::Recording timing(c.device, &init.prepare_timeline, cmd, 0, 0);
-    record_initialisation(c, cmd, timing, init.seed);
+    if (initialise) record_initialisation(c, cmd, timing, init.seed);
+    c.weather.record_updates(c.env(), cmd, timing, &init.prepare_timeline, timing.serial(), c.weather.shown_blend());
+    timing.end();
+    return CSK_SUCCESS;
+}
+
+csk_result record_weather_image_update(Context& c, VkCommandBuffer cmd, const csk_vk_weather_image_update& update) {
+    csk_result r = c.weather.check_image_update(c.device, c.logger, update);
+    if (r != CSK_SUCCESS) return r;
+    std::lock_guard<std::mutex> lock(c.mutex);
+    // Not timed (the host's command buffer holds no slot of ours); the marker frees the
+    // staging of the updates recorded first.
+    vk::Timeline& markers = c.weather.upload_timeline();
+    vk::Recording timing(c.device, &markers, cmd, 0, 0);
+    c.weather.record_updates(c.env(), cmd, timing, &markers, timing.serial(), c.weather.shown_blend(), &update);
     timing.end();
     return CSK_SUCCESS;
 }

@@ -42,12 +42,14 @@ CloudSession::~CloudSession() {
         vkFreeCommandBuffers(vulkan_.device(), vulkan_.command_pool(), uint32_t(commands_.size()), commands_.data());
 }
 
-csk_result CloudSession::init(const csk_settings& settings, uint32_t frames_in_flight, std::string* error) {
+csk_result CloudSession::init(const csk_settings& settings, uint32_t frames_in_flight, std::string* error,
+                              const std::function<void(csk_vk_context_create_info&)>& customise) {
     csk_vk_context_create_info info = context_create_info(vulkan_);
     info.frames_in_flight = frames_in_flight;
     info.log = &CloudSession::on_log;
     info.log_user_data = this;
     info.settings = &settings;
+    if (customise) customise(info);
     csk_result r = csk_vk_context_create(&info, &context_);
     if (r != CSK_SUCCESS) {
         *error = std::string("csk_vk_context_create: ") + csk_result_to_string(r) +
@@ -367,6 +369,10 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             scene.depth = &depth;
             scene.composite = request.composite_over_scene ? 1u : 0u;
             frame.next = &scene;
+        }
+        if (request.before_frame && !request.before_frame(k, cmd, error)) {
+            vkEndCommandBuffer(cmd);
+            return CSK_ERROR_INVALID_STATE;
         }
         csk_result r = csk_vk_cmd_render(context_, cmd, &frame);
         vkEndCommandBuffer(cmd);

@@ -51,6 +51,9 @@ struct FrameRequest {
     // csk_vk_scene.composite: cloudsky composites over the scene in the colour image (true),
     // or writes the cloud over black there for the host to composite (false).
     bool composite_over_scene = true;
+    // Called for frame k after its slot's fence and before csk_vk_cmd_render, with the frame's
+    // command buffer recording (weather updates, a host's own work); false stops the render.
+    std::function<bool(uint32_t k, VkCommandBuffer cmd, std::string* error)> before_frame;
 };
 
 struct PassStats {
@@ -74,9 +77,11 @@ class CloudSession {
     CloudSession(const CloudSession&) = delete;
     CloudSession& operator=(const CloudSession&) = delete;
 
-    // Creates the context. `frames_in_flight` as in csk_vk_context_create_info.
+    // Creates the context. `frames_in_flight` as in csk_vk_context_create_info; `customise`
+    // may change the create info last (a chained csk_vk_weather_map_create_info...).
     // Log messages of level warning or error are collected in log_messages().
-    csk_result init(const csk_settings& settings, uint32_t frames_in_flight, std::string* error);
+    csk_result init(const csk_settings& settings, uint32_t frames_in_flight, std::string* error,
+                    const std::function<void(csk_vk_context_create_info&)>& customise = {});
 
     // Records csk_vk_cmd_prepare (noise and weather generation) into a one-off command
     // buffer, submits it and waits: what an engine does at load time. The wall time from

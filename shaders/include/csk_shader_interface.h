@@ -28,6 +28,7 @@ CSK_CONST CSK_BINDING_WEATHER = 3;        // sampler2D, RGBA8: R coverage, B typ
 CSK_CONST CSK_BINDING_OUT_COLOR = 4;      // storage image: final linear HDR
 CSK_CONST CSK_BINDING_OUT_CLOUD = 5;      // storage image: premultiplied cloud, A opacity
 CSK_CONST CSK_BINDING_SCENE_DEPTH = 6;    // sampler2D: the host's depth (a stand-in without a scene)
+CSK_CONST CSK_BINDING_WEATHER_TARGET = 7; // sampler2D, RGBA8: a running weather transition's target
 
 // Temporal pass: set 0. Binding 0 is the frame parameters, 4 and 5 the host's images, as
 // in the cloud pass.
@@ -53,7 +54,8 @@ CSK_CONST CSK_FLAG_TEMPORAL_MARCH = 512u;  // march one pixel per pattern block 
 CSK_CONST CSK_FLAG_BATCHED_FETCH = 1024u;  // issue a sample's texture reads together (GPUs; same result)
 CSK_CONST CSK_FLAG_SCENE = 2048u;          // the host's depth bounds the rays; composite over its colour
 
-// Noise volume sizes (texels per side) and the weather map size.
+// Noise volume sizes (texels per side) and the default weather map size (the context may
+// choose another: csk_vk_weather_map_create_info; the CPU reference renders this one).
 CSK_CONST CSK_BASE_NOISE_SIZE = 128;
 CSK_CONST CSK_DETAIL_NOISE_SIZE = 32;
 CSK_CONST CSK_WEATHER_SIZE = 512;
@@ -95,7 +97,8 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     vec4 weather;
     // x: short step (m); y: long step (m); z: min transmittance; w: step angle scale.
     vec4 march;
-    // x: light march distance (m); y: erosion; zw: unused.
+    // x: light march distance (m); y: erosion; z: the blend of a running weather
+    // transition toward its target map (0: the weather map alone); w: unused.
     vec4 light;
     // x: max steps; y: empty samples before long steps; z: light steps; w: jitter seed.
     uvec4 counts;

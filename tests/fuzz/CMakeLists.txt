@@ -26,9 +26,11 @@ function(csk_add_fuzzer name)
 endfunction()
 
 csk_add_fuzzer(fuzz_settings cloudsky)
+csk_add_fuzzer(fuzz_metar cloudsky)
 # frame_setup.h is internal: the white-box library puts libcloudsky/src (and GLM, the
 # shader interface) on the include path, as for the unit tests.
 csk_add_fuzzer(fuzz_frame cloudsky_internal)
+csk_add_fuzzer(fuzz_weather_update cloudsky_internal)
 if(TARGET csk_sim_core)
   csk_add_fuzzer(fuzz_cli csk_sim_core)
   csk_add_fuzzer(fuzz_gltf csk_scene)

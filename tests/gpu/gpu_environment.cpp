@@ -2,12 +2,14 @@
 
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 namespace gpu {
 namespace {
 
 std::unique_ptr<host::HeadlessVulkan> g_vulkan;
 std::unique_ptr<host::CloudSession> g_session;
+std::vector<std::function<void()>> g_teardown;
 
 class Environment : public ::testing::Environment {
   public:
@@ -25,6 +27,8 @@ class Environment : public ::testing::Environment {
                     g_vulkan->driver_description().c_str());
     }
     void TearDown() override {
+        for (auto& release : g_teardown) release();
+        g_teardown.clear();
         g_session.reset();
         g_vulkan.reset();
     }
@@ -33,6 +37,8 @@ class Environment : public ::testing::Environment {
 } // namespace
 
 host::HeadlessVulkan& vulkan() { return *g_vulkan; }
+
+void at_teardown(std::function<void()> release) { g_teardown.push_back(std::move(release)); }
 
 host::CloudSession& shared_session() {
     if (!g_session) {

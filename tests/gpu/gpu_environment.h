@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 namespace gpu {
 
 host::HeadlessVulkan& vulkan();
@@ -15,6 +17,10 @@ host::HeadlessVulkan& vulkan();
 // A session with the default settings, created once (noise generation is the slow part on
 // lavapipe). Tests that change its settings restore them with SettingsGuard.
 host::CloudSession& shared_session();
+
+// Runs `release` at the end of the test program, before the device goes (for sessions a
+// test file keeps across its tests).
+void at_teardown(std::function<void()> release);
 
 // Restores the shared session's settings on scope exit.
 class SettingsGuard {

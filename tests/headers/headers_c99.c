@@ -1,6 +1,7 @@
 /* The public headers compile as strict C99 (-std=c99 -Wall -Wextra -Werror -pedantic). */
 #include <cloudsky/cloudsky.h>
 #include <cloudsky/cloudsky_vulkan.h>
+#include <cloudsky/cloudsky_metar.h>
 
 int csk_header_test_c99(void);
 

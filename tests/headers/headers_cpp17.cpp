@@ -3,6 +3,7 @@
 #include <cloudsky/cloudsky.h>
 #include <cloudsky/cloudsky.hpp>
 #include <cloudsky/cloudsky_vulkan.h>
+#include <cloudsky/cloudsky_metar.h>
 
 int csk_header_test_cpp17();
 

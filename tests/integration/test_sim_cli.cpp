@@ -2,6 +2,8 @@
 // Runs the real binary (CSK_SIM_PATH) with the validation layer on.
 #include "image_io.h" // the sample's one image module, OpenEXR underneath
 
+#include <stb/stb_image_write.h> // compiled into the sample's image module
+
 #include <gtest/gtest.h>
 
 #include "../common/gltf_writer.h"
@@ -215,6 +217,90 @@ TEST(SimCli, BadScenesExitWithTwoAndNameTheFile) {
     const SimRun r = run_sim("--headless --width 16 --height 9 --scene scene.obj");
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.output.find("--scene"), std::string::npos) << r.output;
+    std::filesystem::remove_all(dir);
+}
+
+// A weather image of one value: an EXR (R coverage, B type) through the sample's writer.
+void write_weather_exr(const std::string& path, uint32_t w, uint32_t h, float coverage, float type) {
+    std::vector<float> rgba(size_t(w) * h * 4);
+    for (size_t i = 0; i < rgba.size(); i += 4) {
+        rgba[i] = coverage;
+        rgba[i + 1] = 0.0f;
+        rgba[i + 2] = type;
+        rgba[i + 3] = 1.0f;
+    }
+    std::string error;
+    ASSERT_TRUE(sim::write_exr(path, w, h, rgba, rgba, std::vector<float>(size_t(w) * h, 0.0f), &error)) << error;
+}
+
+double mean_cloud_opacity(const std::string& exr) {
+    sim::ExrImage image = read_exr(exr);
+    const std::vector<float>& A = image.channels["cloud.A"];
+    double sum = 0.0;
+    for (float a : A) sum += a;
+    return A.empty() ? -1.0 : sum / double(A.size());
+}
+
+TEST(SimCli, WeatherFilesDriveTheClouds) {
+    const std::string dir = temp_dir();
+    const std::string empty = dir + "/empty.exr", full = dir + "/full.exr", png = dir + "/full.png";
+    write_weather_exr(empty, 40, 30, 0.0f, 1.0f);
+    write_weather_exr(full, 7, 5, 1.0f, 1.0f); // any size: resampled to the map
+    std::vector<uint8_t> rgba(size_t(16) * 16 * 4, 255);
+    ASSERT_NE(stbi_write_png(png.c_str(), 16, 16, 4, rgba.data(), 16 * 4), 0);
+    const std::string args = "--headless --validation --width 32 --height 18 --frames 2 --scene none ";
+    double opacity[3];
+    int k = 0;
+    for (const std::string& weather : {empty, full, png}) {
+        const std::string out = dir + "/out" + std::to_string(k) + ".exr";
+        const SimRun r = run_sim(args + "--weather " + weather + " --out " + out);
+        ASSERT_EQ(r.status, 0) << weather << ": " << r.output;
+        opacity[k++] = mean_cloud_opacity(out);
+    }
+    std::printf("mean cloud opacity: empty map %.4f, full map (EXR) %.4f, full map (PNG) %.4f\n", opacity[0],
+                opacity[1], opacity[2]);
+    EXPECT_EQ(opacity[0], 0.0);
+    EXPECT_GT(opacity[1], 0.2);
+    EXPECT_NEAR(opacity[2], opacity[1], 1e-6); // the same full cumulus map, however it came
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, BadWeatherFilesExitWithTwoAndNameTheFile) {
+    const std::string dir = temp_dir();
+    const std::string not_png = dir + "/text.png", nan_exr = dir + "/nan.exr", high_exr = dir + "/high.exr";
+    std::ofstream(not_png) << "this is not an image";
+    write_weather_exr(nan_exr, 8, 8, std::nanf(""), 0.5f);
+    write_weather_exr(high_exr, 8, 8, 1.5f, 0.5f);
+    for (const std::string& path : {not_png, nan_exr, high_exr, dir + "/missing.exr"}) {
+        const SimRun r = run_sim("--headless --width 16 --height 9 --scene none --weather " + path);
+        EXPECT_EQ(r.status, 2) << path << ": " << r.output;
+        EXPECT_NE(r.output.find(path), std::string::npos) << "the message names the file: " << r.output;
+    }
+    for (const char* args : {"--headless --weather map.tif", "--headless --weather", "--headless --weather-drift 9",
+                             "--headless --weather a.png --metar \"EGLL 151250Z 24012KT 9999 SCT025 12/08 Q1012\"",
+                             "--headless --reference --weather a.png"}) {
+        const SimRun r = run_sim(args);
+        EXPECT_EQ(r.status, 2) << args << ": " << r.output;
+    }
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, MetarReportsSetTheWeather) {
+    const std::string dir = temp_dir();
+    const std::string cavok = dir + "/cavok.exr", broken = dir + "/broken.exr";
+    const std::string args = "--headless --validation --width 32 --height 18 --frames 2 --scene none ";
+    SimRun r = run_sim(args + "--metar \"LIRF 151250Z 24008KT CAVOK 14/06 Q1021\" --out " + cavok);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(mean_cloud_opacity(cavok), 0.0);
+    r = run_sim(args + "--metar \"EGLL 151250Z 24012KT 9999 BKN012 OVC025 12/08 Q1012\" --out " + broken);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_GT(mean_cloud_opacity(broken), 0.0);
+    for (const char* report : {"\"\"", "\"EGLL\"", "\"EGLL 151250Z 24012KT 9999 BKNXYZ 12/08 Q1012\"",
+                               "\"not a report at all\""}) {
+        r = run_sim(std::string("--headless --width 16 --height 9 --metar ") + report);
+        EXPECT_EQ(r.status, 2) << report << ": " << r.output;
+        EXPECT_NE(r.output.find("--metar"), std::string::npos) << r.output;
+    }
     std::filesystem::remove_all(dir);
 }
 

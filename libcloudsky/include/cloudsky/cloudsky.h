@@ -17,7 +17,8 @@
  *   fields: csk_chain_header). The rule is the same everywhere: a chained struct whose
  *   type this library version does not define as an extension of the struct it hangs
  *   from is refused with CSK_ERROR_INVALID_ARGUMENT (CSK_LOG_ID_UNKNOWN_STRUCTURE).
- *   This version defines no extension structs: `next` must be NULL.
+ *   The extension structs this version defines are named where they chain (csk_frame.next,
+ *   csk_vk_context_create_info.next); every other `next` must be NULL.
  * - Versions: the host passes CSK_HEADER_VERSION at context creation. Before 1.0,
  *   struct layouts may change between minor versions, so the library accepts only
  *   headers of its own major.minor; from 1.0 on, headers of the same major and a
@@ -73,10 +74,14 @@ extern "C" {
 /* 0.2.1 extends 0.2.0 (nothing renamed or removed): csk_vk_scene (the host's depth, chained
  * to csk_frame), CSK_TEMPORAL_PATTERN_HALF_RESOLUTION / _QUARTER_RESOLUTION,
  * CSK_LOG_ID_ENVIRONMENT_OVERRIDE. A 0.2.0 library refuses a chained csk_vk_scene
- * (CSK_LOG_ID_UNKNOWN_STRUCTURE) and the new patterns (CSK_LOG_ID_UNKNOWN_ENUM_VALUE). */
+ * (CSK_LOG_ID_UNKNOWN_STRUCTURE) and the new patterns (CSK_LOG_ID_UNKNOWN_ENUM_VALUE).
+ * 0.2.2 extends 0.2.1: the weather API (csk_update_weather, csk_get_weather_state,
+ * csk_set_weather_drift; csk_vk_cmd_update_weather and csk_vk_weather_map_create_info in
+ * cloudsky_vulkan.h), the METAR helper (cloudsky_metar.h), their log IDs and the
+ * "weather_update" timing. No struct of 0.2.1 changed. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 2
-#define CSK_HEADER_VERSION_PATCH 1
+#define CSK_HEADER_VERSION_PATCH 2
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -125,9 +130,14 @@ typedef enum csk_structure_type {
     CSK_STRUCTURE_TYPE_FRAME = 3,
     CSK_STRUCTURE_TYPE_TIMINGS = 4,
     CSK_STRUCTURE_TYPE_MEMORY_USAGE = 5,
+    CSK_STRUCTURE_TYPE_WEATHER_UPDATE = 6,
+    CSK_STRUCTURE_TYPE_WEATHER_STATE = 7,
     CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO = 100,
     CSK_STRUCTURE_TYPE_VK_IMAGE = 101,
     CSK_STRUCTURE_TYPE_VK_SCENE = 102, /* csk_vk_scene, chained to csk_frame.next */
+    /* csk_vk_weather_map_create_info, chained to csk_vk_context_create_info.next */
+    CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO = 103,
+    CSK_STRUCTURE_TYPE_VK_WEATHER_IMAGE_UPDATE = 104,
     CSK_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } csk_structure_type;
 
@@ -185,6 +195,12 @@ typedef enum csk_log_id {
     CSK_LOG_ID_TIMINGS_NOT_HELD = 33,          /* timings asked for a frame the view does not hold */
     CSK_LOG_ID_ENVIRONMENT_OVERRIDE = 34,      /* a CLOUDSKY_* diagnostic environment variable was
                                                 * applied (info) or ignored (warning) */
+    CSK_LOG_ID_WEATHER_REGION_OUT_OF_MAP = 35,  /* an update's region is empty or leaves the map */
+    CSK_LOG_ID_WEATHER_DATA_TOO_SMALL = 36,     /* data_bytes or row pitch too small for the region */
+    CSK_LOG_ID_WEATHER_TEXEL_OUT_OF_RANGE = 37, /* a float texel is NaN, infinite or outside 0..1 */
+    CSK_LOG_ID_WEATHER_UPDATE_TOO_LARGE = 38,   /* more bytes than one frame's staging holds */
+    CSK_LOG_ID_WEATHER_STAGING_FULL = 39,       /* the staging ring is full until the GPU catches up */
+    CSK_LOG_ID_WEATHER_TRANSITION = 40,         /* a transition's duration is NaN, negative or too long */
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 
@@ -482,11 +498,113 @@ typedef struct csk_frame {
  * older than it assumes, clamped to the new samples). */
 #define CSK_FRAME_RESET_HISTORY 0x1u
 
+/* ---- the weather map -------------------------------------------------------
+ * The weather map is a square of texels (512 x 512, or the size chosen at context creation
+ * with csk_vk_weather_map_create_info) that covers one world period (world_period_m) and
+ * repeats: texel (x, y) covers world x in [x, x + 1) * period / size and world z likewise
+ * in y, offset by the drift (csk_set_weather_drift). Each texel holds R coverage 0..1, G
+ * reserved (keep 0), B cloud type (0 stratus, 0.5 stratocumulus, 1 cumulus); the settings'
+ * `coverage` multiplies R. It starts as the default weather of the seed; once the host has
+ * updated it, it is the host's: a new seed regenerates the noise but not the map.
+ *
+ * Updates are staged without waiting: the call converts and copies the texels into a
+ * staging ring of host-visible memory (its size in csk_get_weather_state, and in
+ * csk_get_memory_usage's gpu_weather_bytes), and the next recording of the context (any
+ * view's csk_vk_cmd_render, or csk_vk_cmd_prepare) records the upload, so the update takes
+ * effect from the next recorded frame on. Rules:
+ *  - The recording that carries an update must be submitted (a dropped command buffer
+ *    loses the updates it carried), and recordings must be submitted in the order they
+ *    were recorded (two views recorded on two threads: submit in recording order or in one
+ *    batch).
+ *  - Staging space is reused once the recording that carried it has executed (read from a
+ *    completion marker, never waited for). A ring holds frames_in_flight + 1 frames'
+ *    worth; an update that finds no room returns CSK_NOT_READY and changes nothing: record
+ *    and submit a frame, then try again. It never blocks.
+ *  - One update may hold at most staging_bytes_per_frame bytes after conversion (4 bytes
+ *    per texel); larger ones are refused with CSK_ERROR_SIZE_MISMATCH: split them into
+ *    regions, or raise staging_bytes_per_frame at context creation.
+ *  - A refused update changes nothing: the weather stays exactly as it was.
+ */
+typedef enum csk_weather_format {
+    /* 4 bytes per texel: R coverage, G reserved, B type, A ignored, each value / 255. */
+    CSK_WEATHER_FORMAT_RGBA8_UNORM = 1,
+    /* 16 bytes per texel (4 floats): the same channels, R, G and B each finite and 0..1
+     * (A is ignored); stored rounded to 8 bits. */
+    CSK_WEATHER_FORMAT_RGBA32_FLOAT = 2,
+    CSK_WEATHER_FORMAT_MAX_ENUM = 0x7FFFFFFF
+} csk_weather_format;
+
+typedef struct csk_weather_update {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_WEATHER_UPDATE or 0 */
+    const void* next;        /* NULL */
+    /* The region of the map replaced, in texels: 1 <= width, x + width <= map size, and
+     * likewise y, height (rows; y grows with world z). */
+    uint32_t x, y, width, height;
+    csk_weather_format format;
+    /* The region's texels, row after row: texel (i, j) of the region starts at byte
+     * j * row_pitch_bytes + i * texel size. */
+    const void* texels;
+    size_t row_pitch_bytes; /* 0: width * texel size (tightly packed); else at least that */
+    /* How many bytes may be read at `texels`: at least (height - 1) * pitch + width * texel
+     * size. A smaller value is refused (CSK_LOG_ID_WEATHER_DATA_TOO_SMALL). */
+    size_t data_bytes;
+    /* 0: the region changes at once (in a running transition, both its start and its target
+     * state change). Above 0: a transition of this many seconds (of csk_frame.time_s, up to
+     * 1e6): the map blends from the weather of the frame this update lands in to the weather
+     * with this region replaced, reaching it at that frame's time_s + transition_s. A new
+     * transition while one runs starts from the blend of the moment (nothing jumps); updates
+     * landing in one frame together form one transition, the last one's duration. */
+    double transition_s;
+} csk_weather_update;
+
+/* Stages one update (see above). CSK_SUCCESS; CSK_NOT_READY: the staging ring has no room
+ * until the GPU finishes earlier recordings (nothing changed; retry after a frame);
+ * CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type, a `next` chain, an unknown
+ * format; CSK_ERROR_OUT_OF_RANGE: a float texel NaN, infinite or outside 0..1
+ * (CSK_LOG_ID_WEATHER_TEXEL_OUT_OF_RANGE, the message names it), transition_s NaN, negative
+ * or above 1e6; CSK_ERROR_SIZE_MISMATCH: the region is empty or leaves the map
+ * (CSK_LOG_ID_WEATHER_REGION_OUT_OF_MAP), data_bytes or the pitch is too small
+ * (CSK_LOG_ID_WEATHER_DATA_TOO_SMALL), or more than staging_bytes_per_frame
+ * (CSK_LOG_ID_WEATHER_UPDATE_TOO_LARGE). Errors are logged. Any thread. */
+CSK_API csk_result csk_update_weather(csk_context* context, const csk_weather_update* update);
+
+/* The map moves with the settings' wind (wind_speed_mps, wind_direction_deg) at this
+ * fraction of its speed: 0 keeps it still (the default, the paper's static map), 1 moves the
+ * weather with the wind that scrolls the noise, so fronts drift over the ground. Applies
+ * from the next recorded frame; the map's texels stay where they are, its placement moves
+ * (world x = texel x * period / size + fraction * wind_x * time_s). CSK_SUCCESS;
+ * CSK_ERROR_INVALID_ARGUMENT: context NULL; CSK_ERROR_OUT_OF_RANGE: NaN or outside 0..4. */
+CSK_API csk_result csk_set_weather_drift(csk_context* context, float wind_fraction);
+
+typedef struct csk_weather_state {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_WEATHER_STATE or 0 */
+    const void* next;        /* NULL */
+    uint32_t map_size;       /* texels per side */
+    /* The transition as of the last recorded frame: 1 while one runs (its end not reached
+     * at that frame's time_s), and the blend from its start (0) to its target (1) there.
+     * No transition: running 0, blend 1. */
+    uint32_t transition_running;
+    float blend;
+    double transition_start_s, transition_end_s; /* of the last transition; 0, 0 before any */
+    float drift;                      /* csk_set_weather_drift's fraction */
+    uint64_t staging_bytes;           /* the ring's size */
+    uint64_t staging_bytes_per_frame; /* the most one update may hold */
+    uint64_t staging_bytes_in_use;    /* staged or not yet executed */
+    uint64_t updates_staged;          /* accepted by csk_update_weather, in all */
+    uint64_t updates_recorded;        /* recorded into a command buffer, in all */
+    uint32_t host_owned;              /* 1 once an update replaced the default weather */
+} csk_weather_state;
+
+/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type or a `next` chain
+ * (not logged). Any thread. */
+CSK_API csk_result csk_get_weather_state(const csk_context* context, csk_weather_state* out_state);
+
 /* ---- timings and memory --------------------------------------------------- */
 #define CSK_MAX_PASSES 8
 
 typedef struct csk_pass_timing {
-    const char* name; /* static string: "noise", "weather", "clouds", "temporal" */
+    /* static string: "noise", "weather", "weather_update", "clouds", "temporal" */
+    const char* name;
     double gpu_ms;    /* GPU time between the pass's timestamps */
 } csk_pass_timing;
 
@@ -525,7 +643,7 @@ typedef struct csk_memory_usage {
     const void* next;        /* NULL */
     uint64_t gpu_bytes;         /* every device-memory allocation of the context and its views */
     uint64_t gpu_noise_bytes;   /* noise volumes */
-    uint64_t gpu_weather_bytes; /* weather map */
+    uint64_t gpu_weather_bytes; /* weather maps and their staging ring */
     uint64_t gpu_view_bytes;    /* per-view resources, all views */
     uint64_t host_bytes;        /* CPU memory the library holds for this context */
     /* Device-memory allocations (VkDeviceMemory objects, or calls of the host's

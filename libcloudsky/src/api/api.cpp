@@ -57,7 +57,13 @@ CSK_API csk_result csk_vk_context_create(const csk_vk_context_create_info* info,
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                         "info->type is %u, expected CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO or 0",
                         csk::raw_enum(info->type));
-    csk_result r = csk::check_chain(log, info->next, "info", "csk_vk_context_create_info");
+    const void* extension = nullptr;
+    csk_result r = csk::check_chain_with(log, info->next, "info", "csk_vk_context_create_info",
+                                         CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO,
+                                         "csk_vk_weather_map_create_info", &extension);
+    if (r != CSK_SUCCESS) return r;
+    csk::WeatherMapConfig weather;
+    r = csk::weather_map_config(log, static_cast<const csk_vk_weather_map_create_info*>(extension), &weather);
     if (r != CSK_SUCCESS) return r;
     if (!header_version_accepted(info->header_version))
         return log.fail(CSK_ERROR_INCOMPATIBLE_VERSION, CSK_LOG_ID_INCOMPATIBLE_VERSION,
@@ -86,7 +92,7 @@ CSK_API csk_result csk_vk_context_create(const csk_vk_context_create_info* info,
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
                         "info->memory_callbacks must set both allocate and free, or neither");
     csk::Context* context = nullptr;
-    r = csk::create_context(*info, &context);
+    r = csk::create_context(*info, weather, &context);
     if (r == CSK_SUCCESS) *out_context = reinterpret_cast<csk_context*>(context);
     return r;
 }
@@ -179,6 +185,57 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
                              "csk_vk_cmd_render: command_buffer and frame must not be NULL");
     return csk::record_frame(c, command_buffer, *frame);
+}
+
+CSK_API csk_result csk_update_weather(csk_context* context, const csk_weather_update* update) {
+    if (!context) return CSK_ERROR_INVALID_ARGUMENT;
+    auto& c = *reinterpret_cast<csk::Context*>(context);
+    if (!update)
+        return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "csk_update_weather: update is NULL");
+    if (!csk::has_type(*update, CSK_STRUCTURE_TYPE_WEATHER_UPDATE))
+        return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
+                             "update->type is %u, expected CSK_STRUCTURE_TYPE_WEATHER_UPDATE or 0",
+                             csk::raw_enum(update->type));
+    csk_result r = csk::check_chain(c.logger, update->next, "update", "csk_weather_update");
+    if (r != CSK_SUCCESS) return r;
+    std::lock_guard<std::mutex> lock(c.mutex);
+    return c.weather.stage(c.logger, *update);
+}
+
+CSK_API csk_result csk_set_weather_drift(csk_context* context, float wind_fraction) {
+    if (!context) return CSK_ERROR_INVALID_ARGUMENT;
+    auto& c = *reinterpret_cast<csk::Context*>(context);
+    if (!(wind_fraction >= 0.0f && wind_fraction <= 4.0f))
+        return c.logger.fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_OUT_OF_RANGE,
+                             "csk_set_weather_drift: wind_fraction is %g; valid range is 0..4", double(wind_fraction));
+    std::lock_guard<std::mutex> lock(c.mutex);
+    c.weather.set_drift(wind_fraction);
+    return CSK_SUCCESS;
+}
+
+CSK_API csk_result csk_get_weather_state(const csk_context* context, csk_weather_state* out_state) {
+    if (!context || !out_state) return CSK_ERROR_INVALID_ARGUMENT;
+    auto& c = *const_cast<csk::Context*>(reinterpret_cast<const csk::Context*>(context));
+    if (!csk::has_type(*out_state, CSK_STRUCTURE_TYPE_WEATHER_STATE) || out_state->next) return CSK_ERROR_INVALID_ARGUMENT;
+    std::lock_guard<std::mutex> lock(c.mutex);
+    c.weather.state(out_state);
+    return CSK_SUCCESS;
+}
+
+CSK_API csk_result csk_vk_cmd_update_weather(csk_context* context, VkCommandBuffer command_buffer,
+                                             const csk_vk_weather_image_update* update) {
+    if (!context) return CSK_ERROR_INVALID_ARGUMENT;
+    auto& c = *reinterpret_cast<csk::Context*>(context);
+    if (!command_buffer || !update)
+        return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
+                             "csk_vk_cmd_update_weather: command_buffer and update must not be NULL");
+    if (csk::raw_enum(update->type) != CSK_STRUCTURE_TYPE_VK_WEATHER_IMAGE_UPDATE)
+        return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
+                             "update->type is %u, expected CSK_STRUCTURE_TYPE_VK_WEATHER_IMAGE_UPDATE",
+                             csk::raw_enum(update->type));
+    csk_result r = csk::check_chain(c.logger, update->next, "update", "csk_vk_weather_image_update");
+    if (r != CSK_SUCCESS) return r;
+    return csk::record_weather_image_update(c, command_buffer, *update);
 }
 
 namespace {

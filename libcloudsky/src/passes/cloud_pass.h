@@ -65,6 +65,7 @@ struct CloudPassImages {
     VkImageView base_noise, detail_noise, weather; // SHADER_READ_ONLY_OPTIMAL
     VkImageView color, cloud;                      // GENERAL
     VkImageView scene_depth;                       // SHADER_READ_ONLY_OPTIMAL
+    VkImageView weather_target;                    // a running transition's target (SHADER_READ_ONLY)
 };
 
 class CloudPass {

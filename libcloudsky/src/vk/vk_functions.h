@@ -57,6 +57,8 @@ namespace csk::vk {
     X(vkCmdPipelineBarrier)                                                                        \
     X(vkCmdResetQueryPool)                                                                         \
     X(vkCmdFillBuffer)                                                                             \
+    X(vkCmdCopyImage)                                                                              \
+    X(vkCmdCopyBufferToImage)                                                                      \
     X(vkCmdWriteTimestamp)
 
 struct Functions {

@@ -35,10 +35,16 @@ namespace csk::vk {
 
 csk_result create_storage_image_kernel(const Device& d, VkPipelineCache cache, ShaderCode code, uint32_t push_bytes,
                                        VkImageView target, const char* what, StorageImageKernel* out) {
+    return create_storage_image_kernel(d, cache, code, push_bytes, &target, 1, what, out);
+}
+
+csk_result create_storage_image_kernel(const Device& d, VkPipelineCache cache, ShaderCode code, uint32_t push_bytes,
+                                       const VkImageView* targets, uint32_t target_count, const char* what,
+                                       StorageImageKernel* out) {
     StorageImageKernel k;
     k.push_bytes = push_bytes;
     *out = k;
-    VkDescriptorSetLayoutBinding binding{CSK_BINDING_GEN_TARGET, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1,
+    VkDescriptorSetLayoutBinding binding{CSK_BINDING_GEN_TARGET, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, target_count,
                                          VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
     VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     set_info.bindingCount = 1;
@@ -55,7 +61,7 @@ csk_result create_storage_image_kernel(const Device& d, VkPipelineCache cache, S
     r = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, &out->layout);
     if (r != VK_SUCCESS) return vulkan_failure(d, r, "vkCreatePipelineLayout", what);
 
-    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1};
+    VkDescriptorPoolSize pool_size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, target_count};
     VkDescriptorPoolCreateInfo pool_info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     pool_info.maxSets = 1;
     pool_info.poolSizeCount = 1;
@@ -68,13 +74,15 @@ csk_result create_storage_image_kernel(const Device& d, VkPipelineCache cache, S
     alloc.pSetLayouts = &out->set_layout;
     r = d.fn.vkAllocateDescriptorSets(d.device, &alloc, &out->set);
     if (r != VK_SUCCESS) return vulkan_failure(d, r, "vkAllocateDescriptorSets", what);
-    VkDescriptorImageInfo image{VK_NULL_HANDLE, target, VK_IMAGE_LAYOUT_GENERAL};
+    VkDescriptorImageInfo images[4];
+    if (target_count > 4) return vulkan_failure(d, VK_ERROR_INITIALIZATION_FAILED, "too many targets", what);
+    for (uint32_t i = 0; i < target_count; ++i) images[i] = {VK_NULL_HANDLE, targets[i], VK_IMAGE_LAYOUT_GENERAL};
     VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     write.dstSet = out->set;
     write.dstBinding = CSK_BINDING_GEN_TARGET;
-    write.descriptorCount = 1;
+    write.descriptorCount = target_count;
     write.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-    write.pImageInfo = &image;
+    write.pImageInfo = images;
     d.fn.vkUpdateDescriptorSets(d.device, 1, &write, 0, nullptr);
 
     VkShaderModule module = VK_NULL_HANDLE;

@@ -25,7 +25,7 @@ csk_result create_compute_pipeline(const Device& d, VkPipelineCache cache, VkSha
 
 namespace csk::vk {
 
-// A compute kernel that writes one storage image (binding CSK_BINDING_GEN_TARGET) and reads
+// A compute kernel that writes storage images (binding CSK_BINDING_GEN_TARGET) and reads
 // a push-constant block: the shape of the generation passes.
 struct StorageImageKernel {
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
@@ -38,6 +38,10 @@ struct StorageImageKernel {
 
 csk_result create_storage_image_kernel(const Device& d, VkPipelineCache cache, ShaderCode code, uint32_t push_bytes,
                                        VkImageView target, const char* what, StorageImageKernel* out);
+// The same with an array of up to 4 storage images at that binding (`targets[i]` is element i).
+csk_result create_storage_image_kernel(const Device& d, VkPipelineCache cache, ShaderCode code, uint32_t push_bytes,
+                                       const VkImageView* targets, uint32_t target_count, const char* what,
+                                       StorageImageKernel* out);
 void destroy_storage_image_kernel(const Device& d, StorageImageKernel& kernel);
 // Binds the kernel, pushes `push` and dispatches `groups` workgroups.
 void dispatch_storage_image_kernel(const Device& d, VkCommandBuffer cmd, const StorageImageKernel& kernel,
