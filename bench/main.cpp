@@ -4,6 +4,7 @@
 #include "image_io.h"
 #include "metrics.h"
 #include "scenarios.h"
+#include "weather_costs.h"
 
 #include "host/cloud_session.h"
 #include "host/headless_vulkan.h"
@@ -47,6 +48,7 @@ struct Options {
     std::string json_path, images_dir, device_filter;
     bool validation = false;
     bool fetch_counts = false;
+    bool weather_costs = false; // --weather-costs: the weather API's costs instead of the table
     // The timed frames' colour target, as an engine would hand it over.
     VkFormat target_format = VK_FORMAT_R16G16B16A16_SFLOAT;
     std::string target_name = "R16G16B16A16_SFLOAT";
@@ -71,7 +73,9 @@ const char* kUsage =
     "N warm-up frames and at least MS ms of warm-up rendering (default 500), with GPU\n"
     "timestamps, and compared with the reference preset of the same look.\n"
     "--fetch-counts adds texture fetches per pixel (debug_output) and the achieved fetch rate.\n"
-    "--target-format: the timed frames' colour image (default rgba16f); no cloud image.\n";
+    "--target-format: the timed frames' colour image (default rgba16f); no cloud image.\n"
+    "--weather-costs: instead, the weather API's costs at the first resolution (CPU time of\n"
+    "csk_update_weather, GPU time of its upload, frames during a transition) into --json.\n";
 
 int bad(const std::string& message) {
     std::fprintf(stderr, "cloudsky-bench: %s\n", message.c_str());
@@ -103,6 +107,9 @@ int parse(int argc, char** argv, Options* o) {
             continue;
         } else if (a == "--fetch-counts") {
             o->fetch_counts = true;
+            continue;
+        } else if (a == "--weather-costs") {
+            o->weather_costs = true;
             continue;
         } else if (!v) {
             return bad(a + " needs a value (see --help)");
@@ -264,6 +271,11 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "cloudsky-bench: Vulkan setup failed: %s\n", error.c_str());
         return kExitRuntime;
     }
+    if (options.weather_costs)
+        return bench::run_weather_costs(vulkan, options.resolutions[0].first, options.resolutions[0].second,
+                                        options.frames, options.json_path) == 0
+                   ? 0
+                   : kExitRuntime;
     const std::string device = vulkan.properties().deviceName;
     const std::string driver = vulkan.driver_description();
     if (!options.images_dir.empty()) std::filesystem::create_directories(options.images_dir);
