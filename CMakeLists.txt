@@ -16,6 +16,10 @@ option(CSK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(CSK_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 option(CSK_SHARED "Build libcloudsky as a shared library (OFF: static)" ON)
 option(CSK_TSAN "Build with ThreadSanitizer (scripts/tsan.sh)" OFF)
+# Install rules for the library, its headers, the CMake package and cloudsky.pc (never
+# the tests, the sample or the benchmark). On under add_subdirectory() too: an engine
+# that installs itself then ships the shared library it links.
+option(CSK_INSTALL "Generate the install rules of libcloudsky and its packages" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -62,4 +66,56 @@ if(CSK_BUILD_TESTS)
 endif()
 if(CSK_FUZZ)
   add_subdirectory(tests/fuzz)
+endif()
+
+# ---- the installed packages: CMake (find_package(cloudsky)) and pkg-config ----------
+if(CSK_INSTALL)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  set(csk_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/cloudsky)
+  install(EXPORT cloudskyTargets NAMESPACE cloudsky:: DESTINATION ${csk_cmake_dir} COMPONENT Development)
+  configure_package_config_file(cmake/cloudskyConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/cloudskyConfig.cmake INSTALL_DESTINATION ${csk_cmake_dir})
+  # Before 1.0 a minor version may change struct layouts, and the library refuses headers
+  # of another major.minor (CSK_ERROR_INCOMPATIBLE_VERSION): find_package(cloudsky 0.2)
+  # must then accept 0.2.x only. From 1.0 on, a newer minor of the same major is fine.
+  if(PROJECT_VERSION_MAJOR EQUAL 0)
+    set(csk_compatibility SameMinorVersion)
+  else()
+    set(csk_compatibility SameMajorVersion)
+  endif()
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/cloudskyConfigVersion.cmake
+    VERSION ${PROJECT_VERSION} COMPATIBILITY ${csk_compatibility})
+  install(FILES ${PROJECT_BINARY_DIR}/cloudskyConfig.cmake ${PROJECT_BINARY_DIR}/cloudskyConfigVersion.cmake
+    DESTINATION ${csk_cmake_dir} COMPONENT Development)
+
+  # cloudsky.pc finds its prefix from where it lies (${pcfiledir}), so the installed
+  # tree works under any prefix, `cmake --install --prefix` included.
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}" OR IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+    set(csk_pc_prefix "${CMAKE_INSTALL_PREFIX}")
+  else()
+    file(RELATIVE_PATH csk_pc_up "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+    string(REGEX REPLACE "/$" "" csk_pc_up "${csk_pc_up}")
+    set(csk_pc_prefix "\${pcfiledir}/${csk_pc_up}")
+  endif()
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+    set(csk_pc_libdir "${CMAKE_INSTALL_LIBDIR}")
+  else()
+    set(csk_pc_libdir "\${prefix}/${CMAKE_INSTALL_LIBDIR}")
+  endif()
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+    set(csk_pc_includedir "${CMAKE_INSTALL_INCLUDEDIR}")
+  else()
+    set(csk_pc_includedir "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+  endif()
+  if(CSK_SHARED)
+    set(csk_pc_cflags "-DCSK_SHARED_LIBRARY")
+    set(csk_pc_libs_private "")
+  else()
+    set(csk_pc_cflags "")
+    set(csk_pc_libs_private "Libs.private: -lstdc++ -lm -lpthread")
+  endif()
+  configure_file(cmake/cloudsky.pc.in ${PROJECT_BINARY_DIR}/cloudsky.pc @ONLY)
+  install(FILES ${PROJECT_BINARY_DIR}/cloudsky.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig
+    COMPONENT Development)
 endif()

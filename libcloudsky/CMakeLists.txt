@@ -5,8 +5,10 @@
 # `cloudsky` is a shared library by default (CSK_SHARED=OFF: static). Shared, it exports
 # the csk_* C functions only and carries its C++ runtime as its own dependency, so a C host
 # links just -lcloudsky. Static, a host that links with a C driver must add the C++
-# runtime: -lstdc++ -lm (and -lpthread before glibc 2.34); CMake does this by itself.
+# runtime: -lstdc++ -lm (and -lpthread before glibc 2.34); the cloudsky target (built or
+# installed) carries them, and cloudsky.pc names them in Libs.private.
 find_package(glm REQUIRED)
+include(GNUInstallDirs)
 
 set(csk_library_sources
   src/api/api.cpp
@@ -59,10 +61,35 @@ else()
 endif()
 add_library(cloudsky::cloudsky ALIAS cloudsky)
 target_include_directories(cloudsky
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cloudsky PUBLIC Vulkan::Headers PRIVATE Threads::Threads)
 if(NOT CSK_SHARED)
   target_link_libraries(cloudsky INTERFACE Threads::Threads)
+  # A host target linked by the C driver (a C project, or one whose CXX is enabled only in
+  # our directory, as under add_subdirectory) gets the C++ runtime: what the C++ driver
+  # links beyond the C driver's own (libstdc++ and libm with GCC). Linked by the C++
+  # driver, it gets nothing more.
+  set(csk_cxx_runtime ${CMAKE_CXX_IMPLICIT_LINK_LIBRARIES})
+  list(REMOVE_ITEM csk_cxx_runtime ${CMAKE_C_IMPLICIT_LINK_LIBRARIES})
+  list(REMOVE_DUPLICATES csk_cxx_runtime)
+  if(csk_cxx_runtime)
+    target_link_libraries(cloudsky INTERFACE "$<$<LINK_LANGUAGE:C>:${csk_cxx_runtime}>")
+  endif()
+endif()
+
+# Installed: the library and the public headers, nothing else (the export set and the
+# package files are in the top-level CMakeLists.txt). The installed target's usage
+# requirements are those above: the include folder, CSK_SHARED_LIBRARY when shared,
+# Vulkan::Headers, and Threads and the C++ runtime when static. The build-only targets
+# (csk_warnings, glm, cloudsky_shader_headers) reach only cloudsky_objects, so nothing of
+# them is exported.
+if(CSK_INSTALL)
+  install(TARGETS cloudsky EXPORT cloudskyTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Runtime NAMELINK_COMPONENT Development
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Development
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Runtime)
+  install(DIRECTORY include/cloudsky DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT Development
+    FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
 endif()
 
 # White-box tests (unit tests of internal functions, fuzz_frame) link the same objects

@@ -40,9 +40,9 @@ target_link_libraries(csk_scene PUBLIC csk_host PRIVATE TinyGLTF::TinyGLTF glm::
 add_dependencies(csk_scene csk_scene_spirv)
 
 # Command line and image output, shared with the tests (which exercise the CLI contract).
-add_library(csk_sim_core STATIC cli.cpp image_io.cpp weather_io.cpp)
+add_library(csk_sim_core STATIC cli.cpp image_io.cpp weather_io.cpp flight/flight.cpp)
 target_include_directories(csk_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(csk_sim_core PUBLIC csk_host PRIVATE OpenEXR::OpenEXR csk_warnings)
+target_link_libraries(csk_sim_core PUBLIC csk_host PRIVATE OpenEXR::OpenEXR nlohmann_json::nlohmann_json csk_warnings)
 
 if(CSK_BUILD_SAMPLE)
   add_executable(cloudsky-sim main.cpp)

@@ -115,6 +115,7 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
         } else if (arg == "--frames") {
             if (!number(1, 1e6, &v) || v != std::floor(v)) return bad("--frames needs a whole number in 1..1000000");
             o->request.frames = uint32_t(v);
+            o->frames_given = true;
         } else if (arg == "--frames-in-flight") {
             if (!number(1, 8, &v) || v != std::floor(v)) return bad("--frames-in-flight needs a whole number in 1..8");
             o->frames_in_flight = uint32_t(v);
@@ -180,6 +181,17 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
             if (scene != "none" && scene != "default" && !ends_with(scene, ".gltf") && !ends_with(scene, ".glb"))
                 return bad("--scene " + scene + ": give a path ending in .gltf or .glb, default or none");
             o->scene = scene;
+            ++i;
+        } else if (arg == "--flight") {
+            if (!need_value()) return bad("--flight needs PATH.json or default");
+            const std::string flight = value;
+            if (flight != "default" && !ends_with(flight, ".json"))
+                return bad("--flight " + flight + ": give a path ending in .json, or default");
+            o->flight = flight;
+            ++i;
+        } else if (arg == "--out-sequence") {
+            if (!need_value()) return bad("--out-sequence needs a directory");
+            o->out_sequence = value;
             ++i;
         } else if (arg == "--weather") {
             if (!need_value()) return bad("--weather needs PATH.png, PATH.exr or default");
@@ -253,6 +265,9 @@ std::string usage_text() {
            "  --device TEXT               pick the Vulkan device whose name contains TEXT\n"
            "  --scene PATH|default|none   glTF 2.0 scene (.gltf, .glb) drawn under the clouds; default: the\n"
            "                              embedded terrain, mountain, runway and aircraft; none: sky only\n"
+           "  --flight PATH.json|default  scripted flight: timed camera keyframes (position, yaw, pitch, roll),\n"
+           "                              interpolated; without --frames the whole flight at --fps\n"
+           "  --out-sequence DIR          write every frame as DIR/frame_NNNNN.png (videos)\n"
            "  --weather PATH|default      weather image (.png, .exr: R coverage 0..1, B cloud type 0 stratus ..\n"
            "                              1 cumulus), any size, resampled to the map; default: the seed's weather\n"
            "  --metar \"REPORT\"            weather from a METAR report: layer, coverage, type, wind\n"

@@ -39,6 +39,12 @@ struct Options {
     bool metar_given = false; // --metar "" is a malformed report, not no report
     std::vector<uint8_t> metar_texels; // kWeatherMapSize^2 RGBA8 when --metar was given
     float weather_drift = 0.0f;        // --weather-drift: the map moves with this fraction of the wind
+    // --flight: "default" (the embedded flight) or a .json file, loaded by main (exit status
+    // 2 when it does not parse); empty: none. With a flight and no --frames, the whole flight.
+    std::string flight;
+    bool frames_given = false;
+    // --out-sequence DIR: every frame of the run as DIR/frame_NNNNN.png.
+    std::string out_sequence;
 };
 
 // The weather map size cloudsky-sim creates its context with (the library's default).

@@ -11,6 +11,7 @@
 #include "host/headless_vulkan.h"
 #include "scene/scene.h"
 #include "scene/scene_renderer.h"
+#include "flight/flight.h"
 
 #include <cloudsky/cloudsky_reference.h>
 
@@ -18,10 +19,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <map>
 
 namespace {
 
@@ -58,11 +62,64 @@ bool write_outputs(const sim::Options& options, const host::FrameResult& result,
     return true;
 }
 
+// --out-sequence: frame by frame (each read back and written as DIR/frame_NNNNN.png), the
+// same flight and the same history as one render of all frames; a progress line on the
+// terminal once it runs longer than two seconds.
+bool render_sequence(host::CloudSession& session, const sim::Options& options, host::FrameResult* last,
+                     std::string* error) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.out_sequence, ec);
+    if (ec) {
+        *error = "--out-sequence " + options.out_sequence + ": " + ec.message();
+        return false;
+    }
+    const host::FrameRequest& whole = options.request;
+    std::map<std::string, host::PassStats> passes;
+    std::vector<double> frame_ms;
+    const auto start = std::chrono::steady_clock::now();
+    double next_report = 2.0;
+    for (uint32_t k = 0; k < whole.frames; ++k) {
+        host::FrameRequest one = whole;
+        one.frames = 1;
+        one.reset_history = k == 0;
+        one.time_s = whole.time_s + double(k) / whole.fps;
+        // Frame k of the whole run: its camera, from the flight or the velocity.
+        std::array<double, 3> camera{};
+        host::CameraPose pose;
+        host::describe_frame(whole, k, &camera, &pose);
+        one.path = nullptr;
+        one.camera = camera;
+        one.pose = pose;
+        one.velocity = {0.0, 0.0, 0.0};
+        if (session.render(one, last, error) != CSK_SUCCESS) return false;
+        for (const auto& [name, stats] : last->passes)
+            passes[name].gpu_ms.insert(passes[name].gpu_ms.end(), stats.gpu_ms.begin(), stats.gpu_ms.end());
+        frame_ms.insert(frame_ms.end(), last->frame_gpu_ms.begin(), last->frame_gpu_ms.end());
+        char name[32];
+        std::snprintf(name, sizeof name, "/frame_%05u.png", k);
+        if (!sim::write_png(options.out_sequence + name, last->width, last->height, last->color, options.exposure,
+                            error))
+            return false;
+        const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (elapsed >= next_report || (k + 1 == whole.frames && elapsed >= 2.0)) {
+            std::fprintf(stderr, "\rcloudsky-sim: frame %u/%u (%.1f frames/s)%s", k + 1, whole.frames,
+                         double(k + 1) / elapsed, k + 1 == whole.frames ? "\n" : "");
+            std::fflush(stderr);
+            next_report = elapsed + 0.5;
+        }
+    }
+    last->passes = std::move(passes);
+    last->frame_gpu_ms = std::move(frame_ms);
+    std::printf("wrote %u frames to %s\n", whole.frames, options.out_sequence.c_str());
+    return true;
+}
+
 // --reference: the last frame on the CPU, same camera, same outputs.
 int render_reference(const sim::Options& options) {
     const auto& request = options.request;
     std::array<double, 3> camera{};
-    const csk_frame frame = host::describe_frame(request, request.frames - 1, &camera);
+    host::CameraPose pose;
+    const csk_frame frame = host::describe_frame(request, request.frames - 1, &camera, &pose);
     host::FrameResult result;
     result.width = request.width;
     result.height = request.height;
@@ -80,7 +137,9 @@ int render_reference(const sim::Options& options) {
                    ? kExitBadArguments
                    : kExitRuntime;
     }
-    result.depth = host::ground_depth(request, camera, options.settings.planet_radius_m);
+    host::FrameRequest last = request;
+    last.pose = pose;
+    result.depth = host::ground_depth(last, camera, options.settings.planet_radius_m);
     std::string error;
     if (!write_outputs(options, result, &error)) return fail(error);
     std::printf("reference (CPU, double precision): %ux%u in %.2f s wall time\n", request.width, request.height,
@@ -116,6 +175,26 @@ int main(int argc, char** argv) {
     if (!options.headless) {
         std::fprintf(stderr, "cloudsky-sim: this version has no windowed mode yet; pass --headless\n");
         return kExitBadArguments;
+    }
+
+    // A scripted flight drives the camera of every frame (the same code headless and, later,
+    // windowed). Without --frames it is rendered whole.
+    sim::Flight flight;
+    if (!options.flight.empty()) {
+        const bool ok = options.flight == "default" ? sim::parse_flight(sim::default_flight_json(), &flight, &error)
+                                                    : sim::load_flight(options.flight, &flight, &error);
+        if (!ok) {
+            std::fprintf(stderr, "cloudsky-sim: --flight %s\n", error.c_str());
+            return kExitBadArguments;
+        }
+        options.request.pose.fov_y_deg = flight.fov_deg;
+        options.request.path = [&flight](double t, std::array<double, 3>* camera, host::CameraPose* pose) {
+            const sim::FlightPose p = sim::sample_flight(flight, t);
+            *camera = p.position;
+            *pose = p.pose;
+        };
+        if (!options.frames_given)
+            options.request.frames = uint32_t(std::min(1e6, std::floor(flight.duration() * options.request.fps))) + 1;
     }
 
     if (options.reference) {
@@ -172,11 +251,12 @@ int main(int argc, char** argv) {
                                                                           const host::HostImage& color,
                                                                           const host::HostImage& depth,
                                                                           const std::array<double, 3>& camera,
+                                                                          const host::CameraPose& pose,
                                                                           std::string* draw_error) {
                 scene::DrawCamera c;
                 c.position = camera;
-                c.view = host::view_matrix(request.pose);
-                c.projection = host::projection_matrix(request.pose, double(request.width) / double(request.height));
+                c.view = host::view_matrix(pose);
+                c.projection = host::projection_matrix(pose, double(request.width) / double(request.height));
                 const auto sun = host::direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
                 c.sun = {float(sun[0]), float(sun[1]), float(sun[2])};
                 c.sun_radiance = settings.sun_intensity;
@@ -200,7 +280,11 @@ int main(int argc, char** argv) {
             return fail("csk_set_weather_drift failed");
         // Initialisation outside the frame, as an engine does at load time.
         if (session.prepare(&prepare_wall_ms, &error) != CSK_SUCCESS) return fail(error);
-        if (session.render(options.request, &result, &error) != CSK_SUCCESS) return fail(error);
+        if (options.out_sequence.empty()) {
+            if (session.render(options.request, &result, &error) != CSK_SUCCESS) return fail(error);
+        } else if (!render_sequence(session, options, &result, &error)) {
+            return fail(error);
+        }
         csk_get_memory_usage(session.context(), &memory);
     }
     if (!vulkan.validation_messages().empty()) {

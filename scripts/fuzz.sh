@@ -20,11 +20,11 @@ while (($#)); do
   esac
 done
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: --seconds needs a whole number" >&2; exit 2; }
-((${#targets[@]})) || targets=(fuzz_settings fuzz_frame fuzz_cli fuzz_gltf fuzz_metar fuzz_weather_update)
+((${#targets[@]})) || targets=(fuzz_settings fuzz_frame fuzz_cli fuzz_gltf fuzz_metar fuzz_weather_update fuzz_flight)
 
 # Longest input worth mutating, per target: a settings struct or 64 (index, value) pairs;
 # one frame record (181 bytes, see fuzz_frame.cpp); a command line; a small glTF file.
-declare -A max_len=([fuzz_settings]=640 [fuzz_frame]=181 [fuzz_cli]=1024 [fuzz_gltf]=4096 [fuzz_metar]=1024 [fuzz_weather_update]=4096)
+declare -A max_len=([fuzz_settings]=640 [fuzz_frame]=181 [fuzz_cli]=1024 [fuzz_gltf]=4096 [fuzz_metar]=1024 [fuzz_weather_update]=4096 [fuzz_flight]=2048)
 
 scripts/install-deps.sh
 build_dir=build-fuzz

@@ -34,7 +34,7 @@ target_link_libraries(csk_gltf_tests PRIVATE csk_scene nlohmann_json::nlohmann_j
 add_test(NAME unit_gltf COMMAND csk_gltf_tests)
 set_tests_properties(unit_gltf PROPERTIES LABELS unit)
 # The command-line parser of cloudsky-sim, over the public library.
-add_executable(csk_cli_unit_tests unit/test_cli.cpp)
+add_executable(csk_cli_unit_tests unit/test_cli.cpp unit/test_flight.cpp)
 target_link_libraries(csk_cli_unit_tests PRIVATE csk_sim_core GTest::gtest_main csk_warnings)
 add_test(NAME unit_cli COMMAND csk_cli_unit_tests)
 set_tests_properties(unit_cli PROPERTIES LABELS unit)
@@ -97,3 +97,11 @@ if(CSK_BUILD_BENCH)
                                     $<TARGET_FILE:cloudsky-bench>)
   set_tests_properties(bench_smoke PROPERTIES LABELS integration TIMEOUT 600)
 endif()
+
+# Install-then-consume: installs this build tree into a temporary prefix, then builds an
+# outside C project against the prefix alone (find_package(cloudsky), then pkg-config) and
+# renders one frame with each (tests/install/install_and_consume.sh).
+add_test(NAME install_consume
+         COMMAND ${CMAKE_COMMAND} -E env CMAKE=${CMAKE_COMMAND} CC=${CMAKE_C_COMPILER}
+                 bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_and_consume.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_consume PROPERTIES LABELS integration TIMEOUT 120)

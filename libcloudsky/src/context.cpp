@@ -100,11 +100,11 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
     d.fn.vkGetPhysicalDeviceProperties(d.physical_device, &d.properties);
     d.fn.vkGetPhysicalDeviceMemoryProperties(d.physical_device, &d.memory_properties);
     c->frame_params_in_storage_buffer = d.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
-    c->batched_fetches = d.properties.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU;
+    c->batching_device = d.properties.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU;
     if (const char* batching = std::getenv("CLOUDSKY_FETCH_BATCHING")) {
         const bool on = std::strcmp(batching, "on") == 0;
         if (on || std::strcmp(batching, "off") == 0) {
-            c->batched_fetches = on;
+            c->fetch_batching = on ? Context::FetchBatching::On : Context::FetchBatching::Off;
             c->logger.log(CSK_LOG_LEVEL_INFO, CSK_LOG_ID_ENVIRONMENT_OVERRIDE, "CLOUDSKY_FETCH_BATCHING=%s", batching);
         } else {
             c->logger.log(CSK_LOG_LEVEL_WARNING, CSK_LOG_ID_ENVIRONMENT_OVERRIDE,

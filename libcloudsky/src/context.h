@@ -49,9 +49,13 @@ struct Context {
     uint32_t frames_in_flight = 2;
     bool frame_params_in_storage_buffer = false;
     // The march issues each sample's texture reads together (CSK_FLAG_BATCHED_FETCH): GPUs
-    // hide the read latency that bounds long rays; CPU implementations would only do more
-    // reads. CLOUDSKY_FETCH_BATCHING=on|off overrides (docs/architecture.md).
-    bool batched_fetches = false;
+    // hide the read latency that bounds the long, incoherent rays of a temporal pattern's
+    // march; coherent full-resolution warps and CPU implementations would only do more reads
+    // (H200 at 1440p: 1/16 march 3% faster, every pixel 13% slower). Auto: batched on GPUs for
+    // the temporal patterns. CLOUDSKY_FETCH_BATCHING=on|off forces either (docs/architecture.md).
+    enum class FetchBatching { Auto, On, Off };
+    FetchBatching fetch_batching = FetchBatching::Auto;
+    bool batching_device = false; // Auto batches on this device (not VK_PHYSICAL_DEVICE_TYPE_CPU)
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }
 

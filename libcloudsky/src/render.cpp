@@ -98,11 +98,13 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         Problem problem;
         r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem, c.weather.drift());
         if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
-        if (c.batched_fetches) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH;
         if (plan->scene_depth) setup_scene(frame, plan->composite_over_scene, &plan->setup);
         const bool fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
         // A pattern needs clouds to march; fetch counts are per ray, so they march every pixel.
         if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts) block = pattern_block(settings);
+        const bool batched = c.fetch_batching == Context::FetchBatching::On ||
+                             (c.fetch_batching == Context::FetchBatching::Auto && c.batching_device && block > 1);
+        if (batched) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH;
         const PassEnvironment env = c.env();
         if (block > 1) {
             r = c.clouds.pipeline(env, OutputFormat::Rgba16f, OutputFormat::Rgba16f,

@@ -12,12 +12,24 @@ std::array<double, 3> direction_from_angles(double azimuth_deg, double elevation
     return {std::sin(a) * std::cos(e), std::sin(e), -std::cos(a) * std::cos(e)};
 }
 
-std::array<float, 16> view_matrix(const CameraPose& pose) {
+void camera_basis(const CameraPose& pose, double right[3], double up[3], double forward[3]) {
     const auto f = direction_from_angles(pose.yaw_deg, pose.pitch_deg);
     const double yaw = pose.yaw_deg * kDegToRad;
     const double r[3] = {std::cos(yaw), 0.0, std::sin(yaw)};
     // up = right x forward
     const double u[3] = {r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]};
+    // Roll turns right and up about forward (clockwise seen from behind: right goes down).
+    const double c = std::cos(pose.roll_deg * kDegToRad), s = std::sin(pose.roll_deg * kDegToRad);
+    for (int i = 0; i < 3; ++i) {
+        right[i] = c * r[i] - s * u[i];
+        up[i] = c * u[i] + s * r[i];
+        forward[i] = f[size_t(i)];
+    }
+}
+
+std::array<float, 16> view_matrix(const CameraPose& pose) {
+    double r[3], u[3], f[3];
+    camera_basis(pose, r, u, f);
     std::array<float, 16> m{};
     for (int c = 0; c < 3; ++c) {
         m[c * 4 + 0] = float(r[c]);

@@ -11,7 +11,11 @@ struct CameraPose {
     double yaw_deg = 0.0;
     double pitch_deg = 0.0;
     double fov_y_deg = 60.0; // vertical field of view
+    double roll_deg = 0.0;   // about the view direction, clockwise as seen from behind
 };
+
+// The camera's unit axes in world space: right, up, forward.
+void camera_basis(const CameraPose& pose, double right[3], double up[3], double forward[3]);
 
 // Unit vector for an azimuth (from -Z toward +X) and an elevation, both in degrees.
 std::array<double, 3> direction_from_angles(double azimuth_deg, double elevation_deg);

@@ -157,6 +157,7 @@ void CloudSession::collect_timings(uint64_t frame_index, FrameResult* result) {
 }
 
 bool CloudSession::record_scene_upload(const FrameRequest& request, const std::array<double, 3>& camera,
+                                       const CameraPose& pose,
                                        VkCommandBuffer cmd, uint32_t slot, std::vector<float>* distances,
                                        std::vector<float>* colors, std::string* error) {
     const uint32_t w = request.width, h = request.height;
@@ -188,8 +189,8 @@ bool CloudSession::record_scene_upload(const FrameRequest& request, const std::a
 
     // Draw the scene: per pixel ray, the surface's colour and its depth as the projection
     // writes it (view-space z is the distance along the ray times its cosine to the axis).
-    const auto forward = direction_from_angles(request.pose.yaw_deg, request.pose.pitch_deg);
-    const auto p = projection_matrix(request.pose, double(w) / double(h), request.reversed_z);
+    const auto forward = direction_from_angles(pose.yaw_deg, pose.pitch_deg);
+    const auto p = projection_matrix(pose, double(w) / double(h), request.reversed_z);
     const float far_depth = request.reversed_z ? 0.0f : 1.0f;
     auto* color_out = static_cast<uint8_t*>(staging.mapped);
     auto* depth_out = static_cast<uint8_t*>(staging.mapped) + color_bytes;
@@ -198,7 +199,7 @@ bool CloudSession::record_scene_upload(const FrameRequest& request, const std::a
     for (uint32_t y = 0; y < h; ++y) {
         for (uint32_t x = 0; x < w; ++x) {
             const size_t i = size_t(y) * w + x;
-            const auto dir = pixel_ray(request, x, y);
+            const auto dir = pixel_ray(request, pose, x, y);
             double t = 0.0;
             std::array<float, 4> c{0.0f, 0.0f, 0.0f, 1.0f};
             float depth = far_depth;
@@ -274,6 +275,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
     prepare_timings_ = csk_timings{};
 
     std::array<double, 3> last_camera = request.camera;
+    CameraPose last_pose = request.pose;
     const uint64_t first_frame = next_frame_index_;
     for (uint32_t k = 0; k < request.frames; ++k) {
         const uint32_t slot = uint32_t(next_frame_index_ % frames_in_flight_);
@@ -283,7 +285,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             collect_timings(next_frame_index_ - frames_in_flight_, result);
         collect_scene_timing(slot, result);
         const bool last = k + 1 == request.frames;
-        csk_frame frame = describe_frame(request, k, &last_camera);
+        csk_frame frame = describe_frame(request, k, &last_camera, &last_pose);
         frame.view = view_;
         frame.frame_index = next_frame_index_;
         if (k == 0 && request.reset_history) frame.flags |= CSK_FRAME_RESET_HISTORY;
@@ -319,7 +321,8 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         csk_vk_image depth{};
         csk_vk_scene scene{};
         if (request.scene) {
-            if (!record_scene_upload(request, last_camera, cmd, slot, &result->depth, &result->scene_color, error)) {
+            if (!record_scene_upload(request, last_camera, last_pose, cmd, slot, &result->depth, &result->scene_color,
+                                     error)) {
                 vkEndCommandBuffer(cmd);
                 return CSK_ERROR_VULKAN;
             }
@@ -347,7 +350,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
                 vkCmdResetQueryPool(cmd, scene_queries_, slot * 2, 2);
                 vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, scene_queries_, slot * 2);
             }
-            if (!request.draw_scene(cmd, color_, scene_depth_, last_camera, error)) {
+            if (!request.draw_scene(cmd, color_, scene_depth_, last_camera, last_pose, error)) {
                 vkEndCommandBuffer(cmd);
                 return CSK_ERROR_VULKAN;
             }
@@ -409,6 +412,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         csk_settings settings{};
         csk_get_settings(context_, &settings);
         FrameRequest last_request = request;
+        last_request.pose = last_pose;
         std::vector<float> ground = ground_depth(last_request, last_camera, settings.planet_radius_m);
         if (request.draw_scene) {
             std::vector<uint8_t> bytes;
@@ -416,8 +420,8 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             std::vector<float> depth(bytes.size() / 4);
             std::memcpy(depth.data(), bytes.data(), bytes.size());
             // Standard Z: view-space z from the depth, then the distance along the pixel ray.
-            const auto p = projection_matrix(request.pose, double(request.width) / double(request.height), false);
-            const auto forward = direction_from_angles(request.pose.yaw_deg, request.pose.pitch_deg);
+            const auto p = projection_matrix(last_pose, double(request.width) / double(request.height), false);
+            const auto forward = direction_from_angles(last_pose.yaw_deg, last_pose.pitch_deg);
             result->depth.assign(depth.size(), std::numeric_limits<float>::infinity());
             for (uint32_t y = 0; y < request.height; ++y)
                 for (uint32_t x = 0; x < request.width; ++x) {
@@ -469,15 +473,21 @@ csk_vk_image describe_image(const HostImage& image, VkImageLayout layout_before,
     return d;
 }
 
-csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera) {
-    const auto view = view_matrix(request.pose);
-    const auto projection =
-        projection_matrix(request.pose, double(request.width) / double(request.height), request.reversed_z);
-    const auto sun = direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
+csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera,
+                         CameraPose* pose_out) {
     const double t = double(k) / request.fps;
+    CameraPose pose = request.pose;
+    if (request.path) {
+        request.path(t, camera, &pose);
+    } else {
+        for (int i = 0; i < 3; ++i) (*camera)[size_t(i)] = request.camera[size_t(i)] + request.velocity[size_t(i)] * t;
+    }
+    if (pose_out) *pose_out = pose;
+    const auto view = view_matrix(pose);
+    const auto projection = projection_matrix(pose, double(request.width) / double(request.height), request.reversed_z);
+    const auto sun = direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
     csk_frame frame{};
     frame.type = CSK_STRUCTURE_TYPE_FRAME;
-    for (int i = 0; i < 3; ++i) (*camera)[size_t(i)] = request.camera[size_t(i)] + request.velocity[size_t(i)] * t;
     for (int i = 0; i < 3; ++i) frame.camera_position[i] = (*camera)[size_t(i)];
     for (int i = 0; i < 16; ++i) frame.view_matrix[i] = view[size_t(i)];
     for (int i = 0; i < 16; ++i) frame.projection_matrix[i] = projection[size_t(i)];
@@ -487,14 +497,15 @@ csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<dou
 }
 
 std::array<double, 3> pixel_ray(const FrameRequest& request, uint32_t x, uint32_t y) {
+    return pixel_ray(request, request.pose, x, y);
+}
+
+std::array<double, 3> pixel_ray(const FrameRequest& request, const CameraPose& pose, uint32_t x, uint32_t y) {
     // Exactly as the library builds them: the inverse projection, then the inverse view
     // rotation.
-    const auto f = direction_from_angles(request.pose.yaw_deg, request.pose.pitch_deg);
-    const double yaw = request.pose.yaw_deg * 3.14159265358979323846 / 180.0;
-    const double right[3] = {std::cos(yaw), 0.0, std::sin(yaw)};
-    const double up[3] = {right[1] * f[2] - right[2] * f[1], right[2] * f[0] - right[0] * f[2],
-                          right[0] * f[1] - right[1] * f[0]};
-    const double tan_half = std::tan(0.5 * request.pose.fov_y_deg * 3.14159265358979323846 / 180.0);
+    double right[3], up[3], f[3];
+    camera_basis(pose, right, up, f);
+    const double tan_half = std::tan(0.5 * pose.fov_y_deg * 3.14159265358979323846 / 180.0);
     const double aspect = double(request.width) / double(request.height);
     const double nx = ((x + 0.5) / request.width * 2.0 - 1.0) * tan_half * aspect;
     const double ny = -((y + 0.5) / request.height * 2.0 - 1.0) * tan_half;

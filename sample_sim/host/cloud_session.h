@@ -24,6 +24,9 @@ struct FrameRequest {
     std::array<double, 3> camera{0.0, 0.0, 0.0};
     std::array<double, 3> velocity{0.0, 0.0, 0.0}; // m/s: the camera flies during the frames
     CameraPose pose;
+    // A scripted flight instead: the camera position and pose at t seconds after frame 0
+    // (camera, velocity and pose above are then unused).
+    std::function<void(double t, std::array<double, 3>* camera, CameraPose* pose)> path;
     double sun_azimuth_deg = 0.0, sun_elevation_deg = 45.0;
     VkFormat color_format = VK_FORMAT_R32G32B32A32_SFLOAT;
     bool read_back = true;    // read the last frame's images into the result
@@ -45,7 +48,7 @@ struct FrameRequest {
     // `camera`, leaving them as SceneRenderer::record does. The EXR Z of the result is then
     // read back from that depth.
     std::function<bool(VkCommandBuffer cmd, const HostImage& color, const HostImage& depth,
-                       const std::array<double, 3>& camera, std::string* error)>
+                       const std::array<double, 3>& camera, const CameraPose& pose, std::string* error)>
         draw_scene;
     bool reversed_z = false; // the projection (and so the depth): reversed Z, infinite far plane
     // csk_vk_scene.composite: cloudsky composites over the scene in the colour image (true),
@@ -117,8 +120,9 @@ class CloudSession {
     std::vector<bool> scene_timed_;       // per slot: its queries hold the last frame's scene
     // Draws request.scene for frame k into slot's staging buffer and records the copies into
     // the colour target and the depth image; fills `depth` / `color` with what it drew.
-    bool record_scene_upload(const FrameRequest& request, const std::array<double, 3>& camera, VkCommandBuffer cmd,
-                             uint32_t slot, std::vector<float>* depth, std::vector<float>* color, std::string* error);
+    bool record_scene_upload(const FrameRequest& request, const std::array<double, 3>& camera, const CameraPose& pose,
+                             VkCommandBuffer cmd, uint32_t slot, std::vector<float>* depth, std::vector<float>* color,
+                             std::string* error);
     enum class TargetState { Fresh, General, TransferSource };
     TargetState targets_state_ = TargetState::Fresh; // layout and last use of color_ and cloud_
     std::vector<VkCommandBuffer> commands_;
@@ -137,11 +141,14 @@ csk_vk_image describe_image(const HostImage& image, VkImageLayout layout_before,
                             VkImageLayout layout_after, VkPipelineStageFlags stage_after, VkAccessFlags access_after);
 
 // The camera, matrices, sun and time of frame k of `request` (no view, no images), and the
-// camera position it used.
-csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera);
+// camera position and pose it used.
+csk_frame describe_frame(const FrameRequest& request, uint32_t k, std::array<double, 3>* camera,
+                         CameraPose* pose = nullptr);
 
-// The unit view ray of pixel (x, y) of `request`, as the library builds it.
+// The unit view ray of pixel (x, y) of `request` (with `pose`, or the request's own), as the
+// library builds it.
 std::array<double, 3> pixel_ray(const FrameRequest& request, uint32_t x, uint32_t y);
+std::array<double, 3> pixel_ray(const FrameRequest& request, const CameraPose& pose, uint32_t x, uint32_t y);
 
 // Distance from the camera to the ground along each pixel's view ray (+inf where the ray
 // misses it), with the same camera model as the library.

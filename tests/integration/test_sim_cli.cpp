@@ -248,7 +248,10 @@ TEST(SimCli, WeatherFilesDriveTheClouds) {
     write_weather_exr(full, 7, 5, 1.0f, 1.0f); // any size: resampled to the map
     std::vector<uint8_t> rgba(size_t(16) * 16 * 4, 255);
     ASSERT_NE(stbi_write_png(png.c_str(), 16, 16, 4, rgba.data(), 16 * 4), 0);
-    const std::string args = "--headless --validation --width 32 --height 18 --frames 2 --scene none ";
+    // One frame: the second frame's use of the history depends on whether the GPU finished
+    // the first before it was recorded (the history's layouts are proven by markers), which
+    // varies with the machine's load; images compared for equality must not.
+    const std::string args = "--headless --validation --width 32 --height 18 --frames 1 --scene none ";
     double opacity[3];
     int k = 0;
     for (const std::string& weather : {empty, full, png}) {
@@ -301,6 +304,34 @@ TEST(SimCli, MetarReportsSetTheWeather) {
         EXPECT_EQ(r.status, 2) << report << ": " << r.output;
         EXPECT_NE(r.output.find("--metar"), std::string::npos) << r.output;
     }
+    std::filesystem::remove_all(dir);
+}
+
+TEST(SimCli, FlightsAndFrameSequences) {
+    const std::string dir = temp_dir();
+    const std::string seq = dir + "/seq", last = dir + "/last.exr";
+    SimRun r = run_sim("--headless --validation --width 32 --height 18 --frames 3 --flight default --out-sequence " +
+                       seq + " --out " + last);
+    ASSERT_EQ(r.status, 0) << r.output;
+    for (int k = 0; k < 3; ++k) {
+        char name[32];
+        std::snprintf(name, sizeof name, "/frame_%05d.png", k);
+        EXPECT_TRUE(std::filesystem::exists(seq + name)) << name;
+    }
+    EXPECT_FALSE(std::filesystem::exists(seq + "/frame_00003.png"));
+    EXPECT_EQ(channel_names(read_exr(last)).count("cloud.A"), 1u);
+
+    const std::string unknown = dir + "/unknown.json", order = dir + "/order.json", broken = dir + "/broken.json";
+    std::ofstream(unknown) << R"({"version": 1, "keyframes": [{"t": 0, "position": [0, 500, 0], "heading": 3}]})";
+    std::ofstream(order) << R"({"version": 1, "keyframes": [{"t": 2, "position": [0, 500, 0]}, {"t": 1, "position": [0, 600, 0]}]})";
+    std::ofstream(broken) << R"({"version": 1, "keyframes": [)";
+    for (const std::string& path : {unknown, order, broken, dir + "/missing.json"}) {
+        r = run_sim("--headless --width 16 --height 9 --scene none --flight " + path);
+        EXPECT_EQ(r.status, 2) << path << ": " << r.output;
+        EXPECT_NE(r.output.find(path), std::string::npos) << "the message names the file: " << r.output;
+    }
+    r = run_sim("--headless --flight flight.txt");
+    EXPECT_EQ(r.status, 2) << r.output;
     std::filesystem::remove_all(dir);
 }
 
