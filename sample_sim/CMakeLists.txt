@@ -40,11 +40,12 @@ target_link_libraries(csk_scene PUBLIC csk_host PRIVATE TinyGLTF::TinyGLTF glm::
 add_dependencies(csk_scene csk_scene_spirv)
 
 # Command line and image output, shared with the tests (which exercise the CLI contract).
-add_library(csk_sim_core STATIC cli.cpp image_io.cpp weather_io.cpp flight/flight.cpp)
+add_library(csk_sim_core STATIC cli.cpp image_io.cpp weather_io.cpp flight/flight.cpp flight/flight_model.cpp)
 target_include_directories(csk_sim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(csk_sim_core PUBLIC csk_host PRIVATE OpenEXR::OpenEXR nlohmann_json::nlohmann_json csk_warnings)
 
 if(CSK_BUILD_SAMPLE)
-  add_executable(cloudsky-sim main.cpp)
-  target_link_libraries(cloudsky-sim PRIVATE csk_sim_core csk_scene nlohmann_json::nlohmann_json csk_warnings)
+  find_package(glfw3 REQUIRED)
+  add_executable(cloudsky-sim main.cpp window/window.cpp)
+  target_link_libraries(cloudsky-sim PRIVATE csk_sim_core csk_scene glfw nlohmann_json::nlohmann_json csk_warnings)
 endif()

@@ -93,7 +93,9 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
             return true;
         };
         double v = 0.0;
-        if (arg == "--headless") {
+        if (arg == "--no-vsync") {
+            o->vsync = false;
+        } else if (arg == "--headless") {
             o->headless = true;
         } else if (arg == "--help" || arg == "-h") {
             o->help = true;
@@ -244,7 +246,11 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
 }
 
 std::string usage_text() {
-    return "usage: cloudsky-sim --headless [options]\n"
+    return "usage: cloudsky-sim [--headless] [options]\n"
+           "  (no --headless)             a window: fly with W/S throttle, arrows pitch and roll, A/D rudder,\n"
+           "                              C camera (cockpit, chase, free), F12 screenshot (PNG + EXR), Esc quit;\n"
+           "                              --frames N presents N frames and exits, --out then writes the last\n"
+           "  --no-vsync                  windowed: present without waiting for the display\n"
            "  --width W --height H        output size in pixels (default 1280x720)\n"
            "  --frames N --fps F          render N frames at F frames per second, write the last\n"
            "  --frames-in-flight N        frames the host keeps in flight (default 2)\n"

@@ -14,6 +14,7 @@ namespace sim {
 
 struct Options {
     bool headless = false;
+    bool vsync = true; // --no-vsync: present as fast as frames come (windowed)
     bool help = false;
     bool list_presets = false;
     bool list_params = false;

@@ -12,6 +12,10 @@
 #include "scene/scene.h"
 #include "scene/scene_renderer.h"
 #include "flight/flight.h"
+#include "flight/flight_model.h"
+#include "window/window.h"
+
+#include <GLFW/glfw3.h>
 
 #include <cloudsky/cloudsky_reference.h>
 
@@ -114,6 +118,158 @@ bool render_sequence(host::CloudSession& session, const sim::Options& options, h
     return true;
 }
 
+// The windowed run: the same frames as headless (host::CloudSession, one frame per call, the
+// frames staying in flight across calls), copied into the swapchain after cloudsky's passes.
+// The camera follows --flight (time advancing 1/fps per frame, as headless) or the pilot.
+bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSession& session,
+                const sim::Options& options, host::FrameResult* last, std::string* error) {
+    GLFWwindow* w = window.handle();
+    const bool scripted = bool(options.request.path);
+    const uint32_t frames = options.frames_given || scripted ? options.request.frames : UINT32_MAX;
+    sim::AircraftState aircraft;
+    aircraft.position = options.request.camera;
+    aircraft.yaw_deg = options.request.pose.yaw_deg;
+    aircraft.pitch_deg = options.request.pose.pitch_deg;
+    sim::CameraMode mode = sim::CameraMode::Cockpit;
+    std::array<double, 3> free_position = aircraft.position;
+    host::CameraPose free_pose = options.request.pose;
+    bool camera_key = false, screenshot_key = false;
+    uint32_t screenshots = 0;
+    double sim_time = 0.0, last_title = 0.0;
+    auto previous = std::chrono::steady_clock::now();
+    std::map<std::string, host::PassStats> passes;
+    std::vector<double> frame_ms;
+    for (uint32_t k = 0; k < frames; ++k) {
+        glfwPollEvents();
+        if (window.should_close() || glfwGetKey(w, GLFW_KEY_ESCAPE) == GLFW_PRESS) break;
+        const auto now = std::chrono::steady_clock::now();
+        const double dt = scripted ? 1.0 / options.request.fps : std::chrono::duration<double>(now - previous).count();
+        previous = now;
+        // A resize (or a minimised window) recreates the swapchain; the view follows the size.
+        uint32_t fw = 0, fh = 0;
+        window.framebuffer_size(&fw, &fh);
+        if (fw == 0 || fh == 0) {
+            glfwWaitEvents();
+            --k;
+            continue;
+        }
+        if (fw != window.swapchain_width() || fh != window.swapchain_height()) {
+            vkDeviceWaitIdle(vulkan.device());
+            if (!window.create_swapchain(vulkan, options.vsync, error)) return false;
+        }
+        // The pilot (or the free camera) when no flight is scripted.
+        host::FrameRequest one = options.request;
+        one.path = nullptr;
+        one.frames = 1;
+        one.width = window.swapchain_width();
+        one.height = window.swapchain_height();
+        one.reset_history = k == 0;
+        one.time_s = options.request.time_s + sim_time;
+        if (scripted) {
+            host::describe_frame(options.request, k, &one.camera, &one.pose);
+        } else {
+            auto key = [&](int code) { return glfwGetKey(w, code) == GLFW_PRESS ? 1.0 : 0.0; };
+            const bool c_down = key(GLFW_KEY_C) > 0.0;
+            if (c_down && !camera_key) mode = sim::CameraMode((int(mode) + 1) % 3);
+            camera_key = c_down;
+            sim::Controls controls;
+            controls.throttle = key(GLFW_KEY_W) - key(GLFW_KEY_S);
+            controls.pitch = key(GLFW_KEY_DOWN) - key(GLFW_KEY_UP); // stick back: nose up
+            controls.roll = key(GLFW_KEY_RIGHT) - key(GLFW_KEY_LEFT);
+            controls.yaw = key(GLFW_KEY_D) - key(GLFW_KEY_A);
+            GLFWgamepadstate pad;
+            if (glfwJoystickIsGamepad(GLFW_JOYSTICK_1) && glfwGetGamepadState(GLFW_JOYSTICK_1, &pad)) {
+                controls.roll += pad.axes[GLFW_GAMEPAD_AXIS_LEFT_X];
+                controls.pitch += pad.axes[GLFW_GAMEPAD_AXIS_LEFT_Y];
+                controls.yaw += pad.axes[GLFW_GAMEPAD_AXIS_RIGHT_X];
+                controls.throttle += pad.axes[GLFW_GAMEPAD_AXIS_RIGHT_TRIGGER] - pad.axes[GLFW_GAMEPAD_AXIS_LEFT_TRIGGER];
+            }
+            if (mode == sim::CameraMode::Free) {
+                // The free camera flies by itself; the aircraft keeps its course.
+                free_pose.yaw_deg += controls.yaw * 40.0 * dt;
+                free_pose.pitch_deg = std::clamp(free_pose.pitch_deg - controls.pitch * 30.0 * dt, -89.0, 89.0);
+                const auto f = host::direction_from_angles(free_pose.yaw_deg, free_pose.pitch_deg);
+                for (int c = 0; c < 3; ++c) free_position[size_t(c)] += f[size_t(c)] * controls.throttle * 300.0 * dt;
+                sim::step_aircraft(&aircraft, sim::Controls{}, dt);
+                one.camera = free_position;
+                one.pose = free_pose;
+            } else {
+                sim::step_aircraft(&aircraft, controls, dt);
+                sim::camera_for(aircraft, mode, &one.camera, &one.pose);
+                free_position = one.camera;
+                free_pose = one.pose;
+            }
+            one.pose.fov_y_deg = options.request.pose.fov_y_deg;
+        }
+        sim_time += dt;
+        const bool shot = glfwGetKey(w, GLFW_KEY_F12) == GLFW_PRESS && !screenshot_key;
+        screenshot_key = glfwGetKey(w, GLFW_KEY_F12) == GLFW_PRESS;
+        const bool final_frame = k + 1 == frames;
+        one.finish = final_frame || shot; // read back the frame (and wait for the GPU) only then
+        one.read_back = one.finish;
+
+        session.wait_for_next_slot();
+        const uint32_t slot = session.next_slot();
+        uint32_t image = 0;
+        VkResult r = window.acquire(vulkan, slot, &image);
+        if (r == VK_ERROR_OUT_OF_DATE_KHR) {
+            vkDeviceWaitIdle(vulkan.device());
+            if (!window.create_swapchain(vulkan, options.vsync, error)) return false;
+            --k;
+            continue;
+        }
+        if (r != VK_SUCCESS && r != VK_SUBOPTIMAL_KHR) {
+            *error = "vkAcquireNextImageKHR failed (VkResult " + std::to_string(int(r)) + ")";
+            return false;
+        }
+        one.wait_semaphore = window.acquired(slot);
+        one.wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
+        one.signal_semaphore = window.rendered(image);
+        one.after_frame = [&window, image](uint32_t, VkCommandBuffer cmd, const host::HostImage& color,
+                                           VkImageLayout layout, std::string*) {
+            window.record_copy(cmd, color, layout, image);
+            return true;
+        };
+        if (session.render(one, last, error) != CSK_SUCCESS) return false;
+        for (const auto& [name, stats] : last->passes)
+            passes[name].gpu_ms.insert(passes[name].gpu_ms.end(), stats.gpu_ms.begin(), stats.gpu_ms.end());
+        frame_ms.insert(frame_ms.end(), last->frame_gpu_ms.begin(), last->frame_gpu_ms.end());
+        r = window.present(vulkan, image);
+        if (r != VK_SUCCESS && r != VK_SUBOPTIMAL_KHR && r != VK_ERROR_OUT_OF_DATE_KHR) {
+            *error = "vkQueuePresentKHR failed (VkResult " + std::to_string(int(r)) + ")";
+            return false;
+        }
+        if (shot && !final_frame) {
+            sim::Options shot_options = options;
+            char name[64];
+            std::snprintf(name, sizeof name, "cloudsky-screenshot-%03u", screenshots++);
+            shot_options.outputs = {std::string(name) + ".png", std::string(name) + ".exr"};
+            if (!write_outputs(shot_options, *last, error)) return false;
+        }
+        // The title bar: per-pass GPU times of the newest frames, twice a second.
+        const double elapsed = std::chrono::duration<double>(now.time_since_epoch()).count();
+        if (elapsed - last_title > 0.5 && !frame_ms.empty()) {
+            std::string title = "cloudsky-sim";
+            for (const auto& [name, stats] : passes)
+                if (!stats.gpu_ms.empty() && name != "noise" && name != "weather") {
+                    char part[64];
+                    std::snprintf(part, sizeof part, "  %s %.2f ms", name.c_str(), stats.gpu_ms.back());
+                    title += part;
+                }
+            char part[64];
+            std::snprintf(part, sizeof part, "  |  %.0f frames/s", dt > 0.0 ? 1.0 / dt : 0.0);
+            glfwSetWindowTitle(w, (title + part).c_str());
+            last_title = elapsed;
+        }
+    }
+    // The last presented frame is the one read back (--out): wait for it if the loop ended
+    // early (window closed).
+    vkDeviceWaitIdle(vulkan.device());
+    last->passes = std::move(passes);
+    last->frame_gpu_ms = std::move(frame_ms);
+    return true;
+}
+
 // --reference: the last frame on the CPU, same camera, same outputs.
 int render_reference(const sim::Options& options) {
     const auto& request = options.request;
@@ -172,10 +328,6 @@ int main(int argc, char** argv) {
         if (options.list_params) std::fputs(sim::params_text().c_str(), stdout);
         return kExitOk;
     }
-    if (!options.headless) {
-        std::fprintf(stderr, "cloudsky-sim: this version has no windowed mode yet; pass --headless\n");
-        return kExitBadArguments;
-    }
 
     // A scripted flight drives the camera of every frame (the same code headless and, later,
     // windowed). Without --frames it is rendered whole.
@@ -229,13 +381,27 @@ int main(int argc, char** argv) {
         return kExitBadArguments;
     }
 
+    // Windowed: the window first (no display is bad input: exit status 2), then a device that
+    // can present to it. Everything after that is shared with the headless run.
+    sim::Window window;
+    if (!options.headless && !options.reference) {
+        bool no_display = false;
+        if (!window.open(options.request.width, options.request.height, "cloudsky-sim", &no_display, &error)) {
+            std::fprintf(stderr, "cloudsky-sim: %s%s\n", error.c_str(),
+                         no_display ? "; pass --headless to render without a window" : "");
+            return no_display ? kExitBadArguments : kExitRuntime;
+        }
+    }
+
     host::VulkanOptions vulkan_options;
+    if (!options.headless) window.add_to(&vulkan_options);
     const char* env_validation = std::getenv("CSK_VALIDATION");
     vulkan_options.validation = options.validation || (env_validation && std::strcmp(env_validation, "1") == 0);
     vulkan_options.synchronization = vulkan_options.validation;
     vulkan_options.device_filter = options.device_filter;
     host::HeadlessVulkan vulkan;
     if (!vulkan.init(vulkan_options, &error)) return fail("Vulkan setup failed: " + error);
+    if (!options.headless && !window.create_swapchain(vulkan, options.vsync, &error)) return fail(error);
 
     host::FrameResult result;
     csk_memory_usage memory{};
@@ -280,13 +446,18 @@ int main(int argc, char** argv) {
             return fail("csk_set_weather_drift failed");
         // Initialisation outside the frame, as an engine does at load time.
         if (session.prepare(&prepare_wall_ms, &error) != CSK_SUCCESS) return fail(error);
-        if (options.out_sequence.empty()) {
+        if (!options.headless) {
+            const bool ok = run_window(window, vulkan, session, options, &result, &error);
+            vkDeviceWaitIdle(vulkan.device());
+            if (!ok) return fail(error);
+        } else if (options.out_sequence.empty()) {
             if (session.render(options.request, &result, &error) != CSK_SUCCESS) return fail(error);
         } else if (!render_sequence(session, options, &result, &error)) {
             return fail(error);
         }
         csk_get_memory_usage(session.context(), &memory);
     }
+    if (!options.headless) window.destroy(vulkan);
     if (!vulkan.validation_messages().empty()) {
         for (const auto& m : vulkan.validation_messages()) std::fprintf(stderr, "validation: %s\n", m.c_str());
         return fail(std::to_string(vulkan.validation_messages().size()) + " validation message(s)");

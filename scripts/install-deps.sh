@@ -12,9 +12,9 @@ packages=(
   libglm-dev
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libopenexr-dev
-  libglfw3-dev
+  libglfw3-dev xvfb xauth
   libgtest-dev
-  python3
+  python3 python3-venv
   clang libclang-rt-14-dev
 )
 

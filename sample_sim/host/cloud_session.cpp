@@ -262,6 +262,10 @@ bool CloudSession::record_scene_upload(const FrameRequest& request, const std::a
     return true;
 }
 
+void CloudSession::wait_for_next_slot() {
+    if (!fences_.empty()) vkWaitForFences(vulkan_.device(), 1, &fences_[next_slot()], VK_TRUE, UINT64_MAX);
+}
+
 csk_result CloudSession::render(const FrameRequest& request, FrameResult* result, std::string* error) {
     if (!ensure_targets(request.width, request.height, request.color_format, bool(request.draw_scene), error))
         return CSK_ERROR_VULKAN;
@@ -276,15 +280,17 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
 
     std::array<double, 3> last_camera = request.camera;
     CameraPose last_pose = request.pose;
-    const uint64_t first_frame = next_frame_index_;
     for (uint32_t k = 0; k < request.frames; ++k) {
         const uint32_t slot = uint32_t(next_frame_index_ % frames_in_flight_);
         vkWaitForFences(vulkan_.device(), 1, &fences_[slot], VK_TRUE, UINT64_MAX);
         // The frame this slot carried last has finished: read its timings (every frame is read).
-        if (next_frame_index_ >= first_frame + frames_in_flight_)
+        // (Frames of an earlier call that returned without finishing are read here too.)
+        if (next_frame_index_ >= uncollected_ + frames_in_flight_) {
             collect_timings(next_frame_index_ - frames_in_flight_, result);
+            uncollected_ = next_frame_index_ - frames_in_flight_ + 1;
+        }
         collect_scene_timing(slot, result);
-        const bool last = k + 1 == request.frames;
+        const bool last = k + 1 == request.frames && request.finish; // leaves the images ready to read
         csk_frame frame = describe_frame(request, k, &last_camera, &last_pose);
         frame.view = view_;
         frame.frame_index = next_frame_index_;
@@ -378,6 +384,12 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             return CSK_ERROR_INVALID_STATE;
         }
         csk_result r = csk_vk_cmd_render(context_, cmd, &frame);
+        if (r == CSK_SUCCESS && request.after_frame &&
+            !request.after_frame(k, cmd, color_,
+                                 last ? VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL : VK_IMAGE_LAYOUT_GENERAL, error)) {
+            vkEndCommandBuffer(cmd);
+            return CSK_ERROR_VULKAN;
+        }
         vkEndCommandBuffer(cmd);
         if (r != CSK_SUCCESS) {
             *error = std::string("csk_vk_cmd_render: ") + csk_result_to_string(r) +
@@ -388,16 +400,27 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
         submit.commandBufferCount = 1;
         submit.pCommandBuffers = &cmd;
+        if (request.wait_semaphore) {
+            submit.waitSemaphoreCount = 1;
+            submit.pWaitSemaphores = &request.wait_semaphore;
+            submit.pWaitDstStageMask = &request.wait_stage;
+        }
+        if (request.signal_semaphore) {
+            submit.signalSemaphoreCount = 1;
+            submit.pSignalSemaphores = &request.signal_semaphore;
+        }
         if (vkQueueSubmit(vulkan_.queue(), 1, &submit, fences_[slot]) != VK_SUCCESS) {
             *error = "vkQueueSubmit failed";
             return CSK_ERROR_VULKAN;
         }
         ++next_frame_index_;
-        targets_state_ = last ? TargetState::TransferSource : TargetState::General;
+        targets_state_ = last && request.finish ? TargetState::TransferSource : TargetState::General;
     }
+    if (!request.finish) return CSK_SUCCESS;
     vkQueueWaitIdle(vulkan_.queue());
-    const uint64_t unread = std::max<uint64_t>(first_frame, next_frame_index_ - std::min<uint64_t>(next_frame_index_, frames_in_flight_));
+    const uint64_t unread = std::max<uint64_t>(uncollected_, next_frame_index_ - std::min<uint64_t>(next_frame_index_, frames_in_flight_));
     for (uint64_t f = unread; f < next_frame_index_; ++f) collect_timings(f, result);
+    uncollected_ = next_frame_index_;
     for (uint32_t s = 0; s < frames_in_flight_; ++s) collect_scene_timing(s, result);
 
     if (request.read_back) {
@@ -428,7 +451,7 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
                     const size_t i = size_t(y) * request.width + x;
                     if (!(depth[i] < 1.0f)) continue;
                     const double z = -double(p[14]) / (double(depth[i]) + double(p[10])); // view-space, < 0
-                    const auto dir = pixel_ray(request, x, y);
+                    const auto dir = pixel_ray(request, last_pose, x, y);
                     const double cosine = dir[0] * forward[0] + dir[1] * forward[1] + dir[2] * forward[2];
                     result->depth[i] = float(-z / cosine);
                 }

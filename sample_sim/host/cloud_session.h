@@ -57,6 +57,21 @@ struct FrameRequest {
     // Called for frame k after its slot's fence and before csk_vk_cmd_render, with the frame's
     // command buffer recording (weather updates, a host's own work); false stops the render.
     std::function<bool(uint32_t k, VkCommandBuffer cmd, std::string* error)> before_frame;
+    // Presentation (the windowed host): called after csk_vk_cmd_render with the frame's
+    // command buffer still recording and the colour target in `layout` after compute writes
+    // (GENERAL; TRANSFER_SRC_OPTIMAL on the last frame of a finishing call): it may read the
+    // target (compute or transfer) and must leave it in that layout. The frame's
+    // submission then waits for `wait_semaphore` (at `wait_stage`) and signals
+    // `signal_semaphore` (either may be VK_NULL_HANDLE).
+    std::function<bool(uint32_t k, VkCommandBuffer cmd, const HostImage& color, VkImageLayout layout,
+                       std::string* error)>
+        after_frame;
+    VkSemaphore wait_semaphore = VK_NULL_HANDLE, signal_semaphore = VK_NULL_HANDLE;
+    VkPipelineStageFlags wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
+    // false: return once the frames are submitted (frames stay in flight across calls; no read
+    // back, and the last frames' timings come with a later call). A later call with true
+    // waits for everything.
+    bool finish = true;
 };
 
 struct PassStats {
@@ -96,6 +111,11 @@ class CloudSession {
     // The timings of every frame are read (csk_view_get_frame_timings).
     csk_result render(const FrameRequest& request, FrameResult* result, std::string* error);
 
+    // Waits for the fence of the slot the next rendered frame will use: a host that reuses
+    // per-slot objects of its own (a swapchain's acquire semaphore) calls it before render().
+    void wait_for_next_slot();
+    uint32_t next_slot() const { return uint32_t(next_frame_index_ % frames_in_flight_); }
+
     csk_context* context() const { return context_; }
     csk_view* view() const { return view_; }
     const std::vector<std::pair<csk_log_id, std::string>>& log_messages() const { return log_; }
@@ -128,6 +148,7 @@ class CloudSession {
     std::vector<VkCommandBuffer> commands_;
     std::vector<VkFence> fences_;
     uint64_t next_frame_index_ = 0;
+    uint64_t uncollected_ = 0; // the first frame whose timings have not been read
     csk_timings prepare_timings_{}; // of the last prepare(), until the next render()
     std::vector<std::pair<csk_log_id, std::string>> log_;
 };

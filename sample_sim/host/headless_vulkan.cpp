@@ -81,6 +81,8 @@ bool HeadlessVulkan::init(const VulkanOptions& options, std::string* error) {
         extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
     }
 
+    for (const char* e : options.instance_extensions) extensions.push_back(e);
+
     VkDebugUtilsMessengerCreateInfoEXT messenger_info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
     messenger_info.messageSeverity =
         VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
@@ -120,6 +122,8 @@ bool HeadlessVulkan::init(const VulkanOptions& options, std::string* error) {
             return false;
         }
     }
+
+    if (options.after_instance && !options.after_instance(instance_, error)) return false;
 
     uint32_t count = 0;
     vkEnumeratePhysicalDevices(instance_, &count, nullptr);
@@ -162,6 +166,7 @@ bool HeadlessVulkan::init(const VulkanOptions& options, std::string* error) {
     vkGetPhysicalDeviceQueueFamilyProperties(physical_device_, &family_count, families.data());
     int family = -1;
     for (uint32_t i = 0; i < family_count; ++i) {
+        if (options.can_present && !options.can_present(physical_device_, i)) continue;
         // Prefer a family with graphics too: a real engine's main queue.
         if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) {
             if (family < 0 || (families[i].queueFlags & VK_QUEUE_GRAPHICS_BIT)) family = int(i);
@@ -169,7 +174,8 @@ bool HeadlessVulkan::init(const VulkanOptions& options, std::string* error) {
         }
     }
     if (family < 0) {
-        *error = "the device has no compute queue";
+        *error = options.can_present ? "the device has no compute queue that can present to the window"
+                                     : "the device has no compute queue";
         return false;
     }
     queue_family_ = uint32_t(family);
@@ -181,6 +187,8 @@ bool HeadlessVulkan::init(const VulkanOptions& options, std::string* error) {
     VkDeviceCreateInfo device_info{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     device_info.queueCreateInfoCount = 1;
     device_info.pQueueCreateInfos = &queue_info;
+    device_info.enabledExtensionCount = uint32_t(options.device_extensions.size());
+    device_info.ppEnabledExtensionNames = options.device_extensions.data();
     r = vkCreateDevice(physical_device_, &device_info, nullptr, &device_);
     if (r != VK_SUCCESS) {
         *error = vk_error("vkCreateDevice", r);

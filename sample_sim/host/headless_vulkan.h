@@ -17,6 +17,12 @@ struct VulkanOptions {
     bool validation = false;      // enable VK_LAYER_KHRONOS_validation and count its messages
     bool synchronization = false; // also its synchronization validation
     std::string device_filter;    // substring of the device name; empty: first discrete, else first
+    // Presentation (the windowed host): extensions to enable, a hook run right after the
+    // instance is created (to make the window's surface), and which queue families can
+    // present; the queue family chosen must then be one of them.
+    std::vector<const char*> instance_extensions, device_extensions;
+    std::function<bool(VkInstance, std::string* error)> after_instance;
+    std::function<bool(VkPhysicalDevice, uint32_t family)> can_present;
 };
 
 // An image the host owns and shares with cloudsky.

@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -39,9 +40,10 @@ struct SimRun {
     std::string output; // stdout and stderr
 };
 
-SimRun run_sim(const std::string& args) {
+// cloudsky-sim run through `wrapper` (env, xvfb-run...), stdout and stderr together.
+SimRun run_sim_in(const std::string& wrapper, const std::string& args) {
     SimRun r;
-    const std::string command = std::string(CSK_SIM_PATH) + " " + args + " 2>&1";
+    const std::string command = wrapper + " " + std::string(CSK_SIM_PATH) + " " + args + " 2>&1";
     FILE* pipe = popen(command.c_str(), "r");
     if (!pipe) return r;
     char buffer[4096];
@@ -51,6 +53,8 @@ SimRun run_sim(const std::string& args) {
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
     return r;
 }
+
+SimRun run_sim(const std::string& args) { return run_sim_in("", args); }
 
 std::string temp_dir() {
     const auto dir = std::filesystem::temp_directory_path() / ("csk_cli_" + std::to_string(::getpid()));
@@ -157,10 +161,32 @@ TEST(SimCli, ReferenceRendererWritesTheSameChannelsAndRefusesTheSameInput) {
     std::filesystem::remove_all(dir);
 }
 
-TEST(SimCli, WindowedModeIsRefusedClearly) {
-    const SimRun r = run_sim("--width 32");
+TEST(SimCli, WindowedModeWithoutADisplaySaysSo) {
+    const SimRun r = run_sim_in("env -u DISPLAY -u WAYLAND_DISPLAY", "--width 32");
     EXPECT_EQ(r.status, 2);
     EXPECT_NE(r.output.find("--headless"), std::string::npos) << r.output;
+}
+
+// The window under Xvfb (Debian xvfb): a scripted flight presented for 12 frames, written
+// with --out, validation on; every pixel of it equals the headless run's last frame
+// (temporal pattern off: the history's first frames depend on GPU timing, see above).
+TEST(SimCli, TheWindowPresentsAFlightAndMatchesHeadless) {
+    ASSERT_EQ(std::system("command -v xvfb-run > /dev/null"), 0) << "xvfb-run missing (scripts/install-deps.sh installs xvfb)";
+    const std::string dir = temp_dir();
+    const std::string args = "--validation --width 96 --height 54 --frames 12 --flight default --set temporal_pattern=1 ";
+    const SimRun windowed =
+        run_sim_in("xvfb-run -a -s '-screen 0 640x480x24'", args + "--out " + dir + "/window.exr --out " + dir + "/window.png");
+    ASSERT_EQ(windowed.status, 0) << windowed.output;
+    EXPECT_NE(windowed.output.find("12 frame(s)"), std::string::npos) << windowed.output;
+    EXPECT_NE(windowed.output.find("(12 frames)"), std::string::npos) << "every presented frame timed: " << windowed.output;
+    EXPECT_TRUE(std::filesystem::exists(dir + "/window.png"));
+    const SimRun headless = run_sim("--headless " + args + "--out " + dir + "/headless.exr");
+    ASSERT_EQ(headless.status, 0) << headless.output;
+    sim::ExrImage a = read_exr(dir + "/window.exr"), b = read_exr(dir + "/headless.exr");
+    ASSERT_EQ(channel_names(a), channel_names(b));
+    for (const auto& [name, values] : a.channels)
+        EXPECT_EQ(values, b.channels[name]) << "channel " << name << " differs between windowed and headless";
+    std::filesystem::remove_all(dir);
 }
 
 } // namespace

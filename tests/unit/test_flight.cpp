@@ -1,9 +1,11 @@
 // Scripted flights (sample_sim/flight): the file format's rules and the interpolation.
 #include "flight/flight.h"
+#include "flight/flight_model.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace {
 
@@ -95,6 +97,50 @@ TEST(Flight, BadFilesAreRefusedWithAReason) {
     std::string error;
     EXPECT_FALSE(sim::load_flight("/nonexistent/flight.json", &f, &error));
     EXPECT_NE(error.find("/nonexistent/flight.json"), std::string::npos) << error;
+}
+
+TEST(FlightModel, StaysFiniteAndInsideItsEnvelopeOverALongFlight) {
+    sim::AircraftState a;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> input(-1.5, 1.5);
+    sim::Controls c;
+    double lowest = 1e30, highest = -1e30;
+    for (int frame = 0; frame < 60 * 60 * 60; ++frame) { // an hour at 60 fps
+        if (frame % 90 == 0) c = {input(rng), input(rng), input(rng), input(rng)};
+        sim::step_aircraft(&a, c, 1.0 / 60.0);
+        for (double v : {a.position[0], a.position[1], a.position[2], a.yaw_deg, a.pitch_deg, a.roll_deg, a.speed_mps})
+            ASSERT_TRUE(std::isfinite(v)) << "frame " << frame;
+        lowest = std::min(lowest, a.position[1]);
+        highest = std::max(highest, a.position[1]);
+        ASSERT_GE(a.speed_mps, 40.0);
+        ASSERT_LE(a.speed_mps, 400.0);
+        ASSERT_LE(std::fabs(a.pitch_deg), 60.0);
+        ASSERT_LE(std::fabs(a.roll_deg), 80.0);
+    }
+    std::printf("an hour of random inputs: altitude %.0f..%.0f m, speed %.0f m/s at the end\n", lowest, highest,
+                a.speed_mps);
+    EXPECT_GE(lowest, 5.0);
+    // Bad inputs do nothing strange.
+    sim::step_aircraft(&a, {std::nan(""), INFINITY, -INFINITY, 0.0}, std::nan(""));
+    sim::step_aircraft(&a, {std::nan(""), INFINITY, -INFINITY, 0.0}, 1e9);
+    for (double v : {a.position[0], a.position[1], a.position[2], a.yaw_deg, a.pitch_deg, a.roll_deg, a.speed_mps})
+        EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(FlightModel, FullThrottleLevelFlightSettlesAndTheChaseCameraIsBehind) {
+    sim::AircraftState a;
+    a.pitch_deg = 0.0;
+    a.throttle = 1.0;
+    for (int i = 0; i < 60 * 120; ++i) sim::step_aircraft(&a, {}, 1.0 / 60.0);
+    EXPECT_NEAR(a.speed_mps, 250.0, 5.0); // thrust balances drag
+    std::array<double, 3> camera;
+    host::CameraPose pose;
+    sim::camera_for(a, sim::CameraMode::Chase, &camera, &pose);
+    const auto f = host::direction_from_angles(a.yaw_deg, 0.0);
+    double along = 0.0;
+    for (int c = 0; c < 3; ++c) along += (a.position[size_t(c)] - camera[size_t(c)]) * f[size_t(c)];
+    EXPECT_NEAR(along, 60.0, 1e-6);
+    EXPECT_GT(camera[1], a.position[1]);
 }
 
 } // namespace
