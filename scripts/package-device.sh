@@ -11,8 +11,9 @@ cp build/bench/cloudsky-bench build/tests/csk_gpu_tests build/tests/csk_thread_t
   build/sample_sim/cloudsky-sim .devbin/
 # libcloudsky itself (shared by default), under its SONAME.
 cp -L build/libcloudsky/libcloudsky.so.0 .devbin/lib/
-# Non-system shared libraries of cloudsky-sim (OpenEXR and friends, tinygltf).
-ldd build/sample_sim/cloudsky-sim | awk '/=>/ {print $3}' | grep -E 'OpenEXR|Imath|Ilm|Iex|tinygltf|libstb' | xargs -r -I{} cp {} .devbin/lib/
+# Non-system shared libraries of cloudsky-sim (OpenEXR and friends, tinygltf, GLFW: loaded
+# even headless, where it opens no display, with the X11 client libraries it links).
+ldd build/sample_sim/cloudsky-sim | awk '/=>/ {print $3}' | grep -E 'OpenEXR|Imath|Ilm|Iex|tinygltf|libstb|libglfw|libX11|libxcb|libXau|libXdmcp|libbsd|libmd' | xargs -r -I{} cp {} .devbin/lib/
 cp /usr/lib/x86_64-linux-gnu/libVkLayer_khronos_validation.so .devbin/layers/
 sed 's|"library_path": *"[^"]*"|"library_path": "./libVkLayer_khronos_validation.so"|' \
   /usr/share/vulkan/explicit_layer.d/VkLayer_khronos_validation.json > .devbin/layers/VkLayer_khronos_validation.json
