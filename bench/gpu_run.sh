@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
-#   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats ...]   (default: tests demo bench)
+#   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|weather|flight ...]
+#   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
 cat "$OUT/nvidia-smi.txt"
@@ -66,6 +67,18 @@ for step in "${steps[@]}"; do
           --resolutions 1280x720,2560x1440,3840x2160 --frames 40 --warmup 10 --target-format $f \
           --json "$OUT/formats_$f.json" 2> "$OUT/formats_$f.log" || status=1
         tail -1 "$OUT/formats_$f.log"
+      done ;;
+    weather)  # the weather API's costs at 1440p, and its tests on this driver (validation on)
+      $B/cloudsky-bench --weather-costs --resolutions 2560x1440 --frames 30 --json "$OUT/weather_costs_gpu.json" \
+        2> "$OUT/weather_costs_gpu.log" || status=1
+      cat "$OUT/weather_costs_gpu.log"
+      $B/csk_gpu_tests --gtest_filter='Weather.*' > "$OUT/weather_tests.log" 2>&1 || status=1
+      grep -E "^\[  (PASSED|FAILED) |FAILED  \]|waits|region update|transition" "$OUT/weather_tests.log" ;;
+    flight)  # the shipped flight over the default scene, headless, at 1080p and 1440p
+      for r in 1920x1080 2560x1440; do
+        $B/cloudsky-sim --headless --width "${r%x*}" --height "${r#*x}" --flight default --frames 240 \
+          --out "$OUT/flight_$r.png" --stats "$OUT/flight_$r.json" > "$OUT/flight_$r.log" 2>&1 || status=1
+        grep -E "frame:|clouds|temporal|scene|total" "$OUT/flight_$r.log"
       done ;;
   esac
 done
