@@ -129,6 +129,22 @@ def test_still_camera_converges(fresh):
     assert late < 0.1 * early, f"frame-to-frame change: first {early:.3g}, last {late:.3g}: {changes}"
 
 
+def test_a_flight_converges(fresh):
+    """A slow flight (40 frames at 60 fps, 30 m/s sideways): the history follows the camera,
+    so the flight's last frame is close to 32 still frames at its final pose, far closer than
+    a frame without history there."""
+    fresh.set(wind_speed_mps=0.0)
+    camera, velocity, fps = np.array([0.0, 350.0, 0.0]), np.array([30.0, 0.0, 0.0]), 60.0
+    flight = fresh.render(camera=camera, velocity=velocity, fps=fps, frames=40, reset_history=True)
+    end = camera + velocity * 39 / fps
+    for k in range(32):
+        still = fresh.render(camera=end, time=k / fps, reset_history=(k == 0))
+    first = fresh.render(camera=end, reset_history=True)
+    flight_error, first_error = float(np.abs(flight - still).mean()), float(np.abs(first - still).mean())
+    print(f"flight: mean abs difference to the converged still frame {flight_error:.4g}, one frame {first_error:.4g}")
+    assert flight_error < 0.5 * first_error, f"flight {flight_error:.3g}, one frame {first_error:.3g}"
+
+
 def test_settings_round_trip(fresh):
     fresh.set(coverage=0.25, seed=7, jitter="off")
     s = fresh.settings()
