@@ -46,6 +46,15 @@ target_link_libraries(csk_sim_core PUBLIC csk_host PRIVATE OpenEXR::OpenEXR nloh
 
 if(CSK_BUILD_SAMPLE)
   find_package(glfw3 REQUIRED)
-  add_executable(cloudsky-sim main.cpp window/window.cpp)
+  add_executable(cloudsky-sim main.cpp window/window.cpp window/panel.cpp)
   target_link_libraries(cloudsky-sim PRIVATE csk_sim_core csk_scene glfw nlohmann_json::nlohmann_json csk_warnings)
+  # The tuning panel: Dear ImGui (Debian libimgui-dev: the library, and its GLFW and Vulkan
+  # backends as sources under its documentation, compiled here without our warnings).
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+  set(imgui_backends /usr/share/doc/libimgui-dev/examples/backends)
+  add_library(csk_imgui_backends STATIC ${imgui_backends}/imgui_impl_glfw.cpp ${imgui_backends}/imgui_impl_vulkan.cpp)
+  target_include_directories(csk_imgui_backends PUBLIC /usr/include/imgui/backends)
+  target_link_libraries(csk_imgui_backends PUBLIC PkgConfig::IMGUI glfw Vulkan::Vulkan)
+  target_link_libraries(cloudsky-sim PRIVATE csk_imgui_backends)
 endif()

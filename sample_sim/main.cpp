@@ -13,6 +13,7 @@
 #include "scene/scene_renderer.h"
 #include "flight/flight.h"
 #include "flight/flight_model.h"
+#include "window/panel.h"
 #include "window/window.h"
 
 #include <GLFW/glfw3.h>
@@ -124,6 +125,14 @@ bool render_sequence(host::CloudSession& session, const sim::Options& options, h
 bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSession& session,
                 const sim::Options& options, host::FrameResult* last, std::string* error) {
     GLFWwindow* w = window.handle();
+    sim::Panel panel;
+    std::string panel_error;
+    if (!panel.init(window, vulkan, &panel_error))
+        std::fprintf(stderr, "cloudsky-sim: no tuning panel: %s\n", panel_error.c_str());
+    sim::PanelView sun;
+    sun.sun_azimuth_deg = options.request.sun_azimuth_deg;
+    sun.sun_elevation_deg = options.request.sun_elevation_deg;
+    std::map<std::string, double> newest; // per-pass GPU ms of the newest timed frame
     const bool scripted = bool(options.request.path);
     const uint32_t frames = options.frames_given || scripted ? options.request.frames : UINT32_MAX;
     sim::AircraftState aircraft;
@@ -157,8 +166,19 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
             vkDeviceWaitIdle(vulkan.device());
             if (!window.create_swapchain(vulkan, options.vsync, error)) return false;
         }
+        // The panel first: what it changes applies to this frame.
+        const char* mode_names[] = {"cockpit", "chase", "free"};
+        char status[160];
+        if (scripted)
+            std::snprintf(status, sizeof status, "scripted flight  t = %.2f s", sim_time);
+        else
+            std::snprintf(status, sizeof status, "pilot  %s camera  %.0f m  %.0f m/s  throttle %.0f%%",
+                          mode_names[int(mode)], aircraft.position[1], aircraft.speed_mps, aircraft.throttle * 100.0);
+        panel.build(session.context(), newest, frame_ms.empty() ? 0.0 : frame_ms.back(), &sun, status);
         // The pilot (or the free camera) when no flight is scripted.
         host::FrameRequest one = options.request;
+        one.sun_azimuth_deg = sun.sun_azimuth_deg;
+        one.sun_elevation_deg = sun.sun_elevation_deg;
         one.path = nullptr;
         one.frames = 1;
         one.width = window.swapchain_width();
@@ -168,7 +188,8 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
         if (scripted) {
             host::describe_frame(options.request, k, &one.camera, &one.pose);
         } else {
-            auto key = [&](int code) { return glfwGetKey(w, code) == GLFW_PRESS ? 1.0 : 0.0; };
+            const bool typing = panel.wants_keyboard(); // keys go to the panel's fields then
+            auto key = [&](int code) { return !typing && glfwGetKey(w, code) == GLFW_PRESS ? 1.0 : 0.0; };
             const bool c_down = key(GLFW_KEY_C) > 0.0;
             if (c_down && !camera_key) mode = sim::CameraMode((int(mode) + 1) % 3);
             camera_key = c_down;
@@ -225,14 +246,17 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
         one.wait_semaphore = window.acquired(slot);
         one.wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
         one.signal_semaphore = window.rendered(image);
-        one.after_frame = [&window, image](uint32_t, VkCommandBuffer cmd, const host::HostImage& color,
-                                           VkImageLayout layout, std::string*) {
-            window.record_copy(cmd, color, layout, image);
+        one.after_frame = [&window, &panel, image](uint32_t, VkCommandBuffer cmd, const host::HostImage& color,
+                                                   VkImageLayout layout, std::string*) {
+            window.record_copy(cmd, color, layout, image, panel.active());
+            if (panel.active()) panel.record(cmd, window, image);
             return true;
         };
         if (session.render(one, last, error) != CSK_SUCCESS) return false;
-        for (const auto& [name, stats] : last->passes)
+        for (const auto& [name, stats] : last->passes) {
             passes[name].gpu_ms.insert(passes[name].gpu_ms.end(), stats.gpu_ms.begin(), stats.gpu_ms.end());
+            if (!stats.gpu_ms.empty() && name != "noise" && name != "weather") newest[name] = stats.gpu_ms.back();
+        }
         frame_ms.insert(frame_ms.end(), last->frame_gpu_ms.begin(), last->frame_gpu_ms.end());
         r = window.present(vulkan, image);
         if (r != VK_SUCCESS && r != VK_SUBOPTIMAL_KHR && r != VK_ERROR_OUT_OF_DATE_KHR) {
@@ -265,6 +289,7 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
     // The last presented frame is the one read back (--out): wait for it if the loop ended
     // early (window closed).
     vkDeviceWaitIdle(vulkan.device());
+    panel.destroy(vulkan);
     last->passes = std::move(passes);
     last->frame_gpu_ms = std::move(frame_ms);
     return true;

@@ -12,7 +12,7 @@ packages=(
   libglm-dev
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libopenexr-dev
-  libglfw3-dev xvfb xauth
+  libglfw3-dev xvfb xauth libimgui-dev
   libgtest-dev
   python3 python3-venv
   clang libclang-rt-14-dev

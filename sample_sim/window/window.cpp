@@ -120,7 +120,8 @@ bool Window::create_swapchain(host::HeadlessVulkan& vulkan, bool vsync, std::str
     info.imageColorSpace = chosen.colorSpace;
     info.imageExtent = extent;
     info.imageArrayLayers = 1;
-    info.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+    info.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                      (caps.supportedUsageFlags & VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT); // the panel draws too
     info.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
     info.preTransform = caps.currentTransform;
     info.compositeAlpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
@@ -137,6 +138,7 @@ bool Window::create_swapchain(host::HeadlessVulkan& vulkan, bool vsync, std::str
     }
     format_ = chosen.format;
     extent_ = extent;
+    ++generation_;
     vkGetSwapchainImagesKHR(vulkan.device(), swapchain_, &count, nullptr);
     images_.resize(count);
     vkGetSwapchainImagesKHR(vulkan.device(), swapchain_, &count, images_.data());
@@ -167,7 +169,8 @@ VkResult Window::acquire(host::HeadlessVulkan& vulkan, uint32_t slot, uint32_t* 
                                  image);
 }
 
-void Window::record_copy(VkCommandBuffer cmd, const host::HostImage& color, VkImageLayout layout, uint32_t image) const {
+void Window::record_copy(VkCommandBuffer cmd, const host::HostImage& color, VkImageLayout layout, uint32_t image,
+                         bool overlay) const {
     VkImageMemoryBarrier b[2] = {{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER}, {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER}};
     // The colour target: cloudsky's compute writes -> transfer read (layout kept, or moved).
     b[0].srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
@@ -197,9 +200,9 @@ void Window::record_copy(VkCommandBuffer cmd, const host::HostImage& color, VkIm
     b[0].oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
     b[0].newLayout = layout;
     b[1].srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    b[1].dstAccessMask = 0;
+    b[1].dstAccessMask = overlay ? VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT : 0;
     b[1].oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    b[1].newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+    b[1].newLayout = overlay ? VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL : VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
     // Whatever comes next (the next frame's scene pass or cloudsky's writes) waits for the read.
     vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, nullptr, 0,
                          nullptr, 2, b);

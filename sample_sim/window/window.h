@@ -40,8 +40,15 @@ class Window {
     VkSemaphore acquired(uint32_t slot) const { return acquired_[slot]; }
     VkSemaphore rendered(uint32_t image) const { return rendered_[image]; }
     // Records the copy of `color` (in `layout`, left so) into swapchain image `image`, which
-    // ends in PRESENT_SRC. The radiance is clamped to 0..1 and stored as sRGB by the blit.
-    void record_copy(VkCommandBuffer cmd, const host::HostImage& color, VkImageLayout layout, uint32_t image) const;
+    // ends in PRESENT_SRC, or in TRANSFER_DST_OPTIMAL when `overlay` draws over it next (the
+    // panel's render pass). The radiance is clamped to 0..1 and stored as sRGB by the blit.
+    void record_copy(VkCommandBuffer cmd, const host::HostImage& color, VkImageLayout layout, uint32_t image,
+                     bool overlay = false) const;
+    const std::vector<VkImage>& images() const { return images_; }
+    VkFormat format() const { return format_; }
+    VkExtent2D extent() const { return extent_; }
+    // Bumped each time the swapchain is (re)created: its images changed.
+    uint32_t generation() const { return generation_; }
     VkResult present(host::HeadlessVulkan& vulkan, uint32_t image);
 
   private:
@@ -54,6 +61,7 @@ class Window {
     std::vector<VkImage> images_;
     std::vector<VkSemaphore> acquired_, rendered_;
     std::vector<const char*> instance_extensions_;
+    uint32_t generation_ = 0;
 };
 
 } // namespace sim
