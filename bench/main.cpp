@@ -5,6 +5,7 @@
 #include "metrics.h"
 #include "scenarios.h"
 #include "weather_costs.h"
+#include "flight/flight.h"
 
 #include "host/cloud_session.h"
 #include "host/headless_vulkan.h"
@@ -20,7 +21,9 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <list>
 #include <map>
+#include <memory>
 #include <sstream>
 
 namespace {
@@ -49,6 +52,7 @@ struct Options {
     bool validation = false;
     bool fetch_counts = false;
     bool weather_costs = false; // --weather-costs: the weather API's costs instead of the table
+    std::list<bench::Scenario> flight_scenarios; // --flight files (stable addresses)
     // The timed frames' colour target, as an engine would hand it over.
     VkFormat target_format = VK_FORMAT_R16G16B16A16_SFLOAT;
     std::string target_name = "R16G16B16A16_SFLOAT";
@@ -68,10 +72,12 @@ const char* kUsage =
     "                      [--resolutions WxH,...] [--scenarios a,b|all] [--coverages s1,s2,...]\n"
     "                      [--frames N] [--warmup N] [--warmup-ms MS] --json PATH [--images DIR]\n"
     "                      [--device TEXT] [--validation] [--fetch-counts] [--list-scenarios]\n"
-    "                      [--target-format rgba16f|rgba32f|rgba8]\n"
+    "                      [--target-format rgba16f|rgba32f|rgba8] [--flight PATH.json|default]...\n"
     "Each configuration x scenario x resolution (x coverage scale) is timed over N frames after\n"
     "N warm-up frames and at least MS ms of warm-up rendering (default 500), with GPU\n"
     "timestamps, and compared with the reference preset of the same look.\n"
+    "--flight adds a flight file (cloudsky-sim's format) as the scenario flight:NAME (alone\n"
+    "unless --scenarios names others too), judged at its last frame's pose.\n"
     "--fetch-counts adds texture fetches per pixel (debug_output) and the achieved fetch rate.\n"
     "--target-format: the timed frames' colour image (default rgba16f); no cloud image.\n"
     "--weather-costs: instead, the weather API's costs at the first resolution (CPU time of\n"
@@ -86,6 +92,7 @@ int parse(int argc, char** argv, Options* o) {
     std::vector<std::string> presets = {"high"};
     std::vector<std::string> variants;
     std::string scenarios = "all";
+    std::vector<std::string> flights;
     for (int i = 1; i < argc; ++i) {
         const std::string a = argv[i];
         const char* v = i + 1 < argc ? argv[i + 1] : nullptr;
@@ -120,6 +127,8 @@ int parse(int argc, char** argv, Options* o) {
             variants.push_back(v);
         } else if (a == "--scenarios") {
             scenarios = v;
+        } else if (a == "--flight") {
+            flights.push_back(v);
         } else if (a == "--resolutions") {
             o->resolutions.clear();
             for (const auto& r : split(v, ',')) {
@@ -172,6 +181,29 @@ int parse(int argc, char** argv, Options* o) {
         ++i;
     }
     if (o->json_path.empty()) return bad("--json PATH is required");
+    // Flight files (cloudsky-sim's --flight format) as scenarios "flight:NAME", timed and judged
+    // like the others (the error at the last frame's pose).
+    for (const std::string& f : flights) {
+        auto flight = std::make_shared<sim::Flight>();
+        std::string flight_error;
+        if (!(f == "default" ? sim::parse_flight(sim::default_flight_json(), flight.get(), &flight_error)
+                             : sim::load_flight(f, flight.get(), &flight_error)))
+            return bad("--flight " + flight_error);
+        bench::Scenario s;
+        s.name = "flight:" + std::filesystem::path(f).stem().string();
+        s.description = "the flight file " + f;
+        const sim::FlightPose start = sim::sample_flight(*flight, 0.0);
+        s.camera = start.position;
+        s.pose = start.pose;
+        s.sun_azimuth_deg = 35.0;
+        s.sun_elevation_deg = 25.0;
+        s.path = [flight](double t, std::array<double, 3>* camera, host::CameraPose* pose) {
+            const sim::FlightPose p = sim::sample_flight(*flight, t);
+            *camera = p.position;
+            *pose = p.pose;
+        };
+        o->flight_scenarios.push_back(std::move(s));
+    }
     std::string error;
     for (const auto& p : presets) {
         bench::Configuration c;
@@ -183,7 +215,9 @@ int parse(int argc, char** argv, Options* o) {
         if (!bench::parse_configuration(p, &c, &error)) return bad("--variant: " + error);
         o->configurations.push_back(c);
     }
-    for (const auto& name : scenarios == "all" ? std::vector<std::string>{} : split(scenarios, ',')) {
+    for (const auto& s : o->flight_scenarios) o->scenarios.push_back(&s);
+    if (!o->flight_scenarios.empty() && scenarios == "all") scenarios = "";
+    for (const auto& name : scenarios == "all" || scenarios.empty() ? std::vector<std::string>{} : split(scenarios, ',')) {
         const bench::Scenario* found = nullptr;
         for (const auto& s : bench::all_scenarios())
             if (s.name == name) found = &s;
@@ -231,6 +265,7 @@ host::FrameRequest request_for(const bench::Scenario& scenario, uint32_t width, 
     r.sun_azimuth_deg = scenario.sun_azimuth_deg;
     r.sun_elevation_deg = scenario.sun_elevation_deg;
     r.scene = scenario.scene;
+    r.path = scenario.path;
     return r;
 }
 
@@ -238,7 +273,8 @@ host::FrameRequest request_for(const bench::Scenario& scenario, uint32_t width, 
 host::FrameRequest last_frame_view(const host::FrameRequest& request, uint32_t frames) {
     host::FrameRequest still = request;
     const double last_t = double(frames - 1) / request.fps;
-    for (size_t i = 0; i < 3; ++i) still.camera[i] += request.velocity[i] * last_t;
+    host::describe_frame(request, frames - 1, &still.camera, &still.pose); // velocity or flight path
+    still.path = nullptr;
     still.time_s = request.time_s + last_t;
     still.velocity = {0.0, 0.0, 0.0};
     still.frames = 1;
@@ -409,10 +445,12 @@ int main(int argc, char** argv) {
                         }
                         std::vector<bool> everywhere(a.cloud.size() / 4, true);
                         flicker = bench::masked_cloud_rel_rmse(b.cloud, a.cloud, everywhere);
-                        if (request.velocity != std::array<double, 3>{0.0, 0.0, 0.0}) {
+                        if (request.velocity != std::array<double, 3>{0.0, 0.0, 0.0} || request.path) {
                             host::FrameRequest first = request;
                             first.frames = 1;
                             first.velocity = {0.0, 0.0, 0.0};
+                            host::describe_frame(request, 0, &first.camera, &first.pose);
+                            first.path = nullptr;
                             host::FrameResult ref_first;
                             if (csk_set_settings(session.context(), &ref_settings) != CSK_SUCCESS ||
                                 session.render(first, &ref_first, &error) != CSK_SUCCESS ||
@@ -433,7 +471,7 @@ int main(int argc, char** argv) {
                     // forward, `frames` frames from a reset history, against the reference at the
                     // final pose; a pattern must hold up in motion, not only converge.
                     nlohmann::json flights = nlohmann::json::object();
-                    if (request.velocity == std::array<double, 3>{0.0, 0.0, 0.0}) {
+                    if (request.velocity == std::array<double, 3>{0.0, 0.0, 0.0} && !request.path) {
                         const double yaw = request.pose.yaw_deg * kDegrees, pitch = request.pose.pitch_deg * kDegrees;
                         const std::array<double, 3> right = {std::cos(yaw), 0.0, std::sin(yaw)};
                         const std::array<double, 3> forward = {std::sin(yaw) * std::cos(pitch), std::sin(pitch),

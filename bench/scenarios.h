@@ -25,6 +25,8 @@ struct Scenario {
     std::vector<std::pair<std::string, double>> look;
     // Host geometry in front of the clouds (host::FrameRequest::scene), or none.
     decltype(host::FrameRequest::scene) scene;
+    // A scripted flight (--flight: host::FrameRequest::path), or none.
+    decltype(host::FrameRequest::path) path;
 };
 
 const std::vector<Scenario>& all_scenarios();

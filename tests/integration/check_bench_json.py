@@ -18,7 +18,16 @@ def main():
                         "cumulus_ground,empty_sky", "--frames", "3", "--warmup", "1", "--warmup-ms", "0",
                         "--fetch-counts", "--validation", "--json", str(out)], check=True)
         doc = json.loads(out.read_text())
+        # A flight file as a scenario (the shipped flight): one row, named after the file.
+        flight_out = Path(tmp) / "flight.json"
+        subprocess.run([bench, "--presets", "high", "--resolutions", "32x18", "--flight", "default", "--frames", "3",
+                        "--warmup", "1", "--warmup-ms", "0", "--validation", "--json", str(flight_out)], check=True)
+        flight_rows = json.loads(flight_out.read_text()).get("rows", [])
     problems = []
+    if [r.get("scenario") for r in flight_rows] != ["flight:default"]:
+        problems.append(f"--flight default: expected one row of scenario flight:default, got {flight_rows!r:.200}")
+    elif not (flight_rows[0]["gpu_ms_median"] > 0 and math.isfinite(flight_rows[0]["error"]["rel_rmse"])):
+        problems.append("--flight default: implausible time or error")
     if doc.get("schema") != "cloudsky-bench/1":
         problems.append(f"schema is {doc.get('schema')!r}")
     if not doc.get("complete"):
