@@ -64,8 +64,11 @@ if grep -nE 'csk_warnings|cloudsky_shader_headers|cloudsky_objects|glm' "$(dirna
 fi
 
 step "configure and build the consumer with find_package(cloudsky), CMAKE_PREFIX_PATH=$prefix"
-# The consumer's sources are copied out of the source tree; no package registry is read.
+# The consumer's sources are copied out of the source tree; no package registry is read. Its C
+# file is the minimal C99 host of the tests (tests/c_host/minimal_host.c: public headers only,
+# 6 frames with 3 in flight, validation on), built here against the installed tree alone.
 cp -r "$here/consumer" "$tmp/consumer"
+cp "$source_root/tests/c_host/minimal_host.c" "$tmp/consumer/consumer.c"
 generator=()
 command -v ninja >/dev/null && generator=(-G Ninja)
 quiet configure "$cmake" -S "$tmp/consumer" -B "$tmp/consumer-build" "${generator[@]}" \

@@ -1,6 +1,7 @@
 # An outside C project that uses the installed cloudsky, as a host engine would:
 # find_package(cloudsky) and nothing of cloudsky's source or build tree.
-# Built by tests/install/install_and_consume.sh with CMAKE_PREFIX_PATH = the install prefix.
+# Built by tests/install/install_and_consume.sh with CMAKE_PREFIX_PATH = the install prefix;
+# consumer.c is copied in by that script (the tests' minimal C99 host).
 cmake_minimum_required(VERSION 3.20)
 project(cloudsky_consumer LANGUAGES C)
 
