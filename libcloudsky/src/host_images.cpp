@@ -126,6 +126,20 @@ csk_result check_stage_access(const vk::Device& d, const Logger& log, const char
     return CSK_SUCCESS;
 }
 
+// A colour image's states before and after the call: layouts its usage allows (never left
+// UNDEFINED), access flags its stages perform, stages of the queue family.
+csk_result check_states(const vk::Device& d, const Logger& log, const csk_vk_image& image, const char* name) {
+    csk_result r = check_layout(d, log, image, name, "layout_before", raw_enum(image.layout_before));
+    if (r != CSK_SUCCESS) return r;
+    if (raw_enum(image.layout_after) == VK_IMAGE_LAYOUT_UNDEFINED)
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
+                        "%s->layout_after is VK_IMAGE_LAYOUT_UNDEFINED: an image cannot be left in it", name);
+    r = check_layout(d, log, image, name, "layout_after", raw_enum(image.layout_after));
+    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "before", image.stage_before, image.access_before);
+    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "after", image.stage_after, image.access_after);
+    return r;
+}
+
 // The layouts a depth image may come in and leave in, and the usage each needs.
 bool depth_layout_need(uint32_t layout, LayoutNeed* need) {
     switch (layout) {
@@ -232,15 +246,7 @@ csk_result check_output_image(const vk::Device& d, const Logger& log, const csk_
     if (!(image.usage & VK_IMAGE_USAGE_STORAGE_BIT))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_MISSING_USAGE,
                         "%s->usage lacks VK_IMAGE_USAGE_STORAGE_BIT", name);
-    r = check_layout(d, log, image, name, "layout_before", raw_enum(image.layout_before));
-    if (r != CSK_SUCCESS) return r;
-    if (raw_enum(image.layout_after) == VK_IMAGE_LAYOUT_UNDEFINED)
-        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
-                        "%s->layout_after is VK_IMAGE_LAYOUT_UNDEFINED: an image cannot be left in it", name);
-    r = check_layout(d, log, image, name, "layout_after", raw_enum(image.layout_after));
-    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "before", image.stage_before, image.access_before);
-    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "after", image.stage_after, image.access_after);
-    return r;
+    return check_states(d, log, image, name);
 }
 
 csk_result check_transfer_source(const vk::Device& d, const Logger& log, const csk_vk_image& image, const char* name) {
@@ -256,15 +262,7 @@ csk_result check_transfer_source(const vk::Device& d, const Logger& log, const c
     if (raw_enum(image.layout_before) == VK_IMAGE_LAYOUT_UNDEFINED)
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
                         "%s->layout_before is VK_IMAGE_LAYOUT_UNDEFINED: cloudsky reads its contents", name);
-    r = check_layout(d, log, image, name, "layout_before", raw_enum(image.layout_before));
-    if (r != CSK_SUCCESS) return r;
-    if (raw_enum(image.layout_after) == VK_IMAGE_LAYOUT_UNDEFINED)
-        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
-                        "%s->layout_after is VK_IMAGE_LAYOUT_UNDEFINED: an image cannot be left in it", name);
-    r = check_layout(d, log, image, name, "layout_after", raw_enum(image.layout_after));
-    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "before", image.stage_before, image.access_before);
-    if (r == CSK_SUCCESS) r = check_stage_access(d, log, name, "after", image.stage_after, image.access_after);
-    return r;
+    return check_states(d, log, image, name);
 }
 
 VkImageMemoryBarrier barrier_into_compute_write(const csk_vk_image& image, bool keep_contents) {
