@@ -184,6 +184,13 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
                 return bad("--scene " + scene + ": give a path ending in .gltf or .glb, default or none");
             o->scene = scene;
             ++i;
+        } else if (arg == "--view") {
+            if (!need_value()) return bad("--view needs cockpit, chase or free");
+            const std::string view = value;
+            if (view != "cockpit" && view != "chase" && view != "free")
+                return bad("--view " + view + ": give cockpit, chase or free");
+            o->view = view == "cockpit" ? 0 : view == "chase" ? 1 : 2;
+            ++i;
         } else if (arg == "--flight") {
             if (!need_value()) return bad("--flight needs PATH.json or default");
             const std::string flight = value;
@@ -251,6 +258,7 @@ std::string usage_text() {
            "                              C camera (cockpit, chase, free), F12 screenshot (PNG + EXR), Esc quit;\n"
            "                              --frames N presents N frames and exits, --out then writes the last\n"
            "  --no-vsync                  windowed: present without waiting for the display\n"
+           "  --view cockpit|chase|free   windowed: the pilot's first camera (C cycles them)\n"
            "  --width W --height H        output size in pixels (default 1280x720)\n"
            "  --frames N --fps F          render N frames at F frames per second, write the last\n"
            "  --frames-in-flight N        frames the host keeps in flight (default 2)\n"

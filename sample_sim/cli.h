@@ -15,6 +15,7 @@ namespace sim {
 struct Options {
     bool headless = false;
     bool vsync = true; // --no-vsync: present as fast as frames come (windowed)
+    int view = 0;      // --view cockpit|chase|free: the windowed pilot's first camera (0, 1, 2)
     bool help = false;
     bool list_presets = false;
     bool list_params = false;

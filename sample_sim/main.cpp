@@ -119,11 +119,18 @@ bool render_sequence(host::CloudSession& session, const sim::Options& options, h
     return true;
 }
 
+// Where the scene draws the pilot's aircraft (DrawCamera's vehicle fields).
+struct VehicleView {
+    scene::DrawCamera::Vehicle draw = scene::DrawCamera::Vehicle::Static;
+    std::array<double, 3> position{0.0, 0.0, 0.0};
+    std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
+};
+
 // The windowed run: the same frames as headless (host::CloudSession, one frame per call, the
 // frames staying in flight across calls), copied into the swapchain after cloudsky's passes.
 // The camera follows --flight (time advancing 1/fps per frame, as headless) or the pilot.
 bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSession& session,
-                const sim::Options& options, host::FrameResult* last, std::string* error) {
+                const sim::Options& options, VehicleView* vehicle, host::FrameResult* last, std::string* error) {
     GLFWwindow* w = window.handle();
     sim::Panel panel;
     std::string panel_error;
@@ -139,7 +146,7 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
     aircraft.position = options.request.camera;
     aircraft.yaw_deg = options.request.pose.yaw_deg;
     aircraft.pitch_deg = options.request.pose.pitch_deg;
-    sim::CameraMode mode = sim::CameraMode::Cockpit;
+    sim::CameraMode mode = sim::CameraMode(options.view);
     std::array<double, 3> free_position = aircraft.position;
     host::CameraPose free_pose = options.request.pose;
     bool camera_key = false, screenshot_key = false;
@@ -219,6 +226,21 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
                 sim::camera_for(aircraft, mode, &one.camera, &one.pose);
                 free_position = one.camera;
                 free_pose = one.pose;
+            }
+            // The aircraft is drawn where the pilot flies it, except from its own cockpit.
+            vehicle->draw = mode == sim::CameraMode::Cockpit ? scene::DrawCamera::Vehicle::Hidden
+                                                              : scene::DrawCamera::Vehicle::Posed;
+            vehicle->position = aircraft.position;
+            host::CameraPose attitude;
+            attitude.yaw_deg = aircraft.yaw_deg;
+            attitude.pitch_deg = aircraft.pitch_deg;
+            attitude.roll_deg = aircraft.roll_deg;
+            double right[3], up[3], forward[3];
+            host::camera_basis(attitude, right, up, forward);
+            for (int c = 0; c < 3; ++c) { // columns: the aircraft's +X, +Y, +Z (its tail) in the world
+                vehicle->rotation[size_t(c)] = right[c];
+                vehicle->rotation[size_t(3 + c)] = up[c];
+                vehicle->rotation[size_t(6 + c)] = -forward[c];
             }
             one.pose.fov_y_deg = options.request.pose.fov_y_deg;
         }
@@ -433,12 +455,14 @@ int main(int argc, char** argv) {
     double prepare_wall_ms = 0.0;
     {
         scene::SceneRenderer renderer;
+        // The pilot's aircraft in the windowed sample (run_window sets it; headless: static).
+        VehicleView vehicle;
         if (options.scene != "none") {
             if (!renderer.init(vulkan, scene, options.request.color_format, VK_FORMAT_D32_SFLOAT, &error))
                 return fail("scene renderer: " + error);
             const host::FrameRequest& request = options.request;
             const csk_settings& settings = options.settings;
-            options.request.draw_scene = [&renderer, &request, &settings](VkCommandBuffer cmd,
+            options.request.draw_scene = [&renderer, &request, &settings, &vehicle](VkCommandBuffer cmd,
                                                                           const host::HostImage& color,
                                                                           const host::HostImage& depth,
                                                                           const std::array<double, 3>& camera,
@@ -452,6 +476,9 @@ int main(int argc, char** argv) {
                 c.sun = {float(sun[0]), float(sun[1]), float(sun[2])};
                 c.sun_radiance = settings.sun_intensity;
                 c.ambient = settings.ambient;
+                c.vehicle = vehicle.draw;
+                c.vehicle_position = vehicle.position;
+                c.vehicle_rotation = vehicle.rotation;
                 return renderer.record(cmd, color, depth, c, draw_error);
             };
         }
@@ -472,7 +499,7 @@ int main(int argc, char** argv) {
         // Initialisation outside the frame, as an engine does at load time.
         if (session.prepare(&prepare_wall_ms, &error) != CSK_SUCCESS) return fail(error);
         if (!options.headless) {
-            const bool ok = run_window(window, vulkan, session, options, &result, &error);
+            const bool ok = run_window(window, vulkan, session, options, &vehicle, &result, &error);
             vkDeviceWaitIdle(vulkan.device());
             if (!ok) return fail(error);
         } else if (options.out_sequence.empty()) {

@@ -93,6 +93,7 @@ Scene default_scene() {
     // camera (0, 350, 0).
     Mesh body;
     body.material = 3;
+    body.vehicle = true;
     body.origin = {6.0, 338.0, -45.0};
     add_box(body, -0.7, -0.7, -4.0, 0.7, 0.7, 4.0);   // fuselage
     add_box(body, -6.0, -0.1, -1.0, 6.0, 0.1, 0.6);   // wings
@@ -100,6 +101,7 @@ Scene default_scene() {
     s.meshes.push_back(std::move(body));
     Mesh fin;
     fin.material = 4;
+    fin.vehicle = true;
     fin.origin = {6.0, 338.0, -45.0};
     add_box(fin, -0.08, 0.0, 2.8, 0.08, 1.8, 3.9);
     s.meshes.push_back(std::move(fin));

@@ -28,6 +28,10 @@ struct Mesh {
     std::vector<float> uvs;                      // uv per vertex (zeros without a texture)
     std::vector<uint32_t> indices;               // triangles
     uint32_t material = 0;                       // index into Scene::materials
+    // Part of the pilot's aircraft (the default scene's): drawn where DrawCamera puts the
+    // vehicle when it has one (the windowed sample's chase view), else where it stands. Its
+    // vertices and normals are then in the aircraft's frame (nose -Z, up +Y, right +X).
+    bool vehicle = false;
 };
 
 struct Scene {

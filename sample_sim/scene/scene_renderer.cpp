@@ -264,6 +264,7 @@ bool SceneRenderer::upload(const Scene& scene, std::string* error) {
         GpuMesh g;
         g.index_count = uint32_t(mesh.indices.size());
         g.origin = mesh.origin;
+        g.vehicle = mesh.vehicle;
         g.material = mesh.material < material_colors_.size() ? mesh.material : 0;
         // One host-visible allocation for both buffers: the sample's scene is small and drawn
         // once a frame; device-local staging would be the production choice.
@@ -344,16 +345,25 @@ bool SceneRenderer::record(VkCommandBuffer cmd, const host::HostImage& color, co
     vkCmdSetScissor(cmd, 0, 1, &scissor);
     const glm::dmat4 clip_from_view_rotation = to_dmat4(camera.projection) * to_dmat4(camera.view);
     for (const GpuMesh& g : meshes_) {
+        const bool posed = g.vehicle && camera.vehicle == DrawCamera::Vehicle::Posed;
+        if (g.vehicle && camera.vehicle == DrawCamera::Vehicle::Hidden) continue;
+        const std::array<double, 3>& origin = posed ? camera.vehicle_position : g.origin;
         glm::dmat4 translate(1.0);
-        translate[3] = glm::dvec4(g.origin[0] - camera.position[0], g.origin[1] - camera.position[1],
-                                  g.origin[2] - camera.position[2], 1.0);
-        const glm::mat4 m(clip_from_view_rotation * translate);
+        translate[3] = glm::dvec4(origin[0] - camera.position[0], origin[1] - camera.position[1],
+                                  origin[2] - camera.position[2], 1.0);
+        glm::dmat4 rotate(1.0);
+        if (posed)
+            for (int c = 0; c < 3; ++c)
+                for (int r = 0; r < 3; ++r) rotate[c][r] = camera.vehicle_rotation[size_t(c * 3 + r)];
+        const glm::mat4 m(clip_from_view_rotation * translate * rotate);
+        // Lighting in the mesh's own frame: the sun turned back by the vehicle's rotation.
+        const glm::dvec3 sun = glm::transpose(glm::dmat3(rotate)) * glm::dvec3(camera.sun[0], camera.sun[1], camera.sun[2]);
         Push push{};
         std::memcpy(push.clip_from_object, &m[0][0], sizeof push.clip_from_object);
         std::memcpy(push.base_color, material_colors_[g.material].data(), sizeof push.base_color);
-        push.sun[0] = camera.sun[0];
-        push.sun[1] = camera.sun[1];
-        push.sun[2] = camera.sun[2];
+        push.sun[0] = float(sun.x);
+        push.sun[1] = float(sun.y);
+        push.sun[2] = float(sun.z);
         push.sun[3] = camera.sun_radiance;
         push.light[0] = camera.ambient;
         vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof push,

@@ -20,6 +20,11 @@ struct DrawCamera {
     std::array<float, 16> projection; // column-major Vulkan projection (host::projection_matrix)
     std::array<float, 3> sun;         // unit vector toward the sun
     float sun_radiance = 20.0f, ambient = 1.2f;
+    // The scene's vehicle meshes (Mesh::vehicle): where they stand, at a pose (position, and
+    // the object-to-world rotation, column-major 3x3), or not at all (a cockpit view).
+    enum class Vehicle { Static, Posed, Hidden } vehicle = Vehicle::Static;
+    std::array<double, 3> vehicle_position{0.0, 0.0, 0.0};
+    std::array<double, 9> vehicle_rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
 };
 
 class SceneRenderer {
@@ -51,6 +56,7 @@ class SceneRenderer {
         uint32_t index_count = 0;
         std::array<double, 3> origin;
         uint32_t material = 0;
+        bool vehicle = false;
     };
     bool upload(const Scene& scene, std::string* error);
     bool upload_texture(const Texture& texture, std::string* error);

@@ -72,6 +72,9 @@ TEST(SimCli, BadArgumentsExitWithTwoAndNameTheArgument) {
         {"--headless --camera 1,2", "--camera"},
         {"--headless --frobnicate", "--frobnicate"},
         {"--headless --set layer_top_m=10", "layer_top_m"},
+        {"--headless --view sideways", "--view"},
+        {"--headless --flight", "--flight"},
+        {"--headless --out-sequence", "--out-sequence"},
     };
     for (const auto& [args, name] : cases) {
         const SimRun r = run_sim(args);
