@@ -299,8 +299,10 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
  * CSK_WEATHER_FORMAT_RGBA8_UNORM), usage with VK_IMAGE_USAGE_TRANSFER_SRC_BIT, 2D, its
  * width and height the region's (x + width and y + height within the map); layout_before
  * not UNDEFINED (cloudsky reads it). cloudsky reads it in TRANSFER_SRC_OPTIMAL and leaves
- * it in layout_after; `view` is not used (may be VK_NULL_HANDLE). Same command-buffer and
- * bound-state rules as csk_vk_cmd_render.
+ * it in layout_after; `view` is not used (may be VK_NULL_HANDLE). Besides the copy it records
+ * a completion marker (a 4-byte transfer write to a buffer of cloudsky's), which frees the
+ * staging of the updates it carried once the GPU has run it: a dropped command buffer loses
+ * them, as for frames. Same command-buffer and bound-state rules as csk_vk_cmd_render.
  *
  * CSK_SUCCESS; on error nothing is recorded or changed: CSK_ERROR_INVALID_ARGUMENT (NULL
  * pointers, wrong type, a `next` chain, the image's usage, layouts, stages or access flags
