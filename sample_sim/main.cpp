@@ -317,8 +317,8 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
     return true;
 }
 
-// --reference: the last frame on the CPU, same camera, same outputs.
-int render_reference(const sim::Options& options) {
+// --reference: the last frame on the CPU, same camera, same weather, same outputs.
+int render_reference(const sim::Options& options, const std::vector<uint8_t>& weather_texels) {
     const auto& request = options.request;
     std::array<double, 3> camera{};
     host::CameraPose pose;
@@ -330,6 +330,15 @@ int render_reference(const sim::Options& options) {
     result.cloud.resize(result.color.size());
     csk_reference_options reference{};
     reference.threads = options.threads;
+    // The weather of --weather or --metar, as the GPU run uploads it.
+    csk_reference_weather host_weather{};
+    if (!weather_texels.empty()) {
+        host_weather.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+        host_weather.map_size = sim::kWeatherMapSize;
+        host_weather.texels = weather_texels.data();
+        host_weather.drift = options.weather_drift;
+        reference.next = &host_weather;
+    }
     const auto start = std::chrono::steady_clock::now();
     const csk_result r = csk_reference_render(&options.settings, &frame, request.width, request.height, &reference,
                                               result.color.data(), result.cloud.data());
@@ -396,16 +405,24 @@ int main(int argc, char** argv) {
             options.request.frames = uint32_t(std::min(1e6, std::floor(flight.duration() * options.request.fps))) + 1;
     }
 
+    // The weather map: a file, a METAR report (parsed with the arguments), or the seed's own.
+    std::vector<uint8_t> weather_texels = options.metar_texels;
+    if (options.weather != "default" &&
+        !sim::load_weather_image(options.weather, sim::kWeatherMapSize, &weather_texels, &error)) {
+        std::fprintf(stderr, "cloudsky-sim: --weather %s\n", error.c_str());
+        return kExitBadArguments;
+    }
+
     if (options.reference) {
-        if (options.weather != "default" || options.metar_given) {
-            std::fprintf(stderr, "cloudsky-sim: --reference renders the seed's default weather only; drop --weather "
-                                 "and --metar (or render them on the GPU)\n");
+        if (weather_texels.empty() && options.weather_drift != 0.0f) {
+            std::fprintf(stderr, "cloudsky-sim: --reference moves only a given weather map: --weather-drift needs "
+                                 "--weather or --metar there\n");
             return kExitBadArguments;
         }
         if (options.scene != "none" && options.scene != "default")
             std::fprintf(stderr, "cloudsky-sim: --reference draws no scene geometry; %s is not loaded\n",
                          options.scene.c_str());
-        return render_reference(options);
+        return render_reference(options, weather_texels);
     }
 
     // The scene first: a file that does not load is bad input (exit status 2), found before
@@ -420,13 +437,6 @@ int main(int argc, char** argv) {
         }
     }
 
-    // The weather map: a file, a METAR report (parsed with the arguments), or the seed's own.
-    std::vector<uint8_t> weather_texels = options.metar_texels;
-    if (options.weather != "default" &&
-        !sim::load_weather_image(options.weather, sim::kWeatherMapSize, &weather_texels, &error)) {
-        std::fprintf(stderr, "cloudsky-sim: --weather %s\n", error.c_str());
-        return kExitBadArguments;
-    }
 
     // Windowed: the window first (no display is bad input: exit status 2), then a device that
     // can present to it. Everything after that is shared with the headless run.

@@ -9,6 +9,7 @@
 #include "gpu_environment.h"
 
 #include <cloudsky/cloudsky_reference.h>
+#include <cloudsky/cloudsky_vulkan.h>
 
 #include <cmath>
 #include <cstdio>
@@ -93,6 +94,90 @@ TEST(ReferenceMatch, GpuReferencePresetMatchesTheCpuReference) {
         EXPECT_LT(e.opacity_mean, 0.0002) << view.name;
         EXPECT_LT(e.opacity_max, 0.01) << view.name;
     }
+}
+
+// The host's weather (a 1024² map with drift) on both sides: the GPU's uploaded map against
+// the CPU reference given the same texels (csk_reference_weather).
+TEST(ReferenceMatch, HostWeatherMatchesOnGpuAndCpu) {
+    gpu::ValidationCheck validation;
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &settings);
+    settings.wind_speed_mps = 15.0f;
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    csk_vk_weather_map_create_info map_info{};
+    map_info.type = CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO;
+    map_info.map_size = 1024;
+    ASSERT_EQ(session.init(settings, 1, &error, [&](csk_vk_context_create_info& info) { info.next = &map_info; }),
+              CSK_SUCCESS)
+        << error;
+    // Bands of coverage and type with empty gaps (the CPU's empty-cell skipping is exercised).
+    const uint32_t n = 1024;
+    std::vector<uint8_t> texels(size_t(n) * n * 4);
+    for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+            uint8_t* t = &texels[(size_t(y) * n + x) * 4];
+            const double band = 0.5 + 0.5 * std::sin(x * 0.05) * std::cos(y * 0.031);
+            t[0] = uint8_t(band > 0.35 ? 90 + 160 * (band - 0.35) : 0);
+            t[1] = 0;
+            t[2] = uint8_t((x * 3 + y) % 256);
+            t[3] = 255;
+        }
+    csk_weather_update update{};
+    update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
+    update.width = update.height = n;
+    update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
+    update.texels = texels.data();
+    update.data_bytes = texels.size();
+    ASSERT_EQ(csk_update_weather(session.context(), &update), CSK_SUCCESS);
+    ASSERT_EQ(csk_set_weather_drift(session.context(), 0.8f), CSK_SUCCESS);
+
+    csk_reference_weather host_weather{};
+    host_weather.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+    host_weather.map_size = n;
+    host_weather.texels = texels.data();
+    host_weather.drift = 0.8f;
+    csk_reference_options options{};
+    options.next = &host_weather;
+    // Steep views with a narrow field: every ray's path through this dense weather stays
+    // under lavapipe's loop cap (see the top of this file) at the reference's 10 m steps.
+    const View steep[] = {{"below, looking up", {2000.0, 350.0, -3000.0}, 30.0, 65.0},
+                          {"above, looking down", {2000.0, 6000.0, -3000.0}, 200.0, -70.0}};
+    for (const View& view : steep) {
+        auto request = gpu::small_request(64, 36);
+        request.camera = view.camera;
+        request.pose.yaw_deg = view.yaw;
+        request.pose.pitch_deg = view.pitch;
+        request.pose.fov_y_deg = 30.0;
+        request.time_s = 321.0;
+        host::FrameResult gpu_result;
+        ASSERT_EQ(session.render(request, &gpu_result, &error), CSK_SUCCESS) << error;
+        std::array<double, 3> camera{};
+        const csk_frame frame = host::describe_frame(request, 0, &camera);
+        std::vector<float> color(gpu_result.color.size()), cloud(gpu_result.cloud.size());
+        ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, &options, color.data(),
+                                       cloud.data()),
+                  CSK_SUCCESS)
+            << csk_reference_last_error();
+        const Errors e = compare(gpu_result.color, gpu_result.cloud, color, cloud);
+        double opacity = 0.0;
+        for (size_t i = 3; i < cloud.size(); i += 4) opacity += cloud[i];
+        std::printf("host weather, %-22s rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f (mean opacity %.3f)\n",
+                    view.name, e.rel_rmse, e.cloud_rel_rmse, e.opacity_max, opacity / (cloud.size() / 4));
+        EXPECT_GT(opacity, 0.0) << view.name;
+        EXPECT_LT(e.cloud_rel_rmse, 0.01) << view.name;
+        EXPECT_LT(e.opacity_max, 0.01) << view.name;
+    }
+    // A wrong chain is refused without rendering.
+    host_weather.map_size = 1000;
+    std::vector<float> c(4), a(4);
+    auto request = gpu::small_request(1, 1);
+    std::array<double, 3> camera{};
+    const csk_frame frame = host::describe_frame(request, 0, &camera);
+    EXPECT_EQ(csk_reference_render(&settings, &frame, 1, 1, &options, c.data(), a.data()), CSK_ERROR_OUT_OF_RANGE);
+    host_weather.map_size = n;
+    host_weather.type = CSK_STRUCTURE_TYPE_FRAME;
+    EXPECT_EQ(csk_reference_render(&settings, &frame, 1, 1, &options, c.data(), a.data()), CSK_ERROR_INVALID_ARGUMENT);
 }
 
 TEST(ReferenceMatch, CpuReferenceIsConverged) {

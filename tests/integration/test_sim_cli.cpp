@@ -294,6 +294,14 @@ TEST(SimCli, WeatherFilesDriveTheClouds) {
     EXPECT_EQ(opacity[0], 0.0);
     EXPECT_GT(opacity[1], 0.2);
     EXPECT_NEAR(opacity[2], opacity[1], 1e-6); // the same full cumulus map, however it came
+    // The CPU reference renders the given map too.
+    const std::string ref_empty = dir + "/ref_empty.exr", ref_full = dir + "/ref_full.exr";
+    SimRun r = run_sim("--headless --reference --width 16 --height 9 --weather " + empty + " --out " + ref_empty);
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = run_sim("--headless --reference --width 16 --height 9 --weather " + full + " --out " + ref_full);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(mean_cloud_opacity(ref_empty), 0.0);
+    EXPECT_GT(mean_cloud_opacity(ref_full), 0.2);
     std::filesystem::remove_all(dir);
 }
 
@@ -310,7 +318,7 @@ TEST(SimCli, BadWeatherFilesExitWithTwoAndNameTheFile) {
     }
     for (const char* args : {"--headless --weather map.tif", "--headless --weather", "--headless --weather-drift 9",
                              "--headless --weather a.png --metar \"EGLL 151250Z 24012KT 9999 SCT025 12/08 Q1012\"",
-                             "--headless --reference --weather a.png"}) {
+                             "--headless --reference --weather a.png", "--headless --reference --weather-drift 1"}) {
         const SimRun r = run_sim(args);
         EXPECT_EQ(r.status, 2) << args << ": " << r.output;
     }

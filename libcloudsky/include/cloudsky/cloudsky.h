@@ -77,7 +77,7 @@ extern "C" {
  * (CSK_LOG_ID_UNKNOWN_STRUCTURE) and the new patterns (CSK_LOG_ID_UNKNOWN_ENUM_VALUE).
  * 0.2.2 extends 0.2.1: the weather API (csk_update_weather, csk_get_weather_state,
  * csk_set_weather_drift; csk_vk_cmd_update_weather and csk_vk_weather_map_create_info in
- * cloudsky_vulkan.h), the METAR helper (cloudsky_metar.h), their log IDs and the
+ * cloudsky_vulkan.h; csk_reference_weather in cloudsky_reference.h), the METAR helper (cloudsky_metar.h), their log IDs and the
  * "weather_update" timing. No struct of 0.2.1 changed. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 2
@@ -132,6 +132,7 @@ typedef enum csk_structure_type {
     CSK_STRUCTURE_TYPE_MEMORY_USAGE = 5,
     CSK_STRUCTURE_TYPE_WEATHER_UPDATE = 6,
     CSK_STRUCTURE_TYPE_WEATHER_STATE = 7,
+    CSK_STRUCTURE_TYPE_REFERENCE_WEATHER = 8, /* csk_reference_weather (cloudsky_reference.h) */
     CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO = 100,
     CSK_STRUCTURE_TYPE_VK_IMAGE = 101,
     CSK_STRUCTURE_TYPE_VK_SCENE = 102, /* csk_vk_scene, chained to csk_frame.next */

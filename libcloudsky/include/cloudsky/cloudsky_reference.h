@@ -23,11 +23,26 @@ extern "C" {
 
 typedef struct csk_reference_options {
     csk_structure_type type; /* 0 */
-    const void* next;        /* NULL */
+    const void* next;        /* NULL, or a csk_reference_weather */
     float step_m;            /* view-ray step inside the layer, 0.05..100 m; 0 = 8 m */
     float light_step_m;      /* light-ray step, 0.05..100 m; 0 = 12 m */
     uint32_t threads;        /* worker threads, 0 = all hardware threads */
 } csk_reference_options;
+
+/*
+ * The weather map to render instead of the seed's default one, chained to
+ * csk_reference_options.next (type CSK_STRUCTURE_TYPE_REFERENCE_WEATHER): the host's map as it
+ * gave it to csk_update_weather, whole (RGBA8 texels: R coverage, B type; map_size^2 texels,
+ * rows along +Z), and the fraction of csk_set_weather_drift. The GPU renders the same when its
+ * map holds these texels (and no transition runs).
+ */
+typedef struct csk_reference_weather {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_REFERENCE_WEATHER (required) */
+    const void* next;        /* NULL */
+    uint32_t map_size;       /* 256, 512, 1024, 2048 or 4096 */
+    const uint8_t* texels;   /* map_size * map_size * 4 bytes */
+    float drift;             /* 0..4, as csk_set_weather_drift */
+} csk_reference_weather;
 
 /*
  * Renders width x height pixels of `frame` (camera_position, view_matrix,

@@ -2,6 +2,7 @@
 // with the same texels and the same filtering as the GPU, marched with fine uniform steps,
 // exact empty-space skipping over cloudless weather cells, and no real-time shortcuts.
 #include "../api/settings.h"
+#include "../core/raw_enum.h"
 #include "../frame_setup.h"
 #include "../model/cloud_model.hpp"
 
@@ -66,15 +67,44 @@ struct Texture {
     }
 };
 
+// A weather map and its empty cells: empty_cell[j * n + i] says the four texels a bilinear
+// lookup in cell (i, j) reads all have zero coverage, so the density is zero in that cell.
+struct WeatherTable {
+    Texture map;
+    std::vector<uint8_t> empty_cell;
+    int64_t size() const { return map.size; }
+};
+
 // The noise volumes and default weather map of one seed, computed by the formulas the GPU
 // generation passes run (csk_noise.glsl), texel centre by texel centre.
 struct NoiseTables {
     uint32_t seed = 0;
-    Texture base, detail, weather;
-    // empty_cell[j * 512 + i]: the four weather texels a bilinear lookup in cell (i, j) reads
-    // all have zero coverage, so the density is zero everywhere in that cell.
-    std::vector<uint8_t> empty_cell;
+    Texture base, detail;
+    WeatherTable weather;
 };
+
+void find_empty_cells(WeatherTable* w) {
+    const int64_t n = w->map.size;
+    const auto& t = w->map.texels;
+    w->empty_cell.resize(size_t(n * n));
+    for (int64_t y = 0; y < n; ++y)
+        for (int64_t x = 0; x < n; ++x) {
+            const int64_t x1 = (x + 1) % n, y1 = (y + 1) % n;
+            const bool empty = t[size_t((y * n + x) * 4)] == 0 && t[size_t((y * n + x1) * 4)] == 0 &&
+                               t[size_t((y1 * n + x) * 4)] == 0 && t[size_t((y1 * n + x1) * 4)] == 0;
+            w->empty_cell[size_t(y * n + x)] = empty ? 1 : 0;
+        }
+}
+
+// The host's map (csk_reference_weather), as the GPU samples it.
+WeatherTable host_weather(const csk_reference_weather& host) {
+    WeatherTable w;
+    w.map.size = host.map_size;
+    w.map.dimensions = 2;
+    w.map.texels.assign(host.texels, host.texels + size_t(host.map_size) * host.map_size * 4);
+    find_empty_cells(&w);
+    return w;
+}
 
 template <typename Fn> void parallel_for(int64_t count, uint32_t threads, Fn fn) {
     std::atomic<int64_t> next{0};
@@ -107,7 +137,7 @@ std::shared_ptr<const NoiseTables> build_tables(uint32_t seed, uint32_t threads)
     fill3d(tables->detail, CSK_DETAIL_NOISE_SIZE, [&](dvec3 q) { return m::csk_detail_noise_texel(q, seed); });
 
     const int64_t n = CSK_WEATHER_SIZE;
-    Texture& w = tables->weather;
+    Texture& w = tables->weather.map;
     w.size = n;
     w.dimensions = 2;
     w.texels.resize(size_t(n * n * 4));
@@ -117,14 +147,7 @@ std::shared_ptr<const NoiseTables> build_tables(uint32_t seed, uint32_t threads)
             for (int c = 0; c < 4; ++c) w.texels[size_t((y * n + x) * 4 + c)] = to_unorm8(v[c]);
         }
     });
-    tables->empty_cell.resize(size_t(n * n));
-    for (int64_t y = 0; y < n; ++y)
-        for (int64_t x = 0; x < n; ++x) {
-            const int64_t x1 = (x + 1) % n, y1 = (y + 1) % n;
-            const bool empty = w.texels[size_t((y * n + x) * 4)] == 0 && w.texels[size_t((y * n + x1) * 4)] == 0 &&
-                               w.texels[size_t((y1 * n + x) * 4)] == 0 && w.texels[size_t((y1 * n + x1) * 4)] == 0;
-            tables->empty_cell[size_t(y * n + x)] = empty ? 1 : 0;
-        }
+    find_empty_cells(&tables->weather);
     return tables;
 }
 
@@ -148,6 +171,7 @@ struct Renderer {
     const csk_settings& s;
     const FrameGeometry& g;
     const NoiseTables& tables;
+    const WeatherTable& weather; // the seed's default, or the host's
     double step_m;
     double light_step_m;
 
@@ -155,7 +179,7 @@ struct Renderer {
 
     double base_density(dvec3 p, double rel_alt, double h) const {
         if (h <= 0.0 || h >= 1.0) return 0.0;
-        const dvec4 w = tables.weather.sample(dvec3((dvec2(p.x, p.z) + g.weather_offset) * g.weather_frequency, 0.0));
+        const dvec4 w = weather.map.sample(dvec3((dvec2(p.x, p.z) + g.weather_offset) * g.weather_frequency, 0.0));
         const double coverage = w.x * double(s.coverage);
         if (coverage <= 0.0) return 0.0;
         const dvec4 b = tables.base.sample((dvec3(p.x, rel_alt, p.z) + g.base_offset) * g.base_frequency);
@@ -171,7 +195,7 @@ struct Renderer {
 
     // Weather-texel coordinates of camera-relative horizontal position (x, z).
     dvec2 weather_texel(double x, double z) const {
-        return (dvec2(x, z) + g.weather_offset) * (g.weather_frequency * double(CSK_WEATHER_SIZE)) - dvec2(0.5);
+        return (dvec2(x, z) + g.weather_offset) * (g.weather_frequency * double(weather.size())) - dvec2(0.5);
     }
 
     // If the weather cell at ray distance t is cloudless, the distance where the ray leaves
@@ -179,8 +203,8 @@ struct Renderer {
     double skip_empty(dvec3 dir, double t) const {
         const dvec2 wt = weather_texel(dir.x * t, dir.z * t);
         const double ix = std::floor(wt.x), iz = std::floor(wt.y);
-        const int64_t n = CSK_WEATHER_SIZE;
-        if (!tables.empty_cell[size_t(wrap_index(int64_t(iz), n) * n + wrap_index(int64_t(ix), n))]) return t;
+        const int64_t n = weather.size();
+        if (!weather.empty_cell[size_t(wrap_index(int64_t(iz), n) * n + wrap_index(int64_t(ix), n))]) return t;
         // Texels per metre along the ray, per axis. A component so small that the ray would
         // not leave the cell within any march distance counts as parallel to that boundary.
         const double scale = g.weather_frequency * double(n);
@@ -289,7 +313,19 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
                                                  " is outside 1..16384 per side");
     csk_reference_options o{};
     if (options) o = *options;
-    if (o.next) return fail(CSK_ERROR_INVALID_ARGUMENT, "options->next must be NULL");
+    const csk_reference_weather* host = nullptr;
+    if (o.next) {
+        host = static_cast<const csk_reference_weather*>(o.next);
+        if (csk::raw_enum(host->type) != CSK_STRUCTURE_TYPE_REFERENCE_WEATHER || host->next)
+            return fail(CSK_ERROR_INVALID_ARGUMENT,
+                        "options->next must be NULL or one csk_reference_weather (whose next is NULL)");
+        const uint32_t n = host->map_size;
+        if (n < 256 || n > 4096 || (n & (n - 1)) != 0)
+            return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_weather.map_size must be 256, 512, 1024, 2048 or 4096");
+        if (!host->texels) return fail(CSK_ERROR_INVALID_ARGUMENT, "csk_reference_weather.texels is NULL");
+        if (!(host->drift >= 0.0f && host->drift <= 4.0f))
+            return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_weather.drift must be in 0..4");
+    }
     if (o.step_m == 0.0f) o.step_m = 8.0f;
     if (o.light_step_m == 0.0f) o.light_step_m = 12.0f;
     if (!(o.step_m >= 0.05f && o.step_m <= 100.0f) || !(o.light_step_m >= 0.05f && o.light_step_m <= 100.0f))
@@ -306,11 +342,13 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
     r = csk::setup_frame(*frame, effective, width, height, &gpu_setup, &problem);
     if (r != CSK_SUCCESS) return fail(r, problem.message);
     csk::FrameGeometry geometry;
-    r = csk::compute_frame_geometry(*frame, effective, &geometry, &problem);
+    r = csk::compute_frame_geometry(*frame, effective, &geometry, &problem, host ? double(host->drift) : 0.0);
     if (r != CSK_SUCCESS) return fail(r, problem.message);
 
     const auto tables = tables_for(effective.seed, o.threads);
-    const Renderer renderer{effective, geometry, *tables, double(o.step_m), double(o.light_step_m)};
+    const WeatherTable host_table = host ? host_weather(*host) : WeatherTable{};
+    const Renderer renderer{effective, geometry, *tables, host ? host_table : tables->weather, double(o.step_m),
+                            double(o.light_step_m)};
     parallel_for(int64_t(height), o.threads, [&](int64_t y) {
         for (uint32_t x = 0; x < width; ++x) renderer.pixel(x, uint32_t(y), width, height, out_color, out_cloud);
     });
