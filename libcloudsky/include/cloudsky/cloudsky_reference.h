@@ -4,8 +4,9 @@
  * Renders the same cloud model as the GPU passes, in double precision on the CPU, with
  * very fine steps and none of the real-time shortcuts: the yardstick that validates the
  * GPU code and measures each preset's discretisation error. It evaluates the same density
- * field (the noise volumes and weather map are computed by the same formulas, quantised to
- * the same 8-bit texels, and filtered exactly as the GPU's trilinear sampler does), the
+ * field (the noise volumes and the default weather map are computed by the same formulas,
+ * quantised to the same 8-bit texels, and filtered exactly as the GPU's trilinear sampler
+ * does; a host's weather map is given as csk_reference_weather), the
  * same lighting, the same sky, from the same camera model. No Vulkan is involved.
  *
  * Of the settings it uses the look and the world (coverage ... seed, planet, periods,
