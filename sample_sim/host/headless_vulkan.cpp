@@ -325,6 +325,37 @@ void HeadlessVulkan::destroy_buffer(HostBuffer& b) {
     b = HostBuffer{};
 }
 
+bool HeadlessVulkan::upload(const HostImage& image, const void* bytes, size_t size, VkImageLayout layout,
+                            VkPipelineStageFlags stage, VkAccessFlags access, std::string* error) {
+    HostBuffer staging;
+    if (!create_host_buffer(size, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, &staging, error)) return false;
+    std::memcpy(staging.mapped, bytes, size);
+    const bool ok = run_commands(
+        [&](VkCommandBuffer cmd) {
+            VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+            b.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+            b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+            b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+            b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+            b.image = image.image;
+            b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr,
+                                 0, nullptr, 1, &b);
+            VkBufferImageCopy region{};
+            region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            region.imageExtent = {image.width, image.height, 1};
+            vkCmdCopyBufferToImage(cmd, staging.buffer, image.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+            b.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+            b.dstAccessMask = access;
+            b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+            b.newLayout = layout;
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, stage, 0, 0, nullptr, 0, nullptr, 1, &b);
+        },
+        error);
+    destroy_buffer(staging);
+    return ok;
+}
+
 bool HeadlessVulkan::run_commands(const std::function<void(VkCommandBuffer)>& record, std::string* error) {
     VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
     alloc.commandPool = command_pool_;

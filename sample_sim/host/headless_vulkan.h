@@ -82,6 +82,11 @@ class HeadlessVulkan {
     // One-off command buffer: records with `record`, submits and waits.
     bool run_commands(const std::function<void(VkCommandBuffer)>& record, std::string* error);
 
+    // Fills a whole image (one mip, one layer) with `bytes` as the image stores texels, and
+    // leaves it in `layout`, ready for `stage` / `access` (a one-off command buffer, waited for).
+    bool upload(const HostImage& image, const void* bytes, size_t size, VkImageLayout layout,
+                VkPipelineStageFlags stage, VkAccessFlags access, std::string* error);
+
     // Copies a whole RGBA32F image (in TRANSFER_SRC_OPTIMAL layout) to host memory.
     bool read_rgba32f(const HostImage& image, std::vector<float>* pixels, std::string* error);
     // The same for any format: `pixel_bytes` per pixel, as the image stores them.

@@ -506,31 +506,13 @@ TEST(Weather, ACopyFromAHostImageEqualsTheSameUpload) {
     for (uint32_t i = 0; i < n * n; ++i) texels[i] = {uint8_t(i % 251), 0, uint8_t(255 - i % 200), 255};
     // The host's image, filled by a copy from a buffer.
     host::HostImage image;
-    host::HostBuffer buffer;
     std::string error;
     ASSERT_TRUE(vulkan.create_image(n, n, VK_FORMAT_R8G8B8A8_UNORM,
                                     VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_SAMPLED_BIT,
                                     &image, &error))
         << error;
-    ASSERT_TRUE(vulkan.create_host_buffer(texels.size() * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, &buffer, &error));
-    std::memcpy(buffer.mapped, texels.data(), texels.size() * 4);
-    ASSERT_TRUE(vulkan.run_commands(
-        [&](VkCommandBuffer cmd) {
-            VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-            b.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-            b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-            b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-            b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-            b.image = image.image;
-            b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0, nullptr,
-                                 0, nullptr, 1, &b);
-            VkBufferImageCopy copy{};
-            copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-            copy.imageExtent = {n, n, 1};
-            vkCmdCopyBufferToImage(cmd, buffer.buffer, image.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
-        },
-        &error))
+    ASSERT_TRUE(vulkan.upload(image, texels.data(), texels.size() * 4, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                              VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT, &error))
         << error;
 
     fill_map(session, {90, 0, 90, 255});
@@ -578,7 +560,6 @@ TEST(Weather, ACopyFromAHostImageEqualsTheSameUpload) {
     EXPECT_EQ(std::memcmp(uploaded.color.data(), copied.color.data(), copied.color.size() * sizeof(float)), 0);
     EXPECT_EQ(std::memcmp(uploaded.cloud.data(), copied.cloud.data(), copied.cloud.size() * sizeof(float)), 0);
     vulkan.destroy_image(image);
-    vulkan.destroy_buffer(buffer);
 }
 
 TEST(Weather, MapSizesAndTheirBadValues) {
