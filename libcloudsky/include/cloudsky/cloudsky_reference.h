@@ -55,9 +55,11 @@ typedef struct csk_reference_weather {
  * Both arrays hold 4 * width * height floats. `options` may be NULL (defaults).
  * CSK_SUCCESS. On error it writes nothing and logs nothing (there is no context; see
  * csk_reference_last_error): CSK_ERROR_INVALID_ARGUMENT: settings, frame or out_color
- * NULL, a wrong type or a `next` chain; CSK_ERROR_OUT_OF_RANGE: the bad frames and settings
- * csk_vk_cmd_render refuses (NaN camera, singular matrices, invalid settings...) or
- * options outside their ranges; CSK_ERROR_SIZE_MISMATCH: a size outside 1..16384.
+ * NULL, a wrong type, a `next` chain other than one csk_reference_weather, or its texels
+ * NULL; CSK_ERROR_OUT_OF_RANGE: the bad frames and settings csk_vk_cmd_render refuses (NaN
+ * camera, singular matrices, invalid settings...), options outside their ranges, or a
+ * csk_reference_weather map_size or drift outside its values; CSK_ERROR_SIZE_MISMATCH: a size
+ * outside 1..16384.
  * Thread-safe; blocks until done.
  */
 CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_frame* frame, uint32_t width,
