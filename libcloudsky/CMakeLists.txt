@@ -45,7 +45,14 @@ set_target_properties(cloudsky_objects PROPERTIES POSITION_INDEPENDENT_CODE ON
 
 if(CSK_SHARED)
   add_library(cloudsky SHARED $<TARGET_OBJECTS:cloudsky_objects>)
-  set_target_properties(cloudsky PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  # Before 1.0 a minor version may change struct layouts (cloudsky.h), so the SONAME carries
+  # major.minor: a 0.2 host never loads a 0.3 library by accident.
+  if(PROJECT_VERSION_MAJOR EQUAL 0)
+    set(cloudsky_soversion "${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}")
+  else()
+    set(cloudsky_soversion "${PROJECT_VERSION_MAJOR}")
+  endif()
+  set_target_properties(cloudsky PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${cloudsky_soversion})
   # Only csk_* leaves the library; nothing of the C++ runtime is asked of the host.
   target_link_options(cloudsky PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map
                       -Wl,--exclude-libs,ALL)

@@ -23,14 +23,23 @@ bool parse_number(const char* text, double* out) {
     return true;
 }
 
-bool parse_triple(const char* text, std::array<double, 3>* out) {
-    std::string s(text ? text : "");
-    size_t a = s.find(','), b = a == std::string::npos ? a : s.find(',', a + 1);
-    if (a == std::string::npos || b == std::string::npos || s.find(',', b + 1) != std::string::npos) return false;
-    std::string parts[3] = {s.substr(0, a), s.substr(a + 1, b - a - 1), s.substr(b + 1)};
-    for (int i = 0; i < 3; ++i)
-        if (!parse_number(parts[i].c_str(), &(*out)[size_t(i)])) return false;
+// `count` comma-separated finite numbers, nothing else.
+bool parse_numbers(const char* text, double* out, size_t count) {
+    const std::string s(text ? text : "");
+    size_t start = 0;
+    for (size_t k = 0; k < count; ++k) {
+        const size_t comma = s.find(',', start);
+        const bool last = k + 1 == count;
+        if (last != (comma == std::string::npos)) return false;
+        const std::string part = s.substr(start, last ? std::string::npos : comma - start);
+        if (!parse_number(part.c_str(), &out[k])) return false;
+        start = comma + 1;
+    }
     return true;
+}
+
+bool parse_triple(const char* text, std::array<double, 3>* out) {
+    return parse_numbers(text, out->data(), 3);
 }
 
 bool ends_with(const std::string& s, const char* suffix) {
@@ -110,6 +119,25 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
         } else if (arg == "--threads") {
             if (!number(0, 256, &v) || v != std::floor(v)) return bad("--threads needs a whole number in 0..256");
             o->threads = uint32_t(v);
+        } else if (arg == "--reference-step" || arg == "--reference-light-step") {
+            if (!number(0.05, 100, &v)) return bad(arg + " needs a step in 0.05..100 m");
+            (arg == "--reference-step" ? o->reference_step_m : o->reference_light_step_m) = float(v);
+        } else if (arg == "--export-density") {
+            if (!need_value() || !ends_with(value, ".vol")) return bad("--export-density needs a path ending in .vol");
+            o->export_density = value;
+            ++i;
+        } else if (arg == "--box") {
+            if (!need_value() || !parse_numbers(value, o->export_box.data(), 6))
+                return bad("--box needs X0,Y0,Z0,X1,Y1,Z1: six finite numbers in metres");
+            for (int k = 0; k < 3; ++k)
+                if (!(o->export_box[size_t(k + 3)] > o->export_box[size_t(k)]) || std::fabs(o->export_box[size_t(k)]) > 1e15 ||
+                    std::fabs(o->export_box[size_t(k + 3)]) > 1e15)
+                    return bad("--box: each maximum must be above its minimum, all within +-1e15 m");
+            o->export_box_given = true;
+            ++i;
+        } else if (arg == "--voxel") {
+            if (!number(0.01, 1e5, &v)) return bad("--voxel needs a voxel size in 0.01..1e5 m");
+            o->export_voxel_m = v;
         } else if (arg == "--width" || arg == "--height") {
             if (!number(1, 16384, &v) || v != std::floor(v))
                 return bad(arg + " needs a whole number of pixels in 1..16384");
@@ -276,6 +304,11 @@ std::string usage_text() {
            "  --validation                enable the Khronos validation layer; any message fails\n"
            "  --reference                 render with the CPU reference renderer (double precision, no GPU)\n"
            "  --threads N                 CPU threads for --reference (0 = all)\n"
+           "  --reference-step M          --reference: view-ray step (default 8 m); --reference-light-step M\n"
+           "                              its light-ray step (default 12 m)\n"
+           "  --export-density PATH.vol   write the density field (extinction / absorption) of the last\n"
+           "                              frame's world over --box X0,Y0,Z0,X1,Y1,Z1 (world, metres) at\n"
+           "                              --voxel M (default 10) as a Mitsuba 3 grid volume; no image\n"
            "  --device TEXT               pick the Vulkan device whose name contains TEXT\n"
            "  --scene PATH|default|none   glTF 2.0 scene (.gltf, .glb) drawn under the clouds; default: the\n"
            "                              embedded terrain, mountain, runway and aircraft; none: sky only\n"

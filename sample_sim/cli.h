@@ -22,6 +22,15 @@ struct Options {
     bool validation = false; // --validation: Khronos validation layer; any message fails the run
     bool reference = false;  // --reference: the CPU reference renderer instead of the GPU
     uint32_t threads = 0;    // --threads: CPU threads of the reference renderer, 0 = all
+    float reference_step_m = 0.0f;       // --reference-step: its view-ray step (0: the library's 8 m)
+    float reference_light_step_m = 0.0f; // --reference-light-step: its light-ray step (0: 12 m)
+    // --export-density PATH.vol: the density field of the last frame's world over --box
+    // (world space, metres: min x,y,z then max x,y,z) at --voxel metres, as a Mitsuba 3
+    // grid volume, sampled by the CPU reference at voxel centres; no image is rendered.
+    std::string export_density;
+    std::array<double, 6> export_box{};
+    bool export_box_given = false;
+    double export_voxel_m = 10.0;
     host::FrameRequest request;
     csk_settings settings{}; // the preset with every --set applied, validated
     std::string preset_name = "high";

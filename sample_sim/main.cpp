@@ -317,6 +317,83 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
     return true;
 }
 
+// The reference renderer's options of the command line, with the weather of --weather or
+// --metar (as the GPU run uploads it) in `host_weather`.
+csk_reference_options reference_options(const sim::Options& options, const std::vector<uint8_t>& weather_texels,
+                                        csk_reference_weather* host_weather) {
+    csk_reference_options reference{};
+    reference.threads = options.threads;
+    reference.step_m = options.reference_step_m;
+    reference.light_step_m = options.reference_light_step_m;
+    if (!weather_texels.empty()) {
+        *host_weather = csk_reference_weather{};
+        host_weather->type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+        host_weather->map_size = sim::kWeatherMapSize;
+        host_weather->texels = weather_texels.data();
+        host_weather->drift = options.weather_drift;
+        reference.next = host_weather;
+    }
+    return reference;
+}
+
+// --export-density: the density at the voxel centres of the box, as a Mitsuba 3 grid volume
+// (.vol, version 3: "VOL", 3, encoding 1 = float32, x/y/z resolution, 1 channel, the box's
+// bounds, then the values with x fastest). Written slab by slab, so memory stays small.
+int export_density(const sim::Options& options, const std::vector<uint8_t>& weather_texels) {
+    const auto& request = options.request;
+    const auto& box = options.export_box;
+    std::array<double, 3> camera{};
+    host::CameraPose pose;
+    const csk_frame frame = host::describe_frame(request, request.frames - 1, &camera, &pose);
+    std::array<int64_t, 3> n{};
+    for (size_t k = 0; k < 3; ++k) n[k] = std::max<int64_t>(1, int64_t(std::ceil((box[k + 3] - box[k]) / options.export_voxel_m)));
+    if (n[0] * n[1] * n[2] > (int64_t(1) << 30))
+        return fail("--export-density: " + std::to_string(n[0]) + "x" + std::to_string(n[1]) + "x" +
+                    std::to_string(n[2]) + " voxels is more than 2^30; use a larger --voxel or a smaller --box");
+    std::ofstream file(options.export_density, std::ios::binary);
+    if (!file) return fail("cannot write " + options.export_density);
+    auto put_i32 = [&](int32_t v) { file.write(reinterpret_cast<const char*>(&v), 4); };
+    auto put_f32 = [&](float v) { file.write(reinterpret_cast<const char*>(&v), 4); };
+    file.write("VOL\x03", 4);
+    put_i32(1);
+    for (int64_t v : n) put_i32(int32_t(v));
+    put_i32(1);
+    for (double b : box) put_f32(float(b));
+    csk_reference_weather host_weather{};
+    const csk_reference_options reference = reference_options(options, weather_texels, &host_weather);
+    std::vector<double> points(size_t(n[0] * n[1]) * 3);
+    std::vector<float> density(size_t(n[0] * n[1]));
+    double max_density = 0.0, sum = 0.0;
+    const auto start = std::chrono::steady_clock::now();
+    for (int64_t z = 0; z < n[2]; ++z) {
+        for (int64_t y = 0; y < n[1]; ++y)
+            for (int64_t x = 0; x < n[0]; ++x) {
+                const size_t i = size_t(y * n[0] + x) * 3;
+                const int64_t index[3] = {x, y, z};
+                for (size_t k = 0; k < 3; ++k)
+                    points[i + k] = box[k] + (box[k + 3] - box[k]) * (double(index[k]) + 0.5) / double(n[k]);
+            }
+        if (csk_reference_sample_density(&options.settings, &frame, &reference, uint64_t(density.size()),
+                                         points.data(), density.data()) != CSK_SUCCESS) {
+            std::fprintf(stderr, "cloudsky-sim: --export-density: %s\n", csk_reference_last_error());
+            return kExitBadArguments;
+        }
+        for (float d : density) {
+            max_density = std::max(max_density, double(d));
+            sum += d;
+        }
+        file.write(reinterpret_cast<const char*>(density.data()), std::streamsize(density.size() * sizeof(float)));
+    }
+    if (!file) return fail("cannot write " + options.export_density);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("density: %lldx%lldx%lld voxels of %.3g m, max %.4f, mean %.5f (extinction = %.4g/m x density), "
+                "%.2f s -> %s\n",
+                (long long)n[0], (long long)n[1], (long long)n[2], options.export_voxel_m, max_density,
+                sum / double(n[0] * n[1] * n[2]), double(options.settings.absorption), seconds,
+                options.export_density.c_str());
+    return kExitOk;
+}
+
 // --reference: the last frame on the CPU, same camera, same weather, same outputs.
 int render_reference(const sim::Options& options, const std::vector<uint8_t>& weather_texels) {
     const auto& request = options.request;
@@ -328,17 +405,8 @@ int render_reference(const sim::Options& options, const std::vector<uint8_t>& we
     result.height = request.height;
     result.color.resize(size_t(request.width) * request.height * 4);
     result.cloud.resize(result.color.size());
-    csk_reference_options reference{};
-    reference.threads = options.threads;
-    // The weather of --weather or --metar, as the GPU run uploads it.
     csk_reference_weather host_weather{};
-    if (!weather_texels.empty()) {
-        host_weather.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
-        host_weather.map_size = sim::kWeatherMapSize;
-        host_weather.texels = weather_texels.data();
-        host_weather.drift = options.weather_drift;
-        reference.next = &host_weather;
-    }
+    const csk_reference_options reference = reference_options(options, weather_texels, &host_weather);
     const auto start = std::chrono::steady_clock::now();
     const csk_result r = csk_reference_render(&options.settings, &frame, request.width, request.height, &reference,
                                               result.color.data(), result.cloud.data());
@@ -413,6 +481,13 @@ int main(int argc, char** argv) {
         return kExitBadArguments;
     }
 
+    if (!options.export_density.empty()) {
+        if (!options.export_box_given) {
+            std::fprintf(stderr, "cloudsky-sim: --export-density needs --box X0,Y0,Z0,X1,Y1,Z1\n");
+            return kExitBadArguments;
+        }
+        return export_density(options, weather_texels);
+    }
     if (options.reference) {
         if (weather_texels.empty() && options.weather_drift != 0.0f) {
             std::fprintf(stderr, "cloudsky-sim: --reference moves only a given weather map: --weather-drift needs "

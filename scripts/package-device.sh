@@ -10,7 +10,8 @@ rm -rf .devbin && mkdir -p .devbin/lib .devbin/layers
 cp build/bench/cloudsky-bench build/tests/csk_gpu_tests build/tests/csk_thread_tests build/tests/csk_c_host \
   build/sample_sim/cloudsky-sim .devbin/
 # libcloudsky itself (shared by default), under its SONAME.
-cp -L build/libcloudsky/libcloudsky.so.0 .devbin/lib/
+soname=$(objdump -p build/libcloudsky/libcloudsky.so | awk '/SONAME/ {print $2}')
+cp -L build/libcloudsky/libcloudsky.so ".devbin/lib/$soname"
 # Non-system shared libraries of cloudsky-sim (OpenEXR and friends, tinygltf, GLFW: loaded
 # even headless, where it opens no display, with the X11 client libraries it links).
 ldd build/sample_sim/cloudsky-sim | awk '/=>/ {print $3}' | grep -E 'OpenEXR|Imath|Ilm|Iex|tinygltf|libstb|libglfw|libX11|libxcb|libXau|libXdmcp|libbsd|libmd' | xargs -r -I{} cp {} .devbin/lib/

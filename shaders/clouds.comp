@@ -143,7 +143,8 @@ float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
     return csk_detailed_density(base_density, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
 }
 
-// Transmittance from camera-relative point p toward the sun: the planet's shadow, then
+// Optical depth from camera-relative point p toward the sun: the planet's shadow (a depth
+// no light crosses), then
 // `light_steps` midpoint samples over the light distance, stopping where the light ray
 // leaves the layer.
 //
@@ -155,14 +156,16 @@ float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
 // the layer's exit is read but not counted.
 const uint CSK_LIGHT_BATCH = 4u;
 
-float light_transmittance(vec3 p, float rel_alt) {
+const float CSK_PLANET_SHADOW_DEPTH = 1e20;
+
+float light_optical_depth(vec3 p, float rel_alt) {
     vec3 sun = u.sun.xyz;
     float rh_point = u.geometry.x + rel_alt;
     float mu = dot(csk_local_up(p, u.geometry.x), sun);
     float t0 = 0.0;
     float t1 = 0.0;
     if (mu < 0.0 && csk_sphere_crossings(mu, rh_point, u.geometry.w - rel_alt, t0, t1) && t0 > 0.0)
-        return 0.0;
+        return CSK_PLANET_SHADOW_DEPTH;
     uint steps = u.counts.z;
     float ds = u.light.x / float(steps);
     float optical_depth = 0.0;
@@ -211,7 +214,7 @@ float light_transmittance(vec3 p, float rel_alt) {
         }
     }
     if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_fetches += g_fetches - fetches_before;
-    return exp(-u.medium.y * optical_depth * ds);
+    return u.medium.y * optical_depth * ds;
 }
 
 // Marches [t_start, t_stop] of the ray, accumulating into radiance and transmittance.
@@ -220,7 +223,7 @@ float light_transmittance(vec3 p, float rel_alt) {
 // short samples return to long steps.
 // `depth_sum` accumulates each step's distance weighted by the opacity it adds.
 void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, float jitter,
-                   float phase, inout vec3 radiance, inout float transmittance, inout uint steps,
+                   float cos_sun, inout vec3 radiance, inout float transmittance, inout uint steps,
                    inout float depth_sum) {
     bool long_short = has_flag(CSK_FLAG_LONG_SHORT);
     bool short_mode = !long_short;
@@ -242,7 +245,7 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         float density;
         vec4 detail = vec4(0.0);
         if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
-            // All of this sample's reads at once (see light_transmittance).
+            // All of this sample's reads at once (see light_optical_depth).
             vec4 weather = weather_at(weather_uv(p));
             vec4 base = sample_3d(base_noise, base_uvw(p, rel_alt));
             if (short_mode) detail = sample_3d(detail_noise, detail_uvw(p, rel_alt));
@@ -265,8 +268,9 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             density = has_flag(CSK_FLAG_BATCHED_FETCH) ? csk_detailed_density(density, detail, h, u.light.y)
                                                        : detailed_density_at(p, rel_alt, h, density);
         if (density > 0.0) {
-            float light = light_transmittance(p, rel_alt);
-            vec3 source = csk_source_radiance(density, light, phase, u.sun.w, u.medium.z);
+            float sun_scattering = csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, u.medium.w, u.octaves, transmittance);
+            vec3 ambient = csk_ambient_radiance(density, h, u.ambient_top, u.ambient_bottom, u.medium.z);
+            vec3 source = csk_source_radiance(sun_scattering, u.sun.w, ambient);
             float before = transmittance;
             csk_integrate_step(radiance, transmittance, u.medium.y * density, source, dt,
                                has_flag(CSK_FLAG_ANALYTIC));
@@ -329,12 +333,12 @@ void main() {
             } else if (has_flag(CSK_FLAG_JITTER)) {
                 jitter = max(float(csk_pcg3d(uvec3(pixel, u.counts.w)).x) * (1.0 / 4294967296.0), 0.02);
             }
-            float phase = csk_phase_hg(dot(dir, sun), u.medium.w);
+            float cos_sun = dot(dir, sun);
             uint steps = 0u;
-            march_segment(dir, seg0.x, seg0.y, step_scale, jitter, phase, radiance, transmittance, steps,
+            march_segment(dir, seg0.x, seg0.y, step_scale, jitter, cos_sun, radiance, transmittance, steps,
                           depth_sum);
             if (segments > 1)
-                march_segment(dir, seg1.x, seg1.y, step_scale, jitter, phase, radiance, transmittance, steps,
+                march_segment(dir, seg1.x, seg1.y, step_scale, jitter, cos_sun, radiance, transmittance, steps,
                               depth_sum);
         }
     }

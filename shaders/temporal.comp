@@ -257,10 +257,11 @@ void main() {
     }
     // Clipping colour and opacity separately, and the filter's negative lobes, could leave
     // more radiance than the opacity can carry: hold it to what the sun and ambient supply
-    // along this ray (the phase function at this angle; ambient (1 - e^-rho), rho <= 1).
+    // along this ray (csk_source_bound).
     result.a = clamp(result.a, 0.0, 1.0);
-    float supply = u.sun.w * csk_phase_hg(dot(dir, sun), u.medium.w) + u.medium.z * (1.0 - exp(-1.0));
-    result.rgb = min(max(result.rgb, vec3(0.0)), vec3(supply * result.a));
+    vec3 supply = csk_source_bound(dot(dir, sun), u.medium.w, u.octaves, u.sun.w, u.ambient_top, u.ambient_bottom,
+                                   u.medium.z);
+    result.rgb = min(max(result.rgb, vec3(0.0)), supply * result.a);
 
     imageStore(history_out, pixel, result);
     imageStore(samples_out, pixel, vec4(samples / 255.0, csk_scene_code(t_scene), 0.0, 0.0));

@@ -23,8 +23,10 @@ add_executable(csk_unit_tests
   unit/test_model.cpp
   unit/test_frame_setup.cpp
   unit/test_metar.cpp
+  unit/test_lighting.cpp
   ${PROJECT_SOURCE_DIR}/sample_sim/host/camera.cpp)
 target_link_libraries(csk_unit_tests PRIVATE cloudsky_internal GTest::gtest_main csk_warnings)
+target_compile_definitions(csk_unit_tests PRIVATE CSK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 add_test(NAME unit COMMAND csk_unit_tests)
 set_tests_properties(unit PROPERTIES LABELS unit)
 # The sample's glTF loader and default scene (no GPU).
@@ -85,7 +87,8 @@ set_tests_properties(threads PROPERTIES LABELS gpu TIMEOUT 600)
 
 # Stress: the numerical matrix and the soak (lavapipe, validation with sync validation on).
 add_executable(csk_stress_tests gpu/gpu_environment.cpp stress/test_stress.cpp stress/test_soak.cpp)
-target_link_libraries(csk_stress_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)
+# cloudsky_model: the shared model's formulas (header-only) give the matrix its radiance bound.
+target_link_libraries(csk_stress_tests PRIVATE cloudsky cloudsky_model csk_host GTest::gtest csk_warnings)
 add_test(NAME stress_matrix COMMAND csk_stress_tests --gtest_filter=Stress.*)
 add_test(NAME soak COMMAND csk_stress_tests --gtest_filter=Soak.*)
 set_tests_properties(stress_matrix soak PROPERTIES LABELS stress TIMEOUT 1500)

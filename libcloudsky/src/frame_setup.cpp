@@ -157,6 +157,15 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s,
     return CSK_SUCCESS;
 }
 
+AmbientLevels ambient_levels(const FrameGeometry& g, const csk_settings& s) {
+    AmbientLevels a;
+    a.sky_model = s.ambient_model == CSK_AMBIENT_MODEL_SKY;
+    if (a.sky_model)
+        model::csk_ambient_levels(g.sun.y, double(s.sun_intensity), double(s.ground_albedo), double(s.ambient), a.top,
+                                  a.bottom);
+    return a;
+}
+
 csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t width, uint32_t height,
                        FrameSetup* out, Problem* problem, double weather_drift) {
     FrameGeometry g;
@@ -176,6 +185,10 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     u.weather = glm::vec4(float(g.weather_offset.x), float(g.weather_offset.y), float(g.weather_frequency), s.coverage);
     u.march = glm::vec4(s.short_step_m, s.long_step_m, s.min_transmittance, s.step_angle_scale);
     u.light = glm::vec4(s.light_distance_m, s.erosion, 0.0f, 0.0f);
+    u.octaves = glm::vec4(s.octave_attenuation, s.octave_extinction, s.octave_eccentricity, float(s.scattering_octaves));
+    const AmbientLevels ambient = ambient_levels(g, s);
+    u.ambient_top = glm::vec4(glm::vec3(ambient.top), ambient.sky_model ? 1.0f : 0.0f);
+    u.ambient_bottom = glm::vec4(glm::vec3(ambient.bottom), 0.0f);
     const glm::uvec3 seed_hash = model::csk_pcg3d(
         glm::uvec3(s.seed, uint32_t(frame.frame_index), uint32_t(frame.frame_index >> 32)));
     u.counts = glm::uvec4(s.max_steps, s.empty_samples_to_long, s.light_steps, seed_hash.x);

@@ -26,6 +26,14 @@ struct FrameGeometry {
     double weather_frequency = 0.0;                      // 1 / world period
 };
 
+// The ambient light of the frame (csk_ambient_radiance): the levels at the layer's top and
+// base for the ambient model sky; unused with the paper's model.
+struct AmbientLevels {
+    bool sky_model = false;
+    glm::dvec3 top{0.0}, bottom{0.0};
+};
+AmbientLevels ambient_levels(const FrameGeometry& g, const csk_settings& effective);
+
 // Validates the numeric content of `frame` and computes its geometry.
 // `weather_drift`: the fraction of the wind at which the weather map moves
 // (csk_set_weather_drift).

@@ -59,12 +59,56 @@ real csk_phase_hg(real cos_theta, real g) {
     return (1.0 - g2) / (4.0 * CSK_PI * denom * sqrt(denom));
 }
 
-// Source radiance at a point of density `density` lit by the sun through light
-// transmittance `light_transmittance` (paper eqs 1-2): L_sun T f_p + L_ambient (1 - e^-rho).
-vec3 csk_source_radiance(real density, real light_transmittance, real phase, real sun_radiance,
-                         real ambient) {
-    real radiance = sun_radiance * light_transmittance * phase + ambient * (1.0 - exp(-density));
-    return vec3(radiance);
+// The sun's light scattered toward the viewer, per unit of sun radiance, at a point whose
+// optical depth toward the sun is `tau`, for the cosine `cos_theta` between the view ray's
+// direction and the sun's, seen through `view_transmittance` of cloud in front of it.
+// Single scattering is T f_p (paper eq. 1); multiple scattering is approximated by octaves
+// (Wrenninge et al. 2013): octave i carries a^i of the light, sees b^i of the optical depth
+// and scatters with anisotropy g c^i, where `octaves` = (a, b, c, count); a count of 1 is
+// single scattering alone. The octaves beyond the first grow with the opacity in front of
+// the point, 1 - view_transmittance: near the surface the viewer sees, light that scattered
+// several times has mostly escaped (the diffuse field is weaker at a boundary), which the
+// octaves alone overestimate at the edges (docs/lighting.md: fitted to Mitsuba 3).
+real csk_sun_scattering(real tau, real cos_theta, real g, vec4 octaves, real view_transmittance) {
+    real sum = 0.0;
+    real a = 1.0;
+    real b = 1.0;
+    real c = 1.0;
+    int count = int(octaves.w);
+    real buildup = 1.0 - view_transmittance;
+    for (int i = 0; i < count; ++i) {
+        sum += a * csk_phase_hg(cos_theta, g * c) * exp(-b * tau) * (i == 0 ? 1.0 : buildup);
+        a *= octaves.x;
+        b *= octaves.y;
+        c *= octaves.z;
+    }
+    return sum;
+}
+
+// Ambient radiance scattered at a point of density `density` at height fraction h of the
+// layer. `top.w` = 0: the paper's eq. 2, L_ambient (1 - e^-rho) with L_ambient = `paper_ambient`.
+// Otherwise (ambient model sky) the in-scattered sky and ground light, from `bottom.rgb` at
+// the layer's base to `top.rgb` at its top (csk_ambient_levels).
+vec3 csk_ambient_radiance(real density, real h, vec4 top, vec4 bottom, real paper_ambient) {
+    if (top.w == 0.0) return vec3(paper_ambient * (1.0 - exp(-density)));
+    real f = csk_saturate(h);
+    return mix(vec3(bottom.x, bottom.y, bottom.z), vec3(top.x, top.y, top.z), f);
+}
+
+// Source radiance at a point: the sun's scattered light (csk_sun_scattering times the sun's
+// radiance) plus the ambient light (csk_ambient_radiance).
+vec3 csk_source_radiance(real sun_scattering, real sun_radiance, vec3 ambient) {
+    return vec3(sun_radiance * sun_scattering) + ambient;
+}
+
+// The largest source radiance any sample of a ray can have: no shadow toward the sun, the
+// brightest ambient (the paper's with density 1, the densities being below 1). It bounds the
+// radiance a reconstruction may carry per unit of opacity (temporal.comp).
+vec3 csk_source_bound(real cos_theta, real g, vec4 octaves, real sun_radiance, vec4 top, vec4 bottom,
+                      real paper_ambient) {
+    vec3 ambient = top.w == 0.0 ? vec3(paper_ambient * (1.0 - exp(-1.0)))
+                                : max(vec3(top.x, top.y, top.z), vec3(bottom.x, bottom.y, bottom.z));
+    return vec3(sun_radiance * csk_sun_scattering(0.0, cos_theta, g, octaves, 0.0)) + ambient;
 }
 
 // One march step of length ds through extinction sigma (1/m) with source radiance S,
@@ -108,6 +152,36 @@ vec3 csk_sky_radiance(vec3 dir, vec3 sun, real sun_radiance) {
     // metrics are not dominated by a handful of pixels.
     if (cos_sun > 0.999989) radiance += vec3(20.0 * sun_radiance);
     return radiance;
+}
+
+// Irradiance of a horizontal surface under the sky gradient (no glow, no disc): the cosine-
+// weighted integral of csk_sky_gradient over the upper hemisphere, midpoint rule in the
+// elevation sine (the gradient depends on elevation only).
+vec3 csk_sky_irradiance(real sun_y, real sun_radiance) {
+    vec3 sum = vec3(0.0);
+    const int n = 32;
+    for (int i = 0; i < n; ++i) {
+        real mu = (real(i) + 0.5) / real(n);
+        sum += csk_sky_gradient(mu, sun_y, sun_radiance) * mu;
+    }
+    return sum * (2.0 * CSK_PI / real(n));
+}
+
+// The ambient levels of the ambient model sky (csk_ambient_radiance), for a sun at elevation
+// sine sun_y. At the layer's top a point sees the sky above and the cloud below, which sends
+// back most of the sky's light: top = k_top E_sky / pi. At its base the cloud above lets
+// little sky light through, and the ground sends up its reflection of the sun and the sky
+// (clouds' shadows not counted): bottom = k_base E_sky / pi + k_ground L_ground. `scale` is
+// the `ambient` setting. The k are fitted to Mitsuba 3 with the same sky (docs/lighting.md).
+void csk_ambient_levels(real sun_y, real sun_radiance, real ground_albedo, real scale, CSK_INOUT(vec3) top,
+                        CSK_INOUT(vec3) bottom) {
+    const real k_top = 0.9;
+    const real k_base = 0.3;
+    const real k_ground = 0.5;
+    vec3 sky = csk_sky_irradiance(sun_y, sun_radiance) * (1.0 / CSK_PI);
+    vec3 ground = (vec3(sun_radiance * max(sun_y, 0.0)) * (1.0 / CSK_PI) + sky) * ground_albedo;
+    top = sky * (k_top * scale);
+    bottom = (sky * k_base + ground * k_ground) * scale;
 }
 
 // The ground (the planet surface where no host geometry is drawn): a diffuse surface lit by

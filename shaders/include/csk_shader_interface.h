@@ -117,9 +117,16 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // 0 with reversed Z); y: +1 when depth grows with distance, -1 when it falls (reversed);
     // z: 1 when the colour image holds the host's scene (composite over it), 0: black.
     vec4 scene;
+    // Multiple-scattering octaves (csk_sun_scattering): x attenuation a, y extinction b,
+    // z eccentricity c, w the number of octaves (1: single scattering).
+    vec4 octaves;
+    // The ambient light (csk_ambient_radiance): rgb at the layer's top, w 1 for the ambient
+    // model sky (0: the paper's, L_ambient = medium.z); and rgb at its base.
+    vec4 ambient_top;
+    vec4 ambient_bottom;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 2 * 64 + 13 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 2 * 64 + 16 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

@@ -2,6 +2,7 @@
 // Every output must be finite and non-negative, and the cloud radiance within what the sun
 // and the ambient light can supply. Adding a case is one line in kCases.
 #include "../gpu/gpu_environment.h"
+#include "model/cloud_model.hpp" // header-only: the shared model's formulas, for the bound
 
 #include <cmath>
 #include <cstdio>
@@ -56,6 +57,15 @@ const std::vector<Case> kCases = {
     {"camera below the ground", {0, -500, 0}, 0, 10, 35, 25, {}},
     {"ambient 0, sun 0 (black)", {0, 350, 0}, 0, 15, 35, 25, {{"ambient", 0.0}, {"sun_intensity", 0.0}}},
     {"extreme sun and ambient", {0, 350, 0}, 0, 15, 35, 25, {{"ambient", 1e4}, {"sun_intensity", 1e5}}},
+    {"8 octaves, no attenuation, no extinction", {0, 350, 0}, 0, 15, 35, 25,
+     {{"scattering_octaves", 8}, {"octave_attenuation", 1.0}, {"octave_extinction", 0.001}}},
+    {"8 octaves, eccentricity 0.001, g 0.999", {0, 350, 0}, 35, 20, 35, 25,
+     {{"scattering_octaves", 8}, {"octave_eccentricity", 0.001}, {"phase_g", 0.999}}},
+    {"one octave (single scattering)", {0, 350, 0}, 0, 15, 35, 25, {{"scattering_octaves", 1}}},
+    {"paper ambient", {0, 350, 0}, 0, 15, 35, 25, {{"ambient_model", CSK_AMBIENT_MODEL_PAPER}}},
+    {"sky ambient at sunset", {0, 350, 0}, 0, 5, 0, 1, {{"ambient_model", CSK_AMBIENT_MODEL_SKY}}},
+    {"sky ambient at night", {0, 350, 0}, 0, 15, 0, -30, {{"ambient_model", CSK_AMBIENT_MODEL_SKY}}},
+    {"sky ambient 1e4, ground albedo 1", {0, 350, 0}, 0, 15, 35, 60, {{"ambient", 1e4}, {"ground_albedo", 1.0}}},
     {"tiny steps", {0, 350, 0}, 0, 30, 35, 25, {{"short_step_m", 0.1}, {"long_step_m", 0.1}, {"max_steps", 200}}},
     {"huge steps", {0, 350, 0}, 0, 15, 35, 25, {{"short_step_m", 1e4}, {"long_step_m", 1e5}}},
     {"one light step, one step per ray", {0, 350, 0}, 0, 15, 35, 25, {{"light_steps", 1}, {"max_steps", 1}}},
@@ -64,13 +74,25 @@ const std::vector<Case> kCases = {
     {"2 tall, 1 wide", {0, 350, 0}, 0, 15, 35, 25, {}, 1, 2},
 };
 
-// The largest cloud radiance the model allows for a view ray at angle theta to the sun: max source S = L_sun f_HG(cos theta) + L_ambient (1 - e^-1) (density <= 1),
-// and the analytic or rectangle-rule accumulation never exceeds S (1 - T).
-double radiance_bound(const csk_settings& s, double cos_theta, double opacity) {
-    const double g = s.phase_g;
-    const double denom = std::max(1.0 + g * g - 2.0 * g * cos_theta, 1e-12);
-    const double phase = (1.0 - g * g) / (4.0 * M_PI * denom * std::sqrt(denom));
-    return (s.sun_intensity * phase + s.ambient * (1.0 - std::exp(-1.0))) * opacity;
+// The largest cloud radiance the model allows for any view ray: the largest source S
+// (csk_source_bound: every octave at its phase function's peak, unshadowed, the brightest
+// ambient), since the analytic or rectangle-rule accumulation never exceeds S (1 - T).
+double radiance_bound(const csk_settings& s, double sun_y, double opacity) {
+    namespace m = csk::model;
+    const m::vec4 octaves(s.octave_attenuation, s.octave_extinction, s.octave_eccentricity, s.scattering_octaves);
+    m::vec4 top(0.0), bottom(0.0);
+    if (s.ambient_model == CSK_AMBIENT_MODEL_SKY) {
+        m::vec3 t, b;
+        m::csk_ambient_levels(sun_y, s.sun_intensity, s.ground_albedo, s.ambient, t, b);
+        top = m::vec4(t, 1.0);
+        bottom = m::vec4(b, 0.0);
+    }
+    double bound = 0.0;
+    for (double cos_theta : {-1.0, 1.0}) { // the peaks: forward for g > 0, backward for g < 0
+        const m::vec3 b = m::csk_source_bound(cos_theta, s.phase_g, octaves, s.sun_intensity, top, bottom, s.ambient);
+        bound = std::max({bound, b.x, b.y, b.z});
+    }
+    return bound * opacity;
 }
 
 TEST(Stress, Matrix) {
@@ -79,14 +101,16 @@ TEST(Stress, Matrix) {
         SCOPED_TRACE(c.name);
         gpu::ValidationCheck validation;
         gpu::SettingsGuard guard(session);
-        csk_settings s{};
-        csk_settings_default(CSK_PRESET_HIGH, &s);
+        csk_settings given{};
+        csk_settings_default(CSK_PRESET_HIGH, &given);
         for (const auto& [field, value] : c.settings) {
             uint32_t index;
             ASSERT_EQ(csk_param_find(field, &index), CSK_SUCCESS) << field;
-            ASSERT_EQ(csk_param_set(&s, index, value), CSK_SUCCESS) << field;
+            ASSERT_EQ(csk_param_set(&given, index, value), CSK_SUCCESS) << field;
         }
-        ASSERT_EQ(csk_set_settings(session.context(), &s), CSK_SUCCESS);
+        ASSERT_EQ(csk_set_settings(session.context(), &given), CSK_SUCCESS);
+        csk_settings s{}; // effective: what the bound is computed from
+        ASSERT_EQ(csk_settings_validate(&given, &s, nullptr), CSK_SUCCESS);
         host::FrameRequest request = gpu::small_request(c.width, c.height);
         request.camera = c.camera;
         request.pose.yaw_deg = c.yaw;
@@ -108,7 +132,7 @@ TEST(Stress, Matrix) {
             const double opacity = r.cloud[i * 4 + 3];
             if (opacity > 1.0) ++bad_values;
             // The phase function's peak (cos theta = 1) bounds every pixel's angle.
-            const double bound = radiance_bound(s, 1.0, opacity) * (1.0 + 1e-3) + 1e-6;
+            const double bound = radiance_bound(s, std::sin(c.sun_elevation * M_PI / 180.0), opacity) * (1.0 + 1e-3) + 1e-6;
             for (int k = 0; k < 3; ++k) {
                 if (r.cloud[i * 4 + k] > bound) ++over_bound;
                 if (bound > 0) worst_ratio = std::max(worst_ratio, r.cloud[i * 4 + k] / bound);

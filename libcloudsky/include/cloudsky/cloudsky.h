@@ -78,10 +78,13 @@ extern "C" {
  * 0.2.2 extends 0.2.1: the weather API (csk_update_weather, csk_get_weather_state,
  * csk_set_weather_drift; csk_vk_cmd_update_weather and csk_vk_weather_map_create_info in
  * cloudsky_vulkan.h; csk_reference_weather in cloudsky_reference.h), the METAR helper (cloudsky_metar.h), their log IDs and the
- * "weather_update" timing. No struct of 0.2.1 changed. */
+ * "weather_update" timing. No struct of 0.2.1 changed.
+ * 0.3.0 appends the lighting fields to csk_settings (scattering_octaves ... ground_albedo,
+ * csk_ambient_model) and adds csk_reference_sample_density; nothing is renamed or removed,
+ * but csk_settings grew, so 0.2 hosts must be rebuilt (the library refuses their headers). */
 #define CSK_HEADER_VERSION_MAJOR 0
-#define CSK_HEADER_VERSION_MINOR 2
-#define CSK_HEADER_VERSION_PATCH 2
+#define CSK_HEADER_VERSION_MINOR 3
+#define CSK_HEADER_VERSION_PATCH 0
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -248,6 +251,19 @@ typedef enum csk_integrator {
     CSK_INTEGRATOR_MAX_ENUM = 0x7FFFFFFF
 } csk_integrator;
 
+/* The ambient (sky and ground) light inside the clouds. */
+typedef enum csk_ambient_model {
+    CSK_AMBIENT_MODEL_DEFAULT = 0,
+    /* The paper's equation 2: L_ambient (1 - e^-density), the same everywhere; grey. */
+    CSK_AMBIENT_MODEL_PAPER = 1,
+    /* Physically motivated: the irradiance of the sky the library draws (its colour and
+     * brightness for this sun), strongest at the layer's top and falling toward its base,
+     * where the light reflected by the ground (ground_albedo) comes in from below; `ambient`
+     * scales it (1 = the sky as drawn). docs/lighting.md. */
+    CSK_AMBIENT_MODEL_SKY = 2,
+    CSK_AMBIENT_MODEL_MAX_ENUM = 0x7FFFFFFF
+} csk_ambient_model;
+
 /* Which pixels the march covers each frame, and whether a history carries the rest. */
 typedef enum csk_temporal_pattern {
     CSK_TEMPORAL_PATTERN_DEFAULT = 0,
@@ -302,7 +318,9 @@ typedef struct csk_settings {
     float coverage;           /* multiplier on the weather map's coverage, 0..4; 0 = no cloud */
     float absorption;         /* [0 = preset] extinction per metre at density 1 (alpha), 0..1e4 1/m */
     float erosion;            /* strength of the detail noise's edge erosion, 0..1 */
-    float ambient;            /* ambient radiance L_ambient, 0..1e4 (relative units) */
+    float ambient;            /* ambient light, 0..1e4: with CSK_AMBIENT_MODEL_PAPER the radiance
+                               * L_ambient (relative units); with _SKY a multiplier on the sky's
+                               * light (1 = as drawn) */
     float sun_intensity;      /* sun radiance L_sun, 0..1e5 (relative units) */
     float phase_g;            /* Henyey-Greenstein anisotropy, -0.999..0.999 */
     float layer_bottom_m;     /* cloud layer bottom altitude, 0..1e5 m */
@@ -347,6 +365,19 @@ typedef struct csk_settings {
      * for a still camera, high follows change faster (the neighbourhood clamp bounds ghosting
      * either way). The weight starts at 1 after a reset and falls to this floor. */
     float temporal_new_weight;
+
+    /* --- lighting [0 = preset] (0.3) ------------------------------------ */
+    /* Multiple scattering approximated by octaves (Wrenninge et al. 2013): octave i carries
+     * octave_attenuation^i of the sun's scattered light, sees octave_extinction^i of the
+     * optical depth toward the sun and scatters with anisotropy phase_g *
+     * octave_eccentricity^i. 1 octave is single scattering alone (the paper's model). The
+     * presets' values are fitted to a path tracer's multiple scattering (docs/lighting.md). */
+    uint32_t scattering_octaves; /* 1..8 */
+    float octave_attenuation;    /* 0.001..1 */
+    float octave_extinction;     /* 0.001..1 */
+    float octave_eccentricity;   /* 0.001..1 */
+    csk_ambient_model ambient_model;
+    float ground_albedo;         /* ground reflectance that lights the clouds' base (ambient SKY), 0.001..1 */
 } csk_settings;
 
 /* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH).

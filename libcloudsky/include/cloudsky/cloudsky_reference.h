@@ -66,7 +66,25 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
                                         uint32_t height, const csk_reference_options* options, float* out_color,
                                         float* out_cloud);
 
-/* The message of the last failure of csk_reference_render on this thread ("" if none). */
+/*
+ * The cloud density of `frame`'s world at `count` world-space points (x, y, z in metres,
+ * Y up: 3 * count doubles), as csk_reference_render marches it: the detailed density
+ * before `absorption`, so the extinction there is absorption * density (1/m). The frame's
+ * camera_position, sun and time_s place the layer, wind and weather exactly as for a
+ * render (the matrices must pass the same checks; the images are ignored). For exporting
+ * the field to other renderers (cloudsky-sim --export-density) and for tests.
+ * CSK_SUCCESS; on error nothing is written (csk_reference_last_error):
+ * CSK_ERROR_INVALID_ARGUMENT: settings or frame NULL, or points / out_density NULL with
+ * count > 0, or a bad options chain as for csk_reference_render; CSK_ERROR_OUT_OF_RANGE:
+ * a point that is not finite, or what csk_reference_render refuses of the settings, frame
+ * and options; CSK_ERROR_SIZE_MISMATCH: count above 2^32. Thread-safe; blocks until done.
+ */
+CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, const csk_frame* frame,
+                                                const csk_reference_options* options, uint64_t count,
+                                                const double* points, float* out_density);
+
+/* The message of the last failure of csk_reference_render or csk_reference_sample_density on
+ * this thread ("" if none). */
 CSK_API const char* csk_reference_last_error(void);
 
 #ifdef __cplusplus

@@ -10,7 +10,6 @@ void fill_common(csk_settings& s) {
     s.coverage = 1.0f;
     s.absorption = 0.02f;
     s.erosion = 0.35f;
-    s.ambient = 1.2f;
     s.sun_intensity = 20.0f;
     s.phase_g = 0.5f;
     s.layer_bottom_m = 1500.0f;
@@ -31,6 +30,15 @@ void fill_common(csk_settings& s) {
     s.debug_output = CSK_DEBUG_OUTPUT_NONE;
     s.temporal_pattern = CSK_TEMPORAL_PATTERN_SIXTEENTH;
     s.temporal_new_weight = 0.1f;
+    // Lighting: fitted to Mitsuba 3's multiple scattering of the same density
+    // (bench/truth/truth.py, docs/lighting.md).
+    s.ambient = 1.0f; // the sky's light as drawn
+    s.ambient_model = CSK_AMBIENT_MODEL_SKY;
+    s.ground_albedo = 0.15f;
+    s.scattering_octaves = 4;
+    s.octave_attenuation = 0.8f;
+    s.octave_extinction = 0.15f;
+    s.octave_eccentricity = 0.25f;
 }
 
 struct QualityRow {
@@ -100,6 +108,10 @@ bool preset_values(csk_preset preset, csk_settings* out) {
         s.integrator = CSK_INTEGRATOR_PAPER;
         fill_quality(s, {50.0f, 200.0f, 5, 2.0f, 1e-3f, 1024, 6, on, on, off});
         s.temporal_pattern = CSK_TEMPORAL_PATTERN_OFF;
+        // Equations 1-2: single scattering and a constant ambient term.
+        s.scattering_octaves = 1;
+        s.ambient_model = CSK_AMBIENT_MODEL_PAPER;
+        s.ambient = 1.2f;
         break;
     default:
         return false;

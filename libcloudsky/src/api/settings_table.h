@@ -49,3 +49,12 @@ CSK_ENUM_PARAM(temporal_pattern, csk_temporal_pattern, CSK_TEMPORAL_PATTERN_QUAR
                "pixels marched per frame: 1 all (no history), 2 one in 2x2, 3 one in 4x4 (history carries the rest), "
                "4 half resolution, 5 quarter resolution (block centres, upsampled, averaged over frames)")
 CSK_FLOAT_PARAM(temporal_new_weight, "", 0.01, 1.0, 1, "least weight of a new sample against the history")
+CSK_UINT_PARAM(scattering_octaves, "", 1.0, 8.0, 1,
+               "octaves of the multiple-scattering approximation; 1 = single scattering (the paper)")
+CSK_FLOAT_PARAM(octave_attenuation, "", 0.001, 1.0, 1, "energy of each scattering octave relative to the one before")
+CSK_FLOAT_PARAM(octave_extinction, "", 0.001, 1.0, 1, "optical depth toward the sun each octave sees, relative to the one before")
+CSK_FLOAT_PARAM(octave_eccentricity, "", 0.001, 1.0, 1, "phase anisotropy of each octave relative to the one before")
+CSK_ENUM_PARAM(ambient_model, csk_ambient_model, CSK_AMBIENT_MODEL_SKY,
+               "ambient light in the clouds: 1 paper (L_ambient (1 - e^-density)), 2 sky (the sky's irradiance by height, "
+               "ground bounce at the base)")
+CSK_FLOAT_PARAM(ground_albedo, "", 0.001, 1.0, 1, "ground reflectance lighting the clouds' base (ambient model sky)")

@@ -174,6 +174,7 @@ struct Renderer {
     const WeatherTable& weather; // the seed's default, or the host's
     double step_m;
     double light_step_m;
+    dvec4 ambient_top, ambient_bottom; // csk_ambient_radiance's levels (FrameUniforms)
 
     double height_fraction(double rel_alt) const { return (rel_alt - g.delta_bottom) / (g.delta_top - g.delta_bottom); }
 
@@ -219,11 +220,12 @@ struct Renderer {
         return std::max(exit + 1e-6, t + 1e-3);
     }
 
-    double light_transmittance(dvec3 p, double rel_alt) const {
+    // Optical depth toward the sun (as clouds.comp's light_optical_depth).
+    double light_optical_depth(dvec3 p, double rel_alt) const {
         const double mu = glm::dot(m::csk_local_up(p, g.rh), g.sun);
         double t0 = 0.0, t1 = 0.0;
         if (mu < 0.0 && m::csk_sphere_crossings(mu, g.rh + rel_alt, g.delta_ground - rel_alt, t0, t1) && t0 > 0.0)
-            return 0.0;
+            return 1e20;
         const double distance = s.light_distance_m;
         const int steps = std::max(1, int(std::ceil(distance / light_step_m)));
         const double ds = distance / steps;
@@ -235,7 +237,7 @@ struct Renderer {
             if (h <= 0.0 || h >= 1.0) break; // the light ray left the layer
             optical_depth += density(q, q_alt, h);
         }
-        return std::exp(-double(s.absorption) * optical_depth * ds);
+        return double(s.absorption) * optical_depth * ds;
     }
 
     void pixel(uint32_t x, uint32_t y, uint32_t width, uint32_t height, float* color, float* cloud) const {
@@ -254,7 +256,9 @@ struct Renderer {
             dvec2 segments[2];
             const int count = m::csk_layer_segments(dir.y, g.rh, g.delta_bottom, g.delta_top, t_end, segments[0],
                                                     segments[1]);
-            const double phase = m::csk_phase_hg(glm::dot(dir, g.sun), double(s.phase_g));
+            const double cos_sun = glm::dot(dir, g.sun);
+            const dvec4 octaves(s.octave_attenuation, s.octave_extinction, s.octave_eccentricity,
+                                double(s.scattering_octaves));
             for (int k = 0; k < count && transmittance > 1e-7; ++k) {
                 double t = segments[k].x;
                 const double stop = segments[k].y;
@@ -270,8 +274,11 @@ struct Renderer {
                     const double h = height_fraction(rel_alt);
                     const double rho = density(p, rel_alt, h);
                     if (rho > 0.0) {
-                        const double light = light_transmittance(p, rel_alt);
-                        const dvec3 source = m::csk_source_radiance(rho, light, phase, s.sun_intensity, s.ambient);
+                        const double sun_scattering =
+                            m::csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, double(s.phase_g), octaves, transmittance);
+                        const dvec3 ambient_light =
+                            m::csk_ambient_radiance(rho, h, ambient_top, ambient_bottom, double(s.ambient));
+                        const dvec3 source = m::csk_source_radiance(sun_scattering, double(s.sun_intensity), ambient_light);
                         m::csk_integrate_step(radiance, transmittance, double(s.absorption) * rho, source, dt, true);
                     }
                     t += dt;
@@ -296,6 +303,53 @@ csk_result fail(csk_result r, const std::string& message) {
     return r;
 }
 
+// What both entry points check and build before any work: the effective settings, the
+// frame's geometry (the GPU path's checks too, so that both refuse exactly the same frames),
+// the options with their defaults, and the weather to render.
+struct Prepared {
+    csk_settings settings;
+    csk::FrameGeometry geometry;
+    csk_reference_options options;
+    const csk_reference_weather* host = nullptr;
+};
+
+csk_result prepare(const csk_settings* settings, const csk_frame* frame, uint32_t width, uint32_t height,
+                   const csk_reference_options* options, Prepared* out) {
+    csk_reference_options& o = out->options;
+    o = csk_reference_options{};
+    if (options) o = *options;
+    if (o.next) {
+        const auto* host = static_cast<const csk_reference_weather*>(o.next);
+        if (csk::raw_enum(host->type) != CSK_STRUCTURE_TYPE_REFERENCE_WEATHER || host->next)
+            return fail(CSK_ERROR_INVALID_ARGUMENT,
+                        "options->next must be NULL or one csk_reference_weather (whose next is NULL)");
+        const uint32_t n = host->map_size;
+        if (n < 256 || n > 4096 || (n & (n - 1)) != 0)
+            return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_weather.map_size must be 256, 512, 1024, 2048 or 4096");
+        if (!host->texels) return fail(CSK_ERROR_INVALID_ARGUMENT, "csk_reference_weather.texels is NULL");
+        if (!(host->drift >= 0.0f && host->drift <= 4.0f))
+            return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_weather.drift must be in 0..4");
+        out->host = host;
+    }
+    if (o.step_m == 0.0f) o.step_m = 8.0f;
+    if (o.light_step_m == 0.0f) o.light_step_m = 12.0f;
+    if (!(o.step_m >= 0.05f && o.step_m <= 100.0f) || !(o.light_step_m >= 0.05f && o.light_step_m <= 100.0f))
+        return fail(CSK_ERROR_OUT_OF_RANGE, "options step_m and light_step_m must be in 0.05..100 m");
+    if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
+    o.threads = std::min(o.threads, 256u);
+
+    csk::Problem problem;
+    csk_result r = csk::validate_settings(settings, &out->settings, &problem);
+    if (r != CSK_SUCCESS) return fail(r, problem.message);
+    csk::FrameSetup gpu_setup;
+    r = csk::setup_frame(*frame, out->settings, width, height, &gpu_setup, &problem);
+    if (r != CSK_SUCCESS) return fail(r, problem.message);
+    r = csk::compute_frame_geometry(*frame, out->settings, &out->geometry, &problem,
+                                    out->host ? double(out->host->drift) : 0.0);
+    if (r != CSK_SUCCESS) return fail(r, problem.message);
+    return CSK_SUCCESS;
+}
+
 } // namespace
 } // namespace csk::reference
 
@@ -311,46 +365,54 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
     if (width == 0 || height == 0 || width > 16384 || height > 16384)
         return fail(CSK_ERROR_SIZE_MISMATCH, "image size " + std::to_string(width) + "x" + std::to_string(height) +
                                                  " is outside 1..16384 per side");
-    csk_reference_options o{};
-    if (options) o = *options;
-    const csk_reference_weather* host = nullptr;
-    if (o.next) {
-        host = static_cast<const csk_reference_weather*>(o.next);
-        if (csk::raw_enum(host->type) != CSK_STRUCTURE_TYPE_REFERENCE_WEATHER || host->next)
-            return fail(CSK_ERROR_INVALID_ARGUMENT,
-                        "options->next must be NULL or one csk_reference_weather (whose next is NULL)");
-        const uint32_t n = host->map_size;
-        if (n < 256 || n > 4096 || (n & (n - 1)) != 0)
-            return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_weather.map_size must be 256, 512, 1024, 2048 or 4096");
-        if (!host->texels) return fail(CSK_ERROR_INVALID_ARGUMENT, "csk_reference_weather.texels is NULL");
-        if (!(host->drift >= 0.0f && host->drift <= 4.0f))
-            return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_weather.drift must be in 0..4");
-    }
-    if (o.step_m == 0.0f) o.step_m = 8.0f;
-    if (o.light_step_m == 0.0f) o.light_step_m = 12.0f;
-    if (!(o.step_m >= 0.05f && o.step_m <= 100.0f) || !(o.light_step_m >= 0.05f && o.light_step_m <= 100.0f))
-        return fail(CSK_ERROR_OUT_OF_RANGE, "options step_m and light_step_m must be in 0.05..100 m");
-    if (o.threads == 0) o.threads = std::max(1u, std::thread::hardware_concurrency());
-    o.threads = std::min(o.threads, 256u);
-
-    csk::Problem problem;
-    csk_settings effective;
-    csk_result r = csk::validate_settings(settings, &effective, &problem);
-    if (r != CSK_SUCCESS) return fail(r, problem.message);
-    // The GPU path's checks, so that both refuse exactly the same frames.
-    csk::FrameSetup gpu_setup;
-    r = csk::setup_frame(*frame, effective, width, height, &gpu_setup, &problem);
-    if (r != CSK_SUCCESS) return fail(r, problem.message);
-    csk::FrameGeometry geometry;
-    r = csk::compute_frame_geometry(*frame, effective, &geometry, &problem, host ? double(host->drift) : 0.0);
-    if (r != CSK_SUCCESS) return fail(r, problem.message);
-
-    const auto tables = tables_for(effective.seed, o.threads);
-    const WeatherTable host_table = host ? host_weather(*host) : WeatherTable{};
-    const Renderer renderer{effective, geometry, *tables, host ? host_table : tables->weather, double(o.step_m),
-                            double(o.light_step_m)};
-    parallel_for(int64_t(height), o.threads, [&](int64_t y) {
+    Prepared p;
+    const csk_result r = prepare(settings, frame, width, height, options, &p);
+    if (r != CSK_SUCCESS) return r;
+    const auto tables = tables_for(p.settings.seed, p.options.threads);
+    const WeatherTable host_table = p.host ? host_weather(*p.host) : WeatherTable{};
+    const csk::AmbientLevels ambient = csk::ambient_levels(p.geometry, p.settings);
+    const dvec4 ambient_top(ambient.top, ambient.sky_model ? 1.0 : 0.0), ambient_bottom(ambient.bottom, 0.0);
+    const Renderer renderer{p.settings, p.geometry, *tables, p.host ? host_table : tables->weather,
+                            double(p.options.step_m), double(p.options.light_step_m), ambient_top, ambient_bottom};
+    parallel_for(int64_t(height), p.options.threads, [&](int64_t y) {
         for (uint32_t x = 0; x < width; ++x) renderer.pixel(x, uint32_t(y), width, height, out_color, out_cloud);
+    });
+    return CSK_SUCCESS;
+}
+
+CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, const csk_frame* frame,
+                                                const csk_reference_options* options, uint64_t count,
+                                                const double* points, float* out_density) {
+    using namespace csk::reference;
+    g_last_error.clear();
+    if (!settings || !frame || (count > 0 && (!points || !out_density)))
+        return fail(CSK_ERROR_INVALID_ARGUMENT, "settings, frame, points and out_density must not be NULL");
+    if (count > (uint64_t(1) << 32))
+        return fail(CSK_ERROR_SIZE_MISMATCH, "count " + std::to_string(count) + " is above 2^32 points");
+    for (uint64_t i = 0; i < 3 * count; ++i)
+        if (!std::isfinite(points[i]))
+            return fail(CSK_ERROR_OUT_OF_RANGE, "point " + std::to_string(i / 3) + " is not finite");
+    Prepared p;
+    // The frame's image size does not matter here; 1x1 passes the frame checks.
+    const csk_result r = prepare(settings, frame, 1, 1, options, &p);
+    if (r != CSK_SUCCESS) return r;
+    const auto tables = tables_for(p.settings.seed, p.options.threads);
+    const WeatherTable host_table = p.host ? host_weather(*p.host) : WeatherTable{};
+    const csk::AmbientLevels ambient = csk::ambient_levels(p.geometry, p.settings);
+    const dvec4 ambient_top(ambient.top, ambient.sky_model ? 1.0 : 0.0), ambient_bottom(ambient.bottom, 0.0);
+    const Renderer renderer{p.settings, p.geometry, *tables, p.host ? host_table : tables->weather,
+                            double(p.options.step_m), double(p.options.light_step_m), ambient_top, ambient_bottom};
+    const dvec3 camera(frame->camera_position[0], frame->camera_position[1], frame->camera_position[2]);
+    const int64_t chunk = 4096;
+    parallel_for((int64_t(count) + chunk - 1) / chunk, p.options.threads, [&](int64_t c) {
+        const uint64_t end = std::min<uint64_t>(count, uint64_t(c + 1) * chunk);
+        for (uint64_t i = uint64_t(c) * chunk; i < end; ++i) {
+            // Camera-relative, as the renderer works; the subtraction is exact enough in
+            // double for any world position.
+            const dvec3 q = dvec3(points[3 * i], points[3 * i + 1], points[3 * i + 2]) - camera;
+            const double rel_alt = m::csk_relative_altitude(q, p.geometry.rh);
+            out_density[i] = float(renderer.density(q, rel_alt, renderer.height_fraction(rel_alt)));
+        }
     });
     return CSK_SUCCESS;
 }

@@ -1,0 +1,355 @@
+// The lighting model (docs/lighting.md): multiple-scattering octaves, the ambient model sky,
+// and energy conservation of a slab of cloud rendered by the CPU reference.
+#include "frame_setup.h"
+#include "model/cloud_model.hpp"
+
+#include "../../sample_sim/host/camera.h"
+
+#include <cloudsky/cloudsky_reference.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <random>
+#include <vector>
+
+namespace m = csk::model;
+
+namespace {
+
+TEST(Lighting, OneOctaveIsSingleScattering) {
+    for (double tau : {0.0, 0.3, 2.0, 9.0})
+        for (double cos_theta : {-1.0, -0.2, 0.5, 1.0}) {
+            const double one = m::csk_sun_scattering(tau, cos_theta, 0.5, m::vec4(0.5, 0.5, 0.5, 1.0), 0.3);
+            EXPECT_DOUBLE_EQ(one, m::csk_phase_hg(cos_theta, 0.5) * std::exp(-tau));
+        }
+}
+
+TEST(Lighting, OctavesAddLightWithinTheirGeometricBound) {
+    const m::vec4 shape(0.5, 0.5, 0.5, 0.0);
+    for (double tau : {0.0, 1.0, 5.0, 40.0}) {
+        double previous = 0.0;
+        for (int count = 1; count <= 8; ++count) {
+            m::vec4 o = shape;
+            o.w = count;
+            const double s = m::csk_sun_scattering(tau, 0.3, 0.6, o, 0.0);
+            EXPECT_GT(s, previous) << "tau " << tau << ", " << count << " octaves";
+            previous = s;
+            // At the surface the viewer sees (nothing in front), only single scattering.
+            EXPECT_DOUBLE_EQ(m::csk_sun_scattering(tau, 0.3, 0.6, o, 1.0), m::csk_phase_hg(0.3, 0.6) * std::exp(-tau));
+        }
+        // Octave i is at most a^i times the largest phase value and e^(-b^i tau): the sum is
+        // bounded by the geometric series; deep inside, the higher octaves dominate.
+        EXPECT_LE(previous, 2.0 * m::csk_phase_hg(1.0, 0.6));
+    }
+    const double deep_single = m::csk_sun_scattering(20.0, 0.0, 0.5, m::vec4(0.5, 0.5, 0.5, 1.0), 0.1);
+    const double deep_multiple = m::csk_sun_scattering(20.0, 0.0, 0.5, m::vec4(0.5, 0.5, 0.5, 3.0), 0.1);
+    EXPECT_GT(deep_multiple, 1e4 * deep_single) << "light reaches deep into the cloud through the octaves";
+}
+
+TEST(Lighting, AmbientModelSkyIsFiniteFromNoonToNight) {
+    for (double sun_y = -1.0; sun_y <= 1.0; sun_y += 0.05) {
+        m::vec3 top, bottom;
+        m::csk_ambient_levels(sun_y, 20.0, 0.15, 1.0, top, bottom);
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_TRUE(std::isfinite(top[c]) && top[c] >= 0.0) << "sun_y " << sun_y;
+            EXPECT_TRUE(std::isfinite(bottom[c]) && bottom[c] >= 0.0) << "sun_y " << sun_y;
+        }
+        if (sun_y > 0.3) {
+            // Over a dark ground, the sky's light is strongest at the layer's top (over a
+            // bright one, the base can be brighter: the ground's reflection of the sun).
+            m::vec3 dark_top, dark_bottom;
+            m::csk_ambient_levels(sun_y, 20.0, 0.001, 1.0, dark_top, dark_bottom);
+            EXPECT_GT(dark_top.b, dark_bottom.b) << "sun_y " << sun_y;
+            EXPECT_GT(top.b, top.r) << "the sky's light is blue";
+        }
+    }
+    m::vec3 noon_top, noon_bottom, night_top, night_bottom;
+    m::csk_ambient_levels(1.0, 20.0, 0.15, 1.0, noon_top, noon_bottom);
+    m::csk_ambient_levels(-0.5, 20.0, 0.15, 1.0, night_top, night_bottom);
+    EXPECT_LT(night_top.b, 0.05 * noon_top.b) << "night";
+    // `ambient` scales it; ground_albedo brightens the base only.
+    m::vec3 top2, bottom2, top3, bottom3;
+    m::csk_ambient_levels(0.7, 20.0, 0.15, 2.0, top2, bottom2);
+    m::csk_ambient_levels(0.7, 20.0, 0.6, 1.0, top3, bottom3);
+    m::vec3 top1, bottom1;
+    m::csk_ambient_levels(0.7, 20.0, 0.15, 1.0, top1, bottom1);
+    EXPECT_NEAR(top2.g, 2.0 * top1.g, 1e-12);
+    EXPECT_DOUBLE_EQ(top3.g, top1.g);
+    EXPECT_GT(bottom3.g, bottom1.g);
+}
+
+TEST(Lighting, PaperAmbientIsTheEquation) {
+    const m::vec3 a = m::csk_ambient_radiance(0.7, 0.4, m::vec4(1.0, 2.0, 3.0, 0.0), m::vec4(0.0), 1.2);
+    EXPECT_DOUBLE_EQ(a.x, 1.2 * (1.0 - std::exp(-0.7)));
+    const m::vec3 b = m::csk_ambient_radiance(0.7, 0.25, m::vec4(1.0, 2.0, 3.0, 1.0), m::vec4(3.0, 2.0, 1.0, 0.0), 1.2);
+    EXPECT_DOUBLE_EQ(b.x, 2.5);
+    EXPECT_DOUBLE_EQ(b.z, 1.5);
+}
+
+// --- energy: a slab of cloud lit by the sun ---------------------------------------------
+//
+// The cloud model has no absorption (its single-scattering albedo is 1), so every bit of
+// sunlight that enters a closed cloud must leave it: reflected up, scattered down, or through
+// unscattered. For a horizontally uniform slab the fluxes per unit area obey
+//   F_up + F_down + E mu_sun <T_direct> = E mu_sun.
+// F_up and F_down integrate the reference's scattered radiance (its cloud image) over the
+// hemispheres seen from above and below the layer, face by face of a cube map; <T_direct> is
+// the mean transmittance along the sun's direction through columns of the exported density.
+
+struct Slab {
+    csk_settings settings{};
+    std::vector<uint8_t> weather; // uniform: coverage 1, stratocumulus
+    csk_reference_weather host{};
+    csk_reference_options options{};
+    double sun_elevation_deg = 60.0;
+
+    explicit Slab(uint32_t octaves) {
+        csk_settings_default(CSK_PRESET_REFERENCE, &settings);
+        settings.layer_bottom_m = 1500.0f;
+        settings.layer_top_m = 2300.0f;
+        settings.planet_radius_m = 1e12f; // flat
+        settings.ambient = 0.0f;          // the sun alone
+        settings.light_distance_m = 3000.0f;
+        settings.scattering_octaves = octaves;
+        settings.wind_speed_mps = 0.0f;
+        weather.resize(256 * 256 * 4);
+        for (size_t i = 0; i < weather.size(); i += 4) {
+            weather[i] = 255;
+            weather[i + 2] = 128;
+            weather[i + 3] = 255;
+        }
+        host.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+        host.map_size = 256;
+        host.texels = weather.data();
+        options.next = &host;
+        options.step_m = 20.0f;
+        options.light_step_m = 20.0f;
+    }
+
+    csk_frame frame(double altitude, double yaw_deg, double pitch_deg) const {
+        csk_frame f{};
+        f.camera_position[1] = altitude;
+        host::CameraPose pose{yaw_deg, pitch_deg, 90.0};
+        const auto v = host::view_matrix(pose);
+        const auto p = host::projection_matrix(pose, 1.0);
+        std::memcpy(f.view_matrix, v.data(), sizeof f.view_matrix);
+        std::memcpy(f.projection_matrix, p.data(), sizeof f.projection_matrix);
+        const double e = sun_elevation_deg * M_PI / 180.0;
+        f.sun_direction[0] = float(std::cos(e) * std::sin(0.7));
+        f.sun_direction[1] = float(std::sin(e));
+        f.sun_direction[2] = float(-std::cos(e) * std::cos(0.7));
+        f.time_s = 0.0;
+        return f;
+    }
+
+    // Scattered flux through a horizontal plane at `altitude`, over the hemisphere below
+    // (looking down, from above the layer) or above it: the cube's face toward the pole, and
+    // the halves of the four side faces on that side.
+    double flux(double altitude, bool downward, uint32_t n) const {
+        double sum = 0.0;
+        std::vector<float> color(size_t(n) * n * 4), cloud(color.size());
+        auto face = [&](double yaw, double pitch, bool pole) {
+            const csk_frame f = frame(altitude, yaw, pitch);
+            EXPECT_EQ(csk_reference_render(&settings, &f, n, n, &options, color.data(), cloud.data()), CSK_SUCCESS)
+                << csk_reference_last_error();
+            for (uint32_t y = 0; y < n; ++y)
+                for (uint32_t x = 0; x < n; ++x) {
+                    const double u = (x + 0.5) / n * 2.0 - 1.0, v = (y + 0.5) / n * 2.0 - 1.0;
+                    const double r2 = 1.0 + u * u + v * v;
+                    const double solid_angle = (2.0 / n) * (2.0 / n) / (r2 * std::sqrt(r2));
+                    // Image rows run top to bottom: v < 0 is above the horizon on a side face.
+                    double cos_vertical = pole ? 1.0 / std::sqrt(r2) : (downward ? v : -v) / std::sqrt(r2);
+                    if (cos_vertical <= 0.0) continue;
+                    sum += cloud[(size_t(y) * n + x) * 4] * cos_vertical * solid_angle;
+                }
+        };
+        face(0.0, downward ? -90.0 : 90.0, true);
+        for (double yaw : {0.0, 90.0, 180.0, 270.0}) face(yaw, 0.0, false);
+        return sum;
+    }
+
+    // Mean transmittance along the sun's direction through the layer, over random columns.
+    double direct_transmittance(uint32_t columns) const {
+        const csk_frame f = frame(1000.0, 0.0, 0.0);
+        const double e = sun_elevation_deg * M_PI / 180.0;
+        const double ds = 2.0;
+        const double length = (settings.layer_top_m - settings.layer_bottom_m) / std::sin(e);
+        const uint32_t steps = uint32_t(length / ds);
+        std::mt19937 rng(3);
+        std::uniform_real_distribution<double> where(-2048.0, 2048.0);
+        std::vector<double> points;
+        for (uint32_t c = 0; c < columns; ++c) {
+            const double x = where(rng), z = where(rng);
+            for (uint32_t i = 0; i < steps; ++i) {
+                const double t = (i + 0.5) * ds;
+                points.push_back(x + t * f.sun_direction[0]);
+                points.push_back(settings.layer_bottom_m + t * f.sun_direction[1]);
+                points.push_back(z + t * f.sun_direction[2]);
+            }
+        }
+        std::vector<float> density(points.size() / 3);
+        EXPECT_EQ(csk_reference_sample_density(&settings, &f, &options, density.size(), points.data(), density.data()),
+                  CSK_SUCCESS)
+            << csk_reference_last_error();
+        double sum = 0.0;
+        for (uint32_t c = 0; c < columns; ++c) {
+            double tau = 0.0;
+            for (uint32_t i = 0; i < steps; ++i) tau += density[size_t(c) * steps + i];
+            sum += std::exp(-double(settings.absorption) * tau * ds);
+        }
+        return sum / columns;
+    }
+
+    // (F_up + F_down + E mu <T>) / (E mu): 1 for exact light transport.
+    double energy_ratio(uint32_t n) const {
+        const double incoming = double(settings.sun_intensity) * std::sin(sun_elevation_deg * M_PI / 180.0);
+        const double up = flux(settings.layer_top_m + 300.0, true, n);
+        const double down = flux(settings.layer_bottom_m - 300.0, false, n);
+        const double direct = direct_transmittance(192);
+        std::printf("[ energy    ] %u octave(s): reflected %.4f, scattered down %.4f, direct %.4f, sum %.4f of the "
+                    "incoming flux\n",
+                    settings.scattering_octaves, up / incoming, down / incoming, direct, (up + down) / incoming + direct);
+        return (up + down) / incoming + direct;
+    }
+};
+
+TEST(Lighting, SlabConservesEnergyWithinTheApproximationsBound) {
+    // Single scattering loses most of the light: on this slab (optical depth about 3
+    // vertically) only 18% of the incoming flux leaves it.
+    const double single = Slab(1).energy_ratio(20);
+    EXPECT_LT(single, 0.3);
+    // The presets' octaves (fitted to Mitsuba's images of a cumulus cluster) give back most
+    // of it but not all: the stated bound (docs/lighting.md) is 0.5..1.05 of the incoming
+    // flux: never more light than came in, at least half of it (measured: 0.62).
+    const double octaves = Slab(0).energy_ratio(20);
+    EXPECT_GT(octaves, 0.5);
+    EXPECT_LT(octaves, 1.05);
+    // And the extreme settings stay within energy conservation only where they should: all
+    // eight octaves at full strength create light, which is why the range is documented.
+    Slab strong(8);
+    strong.settings.octave_attenuation = 1.0f;
+    strong.settings.octave_extinction = 0.001f;
+    EXPECT_GT(strong.energy_ratio(12), 1.05) << "the bound is a property of the fitted values, not of every setting";
+}
+
+// --- the reference against an independent path tracer ----------------------------------
+//
+// tests/data/mitsuba holds Mitsuba 3's renders (volpath limited to single scattering, HG
+// phase, a directional sun; 8192 samples per pixel at 128x80, box-filtered to 64x40) of the
+// density field cloudsky-sim --export-density wrote at 10 m voxels for one cumulus cluster
+// (bench/truth/truth.py: the views "side" and "behind"). The reference, with one octave and
+// no ambient, renders the same camera at 128x80 and is box-filtered the same way.
+
+struct TruthView {
+    const char* name;
+    double sun_azimuth_deg, sun_elevation_deg;
+};
+
+// truth.py's weather_image: a disc of cloud of peak coverage 0.8 and radius 900 m at
+// x = 0, z = -3000 m, type 1 (cumulus), on the 512^2 map of a 65536 m period, quantised as
+// cloudsky-sim's --weather loader does.
+std::vector<uint8_t> cluster_weather() {
+    const int n = 512;
+    const double period = 65536.0, cell = period / n, radius = 900.0;
+    std::vector<uint8_t> texels(size_t(n) * n * 4, 0);
+    auto wrap = [&](double d) { return std::fmod(std::fmod(d + period / 2, period) + period, period) - period / 2; };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const double dx = wrap((i + 0.5) * cell - 0.0), dz = wrap((j + 0.5) * cell + 3000.0);
+            const double d = std::sqrt(dx * dx + dz * dz) / radius;
+            const float coverage = float(0.8 * std::clamp(1.0 - d * d, 0.0, 1.0));
+            uint8_t* t = &texels[(size_t(j) * n + i) * 4];
+            t[0] = uint8_t(std::floor(double(coverage) * 255.0 + 0.5));
+            t[2] = 255;
+            t[3] = 255;
+        }
+    return texels;
+}
+
+std::vector<float> read_truth(const std::string& name, size_t floats) {
+    const std::string path = std::string(CSK_TEST_DATA_DIR) + "/mitsuba/mitsuba_ss_" + name + "_64x40.f32";
+    std::vector<float> data(floats, 0.0f);
+    FILE* f = std::fopen(path.c_str(), "rb");
+    EXPECT_NE(f, nullptr) << path;
+    if (!f) return data;
+    EXPECT_EQ(std::fread(data.data(), sizeof(float), floats, f), floats) << path;
+    std::fclose(f);
+    return data;
+}
+
+TEST(Lighting, ReferenceMatchesMitsubaSingleScattering) {
+    const std::vector<uint8_t> weather = cluster_weather();
+    csk_reference_weather host{};
+    host.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+    host.map_size = 512;
+    host.texels = weather.data();
+    csk_reference_options options{};
+    options.next = &host;
+    options.step_m = 4.0f;
+    options.light_step_m = 4.0f;
+    csk_settings s{};
+    csk_settings_default(CSK_PRESET_HIGH, &s);
+    s.ambient = 0.0f;
+    s.light_distance_m = 6000.0f; // past the box: Mitsuba's shadow rays leave it
+    s.scattering_octaves = 1;
+    const uint32_t w = 64, h = 40;
+    for (const TruthView& v : {TruthView{"side", 90.0, 20.0}, TruthView{"behind", 180.0, 30.0}}) {
+        csk_frame f{};
+        f.camera_position[0] = 0.0;
+        f.camera_position[1] = 2200.0;
+        f.camera_position[2] = 1500.0;
+        const host::CameraPose pose{0.0, 2.0, 34.0};
+        const auto view = host::view_matrix(pose);
+        const auto projection = host::projection_matrix(pose, double(w) / h);
+        std::memcpy(f.view_matrix, view.data(), sizeof f.view_matrix);
+        std::memcpy(f.projection_matrix, projection.data(), sizeof f.projection_matrix);
+        const auto sun = host::direction_from_angles(v.sun_azimuth_deg, v.sun_elevation_deg);
+        for (int i = 0; i < 3; ++i) f.sun_direction[i] = float(sun[size_t(i)]);
+        std::vector<float> color(size_t(4) * w * h * 4), cloud(color.size());
+        ASSERT_EQ(csk_reference_render(&s, &f, 2 * w, 2 * h, &options, color.data(), cloud.data()), CSK_SUCCESS)
+            << csk_reference_last_error();
+        const std::vector<float> truth = read_truth(v.name, size_t(w) * h * 3);
+        double num = 0.0, den = 0.0, ours_sum = 0.0, truth_sum = 0.0;
+        for (uint32_t y = 0; y < h; ++y)
+            for (uint32_t x = 0; x < w; ++x)
+                for (int c = 0; c < 3; ++c) {
+                    double ours = 0.0;
+                    for (uint32_t k = 0; k < 4; ++k)
+                        ours += cloud[((size_t(2 * y + k / 2) * 2 * w) + 2 * x + k % 2) * 4 + size_t(c)];
+                    ours *= 0.25;
+                    const double t = truth[(size_t(y) * w + x) * 3 + size_t(c)];
+                    num += (ours - t) * (ours - t);
+                    den += t * t;
+                    ours_sum += ours;
+                    truth_sum += t;
+                }
+        const double rel_rmse = std::sqrt(num / den);
+        std::printf("[ mitsuba   ] %s: reference / Mitsuba single scattering: mean %.4f, relative RMSE %.2f%%\n",
+                    v.name, ours_sum / truth_sum, 100.0 * rel_rmse);
+        EXPECT_NEAR(ours_sum / truth_sum, 1.0, 0.01) << v.name;
+        EXPECT_LT(rel_rmse, 0.02) << v.name << ": the issue's bound (Mitsuba's own noise is about 0.5% here)";
+    }
+}
+
+TEST(Lighting, SampleDensityRefusesBadInput) {
+    csk_settings s{};
+    csk_settings_default(CSK_PRESET_HIGH, &s);
+    const Slab slab(1);
+    const csk_frame f = slab.frame(1000.0, 0.0, 0.0);
+    const double points[6] = {0.0, 2000.0, 0.0, 10.0, NAN, 0.0};
+    float out[2] = {-1.0f, -1.0f};
+    EXPECT_EQ(csk_reference_sample_density(nullptr, &f, nullptr, 1, points, out), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_reference_sample_density(&s, &f, nullptr, 1, nullptr, out), CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_EQ(csk_reference_sample_density(&s, &f, nullptr, 2, points, out), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_NE(std::string(csk_reference_last_error()).find("point 1"), std::string::npos);
+    EXPECT_EQ(out[0], -1.0f) << "nothing written on error";
+    EXPECT_EQ(csk_reference_sample_density(&s, &f, nullptr, 0, nullptr, nullptr), CSK_SUCCESS);
+    ASSERT_EQ(csk_reference_sample_density(&s, &f, nullptr, 1, points, out), CSK_SUCCESS);
+    EXPECT_GE(out[0], 0.0f);
+}
+
+} // namespace
