@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
-#   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|weather|flight ...]
+#   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|weather|flight|lighting ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -78,8 +78,15 @@ for step in "${steps[@]}"; do
       for r in 1920x1080 2560x1440; do
         $B/cloudsky-sim --headless --width "${r%x*}" --height "${r#*x}" --flight default --frames 240 \
           --out "$OUT/flight_$r.png" --stats "$OUT/flight_$r.json" > "$OUT/flight_$r.log" 2>&1 || status=1
-        grep -E "frame:|clouds|temporal|scene|total" "$OUT/flight_$r.log"
+        grep -E "frame:|clouds|temporal|scene|sky|total" "$OUT/flight_$r.log"
       done ;;
+    lighting)  # the lighting and the sky (0.3) at 1440p: every preset, and high with 0.2's lighting
+      $B/cloudsky-bench --presets ultra,high,medium,low,paper \
+        --variant high_0_2_lighting=high,scattering_octaves=1,ambient_model=1,ambient=1.2,aerial_perspective=1 \
+        --variant high_one_octave=high,scattering_octaves=1 --variant high_no_aerial=high,aerial_perspective=1 \
+        --resolutions 2560x1440 --scenarios all --frames 40 --warmup 10 \
+        --json "$OUT/lighting_gpu.json" 2> "$OUT/lighting_gpu.log" || status=1
+      tail -3 "$OUT/lighting_gpu.log" ;;
   esac
 done
 exit $status

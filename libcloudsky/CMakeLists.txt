@@ -25,6 +25,8 @@ set(csk_library_sources
   src/passes/weather_pass.cpp
   src/passes/cloud_pass.cpp
   src/passes/temporal_pass.cpp
+  src/passes/atmosphere_pass.cpp
+  src/model/atmosphere.cpp
   src/context.cpp
   src/host_images.cpp
   src/frame_setup.cpp
@@ -110,3 +112,8 @@ target_link_libraries(cloudsky_internal PUBLIC Vulkan::Headers Threads::Threads 
 add_library(cloudsky_model INTERFACE)
 target_include_directories(cloudsky_model INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(cloudsky_model INTERFACE glm::glm cloudsky_shader_headers)
+# Its compiled part (the sky's CPU tables), for tests that link the shared library, whose
+# internals are hidden: a copy of the same source, no C API symbols.
+add_library(cloudsky_model_cpu STATIC src/model/atmosphere.cpp)
+target_link_libraries(cloudsky_model_cpu PUBLIC cloudsky_model PRIVATE csk_warnings)
+set_target_properties(cloudsky_model_cpu PROPERTIES POSITION_INDEPENDENT_CODE ON)

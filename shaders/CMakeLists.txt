@@ -29,6 +29,10 @@ csk_add_shader(csk_spv_noise_base noise_base.comp)
 csk_add_shader(csk_spv_noise_detail noise_detail.comp)
 csk_add_shader(csk_spv_weather weather.comp)
 csk_add_shader(csk_spv_weather_blend weather_blend.comp)
+csk_add_shader(csk_spv_atmosphere_transmittance atmosphere_transmittance.comp)
+csk_add_shader(csk_spv_atmosphere_multiscattering atmosphere_multiscattering.comp)
+csk_add_shader(csk_spv_atmosphere_sky_view atmosphere_sky_view.comp)
+csk_add_shader(csk_spv_atmosphere_aerial atmosphere_aerial.comp)
 # The cloud and temporal passes, one variant per (colour format, cloud image format, frame
 # parameter block: uniform buffer for GPUs, storage buffer for CPU implementations).
 foreach(color rgba16f rgba32f rgba8)

@@ -18,6 +18,8 @@
 #include "csk_noise.glsl"
 #include "csk_geometry.glsl"
 #include "csk_cloud_model.glsl"
+#include "csk_atmosphere.glsl"
+#include "csk_sky.glsl"
 
 #ifndef CSK_COLOR_FORMAT
 #define CSK_COLOR_FORMAT rgba16f
@@ -43,6 +45,7 @@ bool has_flag(uint flag) {
 }
 
 #include "csk_scene.glsl"
+#include "csk_sky_pass.glsl"
 
 // Fetch counters of this invocation (CSK_FLAG_FETCH_COUNTS only; compiled out otherwise).
 uint g_fetches = 0u;
@@ -270,11 +273,11 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         if (density > 0.0) {
             float sun_scattering = csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, u.medium.w, u.octaves, transmittance);
             vec3 ambient = csk_ambient_radiance(density, h, u.ambient_top, u.ambient_bottom, u.medium.z);
-            vec3 source = csk_source_radiance(sun_scattering, u.sun.w, ambient);
+            vec3 source = csk_source_radiance(sun_scattering, u.sun_color.xyz, ambient);
             float before = transmittance;
             csk_integrate_step(radiance, transmittance, u.medium.y * density, source, dt,
                                has_flag(CSK_FLAG_ANALYTIC));
-            if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) depth_sum += (before - transmittance) * (t + 0.5 * dt);
+            depth_sum += (before - transmittance) * (t + 0.5 * dt);
             empty = 0u;
         } else if (long_short) {
             empty += 1u;
@@ -343,24 +346,30 @@ void main() {
         }
     }
 
+    // The clouds fade into the haze at their representative distance (the opacity-weighted
+    // mean of where they were met).
+    vec2 screen_uv = position / vec2(u.extent.xy);
+    float opacity = 1.0 - transmittance;
+    if (opacity > 0.0) radiance = csk_apply_aerial(radiance, opacity, aerial_at(screen_uv, depth_sum / opacity), u.sun.w);
+
     if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) {
-        float opacity = 1.0 - transmittance;
         float depth = opacity > 1e-4 ? depth_sum / opacity : layer_middle;
         imageStore(out_color, ivec2(target), vec4(radiance, opacity));
         imageStore(out_cloud, ivec2(target), vec4(depth, t_scene, 0.0, 0.0));
         return;
     }
     if (geometry && u.scene.z > 0.5) {
-        // Over the host's scene. No cloud in front: its colour stays exactly as it was.
-        if (transmittance < 1.0) {
+        // Over the host's scene. No cloud in front and no aerial perspective: its colour stays
+        // exactly as it was.
+        if (transmittance < 1.0 || u.atmosphere.z > 0.5) {
             vec4 scene = imageLoad(out_color, ivec2(pixel));
-            imageStore(out_color, ivec2(pixel), vec4(scene.rgb * transmittance + radiance, scene.a));
+            vec3 hazed = csk_apply_aerial(scene.rgb, 1.0, aerial_at(screen_uv, t_scene), u.sun.w);
+            imageStore(out_color, ivec2(pixel), vec4(hazed * transmittance + radiance, scene.a));
         }
     } else if (geometry) {
         imageStore(out_color, ivec2(pixel), vec4(radiance, 1.0)); // the host composites frame->cloud
     } else {
-        vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
-                                          : csk_sky_radiance(dir, sun, u.sun.w);
+        vec3 background = sky_background(dir, sun, t_ground, screen_uv);
         imageStore(out_color, ivec2(pixel), vec4(background * transmittance + radiance, 1.0));
     }
     if (has_flag(CSK_FLAG_FETCH_COUNTS)) {

@@ -17,6 +17,8 @@
 #include "csk_noise.glsl"
 #include "csk_geometry.glsl"
 #include "csk_cloud_model.glsl"
+#include "csk_atmosphere.glsl"
+#include "csk_sky.glsl"
 
 #ifndef CSK_COLOR_FORMAT
 #define CSK_COLOR_FORMAT rgba16f
@@ -44,6 +46,7 @@ bool has_flag(uint flag) {
 }
 
 #include "csk_scene.glsl"
+#include "csk_sky_pass.glsl"
 
 vec3 to_ycocg(vec3 c) {
     return vec3(0.25 * c.r + 0.5 * c.g + 0.25 * c.b, 0.5 * c.r - 0.5 * c.b, -0.25 * c.r + 0.5 * c.g - 0.25 * c.b);
@@ -105,9 +108,11 @@ void main() {
     float t_ground = csk_ground_distance(dir.y, u.geometry.x, u.geometry.w);
 
     // The host's scene: a pixel whose geometry is nearer than the cloud layer shows no cloud
-    // (and costs next to nothing): the host's colour stays exactly as it was drawn.
+    // (and costs next to nothing): the host's colour stays as it was drawn (but for the
+    // aerial perspective, when on).
     float t_scene = csk_scene_distance(pixel, ndc);
     bool geometry = t_scene < CSK_NO_SCENE;
+    vec2 screen_uv = (vec2(pixel) + 0.5) / vec2(u.extent.xy);
     if (geometry) {
         vec2 seg0 = vec2(0.0), seg1 = vec2(0.0);
         float t_end = min(t_ground >= 0.0 ? min(t_ground, u.medium.x) : u.medium.x, t_scene);
@@ -115,7 +120,13 @@ void main() {
             imageStore(history_out, pixel, vec4(0.0));
             imageStore(samples_out, pixel, vec4(0.0, csk_scene_code(t_scene), 0.0, 0.0));
             if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, vec4(0.0));
-            if (u.scene.z < 0.5) imageStore(out_color, pixel, vec4(0.0, 0.0, 0.0, 1.0));
+            if (u.scene.z < 0.5) {
+                imageStore(out_color, pixel, vec4(0.0, 0.0, 0.0, 1.0));
+            } else if (u.atmosphere.z > 0.5) {
+                vec4 scene = imageLoad(out_color, pixel);
+                imageStore(out_color, pixel,
+                           vec4(csk_apply_aerial(scene.rgb, 1.0, aerial_at(screen_uv, t_scene), u.sun.w), scene.a));
+            }
             return;
         }
     }
@@ -259,20 +270,23 @@ void main() {
     // more radiance than the opacity can carry: hold it to what the sun and ambient supply
     // along this ray (csk_source_bound).
     result.a = clamp(result.a, 0.0, 1.0);
-    vec3 supply = csk_source_bound(dot(dir, sun), u.medium.w, u.octaves, u.sun.w, u.ambient_top, u.ambient_bottom,
-                                   u.medium.z);
+    // The haze the clouds gained (aerial perspective) grows with distance: at most what the
+    // volume's last slice holds.
+    vec3 supply = csk_source_bound(dot(dir, sun), u.medium.w, u.octaves, u.sun_color.xyz, u.ambient_top,
+                                   u.ambient_bottom, u.medium.z) +
+                  aerial_at(screen_uv, u.atmosphere.y).xyz * u.sun.w;
     result.rgb = min(max(result.rgb, vec3(0.0)), supply * result.a);
 
     imageStore(history_out, pixel, result);
     imageStore(samples_out, pixel, vec4(samples / 255.0, csk_scene_code(t_scene), 0.0, 0.0));
     if (geometry && u.scene.z > 0.5) {
         vec4 scene = imageLoad(out_color, pixel);
-        imageStore(out_color, pixel, vec4(scene.rgb * (1.0 - result.a) + result.rgb, scene.a));
+        vec3 hazed = csk_apply_aerial(scene.rgb, 1.0, aerial_at(screen_uv, t_scene), u.sun.w);
+        imageStore(out_color, pixel, vec4(hazed * (1.0 - result.a) + result.rgb, scene.a));
     } else if (geometry) {
         imageStore(out_color, pixel, vec4(result.rgb, 1.0)); // the host composites frame->cloud
     } else {
-        vec3 background = t_ground >= 0.0 ? csk_ground_radiance(sun, u.sun.w, u.medium.z, t_ground)
-                                          : csk_sky_radiance(dir, sun, u.sun.w);
+        vec3 background = sky_background(dir, sun, t_ground, screen_uv);
         imageStore(out_color, pixel, vec4(background * (1.0 - result.a) + result.rgb, 1.0));
     }
     if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, result);

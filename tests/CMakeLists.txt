@@ -50,7 +50,7 @@ add_executable(csk_gpu_tests
   gpu/test_scene.cpp
   gpu/test_weather.cpp
   gpu/test_reference_match.cpp)
-target_link_libraries(csk_gpu_tests PRIVATE cloudsky csk_host GTest::gtest csk_warnings)
+target_link_libraries(csk_gpu_tests PRIVATE cloudsky cloudsky_model_cpu csk_host GTest::gtest csk_warnings)
 add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=-ReferenceMatch.*)
 set_tests_properties(gpu PROPERTIES LABELS gpu TIMEOUT 1200)
 # The GPU-versus-CPU accuracy validation runs as its own test, in parallel with the others.
@@ -87,8 +87,8 @@ set_tests_properties(threads PROPERTIES LABELS gpu TIMEOUT 600)
 
 # Stress: the numerical matrix and the soak (lavapipe, validation with sync validation on).
 add_executable(csk_stress_tests gpu/gpu_environment.cpp stress/test_stress.cpp stress/test_soak.cpp)
-# cloudsky_model: the shared model's formulas (header-only) give the matrix its radiance bound.
-target_link_libraries(csk_stress_tests PRIVATE cloudsky cloudsky_model csk_host GTest::gtest csk_warnings)
+# cloudsky_model_cpu: the library's CPU formulas give the matrix its radiance bound.
+target_link_libraries(csk_stress_tests PRIVATE cloudsky cloudsky_model_cpu csk_host GTest::gtest csk_warnings)
 add_test(NAME stress_matrix COMMAND csk_stress_tests --gtest_filter=Stress.*)
 add_test(NAME soak COMMAND csk_stress_tests --gtest_filter=Soak.*)
 set_tests_properties(stress_matrix soak PROPERTIES LABELS stress TIMEOUT 1500)

@@ -101,33 +101,17 @@ def sun_vector(azimuth_deg, elevation_deg):
     return (math.cos(e) * math.sin(a), math.sin(e), -math.cos(e) * math.cos(a))
 
 
-def smoothstep(e0, e1, x):
-    t = np.clip((x - e0) / (e1 - e0), 0.0, 1.0)
-    return t * t * (3.0 - 2.0 * t)
-
-
-def sky_gradient(elevation, sun_y, sun_radiance):
-    """csk_sky_gradient (shaders/include/csk_cloud_model.glsl), vectorised over elevation."""
-    day = smoothstep(-0.12, 0.25, sun_y)
-    dusk = (1.0 - smoothstep(0.0, 0.35, abs(sun_y + 0.02))) * smoothstep(-0.2, 0.0, sun_y)
-    zenith = np.array([0.004, 0.006, 0.014]) * (1 - day) + np.array([0.16, 0.32, 0.75]) * day
-    horizon = np.array([0.010, 0.012, 0.020]) * (1 - day) + np.array([0.62, 0.72, 0.88]) * day
-    horizon = horizon * (1 - 0.6 * dusk) + np.array([0.95, 0.48, 0.22]) * 0.6 * dusk
-    w = np.power(np.maximum(elevation, 0.0), 0.45)[..., None]
-    return (horizon * (1 - w) + zenith * w) * (sun_radiance / 20.0)
-
-
-def sky_environment(sun_y, sun_radiance, ground_albedo, height=256):
-    """The world's light besides the sun, as Mitsuba's lat-long environment (row 0 is +Y):
-    the sky gradient above the horizon, and below it a diffuse ground of `ground_albedo` lit
-    by the sun and that sky (no cloud shadows: the ambient model assumes the same)."""
-    v = (np.arange(height) + 0.5) / height
-    elevation = np.cos(v * np.pi)  # sine of the elevation of each row
-    mu = (np.arange(64) + 0.5) / 64
-    e_sky = (sky_gradient(mu, sun_y, sun_radiance) * mu[:, None]).sum(axis=0) * (2 * np.pi / 64)
-    ground = ground_albedo * (sun_radiance * max(sun_y, 0.0) + e_sky) / np.pi
-    rows = np.where(elevation[:, None] > 0, sky_gradient(elevation, sun_y, sun_radiance), ground[None, :])
-    return np.repeat(rows[:, None, :], 2 * height, axis=1).astype(np.float32)
+def sky_environment(tool, view, sun_radiance, ground_albedo, out_dir, height=256):
+    """The world's light besides the sun as Mitsuba's lat-long environment (row 0 is +Y, u the
+    azimuth from -Z toward +X): cloudsky's sky seen from the layer's middle, and below the
+    horizon a diffuse ground of `ground_albedo` lit by the sun and that sky (no cloud
+    shadows: the ambient model assumes the same). Written by cloudsky-sky-environment, which
+    also gives the sun's radiance at the layer (rgb): what the clouds are lit by."""
+    path = os.path.join(out_dir, f"sky_env_{view['sun_azimuth']:g}_{view['sun_elevation']:g}.f32")
+    out = subprocess.run([tool, str(view["sun_azimuth"]), str(view["sun_elevation"]), "2750", str(ground_albedo),
+                          str(sun_radiance), str(height), path], check=True, stdout=subprocess.PIPE, text=True).stdout
+    sun_color = np.array([float(v) for v in out.split()[1:4]], np.float32)
+    return np.fromfile(path, np.float32).reshape(height, 2 * height, 3), sun_color
 
 
 def mitsuba_render(view, vol_path, box, settings, width, height, spp, max_depth, variant, seed=0, sky=None):
@@ -151,7 +135,7 @@ def mitsuba_render(view, vol_path, box, settings, width, height, spp, max_depth,
                      "pixel_format": "rgb"},
         },
         "sun": {"type": "directional", "direction": [-sun[0], -sun[1], -sun[2]],
-                "irradiance": {"type": "rgb", "value": settings["sun_intensity"]}},
+                "irradiance": {"type": "rgb", "value": settings.get("sun_rgb", settings["sun_intensity"])}},
         "cloud": {
             "type": "cube", "bsdf": {"type": "null"},
             "to_world": T().translate([lo[k] + size[k] / 2 for k in range(3)]).scale([s / 2 for s in size]),
@@ -233,7 +217,7 @@ def to_png(path, images, exposure):
 # light march reaches past the box (Mitsuba's shadow rays leave it).
 SKY_GROUND_ALBEDO = 0.15  # the ambient model's ground_albedo default
 BASE_SETTINGS = {"ambient": 0, "light_distance_m": 6000, "coverage": 1, "sun_intensity": 20, "absorption": 0.02,
-                 "phase_g": 0.5}
+                 "phase_g": 0.5, "aerial_perspective": "off"}
 
 
 def fit(args):
@@ -258,6 +242,10 @@ def fit(args):
             tag = f"{name}_{args.width}x{args.height}"
             truth_path = os.path.join(args.out, f"mitsuba_{args.fit_truth}_{tag}.npz")
             truth_image = np.load(truth_path)["mean"].reshape(height, 2, width, 2, 3).mean(axis=(1, 3))
+            if args.fit_truth != "sky":  # sun only, rendered white: the sun's colour at the layer
+                _, sun_color = sky_environment(args.sky_tool, view, BASE_SETTINGS["sun_intensity"],
+                                               SKY_GROUND_ALBEDO, args.out)
+                truth_image = truth_image * (sun_color / BASE_SETTINGS["sun_intensity"])
             ours, _ = reference_render(args.sim, view, weather, settings, width, height,
                                        os.path.join(args.out, "fit.exr"), args.step, args.light_step)
             errors.append(rel_rmse(ours, truth_image))
@@ -304,7 +292,8 @@ def main():
                          "'single@ss' (one octave, no ambient) is always scored")
     ap.add_argument("--sky", action="store_true",
                     help="also render the truth lit by the sky and the ground (Mitsuba's environment from our "
-                         "sky gradient) as well as the sun, for configurations with an ambient")
+                         "sky) as well as the sun, for configurations with an ambient")
+    ap.add_argument("--sky-tool", required=True, help="cloudsky-sky-environment (the sky's light and the sun's colour)")
     ap.add_argument("--png", default="", help="side-by-side PNG directory (ours | Mitsuba)")
     ap.add_argument("--fit", default="",
                     help="KEY=V1,V2;KEY=...: score a grid of settings against the cached truth (--fit-truth) "
@@ -338,15 +327,23 @@ def main():
         box = world_box(view)
         tag = f"{name}_{args.width}x{args.height}"
         truths = {}
+        # The clouds are lit by the sun through the atmosphere above the layer: the truth's
+        # sun-only renders (white, sun_intensity) are scaled to that colour channel by channel
+        # (each channel's light transport is independent), and the sky render carries it.
+        env, sun_color = sky_environment(args.sky_tool, view, BASE_SETTINGS["sun_intensity"], SKY_GROUND_ALBEDO,
+                                         args.out)
+        sun_scale = sun_color / BASE_SETTINGS["sun_intensity"]
         kinds = [("ss", 2, args.ss_spp, None), ("ms", -1, args.ms_spp, None)]
         if args.sky:
-            sun_y = math.sin(math.radians(view["sun_elevation"]))
-            env = sky_environment(sun_y, BASE_SETTINGS["sun_intensity"], SKY_GROUND_ALBEDO)
             kinds.append(("sky", -1, args.ms_spp, env))
+        sky_settings = dict(BASE_SETTINGS, sun_rgb=[float(c) for c in sun_color])
         entry = {"ours": {}}
         for kind, depth, spp, env in kinds:
-            image, noise, seconds = truth_pair(view, vol, box, BASE_SETTINGS, args.width, args.height, spp, depth,
-                                               args.variant, os.path.join(args.out, f"mitsuba_{kind}_{tag}.npz"), env)
+            image, noise, seconds = truth_pair(view, vol, box, BASE_SETTINGS if env is None else sky_settings,
+                                               args.width, args.height, spp, depth, args.variant,
+                                               os.path.join(args.out, f"mitsuba_{kind}_{tag}.npz"), env)
+            if env is None:
+                image = image * sun_scale
             truths[kind] = (image, noise)
             entry[f"mitsuba_{kind}"] = {"mean": float(image.mean()), "noise": noise, "seconds": seconds, "spp": spp}
         for cname, (picture, extra) in configs.items():

@@ -121,6 +121,7 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
     const PassEnvironment env = c->env();
     if (r == CSK_SUCCESS) r = c->noise.create(env);
     if (r == CSK_SUCCESS) r = c->weather.create(env, weather);
+    if (r == CSK_SUCCESS) r = c->atmosphere.create(env);
     if (r == CSK_SUCCESS) r = c->clouds.create(env);
     if (r == CSK_SUCCESS) r = c->temporal.create(env);
     if (r == CSK_SUCCESS) r = c->init.prepare_timeline.create(d, 1, true, "prepare completion marker");
@@ -143,6 +144,7 @@ void destroy_context(Context* c) {
         const PassEnvironment env = c->env();
         c->temporal.destroy(env);
         c->clouds.destroy(env);
+        c->atmosphere.destroy(env);
         c->weather.destroy(env);
         c->noise.destroy(env);
         c->init.prepare_timeline.destroy(d);
@@ -158,7 +160,8 @@ csk_result create_view(Context& c, const csk_view_create_info& info, View** out)
     v->context = &c;
     v->width = info.width;
     v->height = info.height;
-    csk_result r = c.clouds.create_view(c.env(), &v->clouds);
+    csk_result r = c.atmosphere.create_view(c.env(), &v->atmosphere);
+    if (r == CSK_SUCCESS) r = c.clouds.create_view(c.env(), &v->clouds);
     if (r == CSK_SUCCESS) r = c.temporal.create_view(c.env(), &v->temporal);
     if (r == CSK_SUCCESS) r = v->timeline.create(c.device, c.frames_in_flight, true, "view completion marker");
     if (r != CSK_SUCCESS) {
@@ -191,6 +194,7 @@ void destroy_view(View* v) {
     v->timeline.destroy(c.device);
     c.temporal.destroy_view(c.env(), v->temporal);
     c.clouds.destroy_view(c.env(), v->clouds);
+    c.atmosphere.destroy_view(c.env(), v->atmosphere);
     c.host.destroy(v);
 }
 
@@ -216,6 +220,7 @@ void record_initialisation(Context& c, VkCommandBuffer cmd, vk::Recording& timin
     const PassEnvironment env = c.env();
     c.noise.record(env, cmd, timing, seed);
     if (c.weather.default_weather()) c.weather.record_generation(env, cmd, timing, seed);
+    c.atmosphere.record_tables(env, cmd, timing);
     c.clouds.record_initialisation(env, cmd);
 }
 

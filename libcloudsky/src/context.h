@@ -11,6 +11,7 @@
 
 #include "core/host_memory.h"
 #include "core/log.h"
+#include "passes/atmosphere_pass.h"
 #include "passes/cloud_pass.h"
 #include "frame_setup.h"
 #include "passes/noise_pass.h"
@@ -63,6 +64,7 @@ struct Context {
     csk_settings settings{}; // effective values
     NoisePass noise;
     WeatherPass weather;
+    AtmospherePass atmosphere;
     CloudPass clouds;
     TemporalPass temporal;
     Initialisation init;
@@ -73,6 +75,7 @@ struct View {
     Context* context = nullptr;
     View* next_view = nullptr; // guarded by the context's mutex
     uint32_t width = 0, height = 0;
+    AtmosphereViewState atmosphere;
     CloudViewState clouds;
     TemporalViewState temporal;
     TemporalHistory temporal_history; // the last temporal frame's camera (CPU)

@@ -1,5 +1,6 @@
 #include "frame_setup.h"
 
+#include "model/atmosphere.h"
 #include "model/cloud_model.hpp"
 
 #include <glm/gtc/matrix_access.hpp>
@@ -157,13 +158,20 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s,
     return CSK_SUCCESS;
 }
 
-AmbientLevels ambient_levels(const FrameGeometry& g, const csk_settings& s) {
-    AmbientLevels a;
-    a.sky_model = s.ambient_model == CSK_AMBIENT_MODEL_SKY;
-    if (a.sky_model)
-        model::csk_ambient_levels(g.sun.y, double(s.sun_intensity), double(s.ground_albedo), double(s.ambient), a.top,
-                                  a.bottom);
-    return a;
+FrameLight frame_light(const FrameGeometry& g, const csk_settings& s) {
+    FrameLight f;
+    const double camera_altitude = -g.delta_ground;
+    const double layer_middle = camera_altitude + 0.5 * (g.delta_bottom + g.delta_top);
+    f.sky = sky_light(g.sun, double(s.sun_intensity), layer_middle);
+    f.sky_model = s.ambient_model == CSK_AMBIENT_MODEL_SKY;
+    if (f.sky_model)
+        model::csk_ambient_levels(f.sky.sky_irradiance_layer,
+                                  f.sky.sun_at_ground * std::max(g.sun.y, 0.0) + f.sky.sky_irradiance_ground,
+                                  double(s.ground_albedo), double(s.ambient), f.top, f.bottom);
+    f.camera_radius = model::csk_atmo_camera_radius(camera_altitude);
+    f.aerial_range = std::clamp(double(s.max_distance_m), 1000.0, kAerialMaxRange);
+    f.aerial = s.aerial_perspective == CSK_TOGGLE_ON;
+    return f;
 }
 
 csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t width, uint32_t height,
@@ -186,9 +194,14 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     u.march = glm::vec4(s.short_step_m, s.long_step_m, s.min_transmittance, s.step_angle_scale);
     u.light = glm::vec4(s.light_distance_m, s.erosion, 0.0f, 0.0f);
     u.octaves = glm::vec4(s.octave_attenuation, s.octave_extinction, s.octave_eccentricity, float(s.scattering_octaves));
-    const AmbientLevels ambient = ambient_levels(g, s);
-    u.ambient_top = glm::vec4(glm::vec3(ambient.top), ambient.sky_model ? 1.0f : 0.0f);
-    u.ambient_bottom = glm::vec4(glm::vec3(ambient.bottom), 0.0f);
+    const FrameLight light = frame_light(g, s);
+    u.ambient_top = glm::vec4(glm::vec3(light.top), light.sky_model ? 1.0f : 0.0f);
+    u.ambient_bottom = glm::vec4(glm::vec3(light.bottom), 0.0f);
+    const glm::dvec3 ground_sky = light.sky.sky_irradiance_ground / model::CSK_ATMO_PI;
+    u.atmosphere = glm::vec4(float(light.camera_radius), float(light.aerial_range), light.aerial ? 1.0f : 0.0f,
+                             float((ground_sky.x + ground_sky.y + ground_sky.z) / 3.0));
+    u.sun_color = glm::vec4(glm::vec3(light.sky.sun_at_layer), 0.0f);
+    u.sun_ground = glm::vec4(glm::vec3(light.sky.sun_at_ground), 0.0f);
     const glm::uvec3 seed_hash = model::csk_pcg3d(
         glm::uvec3(s.seed, uint32_t(frame.frame_index), uint32_t(frame.frame_index >> 32)));
     u.counts = glm::uvec4(s.max_steps, s.empty_samples_to_long, s.light_steps, seed_hash.x);

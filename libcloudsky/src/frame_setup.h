@@ -6,6 +6,7 @@
 
 #include "api/settings.h"
 #include "csk_shader_interface.h"
+#include "model/atmosphere.h"
 
 #include <glm/glm.hpp>
 
@@ -26,13 +27,20 @@ struct FrameGeometry {
     double weather_frequency = 0.0;                      // 1 / world period
 };
 
-// The ambient light of the frame (csk_ambient_radiance): the levels at the layer's top and
-// base for the ambient model sky; unused with the paper's model.
-struct AmbientLevels {
+// The farthest the aerial-perspective volume reaches (m): the horizon from 10 km up.
+constexpr double kAerialMaxRange = 400000.0;
+
+// The light of the frame: the sky's (sun colour at the layer and the ground, irradiances),
+// the ambient levels at the layer's top and base (csk_ambient_radiance; the ambient model
+// sky's, unused with the paper's), and the sky's camera radius and aerial range.
+struct FrameLight {
+    SkyLight sky;
     bool sky_model = false;
     glm::dvec3 top{0.0}, bottom{0.0};
+    double camera_radius = 0.0, aerial_range = 0.0;
+    bool aerial = false;
 };
-AmbientLevels ambient_levels(const FrameGeometry& g, const csk_settings& effective);
+FrameLight frame_light(const FrameGeometry& g, const csk_settings& effective);
 
 // Validates the numeric content of `frame` and computes its geometry.
 // `weather_drift`: the fraction of the wind at which the weather map moves

@@ -1,7 +1,9 @@
 // One frame: the checks, then the passes in order with the barriers between them.
 //
-//   [until proven on the GPU] noise volumes, default weather map  (context.cpp: Initialisation)
+//   [until proven on the GPU] noise volumes, default weather map, the sky's shared LUTs
+//                              (context.cpp: Initialisation)
 //   [when staged] weather updates: uploads, a transition's start  (passes/weather_pass.h)
+//   sky: the view's sky-view LUT and aerial volume (passes/atmosphere_pass.h)
 //   barrier: host images (and the view's temporal images) -> GENERAL, one batched barrier
 //   without a temporal pattern:
 //     clouds: march + sky + composite into frame->color (and frame->cloud)
@@ -202,16 +204,28 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     fn.vkCmdPipelineBarrier(cmd, before ? before : VkPipelineStageFlags(VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT),
                             VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0, nullptr, 0, nullptr, in_count, in);
 
+    // The sky's tables of this view and frame.
+    gpu::AtmospherePush sky_push{};
+    const gpu::FrameUniforms& u = plan.setup.uniforms;
+    sky_push.sun_radius = glm::vec4(glm::vec3(u.sun), u.atmosphere.x);
+    sky_push.aerial = glm::vec4(u.atmosphere.y, 0.0f, 0.0f, 0.0f);
+    sky_push.world_from_clip = u.world_from_clip;
+    c.atmosphere.record_view(env, cmd, timing, v.atmosphere, sky_push);
+    const VkSampler sky_sampler = c.atmosphere.sampler();
+    const SkyTableDescriptors sky{{sky_sampler, c.atmosphere.transmittance_view(), VK_IMAGE_LAYOUT_GENERAL},
+                                  {sky_sampler, v.atmosphere.sky_view.view, VK_IMAGE_LAYOUT_GENERAL},
+                                  {sky_sampler, v.atmosphere.aerial.view, VK_IMAGE_LAYOUT_GENERAL}};
+
     if (!temporal) {
         const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), weather,
                                           frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
-                                          depth ? depth->view : VK_NULL_HANDLE, weather_target};
+                                          depth ? depth->view : VK_NULL_HANDLE, weather_target, sky};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, pass_images,
                         v.width, v.height);
     } else {
         const CloudPassImages march_images{c.noise.base_view(), c.noise.detail_view(), weather,
                                            t.march_color.view, t.march_depth.view, depth ? depth->view : VK_NULL_HANDLE,
-                                           weather_target};
+                                           weather_target, sky};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, march_images,
                         plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w);
         VkMemoryBarrier samples{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -222,7 +236,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         c.temporal.record(env, cmd, timing, t, slot, v.clouds.uniforms, slot * v.clouds.uniform_stride,
                           sizeof(gpu::FrameUniforms), plan.temporal_pipeline,
                           {frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
-                           c.clouds.scene_depth_descriptor(depth ? depth->view : VK_NULL_HANDLE, weather)});
+                           c.clouds.scene_depth_descriptor(depth ? depth->view : VK_NULL_HANDLE, weather), sky});
     }
 
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,

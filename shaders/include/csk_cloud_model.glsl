@@ -1,6 +1,7 @@
 // The cloud model of Loboda et al. 2025 (docs/cloud-model.md): density from the weather
-// map and the noise volumes, Henyey-Greenstein single scattering with ambient light, the
-// per-step integration, and the analytic sky behind the clouds.
+// map and the noise volumes, Henyey-Greenstein scattering of the sun with multiple-scattering
+// octaves and ambient light (docs/lighting.md), and the per-step integration. The sky is
+// csk_atmosphere.glsl's.
 //
 // Shared source: GLSL (float) in the passes, C++ (double) in the CPU reference and the
 // tests. See csk_noise.glsl for the rules of the common subset.
@@ -96,19 +97,38 @@ vec3 csk_ambient_radiance(real density, real h, vec4 top, vec4 bottom, real pape
 }
 
 // Source radiance at a point: the sun's scattered light (csk_sun_scattering times the sun's
-// radiance) plus the ambient light (csk_ambient_radiance).
-vec3 csk_source_radiance(real sun_scattering, real sun_radiance, vec3 ambient) {
-    return vec3(sun_radiance * sun_scattering) + ambient;
+// radiance at the layer, `sun_color`) plus the ambient light (csk_ambient_radiance).
+vec3 csk_source_radiance(real sun_scattering, vec3 sun_color, vec3 ambient) {
+    return sun_color * sun_scattering + ambient;
+}
+
+// The ambient levels of the ambient model sky (csk_ambient_radiance), from the irradiance
+// of a horizontal surface under the sky at the layer (`sky_irradiance`) and on the ground
+// (`ground_irradiance`: sun and sky; clouds' shadows not counted). At the layer's top a point
+// sees the sky above and the cloud below, which sends back most of the sky's light: top =
+// k_top E_sky / pi. At its base the cloud above lets little sky light through, and the ground
+// sends up its reflection: bottom = k_base E_sky / pi + k_ground albedo E_ground / pi.
+// `scale` is the `ambient` setting. The k are fitted to Mitsuba 3 lit by the same sky
+// (docs/lighting.md).
+void csk_ambient_levels(vec3 sky_irradiance, vec3 ground_irradiance, real ground_albedo, real scale,
+                        CSK_INOUT(vec3) top, CSK_INOUT(vec3) bottom) {
+    const real k_top = 0.9;
+    const real k_base = 0.3;
+    const real k_ground = 0.5;
+    vec3 sky = sky_irradiance * (1.0 / CSK_PI);
+    vec3 ground = ground_irradiance * (ground_albedo / CSK_PI);
+    top = sky * (k_top * scale);
+    bottom = (sky * k_base + ground * k_ground) * scale;
 }
 
 // The largest source radiance any sample of a ray can have: no shadow toward the sun, the
 // brightest ambient (the paper's with density 1, the densities being below 1). It bounds the
 // radiance a reconstruction may carry per unit of opacity (temporal.comp).
-vec3 csk_source_bound(real cos_theta, real g, vec4 octaves, real sun_radiance, vec4 top, vec4 bottom,
+vec3 csk_source_bound(real cos_theta, real g, vec4 octaves, vec3 sun_color, vec4 top, vec4 bottom,
                       real paper_ambient) {
     vec3 ambient = top.w == 0.0 ? vec3(paper_ambient * (1.0 - exp(-1.0)))
                                 : max(vec3(top.x, top.y, top.z), vec3(bottom.x, bottom.y, bottom.z));
-    return vec3(sun_radiance * csk_sun_scattering(0.0, cos_theta, g, octaves, 0.0)) + ambient;
+    return sun_color * csk_sun_scattering(0.0, cos_theta, g, octaves, 0.0) + ambient;
 }
 
 // One march step of length ds through extinction sigma (1/m) with source radiance S,
@@ -128,69 +148,6 @@ void csk_integrate_step(CSK_INOUT(vec3) radiance, CSK_INOUT(real) transmittance,
         transmittance *= step_transmittance;
         radiance += source * (sigma * transmittance * ds);
     }
-}
-
-// Analytic sky gradient (no sun glow, no disc) at elevation sine `elevation`, for a sun
-// whose elevation sine is `sun_y`.
-vec3 csk_sky_gradient(real elevation, real sun_y, real sun_radiance) {
-    real day = smoothstep(-0.12, 0.25, sun_y);
-    real dusk = (1.0 - smoothstep(0.0, 0.35, abs(sun_y + 0.02))) * smoothstep(-0.2, 0.0, sun_y);
-    vec3 zenith = mix(vec3(0.004, 0.006, 0.014), vec3(0.16, 0.32, 0.75), day);
-    vec3 horizon = mix(vec3(0.010, 0.012, 0.020), vec3(0.62, 0.72, 0.88), day);
-    horizon = mix(horizon, vec3(0.95, 0.48, 0.22), 0.6 * dusk);
-    return mix(horizon, zenith, pow(max(elevation, 0.0), 0.45)) * (sun_radiance / 20.0);
-}
-
-// Analytic sky behind the clouds: the gradient, a glow around the sun and the sun disc.
-// `dir` and `sun` are unit vectors in the camera's local frame (y up).
-vec3 csk_sky_radiance(vec3 dir, vec3 sun, real sun_radiance) {
-    real cos_sun = dot(dir, sun);
-    real glow_weight = 0.08 * csk_phase_hg(cos_sun, 0.8) * smoothstep(-0.1, 0.05, sun.y);
-    vec3 radiance = csk_sky_gradient(dir.y, sun.y, sun_radiance) +
-                    vec3(1.0, 0.75, 0.5) * (glow_weight * sun_radiance / 20.0);
-    // Sun disc, angular radius 0.27 degrees. Its radiance is kept moderate so that error
-    // metrics are not dominated by a handful of pixels.
-    if (cos_sun > 0.999989) radiance += vec3(20.0 * sun_radiance);
-    return radiance;
-}
-
-// Irradiance of a horizontal surface under the sky gradient (no glow, no disc): the cosine-
-// weighted integral of csk_sky_gradient over the upper hemisphere, midpoint rule in the
-// elevation sine (the gradient depends on elevation only).
-vec3 csk_sky_irradiance(real sun_y, real sun_radiance) {
-    vec3 sum = vec3(0.0);
-    const int n = 32;
-    for (int i = 0; i < n; ++i) {
-        real mu = (real(i) + 0.5) / real(n);
-        sum += csk_sky_gradient(mu, sun_y, sun_radiance) * mu;
-    }
-    return sum * (2.0 * CSK_PI / real(n));
-}
-
-// The ambient levels of the ambient model sky (csk_ambient_radiance), for a sun at elevation
-// sine sun_y. At the layer's top a point sees the sky above and the cloud below, which sends
-// back most of the sky's light: top = k_top E_sky / pi. At its base the cloud above lets
-// little sky light through, and the ground sends up its reflection of the sun and the sky
-// (clouds' shadows not counted): bottom = k_base E_sky / pi + k_ground L_ground. `scale` is
-// the `ambient` setting. The k are fitted to Mitsuba 3 with the same sky (docs/lighting.md).
-void csk_ambient_levels(real sun_y, real sun_radiance, real ground_albedo, real scale, CSK_INOUT(vec3) top,
-                        CSK_INOUT(vec3) bottom) {
-    const real k_top = 0.9;
-    const real k_base = 0.3;
-    const real k_ground = 0.5;
-    vec3 sky = csk_sky_irradiance(sun_y, sun_radiance) * (1.0 / CSK_PI);
-    vec3 ground = (vec3(sun_radiance * max(sun_y, 0.0)) * (1.0 / CSK_PI) + sky) * ground_albedo;
-    top = sky * (k_top * scale);
-    bottom = (sky * k_base + ground * k_ground) * scale;
-}
-
-// The ground (the planet surface where no host geometry is drawn): a diffuse surface lit by
-// the sun and the sky, fading into the horizon haze with distance `dist` (m).
-vec3 csk_ground_radiance(vec3 sun, real sun_radiance, real ambient, real dist) {
-    vec3 albedo = vec3(0.06, 0.08, 0.045);
-    real irradiance = sun_radiance * max(sun.y, 0.0) * 0.2 + ambient * 0.3;
-    vec3 haze = csk_sky_gradient(0.0, sun.y, sun_radiance);
-    return mix(haze, albedo * irradiance, exp(-dist / 40000.0));
 }
 
 #endif // CSK_CLOUD_MODEL_GLSL

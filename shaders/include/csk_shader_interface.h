@@ -40,6 +40,31 @@ CSK_CONST CSK_BINDING_SAMPLES_IN = 7;   // sampler2D rgba8: R = own samples in e
 CSK_CONST CSK_BINDING_SAMPLES_OUT = 8;  // storage image rgba8: the same, this frame
 CSK_CONST CSK_BINDING_TEMPORAL_SCENE_DEPTH = 9; // sampler2D: the host's depth, as in the cloud pass
 
+// The sky's tables, read by the cloud and temporal passes (linear filtering, clamped), in
+// GENERAL layout: the transmittance LUT (shared), the view's sky-view LUT and aerial-
+// perspective volume (csk_atmosphere.glsl).
+CSK_CONST CSK_BINDING_SKY_TRANSMITTANCE = 10;
+CSK_CONST CSK_BINDING_SKY_VIEW = 11;
+CSK_CONST CSK_BINDING_SKY_AERIAL = 12;
+
+// The atmosphere pass (shaders/atmosphere_*.comp): set 0, storage images rgba16f, and a
+// push-constant block (AtmospherePush).
+CSK_CONST CSK_BINDING_ATMO_TRANSMITTANCE = 0;
+CSK_CONST CSK_BINDING_ATMO_MULTISCATTERING = 1;
+CSK_CONST CSK_BINDING_ATMO_SKY_VIEW = 2;
+CSK_CONST CSK_BINDING_ATMO_AERIAL = 3; // 3D
+CSK_CONST CSK_TRANSMITTANCE_WIDTH = 256;
+CSK_CONST CSK_TRANSMITTANCE_HEIGHT = 64;
+CSK_CONST CSK_MULTISCATTERING_SIZE = 32;
+CSK_CONST CSK_SKY_VIEW_WIDTH = 192;
+CSK_CONST CSK_SKY_VIEW_HEIGHT = 108;
+CSK_CONST CSK_AERIAL_SIZE = 32;
+// Steps of each table's marches (the CPU reference takes the same).
+CSK_CONST CSK_TRANSMITTANCE_STEPS = 100;
+CSK_CONST CSK_MULTISCATTERING_STEPS = 20;
+CSK_CONST CSK_SKY_VIEW_STEPS = 30;
+CSK_CONST CSK_AERIAL_STEPS_PER_SLICE = 4;
+
 // Bits of the cloud pass's specialization constant 0 (CSK_SPEC_FLAGS).
 CSK_CONST CSK_FLAG_CLOUDS = 1u;            // 0: sky only (nothing to march)
 CSK_CONST CSK_FLAG_LONG_SHORT = 2u;        // adaptive long/short steps
@@ -69,6 +94,18 @@ using mat4 = glm::mat4;
 struct GenPushConstants {
     uvec4 size_seed; // x, y, z size, seed
 };
+
+// The atmosphere pass's per-view constants.
+struct AtmospherePush {
+    // xyz: unit vector toward the sun (camera-local, y up); w: the camera's radius on the
+    // sky's sphere (csk_atmo_camera_radius).
+    vec4 sun_radius;
+    // x: the aerial-perspective volume's range (m); yzw: unused.
+    vec4 aerial;
+    // The view's (ndc.x, ndc.y, 0.5, 1) -> a point on the view ray, camera-relative.
+    mat4 world_from_clip;
+};
+static_assert(sizeof(AtmospherePush) == 96, "AtmospherePush must fit the guaranteed 128 push-constant bytes");
 
 struct FrameUniforms {
 #elif defined(CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
@@ -124,9 +161,16 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // model sky (0: the paper's, L_ambient = medium.z); and rgb at its base.
     vec4 ambient_top;
     vec4 ambient_bottom;
+    // The sky: x the camera's radius on the sky's sphere; y the aerial-perspective range (m);
+    // z 1 when aerial perspective is applied; w the sky's irradiance of the ground / pi.
+    // sun_color: the sun's radiance at the cloud layer (through the atmosphere), rgb;
+    // sun_ground: at the ground (0 below the horizon); w unused.
+    vec4 atmosphere;
+    vec4 sun_color;
+    vec4 sun_ground;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 2 * 64 + 16 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 2 * 64 + 19 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

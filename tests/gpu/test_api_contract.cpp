@@ -234,7 +234,7 @@ TEST(Initialisation, DroppedFrameIsFollowedByAGoodFrame) {
     cmd = host.begin();
     ASSERT_EQ(host.record(cmd, 2), CSK_SUCCESS);
     host.submit_and_wait(cmd);
-    EXPECT_EQ(host.passes(2), std::vector<std::string>{"clouds"});
+    EXPECT_EQ(host.passes(2), (std::vector<std::string>{"sky", "clouds"}));
 }
 
 TEST(Initialisation, PrepareAtLoadTimeTakesGenerationOutOfTheFirstFrame) {
@@ -262,13 +262,14 @@ TEST(Initialisation, PrepareAtLoadTimeTakesGenerationOutOfTheFirstFrame) {
     ASSERT_EQ(prepared.record(cmd, 1), CSK_SUCCESS);
     prepared.submit_and_wait(cmd);
     const double prepared_first = seconds_since(start);
-    EXPECT_EQ(prepared.passes(1), std::vector<std::string>{"clouds"}) << "nothing left to generate";
+    EXPECT_EQ(prepared.passes(1), (std::vector<std::string>{"sky", "clouds"})) << "nothing left to generate";
     EXPECT_LT(relative_rmse(prepared.color(), reference), 1e-6);
     csk_timings prepare_timings{};
     ASSERT_EQ(csk_get_prepare_timings(prepared.context(), &prepare_timings), CSK_SUCCESS);
-    ASSERT_EQ(prepare_timings.pass_count, 2u);
+    ASSERT_EQ(prepare_timings.pass_count, 3u);
     EXPECT_STREQ(prepare_timings.passes[0].name, "noise");
     EXPECT_STREQ(prepare_timings.passes[1].name, "weather");
+    EXPECT_STREQ(prepare_timings.passes[2].name, "sky_tables");
     // A second prepare has nothing to do: it records nothing (the command buffer stays empty).
     cmd = prepared.begin();
     EXPECT_EQ(csk_vk_cmd_prepare(prepared.context(), cmd), CSK_SUCCESS);
@@ -306,7 +307,7 @@ TEST(Initialisation, PrepareSubmittedLetsFramesSkipTheRepeat) {
     ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS);
     host.submit(cmd);
     host.wait_idle();
-    EXPECT_EQ(host.passes(1), std::vector<std::string>{"clouds"});
+    EXPECT_EQ(host.passes(1), (std::vector<std::string>{"sky", "clouds"}));
     EXPECT_LT(relative_rmse(host.color(), reference), 1e-6);
     EXPECT_EQ(csk_vk_prepare_submitted(nullptr), CSK_ERROR_INVALID_ARGUMENT);
     EXPECT_EQ(csk_vk_cmd_prepare(host.context(), VK_NULL_HANDLE), CSK_ERROR_INVALID_ARGUMENT);

@@ -197,7 +197,9 @@ TEST(ReferenceMatch, CpuReferenceIsConverged) {
               CSK_SUCCESS);
     const Errors e = compare(c1, a1, c2, a2);
     std::printf("default vs half steps: cloud rel_rmse %.5f opacity max %.5f\n", e.cloud_rel_rmse, e.opacity_max);
-    EXPECT_LT(e.cloud_rel_rmse, 0.002);
+    // 0.3% (0.2% with single scattering alone): the octaves carry light deep into the
+    // clouds, where the default 8 m / 12 m steps are a little further from converged.
+    EXPECT_LT(e.cloud_rel_rmse, 0.003);
     EXPECT_LT(e.opacity_max, 0.002);
 }
 

@@ -65,6 +65,7 @@ class Scene : public ::testing::Test {
                              csk_temporal_pattern pattern = CSK_TEMPORAL_PATTERN_DEFAULT, float coverage = 0.0f) {
         csk_settings s{};
         csk_settings_default(preset, &s);
+        s.aerial_perspective = aerial_;
         if (pattern != CSK_TEMPORAL_PATTERN_DEFAULT) s.temporal_pattern = pattern;
         if (coverage > 0.0f) s.coverage = coverage;
         EXPECT_EQ(csk_set_settings(session_.context(), &s), CSK_SUCCESS);
@@ -79,6 +80,7 @@ class Scene : public ::testing::Test {
                                    float coverage = 0.0f) {
         csk_settings s{};
         csk_settings_default(CSK_PRESET_HIGH, &s);
+        s.aerial_perspective = aerial_;
         s.temporal_pattern = pattern;
         if (coverage > 0.0f) s.coverage = coverage;
         host::CloudSession session(gpu::vulkan());
@@ -91,9 +93,13 @@ class Scene : public ::testing::Test {
     void SetUp() override {
         csk_settings settings{};
         csk_settings_default(CSK_PRESET_HIGH, &settings);
+        settings.aerial_perspective = aerial_;
         std::string error;
         ASSERT_EQ(session_.init(settings, 2, &error), CSK_SUCCESS) << error;
     }
+    // The compositing contract is checked without the atmosphere's haze (the host's pixels
+    // stay exactly as given); AerialPerspectiveHazesDistantGeometry turns it on.
+    csk_toggle aerial_ = CSK_TOGGLE_OFF;
     host::CloudSession session_{gpu::vulkan()};
     gpu::ValidationCheck validation_;
 };
@@ -247,6 +253,38 @@ TEST_F(Scene, APeakInsideTheLayerIsVeiledByTheCloudInFront) {
         EXPECT_LT(veiled, in_layer) << "and not all of it";
         EXPECT_LT(worst, 1e-4);
     }
+}
+
+TEST_F(Scene, AerialPerspectiveHazesDistantGeometry) {
+    // The same walls with the haze on and off: farther geometry takes more of the haze, the
+    // pixels without geometry are the sky either way.
+    double change[2] = {0.0, 0.0};
+    size_t count[2] = {0, 0};
+    const Wall* walls[2] = {&kNearWall, &kMountain};
+    for (int w = 0; w < 2; ++w) {
+        host::FrameRequest request = request_with(*walls[w]);
+        aerial_ = CSK_TOGGLE_OFF;
+        const host::FrameResult clear = render_fresh(request, CSK_TEMPORAL_PATTERN_OFF, 1e-6f);
+        aerial_ = CSK_TOGGLE_ON;
+        const host::FrameResult hazy = render_fresh(request, CSK_TEMPORAL_PATTERN_OFF, 1e-6f);
+        const std::vector<double> on_wall = wall_distances(request, *walls[w]);
+        for (size_t i = 0; i < on_wall.size(); ++i) {
+            if (on_wall[i] <= 0.0) continue;
+            for (int c = 0; c < 3; ++c) {
+                ASSERT_TRUE(std::isfinite(hazy.color[i * 4 + size_t(c)]));
+                change[w] += std::fabs(hazy.color[i * 4 + size_t(c)] - clear.color[i * 4 + size_t(c)]) /
+                             std::max(double(clear.color[i * 4 + size_t(c)]), 1e-3);
+            }
+            ++count[w];
+        }
+        ASSERT_GT(count[w], 0u);
+        change[w] /= double(3 * count[w]);
+    }
+    std::printf("aerial perspective: geometry 600 m away changes by %.2f%%, 3 km away by %.2f%% (mean relative)\n",
+                100 * change[0], 100 * change[1]);
+    EXPECT_GT(change[0], 0.0) << "the haze touches the near wall too";
+    EXPECT_GT(change[1], 2.0 * change[0]) << "farther geometry is hazier";
+    aerial_ = CSK_TOGGLE_OFF;
 }
 
 TEST_F(Scene, OccludedPixelsCostLittle) {

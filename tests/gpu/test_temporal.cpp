@@ -4,6 +4,7 @@
 // cloud's own (relative RMSE of the cloud radiance) against the `reference` preset at the
 // final pose and time.
 #include "gpu_environment.h"
+#include "../common/radiance_bound.h"
 
 #include <cloudsky/cloudsky_vulkan.h>
 
@@ -80,7 +81,10 @@ TEST_F(Temporal, StillCameraConverges) {
     std::printf("still camera, %ux%u, cloud error: ultra (1/4) after 32 frames %.2f%%, high (1/16) after 32 "
                 "frames %.2f%%, after 1 frame %.2f%%; high marching every pixel %.2f%%\n",
                 kWidth, kHeight, 100 * ultra, 100 * high, 100 * high_one_frame, 100 * high_full);
-    EXPECT_LT(ultra, 0.03) << "ultra converges within 3% of reference after 32 frames";
+    // 3.5%: the multiple-scattering octaves light the clouds' interiors, where ultra's 8 light
+    // samples estimate the optical depth toward the sun more coarsely than the reference's
+    // (single scattering alone converged to 1.5%).
+    EXPECT_LT(ultra, 0.035) << "ultra converges within 3.5% of reference after 32 frames";
     EXPECT_LT(high, high_full) << "high after 32 frames beats high marching every pixel of one frame";
     EXPECT_LT(high, high_one_frame);
 }
@@ -209,10 +213,12 @@ TEST_F(Temporal, LongRandomFlightStaysFiniteAndBounded) {
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     host::FrameRequest request = gpu::small_request(12, 8);
     request.camera = {0.0, 2500.0, 0.0};
-    // The stress matrix's bound: the phase function's peak, (1 + g) / (4 pi (1 - g)^2).
-    const double g = s.phase_g;
-    const double bound_per_opacity = (double(s.sun_intensity) * (1.0 + g) / (4.0 * M_PI * (1.0 - g) * (1.0 - g)) +
-                                      double(s.ambient) * (1.0 - std::exp(-1.0))) * (1.0 + 1e-3);
+    // The stress matrix's bound (the sun at its highest in this flight).
+    csk_settings effective{};
+    csk_settings_validate(&s, &effective, nullptr);
+    const double bound_per_opacity =
+        test::radiance_bound_per_opacity(effective, std::sin(request.sun_elevation_deg * M_PI / 180.0),
+                                         0.5 * (effective.layer_bottom_m + effective.layer_top_m)) * (1.0 + 1e-3);
     uint32_t done = 0, bad = 0;
     double time_s = 0.0;
     while (done < total) {

@@ -54,8 +54,11 @@ def main():
             if key not in err or not math.isfinite(err[key]) or err[key] < 0:
                 problems.append(f"{where}: error.{key} = {err.get(key)}")
         if row["scenario"] == "empty_sky":
-            if err["rel_rmse"] != 0 or err["opacity_max"] != 0 or row["fetches_per_pixel"] != 0:
-                problems.append(f"{where}: an empty sky must match its reference exactly and fetch nothing")
+            # No cloud at all, no fetch; the sky itself is the sky-view LUT read through the
+            # sampler's 8-bit filter weights (the reference reads it at double precision).
+            if err["rel_rmse"] > 2e-3 or err["opacity_max"] != 0 or row["fetches_per_pixel"] != 0:
+                problems.append(f"{where}: an empty sky must match its reference (within the sky LUT's filtering, "
+                                f"2e-3: {err['rel_rmse']}), show no cloud and fetch nothing")
         elif row["fetches_per_pixel"] <= 0:
             problems.append(f"{where}: no texture fetches counted")
     for p in problems:

@@ -2,7 +2,7 @@
 // Every output must be finite and non-negative, and the cloud radiance within what the sun
 // and the ambient light can supply. Adding a case is one line in kCases.
 #include "../gpu/gpu_environment.h"
-#include "model/cloud_model.hpp" // header-only: the shared model's formulas, for the bound
+#include "../common/radiance_bound.h"
 
 #include <cmath>
 #include <cstdio>
@@ -74,27 +74,6 @@ const std::vector<Case> kCases = {
     {"2 tall, 1 wide", {0, 350, 0}, 0, 15, 35, 25, {}, 1, 2},
 };
 
-// The largest cloud radiance the model allows for any view ray: the largest source S
-// (csk_source_bound: every octave at its phase function's peak, unshadowed, the brightest
-// ambient), since the analytic or rectangle-rule accumulation never exceeds S (1 - T).
-double radiance_bound(const csk_settings& s, double sun_y, double opacity) {
-    namespace m = csk::model;
-    const m::vec4 octaves(s.octave_attenuation, s.octave_extinction, s.octave_eccentricity, s.scattering_octaves);
-    m::vec4 top(0.0), bottom(0.0);
-    if (s.ambient_model == CSK_AMBIENT_MODEL_SKY) {
-        m::vec3 t, b;
-        m::csk_ambient_levels(sun_y, s.sun_intensity, s.ground_albedo, s.ambient, t, b);
-        top = m::vec4(t, 1.0);
-        bottom = m::vec4(b, 0.0);
-    }
-    double bound = 0.0;
-    for (double cos_theta : {-1.0, 1.0}) { // the peaks: forward for g > 0, backward for g < 0
-        const m::vec3 b = m::csk_source_bound(cos_theta, s.phase_g, octaves, s.sun_intensity, top, bottom, s.ambient);
-        bound = std::max({bound, b.x, b.y, b.z});
-    }
-    return bound * opacity;
-}
-
 TEST(Stress, Matrix) {
     auto& session = gpu::shared_session();
     for (const Case& c : kCases) {
@@ -132,7 +111,9 @@ TEST(Stress, Matrix) {
             const double opacity = r.cloud[i * 4 + 3];
             if (opacity > 1.0) ++bad_values;
             // The phase function's peak (cos theta = 1) bounds every pixel's angle.
-            const double bound = radiance_bound(s, std::sin(c.sun_elevation * M_PI / 180.0), opacity) * (1.0 + 1e-3) + 1e-6;
+            const double bound = test::radiance_bound_per_opacity(s, std::sin(c.sun_elevation * M_PI / 180.0),
+                                                                  0.5 * (s.layer_bottom_m + s.layer_top_m)) *
+                                     opacity * (1.0 + 1e-3) + 1e-6;
             for (int k = 0; k < 3; ++k) {
                 if (r.cloud[i * 4 + k] > bound) ++over_bound;
                 if (bound > 0) worst_ratio = std::max(worst_ratio, r.cloud[i * 4 + k] / bound);

@@ -1,6 +1,7 @@
 // The lighting model (docs/lighting.md): multiple-scattering octaves, the ambient model sky,
 // and energy conservation of a slab of cloud rendered by the CPU reference.
 #include "frame_setup.h"
+#include "model/atmosphere.h"
 #include "model/cloud_model.hpp"
 
 #include "../../sample_sim/host/camera.h"
@@ -50,10 +51,19 @@ TEST(Lighting, OctavesAddLightWithinTheirGeometricBound) {
     EXPECT_GT(deep_multiple, 1e4 * deep_single) << "light reaches deep into the cloud through the octaves";
 }
 
+// The ambient levels the frame setup gives a layer at 2750 m for a sun at elevation sine sun_y.
+void levels(double sun_y, double albedo, double scale, m::vec3* top, m::vec3* bottom) {
+    const m::vec3 sun(std::sqrt(std::max(1.0 - sun_y * sun_y, 0.0)), sun_y, 0.0);
+    const csk::SkyLight light = csk::sky_light(sun, 20.0, 2750.0);
+    m::csk_ambient_levels(light.sky_irradiance_layer,
+                          light.sun_at_ground * std::max(sun_y, 0.0) + light.sky_irradiance_ground, albedo, scale,
+                          *top, *bottom);
+}
+
 TEST(Lighting, AmbientModelSkyIsFiniteFromNoonToNight) {
     for (double sun_y = -1.0; sun_y <= 1.0; sun_y += 0.05) {
         m::vec3 top, bottom;
-        m::csk_ambient_levels(sun_y, 20.0, 0.15, 1.0, top, bottom);
+        levels(sun_y, 0.15, 1.0, &top, &bottom);
         for (int c = 0; c < 3; ++c) {
             EXPECT_TRUE(std::isfinite(top[c]) && top[c] >= 0.0) << "sun_y " << sun_y;
             EXPECT_TRUE(std::isfinite(bottom[c]) && bottom[c] >= 0.0) << "sun_y " << sun_y;
@@ -62,24 +72,104 @@ TEST(Lighting, AmbientModelSkyIsFiniteFromNoonToNight) {
             // Over a dark ground, the sky's light is strongest at the layer's top (over a
             // bright one, the base can be brighter: the ground's reflection of the sun).
             m::vec3 dark_top, dark_bottom;
-            m::csk_ambient_levels(sun_y, 20.0, 0.001, 1.0, dark_top, dark_bottom);
+            levels(sun_y, 0.001, 1.0, &dark_top, &dark_bottom);
             EXPECT_GT(dark_top.b, dark_bottom.b) << "sun_y " << sun_y;
             EXPECT_GT(top.b, top.r) << "the sky's light is blue";
         }
     }
     m::vec3 noon_top, noon_bottom, night_top, night_bottom;
-    m::csk_ambient_levels(1.0, 20.0, 0.15, 1.0, noon_top, noon_bottom);
-    m::csk_ambient_levels(-0.5, 20.0, 0.15, 1.0, night_top, night_bottom);
+    levels(1.0, 0.15, 1.0, &noon_top, &noon_bottom);
+    levels(-0.5, 0.15, 1.0, &night_top, &night_bottom);
     EXPECT_LT(night_top.b, 0.05 * noon_top.b) << "night";
     // `ambient` scales it; ground_albedo brightens the base only.
-    m::vec3 top2, bottom2, top3, bottom3;
-    m::csk_ambient_levels(0.7, 20.0, 0.15, 2.0, top2, bottom2);
-    m::csk_ambient_levels(0.7, 20.0, 0.6, 1.0, top3, bottom3);
-    m::vec3 top1, bottom1;
-    m::csk_ambient_levels(0.7, 20.0, 0.15, 1.0, top1, bottom1);
+    m::vec3 top1, bottom1, top2, bottom2, top3, bottom3;
+    levels(0.7, 0.15, 1.0, &top1, &bottom1);
+    levels(0.7, 0.15, 2.0, &top2, &bottom2);
+    levels(0.7, 0.6, 1.0, &top3, &bottom3);
     EXPECT_NEAR(top2.g, 2.0 * top1.g, 1e-12);
     EXPECT_DOUBLE_EQ(top3.g, top1.g);
     EXPECT_GT(bottom3.g, bottom1.g);
+}
+
+// --- the sky: its tables against a brute-force integration of the same atmosphere ------
+
+TEST(Sky, TablesMatchBruteForceIntegration) {
+    const csk::AtmosphereTables& tables = csk::atmosphere_tables();
+    // Transmittance: the LUT against the integral with 2000 steps.
+    double worst_t = 0.0;
+    for (double altitude : {10.0, 1500.0, 9000.0, 40000.0})
+        for (double mu : {-0.05, 0.0, 0.02, 0.1, 0.3, 0.7, 1.0}) {
+            const double r = m::csk_atmo_camera_radius(altitude);
+            if (m::csk_atmo_ground_hit(r, mu) >= 0.0) continue;
+            const m::vec3 lut = tables.transmittance_at(r, mu), exact = m::csk_transmittance_to_top(r, mu, 2000);
+            for (int c = 0; c < 3; ++c)
+                if (exact[c] > 0.1) worst_t = std::max(worst_t, std::fabs(lut[c] / exact[c] - 1.0));
+        }
+    std::printf("[ sky       ] transmittance LUT vs 2000-step integral: worst %.3f%% (where above 0.1)\n", 100 * worst_t);
+    EXPECT_LT(worst_t, 0.01);
+
+    // Psi_ms: the LUT between its texels against the texel's integral evaluated there; after
+    // sunset (mu_sun < 0) it falls by orders of magnitude within a texel, so there the bound
+    // is 1% of its value with the sun overhead.
+    double worst_ms = 0.0;
+    for (double altitude : {700.0, 5000.0, 30000.0}) {
+        const double r = m::csk_atmo_camera_radius(altitude);
+        const double noon = csk::direct_multiscattering(r, 1.0).g;
+        for (double mu_sun : {-0.1, 0.05, 0.33, 0.81}) {
+            const m::vec3 lut = tables.multiscattering_at(r, mu_sun), exact = csk::direct_multiscattering(r, mu_sun);
+            worst_ms = std::max(worst_ms, std::fabs(lut.g - exact.g) / (mu_sun < 0.0 ? 0.01 * noon : exact.g));
+        }
+    }
+    std::printf("[ sky       ] multiple-scattering LUT between texels vs its integral: worst %.2f%%\n", 100 * worst_ms);
+    EXPECT_LT(worst_ms, 0.015);
+
+    // The sky: the sky-view LUT (as the passes read it: 30 steps per texel, 192 x 108 texels,
+    // bilinear) against the march along each exact direction with 400 steps, by luminance.
+    double num = 0.0, den = 0.0, worst = 0.0;
+    for (double altitude : {300.0, 10000.0})
+        for (double sun_elevation : {60.0, 10.0, 1.0}) {
+            const double e = sun_elevation * M_PI / 180.0;
+            const m::vec3 sun(std::cos(e), std::sin(e), 0.0);
+            const double r = m::csk_atmo_camera_radius(altitude);
+            csk::ViewSkyTables view;
+            csk::build_view_sky_tables(r, sun, glm::dmat4(1.0), 100000.0, &view);
+            for (double elevation : {2.0, 10.0, 30.0, 70.0})
+                for (double azimuth : {0.0, 45.0, 120.0, 180.0}) {
+                    const double el = elevation * M_PI / 180.0, az = azimuth * M_PI / 180.0;
+                    const m::vec3 dir(std::cos(el) * std::cos(az), std::sin(el), std::cos(el) * std::sin(az));
+                    const m::vec3 lut(view.sky_view.bilinear(m::csk_sky_view_coords(dir, sun, r)));
+                    const m::vec3 exact = csk::march_sky(altitude, dir, sun, 400);
+                    const double l_lut = glm::dot(lut, m::vec3(0.2126, 0.7152, 0.0722));
+                    const double l_exact = glm::dot(exact, m::vec3(0.2126, 0.7152, 0.0722));
+                    num += (l_lut - l_exact) * (l_lut - l_exact);
+                    den += l_exact * l_exact;
+                    worst = std::max(worst, std::fabs(l_lut / l_exact - 1.0));
+                }
+        }
+    std::printf("[ sky       ] sky-view LUT vs brute force: relative RMSE %.3f%%, worst direction %.2f%%\n",
+                100 * std::sqrt(num / den), 100 * worst);
+    EXPECT_LT(std::sqrt(num / den), 0.01) << "the issue's bound";
+}
+
+TEST(Sky, SunsetAndNightStayFinite) {
+    for (double sun_elevation : {5.0, 0.0, -2.0, -10.0, -90.0}) {
+        const double e = sun_elevation * M_PI / 180.0;
+        const m::vec3 sun(std::cos(e), std::sin(e), 0.0);
+        csk::ViewSkyTables view;
+        csk::build_view_sky_tables(m::csk_atmo_camera_radius(2000.0), sun, glm::dmat4(1.0), 50000.0, &view);
+        for (const auto& t : view.sky_view.texels)
+            for (int c = 0; c < 4; ++c) ASSERT_TRUE(std::isfinite(t[c]) && t[c] >= 0.0) << sun_elevation;
+        for (const auto& t : view.aerial.texels)
+            for (int c = 0; c < 4; ++c) ASSERT_TRUE(std::isfinite(t[c]) && t[c] >= 0.0) << sun_elevation;
+        const csk::SkyLight light = csk::sky_light(sun, 20.0, 2750.0);
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_TRUE(std::isfinite(light.sky_irradiance_layer[c]) && light.sky_irradiance_layer[c] >= 0.0);
+            EXPECT_TRUE(std::isfinite(light.sun_at_layer[c]) && light.sun_at_layer[c] >= 0.0);
+        }
+        if (sun_elevation <= -10.0) {
+            EXPECT_EQ(light.sun_at_ground.g, 0.0) << "the sun is below the horizon";
+        }
+    }
 }
 
 TEST(Lighting, PaperAmbientIsTheEquation) {
@@ -296,6 +386,7 @@ TEST(Lighting, ReferenceMatchesMitsubaSingleScattering) {
     s.ambient = 0.0f;
     s.light_distance_m = 6000.0f; // past the box: Mitsuba's shadow rays leave it
     s.scattering_octaves = 1;
+    s.aerial_perspective = CSK_TOGGLE_OFF; // Mitsuba's scene has no atmosphere
     const uint32_t w = 64, h = 40;
     for (const TruthView& v : {TruthView{"side", 90.0, 20.0}, TruthView{"behind", 180.0, 30.0}}) {
         csk_frame f{};
@@ -312,7 +403,12 @@ TEST(Lighting, ReferenceMatchesMitsubaSingleScattering) {
         std::vector<float> color(size_t(4) * w * h * 4), cloud(color.size());
         ASSERT_EQ(csk_reference_render(&s, &f, 2 * w, 2 * h, &options, color.data(), cloud.data()), CSK_SUCCESS)
             << csk_reference_last_error();
-        const std::vector<float> truth = read_truth(v.name, size_t(w) * h * 3);
+        std::vector<float> truth = read_truth(v.name, size_t(w) * h * 3);
+        // Mitsuba's sun was white (sun_intensity); the reference's clouds are lit by the sun
+        // through the atmosphere above the layer (each channel's transport is independent).
+        const m::vec3 sun_dir(sun[0], sun[1], sun[2]);
+        const m::vec3 sun_color = csk::sky_light(sun_dir, s.sun_intensity, 0.5 * (s.layer_bottom_m + s.layer_top_m)).sun_at_layer;
+        for (size_t i = 0; i < truth.size(); ++i) truth[i] *= float(sun_color[int(i % 3)] / s.sun_intensity);
         double num = 0.0, den = 0.0, ours_sum = 0.0, truth_sum = 0.0;
         for (uint32_t y = 0; y < h; ++y)
             for (uint32_t x = 0; x < w; ++x)

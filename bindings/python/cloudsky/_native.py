@@ -109,6 +109,14 @@ class csk_settings(Structure):
         # temporal
         ("temporal_pattern", c_enum),
         ("temporal_new_weight", c_float),
+        # lighting (0.3)
+        ("scattering_octaves", c_uint32),
+        ("octave_attenuation", c_float),
+        ("octave_extinction", c_float),
+        ("octave_eccentricity", c_float),
+        ("ambient_model", c_enum),
+        ("ground_albedo", c_float),
+        ("aerial_perspective", c_enum),
     ]
 
 

@@ -378,6 +378,10 @@ typedef struct csk_settings {
     float octave_eccentricity;   /* 0.001..1 */
     csk_ambient_model ambient_model;
     float ground_albedo;         /* ground reflectance that lights the clouds' base (ambient SKY), 0.001..1 */
+    /* on: distant clouds, the ground and the host's scene fade into the atmosphere's haze
+     * (a per-view aerial-perspective volume of the sky, docs/lighting.md); off: seen as if
+     * through vacuum, and the host's scene pixels without cloud in front stay exactly as given. */
+    csk_toggle aerial_perspective;
 } csk_settings;
 
 /* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH).
@@ -674,7 +678,7 @@ typedef struct csk_memory_usage {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_MEMORY_USAGE or 0 */
     const void* next;        /* NULL */
     uint64_t gpu_bytes;         /* every device-memory allocation of the context and its views */
-    uint64_t gpu_noise_bytes;   /* noise volumes */
+    uint64_t gpu_noise_bytes;   /* noise volumes (and, since 0.3, the sky's shared tables) */
     uint64_t gpu_weather_bytes; /* weather maps and their staging ring */
     uint64_t gpu_view_bytes;    /* per-view resources, all views */
     uint64_t host_bytes;        /* CPU memory the library holds for this context */

@@ -288,11 +288,12 @@ CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_u
     csk_result r = csk::check_chain(c.logger, out_usage->next, "out_usage", "csk_memory_usage");
     if (r != CSK_SUCCESS) return r;
     std::lock_guard<std::mutex> lock(c.mutex);
-    out_usage->gpu_noise_bytes = c.noise.gpu_bytes();
+    out_usage->gpu_noise_bytes = c.noise.gpu_bytes() + c.atmosphere.gpu_bytes();
     out_usage->gpu_weather_bytes = c.weather.gpu_bytes();
     out_usage->gpu_view_bytes = 0;
     for (const csk::View* v = c.views; v; v = v->next_view)
-        out_usage->gpu_view_bytes += v->clouds.gpu_bytes() + v->temporal.gpu_bytes() + v->timeline.gpu_bytes();
+        out_usage->gpu_view_bytes += v->atmosphere.gpu_bytes() + v->clouds.gpu_bytes() + v->temporal.gpu_bytes() +
+                                     v->timeline.gpu_bytes();
     out_usage->gpu_bytes = c.device.allocated_bytes.load();
     out_usage->gpu_allocation_count = c.device.allocation_count.load();
     out_usage->host_bytes = c.host.bytes_in_use();

@@ -39,6 +39,7 @@ void fill_common(csk_settings& s) {
     s.octave_attenuation = 0.8f;
     s.octave_extinction = 0.15f;
     s.octave_eccentricity = 0.25f;
+    s.aerial_perspective = CSK_TOGGLE_ON;
 }
 
 struct QualityRow {
@@ -112,6 +113,7 @@ bool preset_values(csk_preset preset, csk_settings* out) {
         s.scattering_octaves = 1;
         s.ambient_model = CSK_AMBIENT_MODEL_PAPER;
         s.ambient = 1.2f;
+        s.aerial_perspective = CSK_TOGGLE_OFF;
         break;
     default:
         return false;

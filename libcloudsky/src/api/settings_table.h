@@ -58,3 +58,5 @@ CSK_ENUM_PARAM(ambient_model, csk_ambient_model, CSK_AMBIENT_MODEL_SKY,
                "ambient light in the clouds: 1 paper (L_ambient (1 - e^-density)), 2 sky (the sky's irradiance by height, "
                "ground bounce at the base)")
 CSK_FLOAT_PARAM(ground_albedo, "", 0.001, 1.0, 1, "ground reflectance lighting the clouds' base (ambient model sky)")
+CSK_ENUM_PARAM(aerial_perspective, csk_toggle, CSK_TOGGLE_ON,
+               "distant clouds, ground and scene fade into the atmosphere's haze: 1 off, 2 on")

@@ -3,6 +3,8 @@
 // reference renderer and the tests.
 #pragma once
 
+#include "csk_shader_interface.h"
+
 #include <glm/glm.hpp>
 
 namespace csk::model {
@@ -12,6 +14,7 @@ using vec2 = glm::dvec2;
 using vec3 = glm::dvec3;
 using vec4 = glm::dvec4;
 using uint = glm::uint;
+using uvec2 = glm::uvec2;
 
 // Internal linkage: GLSL has no `inline`, so each translation unit gets its own copy.
 namespace {
@@ -21,6 +24,8 @@ namespace {
 #include "csk_noise.glsl"
 #include "csk_geometry.glsl"
 #include "csk_cloud_model.glsl"
+#include "csk_atmosphere.glsl"
+#include "csk_sky.glsl"
 #undef CSK_INOUT
 #pragma GCC diagnostic pop
 } // namespace

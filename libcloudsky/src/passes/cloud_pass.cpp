@@ -123,6 +123,9 @@ csk_result CloudPass::create(const PassEnvironment& env) {
         {CSK_BINDING_OUT_CLOUD, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_SCENE_DEPTH, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_WEATHER_TARGET, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_SKY_TRANSMITTANCE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_SKY_VIEW, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_SKY_AERIAL, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
     };
     csk_result result = create_pass_layouts(env, bindings, uint32_t(sizeof bindings / sizeof bindings[0]), "cloud pass", &set_layout_, &layout_);
     if (result == CSK_SUCCESS)
@@ -167,7 +170,7 @@ csk_result CloudPass::create_view(const PassEnvironment& env, CloudViewState* ou
                                             "view frame parameters", &out->uniforms);
     if (r != CSK_SUCCESS) return r;
 
-    return create_frame_sets(env, set_layout_, 5, 2, "view", &out->pool, out->sets);
+    return create_frame_sets(env, set_layout_, 8, 2, "view", &out->pool, out->sets);
 }
 
 void CloudPass::destroy_view(const PassEnvironment& env, CloudViewState& view) const {
@@ -216,7 +219,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
     // The host has waited for the frame that used this slot last, so it is free to overwrite.
     std::memcpy(static_cast<char*>(view.uniforms.mapped()) + slot * view.uniform_stride, &uniforms, sizeof uniforms);
     VkDescriptorBufferInfo frame_params{view.uniforms.buffer, 0, sizeof(gpu::FrameUniforms)};
-    const VkDescriptorImageInfo image_infos[7] = {
+    const VkDescriptorImageInfo image_infos[10] = {
         {sampler_, images.base_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler_, images.detail_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler_, images.weather, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
@@ -224,12 +227,16 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
         {VK_NULL_HANDLE, images.cloud ? images.cloud : unused_cloud_target_.view, VK_IMAGE_LAYOUT_GENERAL},
         scene_depth_descriptor(images.scene_depth, images.weather),
         {sampler_, images.weather_target, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        images.sky.transmittance,
+        images.sky.sky_view,
+        images.sky.aerial,
     };
-    VkWriteDescriptorSet writes[8];
-    for (uint32_t i = 0; i < 8; ++i) {
+    VkWriteDescriptorSet writes[11];
+    for (uint32_t i = 0; i < 11; ++i) {
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstSet = view.sets[slot];
-        writes[i].dstBinding = i; // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_WEATHER_TARGET
+        // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_WEATHER_TARGET (0..7), then the sky's (10..12)
+        writes[i].dstBinding = i < 8 ? i : i + 2;
         writes[i].descriptorCount = 1;
         writes[i].descriptorType = i == 0                    ? env.frame_params_type()
                                    : i == 4 || i == 5 ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
@@ -237,7 +244,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
         if (i == 0) writes[i].pBufferInfo = &frame_params;
         else writes[i].pImageInfo = &image_infos[i - 1];
     }
-    fn.vkUpdateDescriptorSets(env.device.device, 8, writes, 0, nullptr);
+    fn.vkUpdateDescriptorSets(env.device.device, 11, writes, 0, nullptr);
 
     timing.begin_pass(kTimingName);
     const uint32_t dynamic_offset = uint32_t(slot * view.uniform_stride);

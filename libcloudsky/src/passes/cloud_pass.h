@@ -59,6 +59,11 @@ struct CloudViewState {
     VkDeviceSize gpu_bytes() const { return uniforms.bytes(); }
 };
 
+// The sky's tables as the cloud and temporal passes bind them (AtmospherePass).
+struct SkyTableDescriptors {
+    VkDescriptorImageInfo transmittance, sky_view, aerial; // GENERAL
+};
+
 // What one dispatch reads and writes. `cloud` VK_NULL_HANDLE: no cloud image wanted;
 // `scene_depth` VK_NULL_HANDLE: no scene (a stand-in is bound).
 struct CloudPassImages {
@@ -66,6 +71,7 @@ struct CloudPassImages {
     VkImageView color, cloud;                      // GENERAL
     VkImageView scene_depth;                       // SHADER_READ_ONLY_OPTIMAL
     VkImageView weather_target;                    // a running transition's target (SHADER_READ_ONLY)
+    SkyTableDescriptors sky;
 };
 
 class CloudPass {

@@ -42,6 +42,7 @@ struct TemporalViewState {
 struct TemporalPassImages {
     VkImageView color, cloud; // the host's, in GENERAL; cloud VK_NULL_HANDLE: not wanted
     VkDescriptorImageInfo scene_depth; // CloudPass::scene_depth_descriptor
+    SkyTableDescriptors sky;
 };
 
 class TemporalPass {

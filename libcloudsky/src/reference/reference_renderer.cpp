@@ -174,7 +174,19 @@ struct Renderer {
     const WeatherTable& weather; // the seed's default, or the host's
     double step_m;
     double light_step_m;
-    dvec4 ambient_top, ambient_bottom; // csk_ambient_radiance's levels (FrameUniforms)
+    const csk::FrameLight& light;           // the sun and sky as the frame setup gives them to the GPU
+    const csk::AtmosphereTables& atmosphere; // the sky's shared tables
+    const csk::ViewSkyTables& sky;           // this frame's sky-view LUT and aerial volume
+    dvec4 ambient_top, ambient_bottom;       // csk_ambient_radiance's levels (FrameUniforms)
+    double ground_sky_over_pi;               // FrameUniforms atmosphere.w
+
+    // The aerial perspective at `distance` along the ray through screen position uv, as
+    // csk_sky_pass.glsl's aerial_at.
+    dvec4 aerial_at(dvec2 uv, double distance) const {
+        if (!light.aerial) return dvec4(0.0, 0.0, 0.0, 1.0);
+        const double range = light.aerial_range;
+        return m::csk_aerial_value(sky.aerial.trilinear_texture(m::csk_aerial_coords(uv, distance, range)), distance, range);
+    }
 
     double height_fraction(double rel_alt) const { return (rel_alt - g.delta_bottom) / (g.delta_top - g.delta_bottom); }
 
@@ -247,11 +259,21 @@ struct Renderer {
         const double max_distance = s.max_distance_m;
         const double t_ground = m::csk_ground_distance(dir.y, g.rh, g.delta_ground);
         const double t_end = t_ground >= 0.0 ? std::min(t_ground, max_distance) : max_distance;
-        const dvec3 background = t_ground >= 0.0
-                                     ? m::csk_ground_radiance(g.sun, s.sun_intensity, s.ambient, t_ground)
-                                     : m::csk_sky_radiance(dir, g.sun, s.sun_intensity);
+        const dvec2 screen_uv((x + 0.5) / width, (y + 0.5) / height);
+        const double sun_radiance = s.sun_intensity;
+        dvec3 background;
+        if (t_ground >= 0.0) {
+            const dvec3 ground = m::csk_ground_lit(g.sun, light.sky.sun_at_ground, ground_sky_over_pi);
+            background = m::csk_apply_aerial(ground, 1.0, aerial_at(screen_uv, t_ground), sun_radiance);
+        } else {
+            const double r = light.camera_radius;
+            background = dvec3(sky.sky_view.bilinear(m::csk_sky_view_coords(dir, g.sun, r))) * sun_radiance;
+            if (m::csk_sees_sun_disc(dir, g.sun, r))
+                background += atmosphere.transmittance_at(r, dir.y) * (20.0 * sun_radiance);
+        }
         dvec3 radiance(0.0);
         double transmittance = 1.0;
+        double depth_sum = 0.0; // the opacity-weighted distance, as clouds.comp's
         if (s.coverage > 0.0f) {
             dvec2 segments[2];
             const int count = m::csk_layer_segments(dir.y, g.rh, g.delta_bottom, g.delta_top, t_end, segments[0],
@@ -278,13 +300,18 @@ struct Renderer {
                             m::csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, double(s.phase_g), octaves, transmittance);
                         const dvec3 ambient_light =
                             m::csk_ambient_radiance(rho, h, ambient_top, ambient_bottom, double(s.ambient));
-                        const dvec3 source = m::csk_source_radiance(sun_scattering, double(s.sun_intensity), ambient_light);
+                        const dvec3 source = m::csk_source_radiance(sun_scattering, light.sky.sun_at_layer, ambient_light);
+                        const double before = transmittance;
                         m::csk_integrate_step(radiance, transmittance, double(s.absorption) * rho, source, dt, true);
+                        depth_sum += (before - transmittance) * (t + 0.5 * dt);
                     }
                     t += dt;
                 }
             }
         }
+        const double opacity = 1.0 - transmittance;
+        if (opacity > 0.0)
+            radiance = m::csk_apply_aerial(radiance, opacity, aerial_at(screen_uv, depth_sum / opacity), sun_radiance);
         const dvec3 final_color = background * transmittance + radiance;
         const size_t i = (size_t(y) * width + x) * 4;
         for (int c = 0; c < 3; ++c) color[i + size_t(c)] = float(final_color[c]);
@@ -370,10 +397,14 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
     if (r != CSK_SUCCESS) return r;
     const auto tables = tables_for(p.settings.seed, p.options.threads);
     const WeatherTable host_table = p.host ? host_weather(*p.host) : WeatherTable{};
-    const csk::AmbientLevels ambient = csk::ambient_levels(p.geometry, p.settings);
-    const dvec4 ambient_top(ambient.top, ambient.sky_model ? 1.0 : 0.0), ambient_bottom(ambient.bottom, 0.0);
+    const csk::FrameLight light = csk::frame_light(p.geometry, p.settings);
+    csk::ViewSkyTables sky;
+    csk::build_view_sky_tables(light.camera_radius, p.geometry.sun, p.geometry.world_from_clip, light.aerial_range, &sky);
+    const dvec4 ambient_top(light.top, light.sky_model ? 1.0 : 0.0), ambient_bottom(light.bottom, 0.0);
+    const dvec3 ground_sky = light.sky.sky_irradiance_ground / m::CSK_ATMO_PI;
     const Renderer renderer{p.settings, p.geometry, *tables, p.host ? host_table : tables->weather,
-                            double(p.options.step_m), double(p.options.light_step_m), ambient_top, ambient_bottom};
+                            double(p.options.step_m), double(p.options.light_step_m), light, csk::atmosphere_tables(),
+                            sky, ambient_top, ambient_bottom, (ground_sky.x + ground_sky.y + ground_sky.z) / 3.0};
     parallel_for(int64_t(height), p.options.threads, [&](int64_t y) {
         for (uint32_t x = 0; x < width; ++x) renderer.pixel(x, uint32_t(y), width, height, out_color, out_cloud);
     });
@@ -398,10 +429,12 @@ CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, co
     if (r != CSK_SUCCESS) return r;
     const auto tables = tables_for(p.settings.seed, p.options.threads);
     const WeatherTable host_table = p.host ? host_weather(*p.host) : WeatherTable{};
-    const csk::AmbientLevels ambient = csk::ambient_levels(p.geometry, p.settings);
-    const dvec4 ambient_top(ambient.top, ambient.sky_model ? 1.0 : 0.0), ambient_bottom(ambient.bottom, 0.0);
+    // Density only: no light, no sky.
+    const csk::FrameLight light{};
+    const csk::ViewSkyTables sky{};
     const Renderer renderer{p.settings, p.geometry, *tables, p.host ? host_table : tables->weather,
-                            double(p.options.step_m), double(p.options.light_step_m), ambient_top, ambient_bottom};
+                            double(p.options.step_m), double(p.options.light_step_m), light, csk::atmosphere_tables(),
+                            sky, dvec4(0.0), dvec4(0.0), 0.0};
     const dvec3 camera(frame->camera_position[0], frame->camera_position[1], frame->camera_position[2]);
     const int64_t chunk = 4096;
     parallel_for((int64_t(count) + chunk - 1) / chunk, p.options.threads, [&](int64_t c) {

@@ -1,0 +1,62 @@
+// The sky's tables as the cloud and temporal passes read them (bindings CSK_BINDING_SKY_*,
+// written by the atmosphere pass), and what they draw with them: the sky or ground behind
+// the clouds, and the aerial perspective of clouds and of the host's scene. The including
+// shader has the frame parameters `u` and has_flag(); csk_sky.glsl does the arithmetic.
+#ifndef CSK_SKY_PASS_GLSL
+#define CSK_SKY_PASS_GLSL
+
+layout(set = 0, binding = CSK_BINDING_SKY_TRANSMITTANCE) uniform sampler2D sky_transmittance;
+layout(set = 0, binding = CSK_BINDING_SKY_VIEW) uniform sampler2D sky_view;
+layout(set = 0, binding = CSK_BINDING_SKY_AERIAL) uniform sampler3D sky_aerial;
+
+// A table at uv (0 and 1 at the first and last texels' centres), clamped: through the
+// sampler, or with CSK_FLAG_EXACT_FILTER at float precision (as the CPU reference reads it).
+vec3 read_table_2d(sampler2D table, vec2 uv) {
+    vec2 n = vec2(textureSize(table, 0));
+    if (!has_flag(CSK_FLAG_EXACT_FILTER))
+        return textureLod(table, (clamp(uv, 0.0, 1.0) * (n - 1.0) + 0.5) / n, 0.0).rgb;
+    vec2 texel = clamp(uv, 0.0, 1.0) * (n - 1.0);
+    ivec2 i0 = min(ivec2(floor(texel)), ivec2(n) - 1);
+    ivec2 i1 = min(i0 + 1, ivec2(n) - 1);
+    vec2 f = texel - vec2(i0);
+    return mix(mix(texelFetch(table, i0, 0).rgb, texelFetch(table, ivec2(i1.x, i0.y), 0).rgb, f.x),
+               mix(texelFetch(table, ivec2(i0.x, i1.y), 0).rgb, texelFetch(table, i1, 0).rgb, f.x), f.y);
+}
+
+// The aerial volume at texture coordinates uvw (texel centres at (i + 0.5) / n), clamped.
+vec4 read_aerial(vec3 uvw) {
+    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(sky_aerial, uvw, 0.0);
+    int n = textureSize(sky_aerial, 0).x;
+    vec3 texel = clamp(uvw * float(n) - 0.5, 0.0, float(n - 1));
+    ivec3 i0 = min(ivec3(floor(texel)), ivec3(n - 1));
+    ivec3 i1 = min(i0 + 1, ivec3(n - 1));
+    vec3 f = texel - vec3(i0);
+    vec4 c00 = mix(texelFetch(sky_aerial, ivec3(i0.x, i0.y, i0.z), 0), texelFetch(sky_aerial, ivec3(i1.x, i0.y, i0.z), 0), f.x);
+    vec4 c10 = mix(texelFetch(sky_aerial, ivec3(i0.x, i1.y, i0.z), 0), texelFetch(sky_aerial, ivec3(i1.x, i1.y, i0.z), 0), f.x);
+    vec4 c01 = mix(texelFetch(sky_aerial, ivec3(i0.x, i0.y, i1.z), 0), texelFetch(sky_aerial, ivec3(i1.x, i0.y, i1.z), 0), f.x);
+    vec4 c11 = mix(texelFetch(sky_aerial, ivec3(i0.x, i1.y, i1.z), 0), texelFetch(sky_aerial, ivec3(i1.x, i1.y, i1.z), 0), f.x);
+    return mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z);
+}
+
+// The aerial perspective `distance` metres along the ray through screen position uv
+// (csk_aerial_value), or none when it is off.
+vec4 aerial_at(vec2 uv, float distance) {
+    if (u.atmosphere.z < 0.5) return vec4(0.0, 0.0, 0.0, 1.0);
+    return csk_aerial_value(read_aerial(csk_aerial_coords(uv, distance, u.atmosphere.y)), distance, u.atmosphere.y);
+}
+
+// What is behind the clouds where no host geometry is: the ground `t_ground` metres away
+// (< 0: none) through the aerial perspective, or the sky with the sun's disc.
+vec3 sky_background(vec3 dir, vec3 sun, float t_ground, vec2 uv) {
+    if (t_ground >= 0.0) {
+        vec3 ground = csk_ground_lit(sun, u.sun_ground.xyz, u.atmosphere.w);
+        return csk_apply_aerial(ground, 1.0, aerial_at(uv, t_ground), u.sun.w);
+    }
+    float r = u.atmosphere.x;
+    vec3 radiance = read_table_2d(sky_view, csk_sky_view_coords(dir, sun, r)) * u.sun.w;
+    if (csk_sees_sun_disc(dir, sun, r))
+        radiance += read_table_2d(sky_transmittance, csk_transmittance_uv(r, dir.y)) * (20.0 * u.sun.w);
+    return radiance;
+}
+
+#endif // CSK_SKY_PASS_GLSL
