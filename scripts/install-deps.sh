@@ -13,6 +13,7 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev
   libopenexr-dev
   libglfw3-dev xvfb xauth libimgui-dev
+  libopenvdb-dev libboost-dev
   libgtest-dev
   python3 python3-venv
   clang libclang-rt-14-dev

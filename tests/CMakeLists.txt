@@ -99,6 +99,11 @@ if(CSK_BUILD_BENCH)
   add_test(NAME bench_smoke COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/integration/check_bench_json.py
                                     $<TARGET_FILE:cloudsky-bench>)
   set_tests_properties(bench_smoke PROPERTIES LABELS integration TIMEOUT 600)
+  if(TARGET cloudsky-vol-to-vdb)
+    add_test(NAME density_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/density_export.sh
+                                         $<TARGET_FILE:cloudsky-sim> $<TARGET_FILE:cloudsky-vol-to-vdb>)
+    set_tests_properties(density_export PROPERTIES LABELS integration TIMEOUT 120)
+  endif()
 endif()
 
 # Install-then-consume: installs this build tree into a temporary prefix, then builds an

@@ -216,9 +216,14 @@ TEST_F(Temporal, LongRandomFlightStaysFiniteAndBounded) {
     // The stress matrix's bound (the sun at its highest in this flight).
     csk_settings effective{};
     csk_settings_validate(&s, &effective, nullptr);
-    const double bound_per_opacity =
-        test::radiance_bound_per_opacity(effective, std::sin(request.sun_elevation_deg * M_PI / 180.0),
-                                         0.5 * (effective.layer_bottom_m + effective.layer_top_m)) * (1.0 + 1e-3);
+    // The camera flies between 100 and 8000 m: the larger of the bounds there.
+    double bound_per_opacity = 0.0;
+    for (double altitude : {100.0, 8000.0})
+        bound_per_opacity = std::max(bound_per_opacity,
+                                     test::radiance_bound_per_opacity(effective,
+                                                                      std::sin(request.sun_elevation_deg * M_PI / 180.0),
+                                                                      0.5 * (effective.layer_bottom_m + effective.layer_top_m),
+                                                                      altitude) * (1.0 + 1e-3));
     uint32_t done = 0, bad = 0;
     double time_s = 0.0;
     while (done < total) {

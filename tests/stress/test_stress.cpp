@@ -103,6 +103,8 @@ TEST(Stress, Matrix) {
 
         size_t bad_values = 0, over_bound = 0;
         double worst_ratio = 0.0;
+        const double bound_per_opacity = test::radiance_bound_per_opacity(
+            s, std::sin(c.sun_elevation * M_PI / 180.0), 0.5 * (s.layer_bottom_m + s.layer_top_m), c.camera[1]);
         for (size_t i = 0; i < size_t(c.width) * c.height; ++i) {
             for (int k = 0; k < 4; ++k) {
                 const float v = r.color[i * 4 + k], w = r.cloud[i * 4 + k];
@@ -111,9 +113,7 @@ TEST(Stress, Matrix) {
             const double opacity = r.cloud[i * 4 + 3];
             if (opacity > 1.0) ++bad_values;
             // The phase function's peak (cos theta = 1) bounds every pixel's angle.
-            const double bound = test::radiance_bound_per_opacity(s, std::sin(c.sun_elevation * M_PI / 180.0),
-                                                                  0.5 * (s.layer_bottom_m + s.layer_top_m)) *
-                                     opacity * (1.0 + 1e-3) + 1e-6;
+            const double bound = bound_per_opacity * opacity * (1.0 + 1e-3) + 1e-6;
             for (int k = 0; k < 3; ++k) {
                 if (r.cloud[i * 4 + k] > bound) ++over_bound;
                 if (bound > 0) worst_ratio = std::max(worst_ratio, r.cloud[i * 4 + k] / bound);
