@@ -36,7 +36,9 @@ struct Options {
     std::string preset_name = "high";
     std::vector<std::string> outputs; // --out, repeatable: .exr or .png
     std::string stats_path;
-    double exposure = 1.0;
+    // --exposure: PNG radiance multiplier. 0.3 shows the physically based sky (about 1.5 at
+    // the horizon for sun_intensity 20) and sunlit cloud (up to about 5) without clipping most.
+    double exposure = 0.3;
     uint32_t frames_in_flight = 2;
     std::string device_filter;
     // --scene: "default" (the embedded scene), "none" (sky and clouds only), or a .gltf/.glb.

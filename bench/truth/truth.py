@@ -177,6 +177,21 @@ def reference_render(sim, view, weather_path, settings, width, height, out_path,
     return cloud[..., :3].reshape(height, 2, width, 2, 3).mean(axis=(1, 3)), seconds
 
 
+def preset_render(sim, view, weather_path, settings, preset, width, height, out_path, frames):
+    """A preset on the GPU (whatever Vulkan device cloudsky-sim picks: lavapipe on a CPU
+    machine), `frames` frames of a still camera (the temporal patterns converge), at 2x2 the
+    size, box-filtered like the reference."""
+    cmd = [sim, "--headless", "--preset", preset, "--width", str(2 * width), "--height", str(2 * height),
+           "--out", out_path]
+    cmd += sim_common(view, weather_path, settings)
+    cmd[cmd.index("--frames") + 1] = str(frames)
+    subprocess.run(cmd, check=True, stdout=subprocess.PIPE)
+    import OpenEXR
+    with OpenEXR.File(out_path) as f:
+        cloud = np.asarray(f.channels()["cloud"].pixels, np.float32)
+    return cloud[..., :3].reshape(height, 2, width, 2, 3).mean(axis=(1, 3))
+
+
 def rel_rmse(image, truth_image):
     """The bench's relative RMSE: sqrt(sum (a - b)^2 / sum b^2) over pixels and channels."""
     return float(np.sqrt(((image - truth_image) ** 2).sum() / (truth_image ** 2).sum()))
@@ -295,6 +310,9 @@ def main():
                          "sky) as well as the sun, for configurations with an ambient")
     ap.add_argument("--sky-tool", required=True, help="cloudsky-sky-environment (the sky's light and the sun's colour)")
     ap.add_argument("--png", default="", help="side-by-side PNG directory (ours | Mitsuba)")
+    ap.add_argument("--presets", default="",
+                    help="P1,P2,...: also score these presets rendered on the GPU (cloudsky-sim, 16 frames), with "
+                         "0.3's lighting and with 0.2's (one octave, the paper's ambient 1.2), against the sky truth")
     ap.add_argument("--fit", default="",
                     help="KEY=V1,V2;KEY=...: score a grid of settings against the cached truth (--fit-truth) "
                          "at half the resolution instead")
@@ -366,6 +384,19 @@ def main():
                 ref = truths[picture][0]
                 to_png(os.path.join(args.png, f"truth_{name}_{cname}.png"), [ours, ref],
                        1.5 / max(float(np.percentile(ref, 99.5)), 1e-6))
+        for preset in [p for p in args.presets.split(",") if p]:
+            for label, extra in (("after", {"ambient": 1}),
+                                 ("before", {"scattering_octaves": 1, "ambient_model": 1, "ambient": 1.2})):
+                settings = dict(BASE_SETTINGS)
+                settings.update(extra)
+                path = os.path.join(args.out, f"gpu_{preset}_{label}_{tag}.exr")
+                ours = preset_render(args.sim, view, weather, settings, preset, args.width, args.height, path, 16)
+                image, noise = truths["sky" if "sky" in truths else "ms"]
+                e = rel_rmse(ours, image)
+                entry["ours"][f"gpu_{preset}_{label}"] = {"mean_ratio": float(ours.mean() / image.mean()),
+                                                          "rel_rmse": e, "rel_rmse_less_noise": corrected(e, noise)}
+                print(f"{name:10s} gpu {preset:9s} {label:6s} mean {ours.mean() / image.mean():.3f} rmse {e:.4f}",
+                      flush=True)
         report["views"][name] = entry
     with open(os.path.join(args.out, "truth.json"), "w") as f:
         json.dump(report, f, indent=2)

@@ -112,9 +112,12 @@ vec3 csk_source_radiance(real sun_scattering, vec3 sun_color, vec3 ambient) {
 // (docs/lighting.md).
 void csk_ambient_levels(vec3 sky_irradiance, vec3 ground_irradiance, real ground_albedo, real scale,
                         CSK_INOUT(vec3) top, CSK_INOUT(vec3) bottom) {
-    const real k_top = 0.9;
-    const real k_base = 0.3;
-    const real k_ground = 0.5;
+    // 0.9, 0.3 and 0.5 (a half-sky reasoning: the sky above and the cloud's reflection of it
+    // below) scaled by 1.3, the least-squares factor over the four truth views (1.6 alone for
+    // the thick ones, 0.67 for the thin one).
+    const real k_top = 1.17;
+    const real k_base = 0.39;
+    const real k_ground = 0.65;
     vec3 sky = sky_irradiance * (1.0 / CSK_PI);
     vec3 ground = ground_irradiance * (ground_albedo / CSK_PI);
     top = sky * (k_top * scale);
