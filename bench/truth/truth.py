@@ -313,6 +313,7 @@ def main():
     ap.add_argument("--presets", default="",
                     help="P1,P2,...: also score these presets rendered on the GPU (cloudsky-sim, 16 frames), with "
                          "0.3's lighting and with 0.2's (one octave, the paper's ambient 1.2), against the sky truth")
+    ap.add_argument("--only-presets", action="store_true", help="skip the reference configurations")
     ap.add_argument("--fit", default="",
                     help="KEY=V1,V2;KEY=...: score a grid of settings against the cached truth (--fit-truth) "
                          "at half the resolution instead")
@@ -364,7 +365,7 @@ def main():
                 image = image * sun_scale
             truths[kind] = (image, noise)
             entry[f"mitsuba_{kind}"] = {"mean": float(image.mean()), "noise": noise, "seconds": seconds, "spp": spp}
-        for cname, (picture, extra) in configs.items():
+        for cname, (picture, extra) in ({} if args.only_presets else configs).items():
             settings = dict(BASE_SETTINGS)
             settings.update(extra)
             path = os.path.join(args.out, f"ours_{cname}_{tag}.exr")
@@ -387,7 +388,8 @@ def main():
         for preset in [p for p in args.presets.split(",") if p]:
             for label, extra in (("after", {"ambient": 1}),
                                  ("before", {"scattering_octaves": 1, "ambient_model": 1, "ambient": 1.2})):
-                settings = dict(BASE_SETTINGS)
+                # The preset's own light march (its light_distance_m, 1200 m): what a host gets.
+                settings = {k: v for k, v in BASE_SETTINGS.items() if k != "light_distance_m"}
                 settings.update(extra)
                 path = os.path.join(args.out, f"gpu_{preset}_{label}_{tag}.exr")
                 ours = preset_render(args.sim, view, weather, settings, preset, args.width, args.height, path, 16)
