@@ -27,7 +27,15 @@ add_executable(csk_unit_tests
   ${PROJECT_SOURCE_DIR}/sample_sim/host/camera.cpp)
 target_link_libraries(csk_unit_tests PRIVATE cloudsky_internal GTest::gtest_main csk_warnings)
 target_compile_definitions(csk_unit_tests PRIVATE CSK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-add_test(NAME unit COMMAND csk_unit_tests)
+if(CSK_SANITIZE)
+  # The two long numeric checks (the reference against Mitsuba, the slab's energy: reference
+  # renders in double) take minutes under the sanitizers; the plain build runs them, and the
+  # code they run is exercised here by the other reference tests.
+  add_test(NAME unit COMMAND csk_unit_tests
+           --gtest_filter=-Lighting.ReferenceMatchesMitsubaSingleScattering:Lighting.SlabConservesEnergyWithinTheApproximationsBound)
+else()
+  add_test(NAME unit COMMAND csk_unit_tests)
+endif()
 set_tests_properties(unit PROPERTIES LABELS unit)
 # The sample's glTF loader and default scene (no GPU).
 find_package(nlohmann_json REQUIRED)

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <mutex>
 
 namespace csk {
@@ -144,6 +145,56 @@ void build_view_sky_tables(double r, glm::dvec3 sun, const glm::dmat4& world_fro
         }
 }
 
+namespace {
+
+// The irradiance of a horizontal surface under the sky per unit of sun radiance at radius r
+// for a sun at elevation sine mu_sun: the cosine-weighted sky over the upper hemisphere, 8
+// elevations (midpoint in the elevation sine) by 16 azimuths, each marched in 16 steps.
+glm::dvec3 sky_irradiance(double r, double mu_sun) {
+    const glm::dvec3 sun(std::sqrt(std::max(1.0 - mu_sun * mu_sun, 0.0)), mu_sun, 0.0);
+    glm::dvec3 sum(0.0);
+    const int ne = 8, na = 16;
+    for (int i = 0; i < ne; ++i)
+        for (int j = 0; j < na; ++j) {
+            const double mu = (i + 0.5) / ne, phi = 2.0 * model::CSK_ATMO_PI * (j + 0.5) / na;
+            const double s = std::sqrt(1.0 - mu * mu);
+            const glm::dvec3 dir(s * std::cos(phi), mu, s * std::sin(phi));
+            glm::dvec3 transmittance(1.0);
+            sum += model::csk_sky_inscatter(r, dir, sun, 1e9, 16, transmittance) * mu;
+        }
+    // E = integral of L mu d omega = 2 pi * mean over (mu, phi) of L mu (d omega = d mu d phi).
+    return sum * (2.0 * model::CSK_ATMO_PI / (ne * na));
+}
+
+// sky_irradiance at one radius, tabulated over the sun's elevation sine (65 values in
+// -1..1, read linearly): a frame's lookup costs nothing, the table about 45 ms once per
+// radius (the layer's altitude: a settings change), kept for the last few radii.
+struct IrradianceTable {
+    double r = -1.0;
+    glm::dvec3 values[65];
+};
+
+glm::dvec3 tabulated_irradiance(double r, double mu_sun) {
+    static std::mutex mutex;
+    static IrradianceTable tables[4];
+    static uint32_t next = 0;
+    std::lock_guard<std::mutex> lock(mutex);
+    IrradianceTable* table = nullptr;
+    for (IrradianceTable& t : tables)
+        if (t.r == r) table = &t;
+    if (!table) {
+        table = &tables[next];
+        next = (next + 1) % 4;
+        table->r = r;
+        for (int k = 0; k < 65; ++k) table->values[k] = sky_irradiance(r, -1.0 + k / 32.0);
+    }
+    const double f = (std::clamp(mu_sun, -1.0, 1.0) + 1.0) * 32.0;
+    const int k = std::min(int(f), 63);
+    return glm::mix(table->values[k], table->values[k + 1], f - k);
+}
+
+} // namespace
+
 SkyLight sky_light(glm::dvec3 sun, double sun_radiance, double layer_altitude) {
     atmosphere_tables();
     SkyLight light;
@@ -151,24 +202,8 @@ SkyLight sky_light(glm::dvec3 sun, double sun_radiance, double layer_altitude) {
     const double r_ground = model::CSK_ATMO_BOTTOM + 1.0;
     light.sun_at_layer = model::csk_sun_transmittance(r_layer, sun.y) * sun_radiance;
     light.sun_at_ground = sun.y > 0.0 ? model::csk_sun_transmittance(r_ground, sun.y) * sun_radiance : glm::dvec3(0.0);
-    // Irradiance of a horizontal surface: the cosine-weighted sky over the upper hemisphere,
-    // 8 elevations (midpoint in the elevation sine) by 16 azimuths.
-    auto irradiance = [&](double r) {
-        glm::dvec3 sum(0.0);
-        const int ne = 8, na = 16;
-        for (int i = 0; i < ne; ++i)
-            for (int j = 0; j < na; ++j) {
-                const double mu = (i + 0.5) / ne, phi = 2.0 * model::CSK_ATMO_PI * (j + 0.5) / na;
-                const double s = std::sqrt(1.0 - mu * mu);
-                const glm::dvec3 dir(s * std::cos(phi), mu, s * std::sin(phi));
-                glm::dvec3 transmittance(1.0);
-                sum += model::csk_sky_inscatter(r, dir, sun, 1e9, 16, transmittance) * mu;
-            }
-        // E = integral of L mu d omega = 2 pi * mean over (mu, phi) of L mu (d omega = d mu d phi).
-        return sum * (2.0 * model::CSK_ATMO_PI / (ne * na)) * sun_radiance;
-    };
-    light.sky_irradiance_layer = irradiance(r_layer);
-    light.sky_irradiance_ground = irradiance(r_ground);
+    light.sky_irradiance_layer = tabulated_irradiance(r_layer, sun.y) * sun_radiance;
+    light.sky_irradiance_ground = tabulated_irradiance(r_ground, sun.y) * sun_radiance;
     return light;
 }
 

@@ -43,7 +43,9 @@ void build_view_sky_tables(double r, glm::dvec3 sun, const glm::dmat4& world_fro
                            ViewSkyTables* out);
 
 // What the clouds take from the sky at a frame: the sun's radiance at the layer and at the
-// ground, the sky's irradiance of a horizontal surface at the layer and at the ground.
+// ground, the sky's irradiance of a horizontal surface at the layer and at the ground (from a
+// table over the sun's elevation per layer altitude, built on first use: about 45 ms once;
+// then a lookup). Thread-safe.
 struct SkyLight {
     glm::dvec3 sun_at_layer{0.0}, sun_at_ground{0.0};
     glm::dvec3 sky_irradiance_layer{0.0}, sky_irradiance_ground{0.0};
