@@ -639,7 +639,9 @@ CSK_API csk_result csk_get_weather_state(const csk_context* context, csk_weather
 #define CSK_MAX_PASSES 8
 
 typedef struct csk_pass_timing {
-    /* static string: "noise", "weather", "weather_update", "clouds", "temporal" */
+    /* static string: "noise", "weather", "weather_update", "sky_tables" (the sky's shared
+     * LUTs, with the noise), "sky" (the view's sky-view LUT and aerial volume, every frame,
+     * since 0.3), "clouds", "temporal" */
     const char* name;
     double gpu_ms;    /* GPU time between the pass's timestamps */
 } csk_pass_timing;
@@ -656,7 +658,7 @@ typedef struct csk_timings {
 /* Timings are read from GPU queries without waiting. A view holds the timings of its last
  * frames_in_flight recorded frames; a frame's timings become readable once the GPU has
  * finished it. The passes a frame recorded are listed (a frame that carried the noise
- * generation lists "noise" and "weather"; generation recorded by csk_vk_cmd_prepare is
+ * generation lists "noise", "weather" and "sky_tables"; generation recorded by csk_vk_cmd_prepare is
  * not timed). Both calls may run on any thread, also while another thread records the
  * view. */
 
