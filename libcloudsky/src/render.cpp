@@ -3,7 +3,7 @@
 //   [until proven on the GPU] noise volumes, default weather map, the sky's shared LUTs
 //                              (context.cpp: Initialisation)
 //   [when staged] weather updates: uploads, a transition's start  (passes/weather_pass.h)
-//   sky: the view's sky-view LUT and aerial volume (passes/atmosphere_pass.h)
+//   sky: the view's sky-view LUT and aerial volume, when their inputs changed (passes/atmosphere_pass.h)
 //   barrier: host images (and the view's temporal images) -> GENERAL, one batched barrier
 //   without a temporal pattern:
 //     clouds: march + sky + composite into frame->color (and frame->cloud)
@@ -210,7 +210,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     sky_push.sun_radius = glm::vec4(glm::vec3(u.sun), u.atmosphere.x);
     sky_push.aerial = glm::vec4(u.atmosphere.y, 0.0f, 0.0f, 0.0f);
     sky_push.world_from_clip = u.world_from_clip;
-    c.atmosphere.record_view(env, cmd, timing, v.atmosphere, sky_push);
+    c.atmosphere.record_view(env, cmd, timing, v.timeline, v.atmosphere, sky_push);
     const VkSampler sky_sampler = c.atmosphere.sampler();
     const SkyTableDescriptors sky{{sky_sampler, c.atmosphere.transmittance_view(), VK_IMAGE_LAYOUT_GENERAL},
                                   {sky_sampler, v.atmosphere.sky_view.view, VK_IMAGE_LAYOUT_GENERAL},

@@ -97,10 +97,13 @@ class RawHost {
         return cmd;
     }
 
-    // Frame `frame_index` of the test view (the picture of frame 0 of gpu::small_request,
-    // whatever the index, so that runs with different indices compare).
-    csk_result record(VkCommandBuffer cmd, uint64_t frame_index, bool with_cloud = true) {
+    // Frame `frame_index` of the test view: the picture of frame 0 of gpu::small_request
+    // (with jitter on, the march's offsets follow the index).
+    // `sun_elevation_deg` < -90: the request's own sun.
+    csk_result record(VkCommandBuffer cmd, uint64_t frame_index, bool with_cloud = true,
+                      double sun_elevation_deg = -100.0) {
         host::FrameRequest request = gpu::small_request(options_.width, options_.height);
+        if (sun_elevation_deg >= -90.0) request.sun_elevation_deg = sun_elevation_deg;
         std::array<double, 3> camera{};
         csk_frame frame = host::describe_frame(request, 0, &camera);
         frame.view = view_;
@@ -165,6 +168,15 @@ class RawHost {
             return pixels;
         }
         return read_rgba8(cloud_);
+    }
+
+    // The GPU time of the pass `name` of `frame_index` (-1 if it was not timed).
+    double pass_ms(uint64_t frame_index, const char* name) {
+        csk_timings t{};
+        EXPECT_EQ(csk_view_get_frame_timings(view_, frame_index, &t), CSK_SUCCESS);
+        for (uint32_t p = 0; p < t.pass_count; ++p)
+            if (std::strcmp(t.passes[p].name, name) == 0) return t.passes[p].gpu_ms;
+        return -1.0;
     }
 
     // The pass names the GPU timed for `frame_index`.
@@ -235,6 +247,57 @@ TEST(Initialisation, DroppedFrameIsFollowedByAGoodFrame) {
     ASSERT_EQ(host.record(cmd, 2), CSK_SUCCESS);
     host.submit_and_wait(cmd);
     EXPECT_EQ(host.passes(2), (std::vector<std::string>{"sky", "clouds"}));
+}
+
+// The view's sky-view LUT and aerial volume are kept while their inputs stay put, and are
+// recomputed when the sun moves, also after a dropped frame that would have recomputed them.
+TEST(SkyTables, KeptWhileTheSunStaysAndRecomputedWhenItMoves) {
+    gpu::ValidationCheck validation;
+    constexpr double kLowSun = 8.0; // the request's own sun is at 25 degrees
+    // Without jitter a frame's image does not depend on its index, so frames compare exactly.
+    csk_settings settings;
+    csk_settings_default(CSK_PRESET_HIGH, &settings);
+    settings.temporal_pattern = CSK_TEMPORAL_PATTERN_OFF;
+    settings.jitter = CSK_TOGGLE_OFF;
+    RawHost::Options options;
+    options.settings = &settings;
+    std::vector<float> low_sun_reference;
+    {
+        RawHost clean(options);
+        VkCommandBuffer cmd = clean.begin();
+        ASSERT_EQ(clean.record(cmd, 0, true, kLowSun), CSK_SUCCESS);
+        clean.submit_and_wait(cmd);
+        low_sun_reference = clean.color();
+    }
+    RawHost host(options);
+    uint64_t index = 0;
+    auto render = [&](double sun) {
+        VkCommandBuffer cmd = host.begin();
+        EXPECT_EQ(host.record(cmd, index, true, sun), CSK_SUCCESS);
+        host.submit_and_wait(cmd);
+        return index++;
+    };
+    const uint64_t first = render(-100.0);
+    const std::vector<float> own_sun = host.color();
+    ASSERT_GT(relative_rmse(own_sun, low_sun_reference), 0.05) << "the two suns must give different images";
+    const uint64_t kept = render(-100.0);
+    EXPECT_EQ(relative_rmse(host.color(), own_sun), 0.0) << "kept tables give the same image";
+    // On lavapipe computing the tables takes milliseconds; keeping them, only the timestamps.
+    const double computed_ms = host.pass_ms(first, "sky"), kept_ms = host.pass_ms(kept, "sky");
+    ASSERT_GT(computed_ms, 0.0);
+    EXPECT_LT(kept_ms, 0.25 * computed_ms) << "computed " << computed_ms << " ms, kept " << kept_ms << " ms";
+
+    // A frame with the low sun is recorded, then dropped: its tables never reach the GPU.
+    VkCommandBuffer cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, index++, true, kLowSun), CSK_SUCCESS);
+    host.drop(cmd);
+    const uint64_t after_drop = render(kLowSun);
+    EXPECT_EQ(relative_rmse(host.color(), low_sun_reference), 0.0) << "no tables of the old sun after a drop";
+    EXPECT_GT(host.pass_ms(after_drop, "sky"), 0.25 * computed_ms) << "recomputed after the dropped frame";
+    render(kLowSun);
+    EXPECT_EQ(relative_rmse(host.color(), low_sun_reference), 0.0);
+    render(-100.0);
+    EXPECT_EQ(relative_rmse(host.color(), own_sun), 0.0) << "back to the first sun";
 }
 
 TEST(Initialisation, PrepareAtLoadTimeTakesGenerationOutOfTheFirstFrame) {

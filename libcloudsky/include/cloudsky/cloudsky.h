@@ -640,8 +640,9 @@ CSK_API csk_result csk_get_weather_state(const csk_context* context, csk_weather
 
 typedef struct csk_pass_timing {
     /* static string: "noise", "weather", "weather_update", "sky_tables" (the sky's shared
-     * LUTs, with the noise), "sky" (the view's sky-view LUT and aerial volume, every frame,
-     * since 0.3), "clouds", "temporal" */
+     * LUTs, with the noise), "sky" (the view's sky-view LUT and aerial volume, since 0.3: timed
+     * every frame, recomputed only when the sun, the camera's altitude, orientation or
+     * projection changed; near 0 ms otherwise), "clouds", "temporal" */
     const char* name;
     double gpu_ms;    /* GPU time between the pass's timestamps */
 } csk_pass_timing;

@@ -5,6 +5,9 @@
 #include "cloudsky_spirv/csk_spv_atmosphere_sky_view.h"
 #include "cloudsky_spirv/csk_spv_atmosphere_transmittance.h"
 
+#include <cstring>
+#include <utility>
+
 namespace csk {
 namespace {
 
@@ -56,6 +59,18 @@ void write_storage_images(const vk::Device& d, VkDescriptorSet set, const VkImag
 
 uint32_t groups(uint32_t n) {
     return (n + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP;
+}
+
+// Whether a view's table must be computed by recording `serial` for `inputs`, and if so
+// records that it will be. While the inputs stay the same the first writer is kept: every
+// later recording until the content is proven computes the same content again, so any of
+// them executing proves it (the timeline's marker only grows).
+bool needs_recompute(const vk::Timeline& timeline, uint32_t serial, const gpu::AtmospherePush& inputs,
+                     AtmosphereTableContent* content) {
+    const bool same = content->known && std::memcmp(&content->inputs, &inputs, sizeof inputs) == 0;
+    if (same && timeline.has_completed(content->first_writer)) return false;
+    if (!same) *content = {true, inputs, serial};
+    return true;
 }
 
 } // namespace
@@ -190,26 +205,43 @@ void AtmospherePass::record_tables(const PassEnvironment& env, VkCommandBuffer c
 }
 
 void AtmospherePass::record_view(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing,
-                                 const AtmosphereViewState& view, const gpu::AtmospherePush& push) const {
+                                 const vk::Timeline& timeline, AtmosphereViewState& view,
+                                 const gpu::AtmospherePush& push) const {
     const vk::Functions& fn = env.device.fn;
     const VkPipelineStageFlags compute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+    // The sky-view LUT depends on the sun and the camera's radius only; the aerial volume on
+    // every push constant. Compared bit for bit: the frame setup computes them the same way
+    // from the same frame parameters.
+    gpu::AtmospherePush sky_view_inputs{};
+    sky_view_inputs.sun_radius = push.sun_radius;
+    const bool sky_view_stale = needs_recompute(timeline, timing.serial(), sky_view_inputs, &view.sky_view_content);
+    const bool aerial_stale = needs_recompute(timeline, timing.serial(), push, &view.aerial_content);
     timing.begin_pass(kTimingName);
-    VkImageMemoryBarrier into[2] = {
-        image_barrier(view.sky_view.image, 0, VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL),
-        image_barrier(view.aerial.image, 0, VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL)};
-    fn.vkCmdPipelineBarrier(cmd, compute, compute, 0, 0, nullptr, 0, nullptr, 2, into);
-    fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.set, 0, nullptr);
-    fn.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push, &push);
-    fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sky_view_pipeline_);
-    fn.vkCmdDispatch(cmd, groups(CSK_SKY_VIEW_WIDTH), groups(CSK_SKY_VIEW_HEIGHT), 1);
-    fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, aerial_pipeline_);
-    fn.vkCmdDispatch(cmd, groups(CSK_AERIAL_SIZE), groups(CSK_AERIAL_SIZE), 1);
-    VkImageMemoryBarrier written[2] = {
-        image_barrier(view.sky_view.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, VK_IMAGE_LAYOUT_GENERAL,
-                      VK_IMAGE_LAYOUT_GENERAL),
-        image_barrier(view.aerial.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, VK_IMAGE_LAYOUT_GENERAL,
-                      VK_IMAGE_LAYOUT_GENERAL)};
-    fn.vkCmdPipelineBarrier(cmd, compute, compute, 0, 0, nullptr, 0, nullptr, 2, written);
+    if (sky_view_stale || aerial_stale) {
+        VkImageMemoryBarrier into[2], written[2];
+        uint32_t count = 0;
+        for (const auto& [stale, image] : {std::pair{sky_view_stale, &view.sky_view}, std::pair{aerial_stale, &view.aerial}}) {
+            if (!stale) continue;
+            into[count] = image_barrier(image->image, 0, VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                                        VK_IMAGE_LAYOUT_GENERAL);
+            written[count++] = image_barrier(image->image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                                             VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL);
+        }
+        fn.vkCmdPipelineBarrier(cmd, compute, compute, 0, 0, nullptr, 0, nullptr, count, into);
+        fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.set, 0, nullptr);
+        fn.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push, &push);
+        if (sky_view_stale) {
+            fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, sky_view_pipeline_);
+            fn.vkCmdDispatch(cmd, groups(CSK_SKY_VIEW_WIDTH), groups(CSK_SKY_VIEW_HEIGHT), 1);
+        }
+        if (aerial_stale) {
+            fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, aerial_pipeline_);
+            fn.vkCmdDispatch(cmd, groups(CSK_AERIAL_SIZE), groups(CSK_AERIAL_SIZE), 1);
+        }
+        fn.vkCmdPipelineBarrier(cmd, compute, compute, 0, 0, nullptr, 0, nullptr, count, written);
+    }
+    // A table kept from an earlier recording was made readable by that recording's barrier,
+    // which orders it before everything later in the queue.
     timing.end_pass();
 }
 
