@@ -32,7 +32,14 @@ file(WRITE ${scene_spirv_dir}/scene_spirv.h.in
   "#pragma once\n#include <cstdint>\n#include \"scene_vert.h\"\n#include \"scene_frag.h\"\n"
   "#define kSceneVert kScenevert_spv\n#define kSceneFrag kScenefrag_spv\n")
 configure_file(${scene_spirv_dir}/scene_spirv.h.in ${scene_spirv_dir}/scene_spirv.h COPYONLY)
-add_custom_target(csk_scene_spirv DEPENDS ${scene_spirv_headers})
+# The window's tone map (window/tone_map.h), compute.
+set(tone_map_header ${scene_spirv_dir}/tone_map_comp.h)
+add_custom_command(OUTPUT ${tone_map_header}
+  COMMAND ${CSK_SAMPLE_GLSLANG} -V --target-env vulkan1.1 --vn kToneMapComp_spv -o ${tone_map_header}
+          ${CMAKE_CURRENT_SOURCE_DIR}/shaders/tone_map.comp
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/tone_map.comp
+  COMMENT "SPIR-V sample tone_map.comp" VERBATIM)
+add_custom_target(csk_scene_spirv DEPENDS ${scene_spirv_headers} ${tone_map_header})
 
 add_library(csk_scene STATIC scene/gltf_loader.cpp scene/default_scene.cpp scene/scene_renderer.cpp)
 target_include_directories(csk_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${scene_spirv_dir})
@@ -46,8 +53,10 @@ target_link_libraries(csk_sim_core PUBLIC csk_host PRIVATE OpenEXR::OpenEXR nloh
 
 if(CSK_BUILD_SAMPLE)
   find_package(glfw3 REQUIRED)
-  add_executable(cloudsky-sim main.cpp window/window.cpp window/panel.cpp)
+  add_executable(cloudsky-sim main.cpp window/window.cpp window/panel.cpp window/tone_map.cpp)
   target_link_libraries(cloudsky-sim PRIVATE csk_sim_core csk_scene glfw nlohmann_json::nlohmann_json csk_warnings)
+  target_include_directories(cloudsky-sim PRIVATE ${scene_spirv_dir})
+  add_dependencies(cloudsky-sim csk_scene_spirv)
   # The tuning panel: Dear ImGui (Debian libimgui-dev: the library, and its GLFW and Vulkan
   # backends as sources under its documentation, compiled here without our warnings).
   find_package(PkgConfig REQUIRED)

@@ -299,7 +299,7 @@ std::string usage_text() {
            "  --preset NAME               reference, ultra, high (default), medium, low, paper\n"
            "  --set NAME=VALUE            any settings field (repeatable; see --list-params)\n"
            "  --out PATH.exr|PATH.png     write the last frame (repeatable)\n"
-           "  --exposure X                PNG exposure multiplier (default 0.3)\n"
+           "  --exposure X                PNG and window exposure multiplier (default 0.3)\n"
            "  --stats PATH.json           per-pass GPU times, device, memory\n"
            "  --validation                enable the Khronos validation layer; any message fails\n"
            "  --reference                 render with the CPU reference renderer (double precision, no GPU)\n"

@@ -14,6 +14,7 @@
 #include "flight/flight.h"
 #include "flight/flight_model.h"
 #include "window/panel.h"
+#include "window/tone_map.h"
 #include "window/window.h"
 
 #include <GLFW/glfw3.h>
@@ -119,6 +120,12 @@ bool render_sequence(host::CloudSession& session, const sim::Options& options, h
     return true;
 }
 
+// The passes shown live: not the generation that runs once (noise, default weather, the
+// sky's shared tables), whose newest time would stay on screen for the whole flight.
+bool per_frame_pass(const std::string& name) {
+    return name != "noise" && name != "weather" && name != "sky_tables";
+}
+
 // Where the scene draws the pilot's aircraft (DrawCamera's vehicle fields).
 struct VehicleView {
     scene::DrawCamera::Vehicle draw = scene::DrawCamera::Vehicle::Static;
@@ -127,7 +134,8 @@ struct VehicleView {
 };
 
 // The windowed run: the same frames as headless (host::CloudSession, one frame per call, the
-// frames staying in flight across calls), copied into the swapchain after cloudsky's passes.
+// frames staying in flight across calls), tone mapped with --exposure (as the PNG) and copied
+// into the swapchain after cloudsky's passes.
 // The camera follows --flight (time advancing 1/fps per frame, as headless) or the pilot.
 bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSession& session,
                 const sim::Options& options, VehicleView* vehicle, host::FrameResult* last, std::string* error) {
@@ -136,6 +144,8 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
     std::string panel_error;
     if (!panel.init(window, vulkan, &panel_error))
         std::fprintf(stderr, "cloudsky-sim: no tuning panel: %s\n", panel_error.c_str());
+    sim::ToneMap tone_map;
+    if (!tone_map.init(vulkan, error)) return false;
     sim::PanelView sun;
     sun.sun_azimuth_deg = options.request.sun_azimuth_deg;
     sun.sun_elevation_deg = options.request.sun_elevation_deg;
@@ -268,16 +278,20 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
         one.wait_semaphore = window.acquired(slot);
         one.wait_stage = VK_PIPELINE_STAGE_TRANSFER_BIT;
         one.signal_semaphore = window.rendered(image);
-        one.after_frame = [&window, &panel, image](uint32_t, VkCommandBuffer cmd, const host::HostImage& color,
-                                                   VkImageLayout layout, std::string*) {
-            window.record_copy(cmd, color, layout, image, panel.active());
+        one.after_frame = [&window, &panel, &tone_map, &options, image](uint32_t, VkCommandBuffer cmd,
+                                                                        const host::HostImage& color,
+                                                                        VkImageLayout layout, std::string* e) {
+            const VkFormat f = window.format();
+            const bool srgb_swapchain = f == VK_FORMAT_B8G8R8A8_SRGB || f == VK_FORMAT_R8G8B8A8_SRGB;
+            if (!tone_map.record(cmd, color, layout, float(options.exposure), !srgb_swapchain, e)) return false;
+            window.record_copy(cmd, tone_map.output(), VK_IMAGE_LAYOUT_GENERAL, image, panel.active());
             if (panel.active()) panel.record(cmd, window, image);
             return true;
         };
         if (session.render(one, last, error) != CSK_SUCCESS) return false;
         for (const auto& [name, stats] : last->passes) {
             passes[name].gpu_ms.insert(passes[name].gpu_ms.end(), stats.gpu_ms.begin(), stats.gpu_ms.end());
-            if (!stats.gpu_ms.empty() && name != "noise" && name != "weather") newest[name] = stats.gpu_ms.back();
+            if (!stats.gpu_ms.empty() && per_frame_pass(name)) newest[name] = stats.gpu_ms.back();
         }
         frame_ms.insert(frame_ms.end(), last->frame_gpu_ms.begin(), last->frame_gpu_ms.end());
         r = window.present(vulkan, image);
@@ -297,7 +311,7 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
         if (elapsed - last_title > 0.5 && !frame_ms.empty()) {
             std::string title = "cloudsky-sim";
             for (const auto& [name, stats] : passes)
-                if (!stats.gpu_ms.empty() && name != "noise" && name != "weather") {
+                if (!stats.gpu_ms.empty() && per_frame_pass(name)) {
                     char part[64];
                     std::snprintf(part, sizeof part, "  %s %.2f ms", name.c_str(), stats.gpu_ms.back());
                     title += part;
@@ -312,6 +326,7 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
     // early (window closed).
     vkDeviceWaitIdle(vulkan.device());
     panel.destroy(vulkan);
+    tone_map.destroy();
     last->passes = std::move(passes);
     last->frame_gpu_ms = std::move(frame_ms);
     return true;

@@ -85,8 +85,9 @@ void CloudSession::release_targets() {
 
 bool CloudSession::ensure_targets(uint32_t width, uint32_t height, VkFormat color_format, bool drawn_scene,
                                   std::string* error) {
+    // Sampled too: the window's tone map reads the colour (window/tone_map.h).
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-                                    VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+                                    VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
                                     (drawn_scene ? VkImageUsageFlags(VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT) : 0u);
     if (color_.image && color_.width == width && color_.height == height && color_.format == color_format &&
         color_.usage == usage) {

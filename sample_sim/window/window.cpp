@@ -87,7 +87,7 @@ bool Window::create_swapchain(host::HeadlessVulkan& vulkan, bool vsync, std::str
         *error = "the surface offers no format";
         return false;
     }
-    // An sRGB format: the blit encodes the linear radiance.
+    // An sRGB format: the blit encodes the tone map's display values (tone_map.h).
     VkSurfaceFormatKHR chosen = formats[0];
     for (const auto& f : formats)
         if ((f.format == VK_FORMAT_B8G8R8A8_SRGB || f.format == VK_FORMAT_R8G8B8A8_SRGB) &&

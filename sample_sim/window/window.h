@@ -41,7 +41,8 @@ class Window {
     VkSemaphore rendered(uint32_t image) const { return rendered_[image]; }
     // Records the copy of `color` (in `layout`, left so) into swapchain image `image`, which
     // ends in PRESENT_SRC, or in TRANSFER_DST_OPTIMAL when `overlay` draws over it next (the
-    // panel's render pass). The radiance is clamped to 0..1 and stored as sRGB by the blit.
+    // panel's render pass). `color` holds display values 0..1 (ToneMap's output), which the
+    // blit stores as sRGB on an sRGB swapchain.
     void record_copy(VkCommandBuffer cmd, const host::HostImage& color, VkImageLayout layout, uint32_t image,
                      bool overlay = false) const;
     const std::vector<VkImage>& images() const { return images_; }
