@@ -66,17 +66,20 @@ real csk_phase_hg(real cos_theta, real g) {
 // Single scattering is T f_p (paper eq. 1); multiple scattering is approximated by octaves
 // (Wrenninge et al. 2013): octave i carries a^i of the light, sees b^i of the optical depth
 // and scatters with anisotropy g c^i, where `octaves` = (a, b, c, count); a count of 1 is
-// single scattering alone. The octaves beyond the first grow with the opacity in front of
-// the point, 1 - view_transmittance: near the surface the viewer sees, light that scattered
-// several times has mostly escaped (the diffuse field is weaker at a boundary), which the
-// octaves alone overestimate at the edges (docs/lighting.md: fitted to Mitsuba 3).
+// single scattering alone. The octaves beyond the first grow with the square of the
+// opacity in front of the point, (1 - view_transmittance)^2: near the surface the viewer
+// sees, and all through a thin cloud, light that scattered several times has mostly escaped
+// (the diffuse field is weaker near a boundary), which the octaves alone overestimate at
+// the edges and in thin cloud (docs/lighting.md: fitted to Mitsuba 3; the square against
+// the plain opacity: thin cloud 16.3% -> 15.3% relative RMSE, mean 1.106 -> 1.045).
 real csk_sun_scattering(real tau, real cos_theta, real g, vec4 octaves, real view_transmittance) {
     real sum = 0.0;
     real a = 1.0;
     real b = 1.0;
     real c = 1.0;
     int count = int(octaves.w);
-    real buildup = 1.0 - view_transmittance;
+    real opacity = 1.0 - view_transmittance;
+    real buildup = opacity * opacity;
     for (int i = 0; i < count; ++i) {
         sum += a * csk_phase_hg(cos_theta, g * c) * exp(-b * tau) * (i == 0 ? 1.0 : buildup);
         a *= octaves.x;
@@ -113,11 +116,12 @@ vec3 csk_source_radiance(real sun_scattering, vec3 sun_color, vec3 ambient) {
 void csk_ambient_levels(vec3 sky_irradiance, vec3 ground_irradiance, real ground_albedo, real scale,
                         CSK_INOUT(vec3) top, CSK_INOUT(vec3) bottom) {
     // 0.9, 0.3 and 0.5 (a half-sky reasoning: the sky above and the cloud's reflection of it
-    // below) scaled by 1.3, the least-squares factor over the four truth views (1.6 alone for
-    // the thick ones, 0.67 for the thin one).
-    const real k_top = 1.17;
-    const real k_base = 0.39;
-    const real k_ground = 0.65;
+    // below) scaled by 1.69, the factor that keeps all four truth views nearest their
+    // targets (docs/lighting.md); the sky light that scatters more than once inside the
+    // cloud is not modelled otherwise.
+    const real k_top = 1.52;
+    const real k_base = 0.507;
+    const real k_ground = 0.845;
     vec3 sky = sky_irradiance * (1.0 / CSK_PI);
     vec3 ground = ground_irradiance * (ground_albedo / CSK_PI);
     top = sky * (k_top * scale);

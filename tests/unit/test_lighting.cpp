@@ -309,12 +309,12 @@ struct Slab {
 
 TEST(Lighting, SlabConservesEnergyWithinTheApproximationsBound) {
     // Single scattering loses most of the light: on this slab (optical depth about 3
-    // vertically) only 18% of the incoming flux leaves it.
+    // vertically) only 17% of the incoming flux leaves it.
     const double single = Slab(1).energy_ratio(20);
     EXPECT_LT(single, 0.3);
     // The presets' octaves (fitted to Mitsuba's images of a cumulus cluster) give back most
     // of it but not all: the stated bound (docs/lighting.md) is 0.5..1.05 of the incoming
-    // flux: never more light than came in, at least half of it (measured: 0.62).
+    // flux: never more light than came in, at least half of it (measured: 0.59).
     const double octaves = Slab(0).energy_ratio(20);
     EXPECT_GT(octaves, 0.5);
     EXPECT_LT(octaves, 1.05);

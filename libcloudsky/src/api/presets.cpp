@@ -36,9 +36,9 @@ void fill_common(csk_settings& s) {
     s.ambient_model = CSK_AMBIENT_MODEL_SKY;
     s.ground_albedo = 0.15f;
     s.scattering_octaves = 4;
-    s.octave_attenuation = 0.8f;
+    s.octave_attenuation = 1.0f;
     s.octave_extinction = 0.15f;
-    s.octave_eccentricity = 0.25f;
+    s.octave_eccentricity = 0.35f;
     s.aerial_perspective = CSK_TOGGLE_ON;
 }
 
