@@ -271,11 +271,13 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             density = has_flag(CSK_FLAG_BATCHED_FETCH) ? csk_detailed_density(density, detail, h, u.light.y)
                                                        : detailed_density_at(p, rel_alt, h, density);
         if (density > 0.0) {
-            float sun_scattering = csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, u.medium.w, u.octaves, transmittance);
+            float extinction = u.medium.y * density;
+            float buildup = csk_octave_buildup(transmittance, transmittance * exp(-extinction * dt));
+            float sun_scattering = csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, u.medium.w, u.octaves, buildup);
             vec3 ambient = csk_ambient_radiance(density, h, u.ambient_top, u.ambient_bottom, u.medium.z);
             vec3 source = csk_source_radiance(sun_scattering, u.sun_color.xyz, ambient);
             float before = transmittance;
-            csk_integrate_step(radiance, transmittance, u.medium.y * density, source, dt,
+            csk_integrate_step(radiance, transmittance, extinction, source, dt,
                                has_flag(CSK_FLAG_ANALYTIC));
             depth_sum += (before - transmittance) * (t + 0.5 * dt);
             empty = 0u;

@@ -62,24 +62,17 @@ real csk_phase_hg(real cos_theta, real g) {
 
 // The sun's light scattered toward the viewer, per unit of sun radiance, at a point whose
 // optical depth toward the sun is `tau`, for the cosine `cos_theta` between the view ray's
-// direction and the sun's, seen through `view_transmittance` of cloud in front of it.
-// Single scattering is T f_p (paper eq. 1); multiple scattering is approximated by octaves
-// (Wrenninge et al. 2013): octave i carries a^i of the light, sees b^i of the optical depth
-// and scatters with anisotropy g c^i, where `octaves` = (a, b, c, count); a count of 1 is
-// single scattering alone. The octaves beyond the first grow with the square of the
-// opacity in front of the point, (1 - view_transmittance)^2: near the surface the viewer
-// sees, and all through a thin cloud, light that scattered several times has mostly escaped
-// (the diffuse field is weaker near a boundary), which the octaves alone overestimate at
-// the edges and in thin cloud (docs/lighting.md: fitted to Mitsuba 3; the square against
-// the plain opacity: thin cloud 16.3% -> 15.3% relative RMSE, mean 1.106 -> 1.045).
-real csk_sun_scattering(real tau, real cos_theta, real g, vec4 octaves, real view_transmittance) {
+// direction and the sun's. Single scattering is T f_p (paper eq. 1); multiple scattering is
+// approximated by octaves (Wrenninge et al. 2013): octave i carries a^i of the light, sees
+// b^i of the optical depth and scatters with anisotropy g c^i, where `octaves` = (a, b, c,
+// count); a count of 1 is single scattering alone. The octaves beyond the first are
+// weighted by `buildup` (csk_octave_buildup, 0..1).
+real csk_sun_scattering(real tau, real cos_theta, real g, vec4 octaves, real buildup) {
     real sum = 0.0;
     real a = 1.0;
     real b = 1.0;
     real c = 1.0;
     int count = int(octaves.w);
-    real opacity = 1.0 - view_transmittance;
-    real buildup = opacity * opacity;
     for (int i = 0; i < count; ++i) {
         sum += a * csk_phase_hg(cos_theta, g * c) * exp(-b * tau) * (i == 0 ? 1.0 : buildup);
         a *= octaves.x;
@@ -87,6 +80,21 @@ real csk_sun_scattering(real tau, real cos_theta, real g, vec4 octaves, real vie
         c *= octaves.z;
     }
     return sum;
+}
+
+// The weight of the octaves beyond the first over one march step: the square of the
+// cloud's opacity in front of the point, (1 - T_view)^2. Near the surface the viewer sees,
+// and all through a thin cloud, light that scattered several times has mostly escaped (the
+// diffuse field is weaker near a boundary), which the octaves alone overestimate at the
+// edges and in thin cloud (docs/lighting.md: fitted to Mitsuba 3). Averaged over the step,
+// as its light is (the transmittance falls from `t_front` to `t_back`: the mean of
+// (1 - T)^2 over the opacity the step adds is (o0^2 + o0 o1 + o1^2) / 3), so that long
+// steps do not darken the clouds: the front value alone made `high`'s 60 m steps 9% darker
+// than converged ones.
+real csk_octave_buildup(real t_front, real t_back) {
+    real o0 = 1.0 - t_front;
+    real o1 = 1.0 - t_back;
+    return (o0 * o0 + o0 * o1 + o1 * o1) * (1.0 / 3.0);
 }
 
 // Ambient radiance scattered at a point of density `density` at height fraction h of the
@@ -135,7 +143,7 @@ vec3 csk_source_bound(real cos_theta, real g, vec4 octaves, vec3 sun_color, vec4
                       real paper_ambient) {
     vec3 ambient = top.w == 0.0 ? vec3(paper_ambient * (1.0 - exp(-1.0)))
                                 : max(vec3(top.x, top.y, top.z), vec3(bottom.x, bottom.y, bottom.z));
-    return sun_color * csk_sun_scattering(0.0, cos_theta, g, octaves, 0.0) + ambient;
+    return sun_color * csk_sun_scattering(0.0, cos_theta, g, octaves, 1.0) + ambient;
 }
 
 // One march step of length ds through extinction sigma (1/m) with source radiance S,

@@ -36,19 +36,42 @@ TEST(Lighting, OctavesAddLightWithinTheirGeometricBound) {
         for (int count = 1; count <= 8; ++count) {
             m::vec4 o = shape;
             o.w = count;
-            const double s = m::csk_sun_scattering(tau, 0.3, 0.6, o, 0.0);
+            const double s = m::csk_sun_scattering(tau, 0.3, 0.6, o, 1.0);
             EXPECT_GT(s, previous) << "tau " << tau << ", " << count << " octaves";
             previous = s;
-            // At the surface the viewer sees (nothing in front), only single scattering.
-            EXPECT_DOUBLE_EQ(m::csk_sun_scattering(tau, 0.3, 0.6, o, 1.0), m::csk_phase_hg(0.3, 0.6) * std::exp(-tau));
+            // At the surface the viewer sees (no buildup), only single scattering.
+            EXPECT_DOUBLE_EQ(m::csk_sun_scattering(tau, 0.3, 0.6, o, 0.0), m::csk_phase_hg(0.3, 0.6) * std::exp(-tau));
         }
         // Octave i is at most a^i times the largest phase value and e^(-b^i tau): the sum is
         // bounded by the geometric series; deep inside, the higher octaves dominate.
         EXPECT_LE(previous, 2.0 * m::csk_phase_hg(1.0, 0.6));
     }
-    const double deep_single = m::csk_sun_scattering(20.0, 0.0, 0.5, m::vec4(0.5, 0.5, 0.5, 1.0), 0.1);
-    const double deep_multiple = m::csk_sun_scattering(20.0, 0.0, 0.5, m::vec4(0.5, 0.5, 0.5, 3.0), 0.1);
+    const double deep_single = m::csk_sun_scattering(20.0, 0.0, 0.5, m::vec4(0.5, 0.5, 0.5, 1.0), 0.81);
+    const double deep_multiple = m::csk_sun_scattering(20.0, 0.0, 0.5, m::vec4(0.5, 0.5, 0.5, 3.0), 0.81);
     EXPECT_GT(deep_multiple, 1e4 * deep_single) << "light reaches deep into the cloud through the octaves";
+}
+
+TEST(Lighting, OctaveBuildupIsTheStepsMeanOfTheSquaredOpacity) {
+    // A thin step: the opacity in front, squared.
+    EXPECT_NEAR(m::csk_octave_buildup(0.3, 0.3), 0.49, 1e-12);
+    EXPECT_EQ(m::csk_octave_buildup(1.0, 1.0), 0.0);
+    // A long step: the mean of (1 - T)^2 weighted by the light each part of the step adds
+    // (dT), integrated numerically, whatever the step's optical depth.
+    for (double t_front : {1.0, 0.8, 0.2})
+        for (double optical_depth : {0.05, 1.0, 6.0}) {
+            const double t_back = t_front * std::exp(-optical_depth);
+            double weighted = 0.0, weight = 0.0;
+            const int n = 20000;
+            for (int k = 0; k < n; ++k) {
+                const double t0 = t_front * std::exp(-optical_depth * k / n);
+                const double t1 = t_front * std::exp(-optical_depth * (k + 1) / n);
+                const double mid = 0.5 * (t0 + t1);
+                weighted += (1.0 - mid) * (1.0 - mid) * (t0 - t1);
+                weight += t0 - t1;
+            }
+            EXPECT_NEAR(m::csk_octave_buildup(t_front, t_back), weighted / weight, 1e-6)
+                << "front " << t_front << ", step optical depth " << optical_depth;
+        }
 }
 
 // The ambient levels the frame setup gives a layer at 2750 m for a sun at elevation sine sun_y.
@@ -125,15 +148,20 @@ TEST(Sky, TablesMatchBruteForceIntegration) {
 
     // The sky: the sky-view LUT (as the passes read it: 30 steps per texel, 192 x 108 texels,
     // bilinear) against the march along each exact direction with 400 steps, by luminance.
+    // From 10 km up also below the horizontal: the horizon dips 3.2 degrees there, so -1.5
+    // sees the sky's limb, -3 grazes the ground's horizon and -5 ends on the ground.
     double num = 0.0, den = 0.0, worst = 0.0;
     for (double altitude : {300.0, 10000.0})
         for (double sun_elevation : {60.0, 10.0, 1.0}) {
+            const std::vector<double> elevations = altitude > 5000.0
+                                                       ? std::vector<double>{-5.0, -3.0, -1.5, 2.0, 10.0, 30.0, 70.0}
+                                                       : std::vector<double>{2.0, 10.0, 30.0, 70.0};
             const double e = sun_elevation * M_PI / 180.0;
             const m::vec3 sun(std::cos(e), std::sin(e), 0.0);
             const double r = m::csk_atmo_camera_radius(altitude);
             csk::ViewSkyTables view;
             csk::build_view_sky_tables(r, sun, glm::dmat4(1.0), 100000.0, &view);
-            for (double elevation : {2.0, 10.0, 30.0, 70.0})
+            for (double elevation : elevations)
                 for (double azimuth : {0.0, 45.0, 120.0, 180.0}) {
                     const double el = elevation * M_PI / 180.0, az = azimuth * M_PI / 180.0;
                     const m::vec3 dir(std::cos(el) * std::cos(az), std::sin(el), std::cos(el) * std::sin(az));

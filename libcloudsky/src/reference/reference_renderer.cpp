@@ -296,13 +296,16 @@ struct Renderer {
                     const double h = height_fraction(rel_alt);
                     const double rho = density(p, rel_alt, h);
                     if (rho > 0.0) {
+                        const double extinction = double(s.absorption) * rho;
+                        const double buildup =
+                            m::csk_octave_buildup(transmittance, transmittance * std::exp(-extinction * dt));
                         const double sun_scattering =
-                            m::csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, double(s.phase_g), octaves, transmittance);
+                            m::csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, double(s.phase_g), octaves, buildup);
                         const dvec3 ambient_light =
                             m::csk_ambient_radiance(rho, h, ambient_top, ambient_bottom, double(s.ambient));
                         const dvec3 source = m::csk_source_radiance(sun_scattering, light.sky.sun_at_layer, ambient_light);
                         const double before = transmittance;
-                        m::csk_integrate_step(radiance, transmittance, double(s.absorption) * rho, source, dt, true);
+                        m::csk_integrate_step(radiance, transmittance, extinction, source, dt, true);
                         depth_sum += (before - transmittance) * (t + 0.5 * dt);
                     }
                     t += dt;
