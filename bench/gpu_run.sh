@@ -74,8 +74,8 @@ for step in "${steps[@]}"; do
       cat "$OUT/weather_costs_gpu.log"
       $B/csk_gpu_tests --gtest_filter='Weather.*' > "$OUT/weather_tests.log" 2>&1 || status=1
       grep -E "^\[  (PASSED|FAILED) |FAILED  \]|waits|region update|transition" "$OUT/weather_tests.log" ;;
-    flight)  # the shipped flight over the default scene, headless, at 1080p and 1440p
-      for r in 1920x1080 2560x1440; do
+    flight)  # the shipped flight over the default scene, headless, at 1440p (the sky pass recomputed every frame)
+      for r in 2560x1440; do
         $B/cloudsky-sim --headless --width "${r%x*}" --height "${r#*x}" --flight default --frames 240 \
           --out "$OUT/flight_$r.png" --stats "$OUT/flight_$r.json" > "$OUT/flight_$r.log" 2>&1 || status=1
         grep -E "frame:|clouds|temporal|scene|sky|total" "$OUT/flight_$r.log"
@@ -84,7 +84,7 @@ for step in "${steps[@]}"; do
       $B/cloudsky-bench --presets ultra,high,medium,low,paper \
         --variant high_0_2_lighting=high,scattering_octaves=1,ambient_model=1,ambient=1.2,aerial_perspective=1 \
         --variant high_one_octave=high,scattering_octaves=1 --variant high_no_aerial=high,aerial_perspective=1 \
-        --resolutions 2560x1440 --scenarios all --frames 40 --warmup 10 \
+        --resolutions 2560x1440 --scenarios cumulus_ground,sunset_above,empty_sky,paper_view_20 --frames 30 --warmup 5 \
         --json "$OUT/lighting_gpu.json" 2> "$OUT/lighting_gpu.log" || status=1
       tail -3 "$OUT/lighting_gpu.log" ;;
   esac
