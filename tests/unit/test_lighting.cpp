@@ -342,7 +342,7 @@ TEST(Lighting, SlabConservesEnergyWithinTheApproximationsBound) {
     EXPECT_LT(single, 0.3);
     // The presets' octaves (fitted to Mitsuba's images of a cumulus cluster) give back most
     // of it but not all: the stated bound (docs/lighting.md) is 0.5..1.05 of the incoming
-    // flux: never more light than came in, at least half of it (measured: 0.59).
+    // flux: never more light than came in, at least half of it (measured: 0.63).
     const double octaves = Slab(0).energy_ratio(20);
     EXPECT_GT(octaves, 0.5);
     EXPECT_LT(octaves, 1.05);
