@@ -40,6 +40,10 @@ add_custom_command(OUTPUT ${tone_map_header}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/tone_map.comp
   COMMENT "SPIR-V sample tone_map.comp" VERBATIM)
 add_custom_target(csk_scene_spirv DEPENDS ${scene_spirv_headers} ${tone_map_header})
+add_library(csk_tone_map STATIC window/tone_map.cpp)
+target_include_directories(csk_tone_map PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${scene_spirv_dir})
+target_link_libraries(csk_tone_map PUBLIC csk_host PRIVATE csk_warnings)
+add_dependencies(csk_tone_map csk_scene_spirv)
 
 add_library(csk_scene STATIC scene/gltf_loader.cpp scene/default_scene.cpp scene/scene_renderer.cpp)
 target_include_directories(csk_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${scene_spirv_dir})
@@ -53,10 +57,9 @@ target_link_libraries(csk_sim_core PUBLIC csk_host PRIVATE OpenEXR::OpenEXR nloh
 
 if(CSK_BUILD_SAMPLE)
   find_package(glfw3 REQUIRED)
-  add_executable(cloudsky-sim main.cpp window/window.cpp window/panel.cpp window/tone_map.cpp)
-  target_link_libraries(cloudsky-sim PRIVATE csk_sim_core csk_scene glfw nlohmann_json::nlohmann_json csk_warnings)
-  target_include_directories(cloudsky-sim PRIVATE ${scene_spirv_dir})
-  add_dependencies(cloudsky-sim csk_scene_spirv)
+  add_executable(cloudsky-sim main.cpp window/window.cpp window/panel.cpp)
+  target_link_libraries(cloudsky-sim PRIVATE csk_sim_core csk_scene csk_tone_map glfw nlohmann_json::nlohmann_json
+                        csk_warnings)
   # The tuning panel: Dear ImGui (Debian libimgui-dev: the library, and its GLFW and Vulkan
   # backends as sources under its documentation, compiled here without our warnings).
   find_package(PkgConfig REQUIRED)

@@ -57,8 +57,10 @@ add_executable(csk_gpu_tests
   gpu/test_temporal.cpp
   gpu/test_scene.cpp
   gpu/test_weather.cpp
-  gpu/test_reference_match.cpp)
-target_link_libraries(csk_gpu_tests PRIVATE cloudsky cloudsky_model_cpu csk_host GTest::gtest csk_warnings)
+  gpu/test_reference_match.cpp
+  gpu/test_tone_map.cpp)
+target_link_libraries(csk_gpu_tests PRIVATE cloudsky cloudsky_model_cpu csk_host csk_tone_map csk_sim_core GTest::gtest
+                      csk_warnings)
 add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=-ReferenceMatch.*)
 set_tests_properties(gpu PROPERTIES LABELS gpu TIMEOUT 1200)
 # The GPU-versus-CPU accuracy validation runs as its own test, in parallel with the others.
