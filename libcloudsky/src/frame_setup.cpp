@@ -201,7 +201,8 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     u.atmosphere = glm::vec4(float(light.camera_radius), float(light.aerial_range), light.aerial ? 1.0f : 0.0f,
                              float((ground_sky.x + ground_sky.y + ground_sky.z) / 3.0));
     u.sun_color = glm::vec4(glm::vec3(light.sky.sun_at_layer), 0.0f);
-    u.sun_ground = glm::vec4(glm::vec3(light.sky.sun_at_ground), 0.0f);
+    u.sun_ground = glm::vec4(glm::vec3(light.sky.sun_at_ground),
+                             float(model::csk_horizon_from_nadir(light.camera_radius)));
     const glm::uvec3 seed_hash = model::csk_pcg3d(
         glm::uvec3(s.seed, uint32_t(frame.frame_index), uint32_t(frame.frame_index >> 32)));
     u.counts = glm::uvec4(s.max_steps, s.empty_samples_to_long, s.light_steps, seed_hash.x);

@@ -165,7 +165,8 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // The sky: x the camera's radius on the sky's sphere; y the aerial-perspective range (m);
     // z 1 when aerial perspective is applied; w the sky's irradiance of the ground / pi.
     // sun_color: the sun's radiance at the cloud layer (through the atmosphere), rgb;
-    // sun_ground: at the ground (0 below the horizon); w unused.
+    // sun_ground: at the ground (0 below the horizon); w the horizon's angle above the nadir
+    // (csk_horizon_from_nadir of atmosphere.x, where the sky-view LUT's rows split).
     vec4 atmosphere;
     vec4 sun_color;
     vec4 sun_ground;

@@ -15,10 +15,11 @@ real csk_azimuth_between(vec3 a, vec3 b) {
 }
 
 // Where the sky-view LUT holds the sky of direction `dir` (camera-local, unit), for the sun
-// `sun`, from a camera at sky radius r. The radiance there times the sun's radiance is the
-// sky's.
-vec2 csk_sky_view_coords(vec3 dir, vec3 sun, real r) {
-    return csk_skyview_uv(r, dir.y, csk_azimuth_between(dir, sun));
+// `sun`, from a camera whose horizon is `horizon` radians above the nadir
+// (csk_horizon_from_nadir of its sky radius). The radiance there times the sun's radiance is
+// the sky's.
+vec2 csk_sky_view_coords(vec3 dir, vec3 sun, real horizon) {
+    return csk_skyview_uv(horizon, dir.y, csk_azimuth_between(dir, sun));
 }
 
 // Whether `dir` sees the sun's disc (angular radius 0.27 degrees) above the ground: its

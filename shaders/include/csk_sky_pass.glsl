@@ -9,10 +9,11 @@ layout(set = 0, binding = CSK_BINDING_SKY_TRANSMITTANCE) uniform sampler2D sky_t
 layout(set = 0, binding = CSK_BINDING_SKY_VIEW) uniform sampler2D sky_view;
 layout(set = 0, binding = CSK_BINDING_SKY_AERIAL) uniform sampler3D sky_aerial;
 
-// A table at uv (0 and 1 at the first and last texels' centres), clamped: through the
-// sampler, or with CSK_FLAG_EXACT_FILTER at float precision (as the CPU reference reads it).
-vec3 read_table_2d(sampler2D table, vec2 uv) {
-    vec2 n = vec2(textureSize(table, 0));
+// A table of n texels at uv (0 and 1 at the first and last texels' centres), clamped:
+// through the sampler, or with CSK_FLAG_EXACT_FILTER at float precision (as the CPU
+// reference reads it). The size is the caller's constant: a size query per read is another
+// trip through the texture unit before the read can start.
+vec3 read_table_2d(sampler2D table, vec2 n, vec2 uv) {
     if (!has_flag(CSK_FLAG_EXACT_FILTER))
         return textureLod(table, (clamp(uv, 0.0, 1.0) * (n - 1.0) + 0.5) / n, 0.0).rgb;
     vec2 texel = clamp(uv, 0.0, 1.0) * (n - 1.0);
@@ -53,9 +54,11 @@ vec3 sky_background(vec3 dir, vec3 sun, float t_ground, vec2 uv) {
         return csk_apply_aerial(ground, 1.0, aerial_at(uv, t_ground), u.sun.w);
     }
     float r = u.atmosphere.x;
-    vec3 radiance = read_table_2d(sky_view, csk_sky_view_coords(dir, sun, r)) * u.sun.w;
+    vec3 radiance = read_table_2d(sky_view, vec2(CSK_SKY_VIEW_WIDTH, CSK_SKY_VIEW_HEIGHT),
+                                  csk_sky_view_coords(dir, sun, u.sun_ground.w)) * u.sun.w;
     if (csk_sees_sun_disc(dir, sun, r))
-        radiance += read_table_2d(sky_transmittance, csk_transmittance_uv(r, dir.y)) * (20.0 * u.sun.w);
+        radiance += read_table_2d(sky_transmittance, vec2(CSK_TRANSMITTANCE_WIDTH, CSK_TRANSMITTANCE_HEIGHT),
+                                  csk_transmittance_uv(r, dir.y)) * (20.0 * u.sun.w);
     return radiance;
 }
 
