@@ -1,6 +1,7 @@
 #version 450
 // A view's sky-view LUT (csk_atmosphere.glsl): the sky's radiance per unit of sun radiance
-// seen from the camera's altitude, by zenith angle and azimuth from the sun. Every frame.
+// seen from the camera's altitude, by zenith angle and azimuth from the sun. Recomputed
+// when the sun or the camera's altitude changes (atmosphere_pass.cpp).
 #extension GL_GOOGLE_include_directive : require
 #include "csk_glsl_prelude.glsl"
 #include "csk_shader_interface.h"

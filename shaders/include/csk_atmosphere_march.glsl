@@ -135,8 +135,7 @@ vec3 csk_sky_view_texel(real r, vec3 sun, vec2 uv) {
 // in-scattered radiance and transmittance `radiance` and `throughput` hold, zero and one
 // before slice 0): in-scattered radiance (rgb, per unit of sun radiance) and the mean
 // transmittance (a) over the first csk_aerial_distance((k + 1) / N, range) metres (never
-// past the ground or the atmosphere). Started from zero and one at any k, `radiance` and
-// `throughput` end holding slice k's own stretch alone (the GPU pass chains those).
+// past the ground or the atmosphere).
 vec4 csk_aerial_slice(real r, vec3 dir, vec3 sun, uint k, real range, CSK_INOUT(vec3) radiance,
                       CSK_INOUT(vec3) throughput) {
     real n = real(CSK_AERIAL_SIZE);

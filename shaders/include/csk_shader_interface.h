@@ -59,7 +59,6 @@ CSK_CONST CSK_MULTISCATTERING_SIZE = 32;
 CSK_CONST CSK_SKY_VIEW_WIDTH = 192;
 CSK_CONST CSK_SKY_VIEW_HEIGHT = 108;
 CSK_CONST CSK_AERIAL_SIZE = 32;
-CSK_CONST CSK_AERIAL_COLUMNS_PER_GROUP = 2; // froxel columns per workgroup of the aerial pass (a slice per invocation)
 // Steps of each table's marches (the CPU reference takes the same).
 CSK_CONST CSK_TRANSMITTANCE_STEPS = 100;
 CSK_CONST CSK_MULTISCATTERING_STEPS = 20;

@@ -236,7 +236,7 @@ void AtmospherePass::record_view(const PassEnvironment& env, VkCommandBuffer cmd
         }
         if (aerial_stale) {
             fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, aerial_pipeline_);
-            fn.vkCmdDispatch(cmd, CSK_AERIAL_SIZE * CSK_AERIAL_SIZE / CSK_AERIAL_COLUMNS_PER_GROUP, 1, 1);
+            fn.vkCmdDispatch(cmd, groups(CSK_AERIAL_SIZE), groups(CSK_AERIAL_SIZE), 1);
         }
         fn.vkCmdPipelineBarrier(cmd, compute, compute, 0, 0, nullptr, 0, nullptr, count, written);
     }
