@@ -128,15 +128,16 @@ vec3 csk_sphere_direction(int i) {
 }
 
 // --- sky-view LUT ------------------------------------------------------------------------
-// uv.x: azimuth from the sun's, |phi| in [0, pi], as sqrt(phi / pi) (finer near the sun);
-// uv.y: the view's zenith angle, finer toward the horizon: [0, 0.5] from the zenith to the
-// horizon, [0.5, 1] from the horizon to the nadir, each squared toward the horizon.
-// The rows split at the horizon, `beta` = csk_horizon_from_nadir(r) radians above the nadir
-// (the passes take it from the frame parameters, computed once in double precision).
+// The horizon's angle above the nadir seen from radius r, where the LUT's rows split (the
+// passes take it from the frame parameters, computed once in double precision).
 real csk_horizon_from_nadir(real r) {
     real rho = sqrt(max(r * r - CSK_ATMO_BOTTOM * CSK_ATMO_BOTTOM, 0.0));
     return acos(clamp(rho / r, -1.0, 1.0));
 }
+// uv.x: azimuth from the sun's, |phi| in [0, pi], as sqrt(phi / pi) (finer near the sun);
+// uv.y: the view's zenith angle, finer toward the horizon: [0, 0.5] from the zenith to the
+// horizon, [0.5, 1] from the horizon (`beta` = csk_horizon_from_nadir above the nadir) to
+// the nadir, each squared toward the horizon.
 vec2 csk_skyview_uv(real beta, real cos_zenith, real azimuth) {
     real horizon_zenith = CSK_ATMO_PI - beta;
     real zenith = acos(clamp(cos_zenith, -1.0, 1.0));

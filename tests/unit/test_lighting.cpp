@@ -165,7 +165,8 @@ TEST(Sky, TablesMatchBruteForceIntegration) {
                 for (double azimuth : {0.0, 45.0, 120.0, 180.0}) {
                     const double el = elevation * M_PI / 180.0, az = azimuth * M_PI / 180.0;
                     const m::vec3 dir(std::cos(el) * std::cos(az), std::sin(el), std::cos(el) * std::sin(az));
-                    const m::vec3 lut(view.sky_view.bilinear(m::csk_sky_view_coords(dir, sun, m::csk_horizon_from_nadir(r))));
+                    const double horizon = m::csk_horizon_from_nadir(r);
+                    const m::vec3 lut(view.sky_view.bilinear(m::csk_sky_view_coords(dir, sun, horizon)));
                     const m::vec3 exact = csk::march_sky(altitude, dir, sun, 400);
                     const double l_lut = glm::dot(lut, m::vec3(0.2126, 0.7152, 0.0722));
                     const double l_exact = glm::dot(exact, m::vec3(0.2126, 0.7152, 0.0722));

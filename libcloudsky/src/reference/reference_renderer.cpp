@@ -267,7 +267,8 @@ struct Renderer {
             background = m::csk_apply_aerial(ground, 1.0, aerial_at(screen_uv, t_ground), sun_radiance);
         } else {
             const double r = light.camera_radius;
-            background = dvec3(sky.sky_view.bilinear(m::csk_sky_view_coords(dir, g.sun, m::csk_horizon_from_nadir(r)))) * sun_radiance;
+            const double horizon = m::csk_horizon_from_nadir(r);
+            background = dvec3(sky.sky_view.bilinear(m::csk_sky_view_coords(dir, g.sun, horizon))) * sun_radiance;
             if (m::csk_sees_sun_disc(dir, g.sun, r))
                 background += atmosphere.transmittance_at(r, dir.y) * (20.0 * sun_radiance);
         }
