@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
-#   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting ...]
+#   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
+#                     costmodel|farfield|targets ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -83,6 +84,22 @@ for step in "${steps[@]}"; do
       cat "$OUT/weather_costs_gpu.log"
       $B/csk_gpu_tests --gtest_filter='Weather.*' > "$OUT/weather_tests.log" 2>&1 || status=1
       grep -E "^\[  (PASSED|FAILED) |FAILED  \]|waits|region update|transition" "$OUT/weather_tests.log" ;;
+    costmodel)  # times (no error) over presets x scenarios x resolutions: what the cost model is fitted to
+      $B/cloudsky-bench --time-only --presets ultra,high,low,paper --variant high_every_pixel=high,temporal_pattern=1 \
+        --resolutions 1280x720,2560x1440,3840x2160 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
+        --json "$OUT/costmodel_gpu.json" 2> "$OUT/costmodel_gpu.log" || status=1
+      tail -2 "$OUT/costmodel_gpu.log" ;;
+    farfield)  # how the march's time follows the far field: high with the march cut at 60, 30, 15 km
+      $B/cloudsky-bench --time-only --presets high --variant high_60km=high,max_distance_m=60000 \
+        --variant high_30km=high,max_distance_m=30000 --variant high_15km=high,max_distance_m=15000 \
+        --resolutions 2560x1440 --scenarios cruise,paper_view_level,paper_view_20,cumulus_ground,sunset_above \
+        --frames 30 --warmup 5 --json "$OUT/farfield_gpu.json" 2> "$OUT/farfield_gpu.log" || status=1
+      grep -E "ms" "$OUT/farfield_gpu.log" | tr -s ' ' ;;
+    targets)  # the targets at 1440p with their errors: high, paper, high marching every pixel
+      $B/cloudsky-bench --presets high,paper --variant high_every_pixel=high,temporal_pattern=1 \
+        --resolutions 2560x1440 --scenarios all --frames 40 --warmup 10 \
+        --json "$OUT/targets_gpu.json" 2> "$OUT/targets_gpu.log" || status=1
+      grep -E "ms" "$OUT/targets_gpu.log" | tr -s ' ' ;;
     flight)  # the shipped flight over the default scene, headless, at 1440p (the sky pass recomputed every frame)
       for r in 2560x1440; do
         $B/cloudsky-sim --headless --width "${r%x*}" --height "${r#*x}" --flight default --frames 240 \

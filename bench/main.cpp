@@ -51,6 +51,7 @@ struct Options {
     std::string json_path, images_dir, device_filter;
     bool validation = false;
     bool fetch_counts = false;
+    bool time_only = false;     // --time-only: no reference, no error figures
     bool weather_costs = false; // --weather-costs: the weather API's costs instead of the table
     std::list<bench::Scenario> flight_scenarios; // --flight files (stable addresses)
     // The timed frames' colour target, as an engine would hand it over.
@@ -71,7 +72,7 @@ const char* kUsage =
     "usage: cloudsky-bench [--presets a,b|all] [--variant NAME=PRESET,field=value,...]...\n"
     "                      [--resolutions WxH,...] [--scenarios a,b|all] [--coverages s1,s2,...]\n"
     "                      [--frames N] [--warmup N] [--warmup-ms MS] --json PATH [--images DIR]\n"
-    "                      [--device TEXT] [--validation] [--fetch-counts] [--list-scenarios]\n"
+    "                      [--device TEXT] [--validation] [--fetch-counts] [--time-only] [--list-scenarios]\n"
     "                      [--target-format rgba16f|rgba32f|rgba8] [--flight PATH.json|default]...\n"
     "Each configuration x scenario x resolution (x coverage scale) is timed over N frames after\n"
     "N warm-up frames and at least MS ms of warm-up rendering (default 500), with GPU\n"
@@ -79,6 +80,7 @@ const char* kUsage =
     "--flight adds a flight file (cloudsky-sim's format) as the scenario flight:NAME (alone\n"
     "unless --scenarios names others too), judged at its last frame's pose.\n"
     "--fetch-counts adds texture fetches per pixel (debug_output) and the achieved fetch rate.\n"
+    "--time-only times the rows without rendering references: \"error\" is null, no flights.\n"
     "--target-format: the timed frames' colour image (default rgba16f); no cloud image.\n"
     "--weather-costs: instead, the weather API's costs at the first resolution (CPU time of\n"
     "csk_update_weather, GPU time of its upload, frames during a transition) into --json.\n";
@@ -114,6 +116,9 @@ int parse(int argc, char** argv, Options* o) {
             continue;
         } else if (a == "--fetch-counts") {
             o->fetch_counts = true;
+            continue;
+        } else if (a == "--time-only") {
+            o->time_only = true;
             continue;
         } else if (a == "--weather-costs") {
             o->weather_costs = true;
@@ -292,6 +297,40 @@ bool save_images(const std::string& path, const host::FrameResult& r, std::strin
     return sim::write_exr(path, r.width, r.height, r.color, r.cloud, r.depth, error);
 }
 
+// A row's identity and its timings: every field but the error figures.
+nlohmann::json timing_row(const bench::Configuration& configuration, const bench::Scenario& scenario,
+                          const csk_settings& settings, uint32_t width, uint32_t height, double coverage_scale,
+                          const host::FrameResult& timing, const std::string& target_name, const std::string& device,
+                          const std::string& driver) {
+    nlohmann::json passes = nlohmann::json::object();
+    for (const auto& [name, stats] : timing.passes)
+        passes[name] = {{"median", bench::median(stats.gpu_ms)},
+                        {"p95", bench::percentile(stats.gpu_ms, 95.0)},
+                        {"frames", stats.gpu_ms.size()}};
+    nlohmann::json overrides = nlohmann::json::object();
+    for (const auto& [field, value] : configuration.overrides) overrides[field] = value;
+    return {
+        {"preset", configuration.name},
+        {"base_preset", csk_preset_name(configuration.preset)},
+        {"scenario", scenario.name},
+        {"width", width},
+        {"height", height},
+        {"device", device},
+        {"driver", driver},
+        {"coverage_scale", coverage_scale},
+        {"coverage", settings.coverage},
+        {"frames_timed", timing.frame_gpu_ms.size()},
+        {"temporal_pattern", int(settings.temporal_pattern)},
+        {"gpu_ms_median", bench::median(timing.frame_gpu_ms)},
+        {"gpu_ms_p95", bench::percentile(timing.frame_gpu_ms, 95.0)},
+        {"target", target_name + ", no cloud image"},
+        {"passes", passes},
+        {"overrides", overrides},
+        {"error", nullptr},
+        {"flights", nlohmann::json::object()},
+    };
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -366,7 +405,7 @@ int main(int argc, char** argv) {
                     const csk_settings ref_settings = reference_of(settings);
                     const std::string ref_key = scenario->name + "/" + std::to_string(width) + "x" +
                                                 std::to_string(height) + "/" + settings_key(ref_settings);
-                    if (!references.count(ref_key)) {
+                    if (!options.time_only && !references.count(ref_key)) {
                         const host::FrameRequest ref_request = last_frame_view(request, options.frames);
                         host::FrameResult ref;
                         if (csk_set_settings(session.context(), &ref_settings) != CSK_SUCCESS ||
@@ -376,7 +415,7 @@ int main(int argc, char** argv) {
                         }
                         references[ref_key] = std::move(ref);
                     }
-                    const host::FrameResult& reference = references[ref_key];
+                    const host::FrameResult& reference = references[ref_key]; // empty with --time-only
 
                     if (csk_set_settings(session.context(), &settings) != CSK_SUCCESS) {
                         std::fprintf(stderr, "cloudsky-bench: settings refused\n");
@@ -409,6 +448,19 @@ int main(int argc, char** argv) {
                     if (session.render(timed, &timing, &error) != CSK_SUCCESS) {
                         std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
                         return kExitRuntime;
+                    }
+                    if (options.time_only) {
+                        rows.push_back(timing_row(configuration, *scenario, settings, width, height, coverage_scale,
+                                                  timing, options.target_name, device, driver));
+                        if (!write_document()) {
+                            std::fprintf(stderr, "cloudsky-bench: cannot write %s\n", options.json_path.c_str());
+                            return kExitRuntime;
+                        }
+                        ++done;
+                        std::fprintf(stderr, "%s[%3zu/%zu] %-20s %-22s %5ux%-5u %9.3f ms%s", tty ? "\r" : "", done, total,
+                                     scenario->name.c_str(), configuration.name.c_str(), width, height,
+                                     bench::median(timing.frame_gpu_ms), tty ? "   " : "\n");
+                        continue;
                     }
                     // The error: the same view as the reference (the last timed frame's camera
                     // and time), read back in RGBA32F with the cloud image. With a temporal
@@ -512,42 +564,18 @@ int main(int argc, char** argv) {
                     }
                     csk_get_memory_usage(session.context(), &memory);
 
-                    nlohmann::json passes = nlohmann::json::object();
-                    for (const auto& [name, stats] : timing.passes)
-                        passes[name] = {{"median", bench::median(stats.gpu_ms)},
-                                        {"p95", bench::percentile(stats.gpu_ms, 95.0)},
-                                        {"frames", stats.gpu_ms.size()}};
-                    nlohmann::json row = {
-                        {"preset", configuration.name},
-                        {"base_preset", csk_preset_name(configuration.preset)},
-                        {"scenario", scenario->name},
-                        {"width", width},
-                        {"height", height},
-                        {"device", device},
-                        {"driver", driver},
-                        {"coverage_scale", coverage_scale},
-                        {"coverage", settings.coverage},
-                        {"frames_timed", timing.frame_gpu_ms.size()},
-                        {"temporal_pattern", int(settings.temporal_pattern)},
-                        {"error_after_frames", temporal ? options.frames : 1u},
-                        {"gpu_ms_median", bench::median(timing.frame_gpu_ms)},
-                        {"gpu_ms_p95", bench::percentile(timing.frame_gpu_ms, 95.0)},
-                        {"target", options.target_name + ", no cloud image"},
-                        {"passes", passes},
-                        {"error",
-                         {{"rel_rmse", e.rel_rmse},
-                          {"cloud_rel_rmse", e.cloud_rel_rmse},
-                          {"opacity_max", e.opacity_max},
-                          {"opacity_mean", e.opacity_mean},
-                          {"flicker", flicker},
-                          {"ghost_cloud_rel_rmse", ghost_error},
-                          {"ghost_pixels", ghost_pixels}}},
-                        {"memory_gpu_bytes", memory.gpu_bytes},
-                        {"flights", flights},
-                    };
-                    nlohmann::json overrides = nlohmann::json::object();
-                    for (const auto& [field, value] : configuration.overrides) overrides[field] = value;
-                    row["overrides"] = overrides;
+                    nlohmann::json row = timing_row(configuration, *scenario, settings, width, height, coverage_scale,
+                                                    timing, options.target_name, device, driver);
+                    row["memory_gpu_bytes"] = memory.gpu_bytes;
+                    row["error_after_frames"] = temporal ? options.frames : 1u;
+                    row["error"] = {{"rel_rmse", e.rel_rmse},
+                                    {"cloud_rel_rmse", e.cloud_rel_rmse},
+                                    {"opacity_max", e.opacity_max},
+                                    {"opacity_mean", e.opacity_mean},
+                                    {"flicker", flicker},
+                                    {"ghost_cloud_rel_rmse", ghost_error},
+                                    {"ghost_pixels", ghost_pixels}};
+                    row["flights"] = flights;
                     if (options.fetch_counts) {
                         // The same view once more with the fetch-count diagnostic in the cloud image.
                         csk_settings counting = settings;

@@ -121,6 +121,17 @@ const std::vector<Scenario>& all_scenarios() {
                           {"planet_radius_m", 1e12}};
             s.push_back(paper);
         }
+
+        // Cruise: level at 10 km over the cumulus layer, the horizon (about 360 km away) in
+        // view: the rays that graze the layer's top are the longest any view has.
+        Scenario cruise;
+        cruise.name = "cruise";
+        cruise.description = "level flight at 10 km over the cumulus layer, the horizon in view";
+        cruise.camera = {kCloudX, 10000.0, kCloudZ};
+        cruise.pose = {0.0, 0.0, 60.0};
+        cruise.sun_azimuth_deg = 60.0;
+        cruise.sun_elevation_deg = 30.0;
+        s.push_back(cruise);
         return s;
     }();
     return scenarios;
