@@ -85,12 +85,12 @@ for step in "${steps[@]}"; do
       $B/csk_gpu_tests --gtest_filter='Weather.*' > "$OUT/weather_tests.log" 2>&1 || status=1
       grep -E "^\[  (PASSED|FAILED) |FAILED  \]|waits|region update|transition" "$OUT/weather_tests.log" ;;
     costmodel)  # times (no error) over presets x scenarios x resolutions: what the cost model is fitted to
-      $B/cloudsky-bench --time-only --presets ultra,high,low,paper --variant high_every_pixel=high,temporal_pattern=1 \
+      $B/cloudsky-bench --time-only --cost-model --presets ultra,high,low,paper --variant high_every_pixel=high,temporal_pattern=1 \
         --resolutions 1280x720,2560x1440,3840x2160 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
         --json "$OUT/costmodel_gpu.json" 2> "$OUT/costmodel_gpu.log" || status=1
       tail -2 "$OUT/costmodel_gpu.log" ;;
     farfield)  # how the march's time follows the far field: high with the march cut at 60, 30, 15 km
-      $B/cloudsky-bench --time-only --presets high --variant high_60km=high,max_distance_m=60000 \
+      $B/cloudsky-bench --time-only --cost-model --presets high --variant high_60km=high,max_distance_m=60000 \
         --variant high_30km=high,max_distance_m=30000 --variant high_15km=high,max_distance_m=15000 \
         --resolutions 2560x1440 --scenarios cruise,paper_view_level,paper_view_20,cumulus_ground,sunset_above \
         --frames 30 --warmup 5 --json "$OUT/farfield_gpu.json" 2> "$OUT/farfield_gpu.log" || status=1

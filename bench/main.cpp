@@ -1,6 +1,7 @@
 // cloudsky-bench: frame time against error, per configuration (preset or variant),
 // scenario and resolution. A host of the public API only: it renders through
 // csk_vk_cmd_render like an engine and times each pass with the library's GPU timestamps.
+#include "cost_model.h"
 #include "image_io.h"
 #include "metrics.h"
 #include "scenarios.h"
@@ -52,6 +53,7 @@ struct Options {
     bool validation = false;
     bool fetch_counts = false;
     bool time_only = false;     // --time-only: no reference, no error figures
+    bool cost_model = false;    // --cost-model: the march's cost figures (bench/cost_model.h)
     bool weather_costs = false; // --weather-costs: the weather API's costs instead of the table
     std::list<bench::Scenario> flight_scenarios; // --flight files (stable addresses)
     // The timed frames' colour target, as an engine would hand it over.
@@ -72,7 +74,8 @@ const char* kUsage =
     "usage: cloudsky-bench [--presets a,b|all] [--variant NAME=PRESET,field=value,...]...\n"
     "                      [--resolutions WxH,...] [--scenarios a,b|all] [--coverages s1,s2,...]\n"
     "                      [--frames N] [--warmup N] [--warmup-ms MS] --json PATH [--images DIR]\n"
-    "                      [--device TEXT] [--validation] [--fetch-counts] [--time-only] [--list-scenarios]\n"
+    "                      [--device TEXT] [--validation] [--fetch-counts] [--time-only] [--cost-model]\n"
+    "                      [--list-scenarios]\n"
     "                      [--target-format rgba16f|rgba32f|rgba8] [--flight PATH.json|default]...\n"
     "Each configuration x scenario x resolution (x coverage scale) is timed over N frames after\n"
     "N warm-up frames and at least MS ms of warm-up rendering (default 500), with GPU\n"
@@ -81,6 +84,8 @@ const char* kUsage =
     "unless --scenarios names others too), judged at its last frame's pose.\n"
     "--fetch-counts adds texture fetches per pixel (debug_output) and the achieved fetch rate.\n"
     "--time-only times the rows without rendering references: \"error\" is null, no flights.\n"
+    "--cost-model adds the march's cost figures (warp-iterations, critical path, waves, makespan:\n"
+    "docs/cost-model.md) from one more frame of the timed view with the cost diagnostic.\n"
     "--target-format: the timed frames' colour image (default rgba16f); no cloud image.\n"
     "--weather-costs: instead, the weather API's costs at the first resolution (CPU time of\n"
     "csk_update_weather, GPU time of its upload, frames during a transition) into --json.\n";
@@ -116,6 +121,9 @@ int parse(int argc, char** argv, Options* o) {
             continue;
         } else if (a == "--fetch-counts") {
             o->fetch_counts = true;
+            continue;
+        } else if (a == "--cost-model") {
+            o->cost_model = true;
             continue;
         } else if (a == "--time-only") {
             o->time_only = true;
@@ -331,6 +339,39 @@ nlohmann::json timing_row(const bench::Configuration& configuration, const bench
     };
 }
 
+// The devices the cost model schedules each row's march on: an H100's or H200's 132
+// multiprocessors at occupancies from 4 to 32 workgroups of 64 (the GPU run's fit says which
+// one the march reaches).
+const std::vector<bench::CostDevice> kCostDevices = {{132, 4}, {132, 8}, {132, 16}, {132, 32}};
+
+// The march's cost figures of `view` (one frame) with `settings`: the cost diagnostic read back.
+bool cost_figures(host::CloudSession& session, const csk_settings& settings, const host::FrameRequest& view,
+                  nlohmann::json* out, std::string* error) {
+    csk_settings diagnostic = settings;
+    diagnostic.debug_output = CSK_DEBUG_OUTPUT_MARCH_COST;
+    host::FrameRequest request = view;
+    request.cloud_output = true;
+    request.read_back = true;
+    host::FrameResult result;
+    if (csk_set_settings(session.context(), &diagnostic) != CSK_SUCCESS ||
+        session.render(request, &result, error) != CSK_SUCCESS ||
+        csk_set_settings(session.context(), &settings) != CSK_SUCCESS)
+        return false;
+    const bench::MarchCost c = bench::march_cost(result.cloud, kCostDevices);
+    nlohmann::json devices = nlohmann::json::array();
+    for (size_t i = 0; i < kCostDevices.size(); ++i)
+        devices.push_back({{"multiprocessors", kCostDevices[i].multiprocessors},
+                           {"groups_per_multiprocessor", kCostDevices[i].groups_per_multiprocessor},
+                           {"waves", c.waves[i]},
+                           {"makespan", c.makespan[i]}});
+    *out = {{"invocations", c.invocations},     {"warps", c.warps},
+            {"lane_rounds", c.lane_rounds},     {"warp_iterations", c.warp_iterations},
+            {"critical_path", c.critical_path}, {"steps", c.steps},
+            {"fetches", c.fetches},             {"lane_efficiency", c.lane_efficiency},
+            {"devices", devices}};
+    return true;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -449,9 +490,16 @@ int main(int argc, char** argv) {
                         std::fprintf(stderr, "cloudsky-bench: %s\n", error.c_str());
                         return kExitRuntime;
                     }
+                    nlohmann::json cost = nullptr;
+                    if (options.cost_model &&
+                        !cost_figures(session, settings, last_frame_view(request, options.frames), &cost, &error)) {
+                        std::fprintf(stderr, "cloudsky-bench: cost diagnostic: %s\n", error.c_str());
+                        return kExitRuntime;
+                    }
                     if (options.time_only) {
                         rows.push_back(timing_row(configuration, *scenario, settings, width, height, coverage_scale,
                                                   timing, options.target_name, device, driver));
+                        rows.back()["cost_model"] = cost;
                         if (!write_document()) {
                             std::fprintf(stderr, "cloudsky-bench: cannot write %s\n", options.json_path.c_str());
                             return kExitRuntime;
@@ -576,6 +624,7 @@ int main(int argc, char** argv) {
                                     {"ghost_cloud_rel_rmse", ghost_error},
                                     {"ghost_pixels", ghost_pixels}};
                     row["flights"] = flights;
+                    row["cost_model"] = cost;
                     if (options.fetch_counts) {
                         // The same view once more with the fetch-count diagnostic in the cloud image.
                         csk_settings counting = settings;

@@ -47,14 +47,25 @@ bool has_flag(uint flag) {
 #include "csk_scene.glsl"
 #include "csk_sky_pass.glsl"
 
-// Fetch counters of this invocation (CSK_FLAG_FETCH_COUNTS only; compiled out otherwise).
+// Counters of this invocation (CSK_FLAG_FETCH_COUNTS and CSK_FLAG_MARCH_COST only; compiled
+// out otherwise).
 uint g_fetches = 0u;
 uint g_light_fetches = 0u;
 uint g_steps = 0u;
 uint g_light_samples = 0u;
+// Dependent texture-read rounds: the reads issued together (a batched step, a light batch)
+// count once, each read that waits for an earlier one's result counts again. A GPU's march
+// is a chain of these latencies; the cost model's unit (docs/cost-model.md).
+uint g_rounds = 0u;
 
+bool counting() {
+    return has_flag(CSK_FLAG_FETCH_COUNTS) || has_flag(CSK_FLAG_MARCH_COST);
+}
 void count_fetches(uint n) {
-    if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_fetches += n;
+    if (counting()) g_fetches += n;
+}
+void count_rounds(uint n) {
+    if (has_flag(CSK_FLAG_MARCH_COST)) g_rounds += n;
 }
 
 // Texture reads of one sample: 1 through the hardware filter; 8 (3D) or 4 (2D) texel
@@ -138,6 +149,7 @@ float base_density_at(vec3 p, float rel_alt, float h, out float coverage) {
     vec4 weather = weather_at(weather_uv(p));
     coverage = weather.x * u.weather.w;
     count_fetches(coverage > 0.0 ? weather_reads() + reads_3d() : weather_reads());
+    count_rounds(coverage > 0.0 ? 2u : 1u); // the base noise is read once the weather is known
     if (coverage <= 0.0) return 0.0;
     return base_density_from(weather, sample_3d(base_noise, base_uvw(p, rel_alt)), h);
 }
@@ -149,6 +161,7 @@ float base_density_at(vec3 p, float rel_alt, float h) {
 // The detailed density, given the cheap one at the same point.
 float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
     count_fetches(reads_3d());
+    count_rounds(1u);
     return csk_detailed_density(base_density, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
 }
 
@@ -182,6 +195,7 @@ float light_optical_depth(vec3 p, float rel_alt) {
     if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
         bool inside = true;
         for (uint first = 0u; first < steps && inside; first += CSK_LIGHT_BATCH) {
+            count_rounds(1u);
             float h[CSK_LIGHT_BATCH];
             vec4 weather[CSK_LIGHT_BATCH];
             vec4 base[CSK_LIGHT_BATCH];
@@ -203,7 +217,7 @@ float light_optical_depth(vec3 p, float rel_alt) {
             [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
                 inside = inside && first + k < steps && h[k] > 0.0 && h[k] < 1.0;
                 if (!inside) break;
-                if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_samples += 1u;
+                if (counting()) g_light_samples += 1u;
                 float density = base_density_from(weather[k], base[k], h[k]);
                 if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0)
                     density = csk_detailed_density(density, detail[k], h[k], u.light.y);
@@ -216,13 +230,13 @@ float light_optical_depth(vec3 p, float rel_alt) {
             float q_alt = csk_relative_altitude(q, u.geometry.x);
             float h = height_fraction(q_alt);
             if (h <= 0.0 || h >= 1.0) break;
-            if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_samples += 1u;
+            if (counting()) g_light_samples += 1u;
             float density = base_density_at(q, q_alt, h);
             if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
             optical_depth += density;
         }
     }
-    if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_light_fetches += g_fetches - fetches_before;
+    if (counting()) g_light_fetches += g_fetches - fetches_before;
     return u.medium.y * optical_depth * ds;
 }
 
@@ -246,7 +260,7 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
     while (t < t_stop) {
         if (steps >= u.counts.x || transmittance < u.march.z) return;
         steps += 1u;
-        if (has_flag(CSK_FLAG_FETCH_COUNTS)) g_steps += 1u;
+        if (counting()) g_steps += 1u;
         float dt = min((short_mode ? short_step : long_step) * first_fraction, t_stop - t);
         vec3 p = dir * (t + 0.5 * dt);
         float rel_alt = csk_relative_altitude(p, u.geometry.x);
@@ -260,6 +274,7 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             vec4 base = sample_3d(base_noise, base_uvw(p, rel_alt));
             if (short_mode) detail = sample_3d(detail_noise, detail_uvw(p, rel_alt));
             count_fetches(weather_reads() + reads_3d() + (short_mode ? reads_3d() : 0u));
+            count_rounds(1u);
             density = base_density_from(weather, base, h);
             coverage = weather.x * u.weather.w;
         } else {
@@ -296,6 +311,20 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         t += dt;
         first_fraction = 1.0;
     }
+}
+
+// This invocation's cost (CSK_DEBUG_OUTPUT_MARCH_COST): steps, read rounds, fetches, 1.
+vec4 march_cost() {
+    return vec4(float(g_steps), float(g_rounds), float(g_fetches), 1.0);
+}
+
+// Without a temporal pattern the cost goes straight to the cloud image, at the invocation's
+// place in dispatch order.
+void store_march_cost() {
+    uvec3 groups = gl_NumWorkGroups;
+    uint group = gl_WorkGroupID.x + groups.x * (gl_WorkGroupID.y + groups.y * gl_WorkGroupID.z);
+    uint index = group * (CSK_IMAGE_GROUP * CSK_IMAGE_GROUP) + gl_LocalInvocationIndex;
+    if (index < u.extent.x * u.extent.y) imageStore(out_cloud, ivec2(index % u.extent.x, index / u.extent.x), march_cost());
 }
 
 // One pixel (with CSK_FLAG_TEMPORAL_MARCH: one march-image texel) at `target`.
@@ -363,7 +392,10 @@ void shade(uvec2 target) {
 
     if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) {
         float depth = opacity > 1e-4 ? depth_sum / opacity : layer_middle;
-        imageStore(out_color, ivec2(target), vec4(radiance, opacity));
+        // With the cost diagnostic the sample's place holds the march's cost (temporal.comp
+        // lays it out in dispatch order).
+        imageStore(out_color, ivec2(target),
+                   has_flag(CSK_FLAG_MARCH_COST) ? march_cost() : vec4(radiance, opacity));
         imageStore(out_cloud, ivec2(target), vec4(depth, t_scene, 0.0, 0.0));
         return;
     }
@@ -398,4 +430,5 @@ void main() {
                  : has_flag(CSK_FLAG_SKY_TILE_2) ? 2u : 1u;
     uvec2 first = gl_WorkGroupID.xy * (n * CSK_IMAGE_GROUP) + gl_LocalInvocationID.xy;
     [[unroll]] for (uint i = 0u; i < n * n; ++i) shade(first + CSK_IMAGE_GROUP * uvec2(i % n, i / n));
+    if (has_flag(CSK_FLAG_MARCH_COST) && !has_flag(CSK_FLAG_TEMPORAL_MARCH)) store_march_cost();
 }

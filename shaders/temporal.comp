@@ -60,9 +60,26 @@ ivec2 march_size() {
     return ivec2(u.extent.zw);
 }
 
-// This frame's sample of block `cell` (clamped to the march image).
+// This frame's sample of block `cell` (clamped to the march image). With the cost
+// diagnostic the march image holds costs instead: no cloud.
 vec4 sample_of(ivec2 cell) {
+    if (has_flag(CSK_FLAG_MARCH_COST)) return vec4(0.0);
     return texelFetch(march_color, clamp(cell, ivec2(0), march_size() - 1), 0);
+}
+
+// CSK_DEBUG_OUTPUT_MARCH_COST: the march's cost (clouds.comp's march_cost, one per march
+// texel) of the invocation that comes index-th in dispatch order, workgroup after workgroup
+// of 8x8 over the march image, as cloudsky.h lays it out; (0, 0, 0, 1) for a launched
+// invocation outside the image, 0 past the last one.
+vec4 march_cost_in_dispatch_order(uint index) {
+    const uint lanes = CSK_IMAGE_GROUP * CSK_IMAGE_GROUP;
+    uvec2 size = u.extent.zw;
+    uvec2 groups = (size + CSK_IMAGE_GROUP - 1u) / CSK_IMAGE_GROUP;
+    uint group = index / lanes, lane = index % lanes;
+    if (group >= groups.x * groups.y) return vec4(0.0);
+    uvec2 texel = uvec2(group % groups.x, group / groups.x) * CSK_IMAGE_GROUP +
+                  uvec2(lane % CSK_IMAGE_GROUP, lane / CSK_IMAGE_GROUP);
+    return all(lessThan(texel, size)) ? texelFetch(march_color, ivec2(texel), 0) : vec4(0.0, 0.0, 0.0, 1.0);
 }
 
 // The full-resolution pixel that block `cell` marched this frame.
@@ -97,6 +114,15 @@ vec4 history_at(vec2 uv) {
     return r;
 }
 
+// The host's cloud image, when it asked for one: the pixel's cloud, or the cost diagnostic.
+void store_cloud_output(ivec2 pixel, vec4 cloud) {
+    if (has_flag(CSK_FLAG_MARCH_COST)) {
+        imageStore(out_cloud, pixel, march_cost_in_dispatch_order(uint(pixel.y) * u.extent.x + uint(pixel.x)));
+    } else if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) {
+        imageStore(out_cloud, pixel, cloud);
+    }
+}
+
 void main() {
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (pixel.x >= int(u.extent.x) || pixel.y >= int(u.extent.y)) return;
@@ -119,7 +145,7 @@ void main() {
         if (csk_layer_segments(dir.y, u.geometry.x, u.geometry.y, u.geometry.z, t_end, seg0, seg1) == 0) {
             imageStore(history_out, pixel, vec4(0.0));
             imageStore(samples_out, pixel, vec4(0.0, csk_scene_code(t_scene), 0.0, 0.0));
-            if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, vec4(0.0));
+            store_cloud_output(pixel, vec4(0.0));
             if (u.scene.z < 0.5) {
                 imageStore(out_color, pixel, vec4(0.0, 0.0, 0.0, 1.0));
             } else if (u.atmosphere.z > 0.5) {
@@ -289,5 +315,5 @@ void main() {
         vec3 background = sky_background(dir, sun, t_ground, screen_uv);
         imageStore(out_color, pixel, vec4(background * (1.0 - result.a) + result.rgb, 1.0));
     }
-    if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) imageStore(out_cloud, pixel, result);
+    store_cloud_output(pixel, result);
 }

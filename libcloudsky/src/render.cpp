@@ -102,22 +102,31 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
         if (plan->scene_depth) setup_scene(frame, plan->composite_over_scene, &plan->setup);
         const bool fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
+        const bool march_cost = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_MARCH_COST;
         // A pattern needs clouds to march; fetch counts are per ray, so they march every pixel.
         if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts) block = pattern_block(settings);
+        if (march_cost) plan->setup.flags |= CSK_FLAG_MARCH_COST;
+        // The cost diagnostic counts the march as a GPU runs it, on any device.
         const bool batched = c.fetch_batching == Context::FetchBatching::On ||
-                             (c.fetch_batching == Context::FetchBatching::Auto && c.batching_device && block > 1);
+                             (c.fetch_batching == Context::FetchBatching::Auto && (c.batching_device || march_cost) &&
+                              block > 1);
         if (batched) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH;
-        if (!(plan->setup.flags & CSK_FLAG_CLOUDS)) plan->setup.flags |= sky_tile_flag(c.sky_tile);
+        if (!(plan->setup.flags & CSK_FLAG_CLOUDS) && !march_cost) plan->setup.flags |= sky_tile_flag(c.sky_tile);
         const PassEnvironment env = c.env();
         if (block > 1) {
             r = c.clouds.pipeline(env, OutputFormat::Rgba16f, OutputFormat::Rgba16f,
                                   plan->setup.flags | CSK_FLAG_TEMPORAL_MARCH, &plan->cloud_pipeline);
             if (r == CSK_SUCCESS)
                 r = c.temporal.pipeline(env, plan->color_format,
-                                        frame.cloud ? plan->cloud_format : OutputFormat::Rgba16f, frame.cloud != nullptr,
-                                        plan->scene_depth != nullptr, &plan->temporal_pipeline);
+                                        frame.cloud ? plan->cloud_format : OutputFormat::Rgba16f,
+                                        (frame.cloud ? CSK_FLAG_CLOUD_OUTPUT : 0u) |
+                                            (plan->scene_depth ? CSK_FLAG_SCENE : 0u) |
+                                            (march_cost ? CSK_FLAG_MARCH_COST : 0u),
+                                        &plan->temporal_pipeline);
         } else {
-            if (frame.cloud) plan->setup.flags |= CSK_FLAG_CLOUD_OUTPUT | (fetch_counts ? CSK_FLAG_FETCH_COUNTS : 0u);
+            // The cost diagnostic writes the cloud image in dispatch order, not per pixel.
+            if (frame.cloud && !march_cost)
+                plan->setup.flags |= CSK_FLAG_CLOUD_OUTPUT | (fetch_counts ? CSK_FLAG_FETCH_COUNTS : 0u);
             r = c.clouds.pipeline(env, plan->color_format, plan->cloud_format, plan->setup.flags,
                                   &plan->cloud_pipeline);
         }

@@ -80,6 +80,7 @@ CSK_CONST CSK_FLAG_BATCHED_FETCH = 1024u;  // issue a sample's texture reads tog
 CSK_CONST CSK_FLAG_SCENE = 2048u;          // the host's depth bounds the rays; composite over its colour
 CSK_CONST CSK_FLAG_SKY_TILE_2 = 4096u;     // without clouds an invocation shades 2x2 pixels
 CSK_CONST CSK_FLAG_SKY_TILE_4 = 8192u;     // ... or 4x4 (neither: one pixel; Context::sky_tile)
+CSK_CONST CSK_FLAG_MARCH_COST = 16384u;    // the march's cost per invocation (CSK_DEBUG_OUTPUT_MARCH_COST)
 
 // Noise volume sizes (texels per side) and the default weather map size (the context may
 // choose another: csk_vk_weather_map_create_info; the CPU reference renders this one).

@@ -292,6 +292,18 @@ typedef enum csk_debug_output {
      * A light-march samples (float counts). A filtered sample counts 1; with
      * exact_filtering each texel read counts. For cost heat maps and fetch-rate figures. */
     CSK_DEBUG_OUTPUT_FETCH_COUNTS = 2,
+    /* The cloud march's cost, per invocation in dispatch order, for cost models: frame->cloud's
+     * texels in row-major order (texel i at (i % width, i / width)) hold the march dispatch's
+     * invocations, workgroup after workgroup (in order of their linear index), each
+     * workgroup's 64 invocations by local index (8x8 workgroups). Per invocation: R march
+     * steps, G dependent texture-read rounds (the reads a step or a light-march batch issues
+     * together count once: the chain a GPU waits through), B texture fetches (as
+     * FETCH_COUNTS' R), A 1 (0 in texels past the last invocation). With a temporal pattern
+     * it is the sparse march's dispatch and frame->color shows the sky and scene without
+     * cloud; without one, every pixel's, and invocations past width x height texels (the idle
+     * tail of a partial last row of workgroups) are not written. bench/ turns it into
+     * warp-iterations, critical path and waves (docs/cost-model.md). */
+    CSK_DEBUG_OUTPUT_MARCH_COST = 3,
     CSK_DEBUG_OUTPUT_MAX_ENUM = 0x7FFFFFFF
 } csk_debug_output;
 
@@ -357,7 +369,8 @@ typedef struct csk_settings {
 
     /* --- diagnostics [0 = preset] --------------------------------------- */
     csk_debug_output debug_output; /* what frame->cloud receives; default: the cloud image.
-                                    * FETCH_COUNTS marches every pixel (no temporal pattern) */
+                                    * FETCH_COUNTS marches every pixel (no temporal pattern);
+                                    * MARCH_COST keeps the pattern */
 
     /* --- temporal [0 = preset] ------------------------------------------ */
     csk_temporal_pattern temporal_pattern;

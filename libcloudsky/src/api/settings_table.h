@@ -43,8 +43,9 @@ CSK_ENUM_PARAM(light_detail, csk_toggle, CSK_TOGGLE_ON, "light march uses the de
 CSK_ENUM_PARAM(jitter, csk_toggle, CSK_TOGGLE_ON, "per-pixel random start offset of the march: 1 off, 2 on")
 CSK_ENUM_PARAM(exact_filtering, csk_toggle, CSK_TOGGLE_ON,
                "trilinear filtering in the shader at float precision instead of the sampler's: 1 off, 2 on")
-CSK_ENUM_PARAM(debug_output, csk_debug_output, CSK_DEBUG_OUTPUT_FETCH_COUNTS,
-               "what frame->cloud receives: 1 the cloud image, 2 per-pixel fetch counts (diagnostic)")
+CSK_ENUM_PARAM(debug_output, csk_debug_output, CSK_DEBUG_OUTPUT_MARCH_COST,
+               "what frame->cloud receives: 1 the cloud image, 2 per-pixel fetch counts, 3 the march's cost per "
+               "invocation in dispatch order (diagnostics)")
 CSK_ENUM_PARAM(temporal_pattern, csk_temporal_pattern, CSK_TEMPORAL_PATTERN_QUARTER_RESOLUTION,
                "pixels marched per frame: 1 all (no history), 2 one in 2x2, 3 one in 4x4 (history carries the rest), "
                "4 half resolution, 5 quarter resolution (block centres, upsampled, averaged over frames)")

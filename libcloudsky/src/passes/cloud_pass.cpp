@@ -135,16 +135,8 @@ csk_result CloudPass::create(const PassEnvironment& env) {
 
 void CloudPass::destroy(const PassEnvironment& env) {
     const vk::Device& d = env.device;
-    for (uint32_t i = 0; i < kOutputFormatCount; ++i) {
-        for (uint32_t j = 0; j < kOutputFormatCount; ++j) {
-            if (VkPipeline* table = pipelines_[i][j]) {
-                for (uint32_t f = 0; f < kCloudFlagCombinations; ++f)
-                    if (table[f]) d.fn.vkDestroyPipeline(d.device, table[f], d.allocator);
-                env.host.free(table, kCloudFlagCombinations * sizeof(VkPipeline));
-                pipelines_[i][j] = nullptr;
-            }
-        }
-    }
+    for (auto& by_color : pipelines_)
+        for (vk::FlagPipelines& pipelines : by_color) pipelines.destroy(d, env.host);
     destroy_output_modules(env, modules_);
     if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
     if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
@@ -182,24 +174,9 @@ void CloudPass::destroy_view(const PassEnvironment& env, CloudViewState& view) c
 
 csk_result CloudPass::pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud, uint32_t flags,
                                VkPipeline* out) {
-    VkPipeline*& table = pipelines_[uint32_t(color)][uint32_t(cloud)];
-    if (!table) {
-        table = static_cast<VkPipeline*>(
-            env.host.allocate(kCloudFlagCombinations * sizeof(VkPipeline), alignof(VkPipeline)));
-        if (!table)
-            return env.device.logger->fail(CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_LOG_ID_OUT_OF_HOST_MEMORY,
-                                           "out of host memory for the cloud pass's pipeline table");
-        for (uint32_t f = 0; f < kCloudFlagCombinations; ++f) table[f] = VK_NULL_HANDLE;
-    }
-    VkPipeline& slot = table[flags & (kCloudFlagCombinations - 1)];
-    if (!slot) {
-        csk_result r = vk::create_compute_pipeline(env.device, env.pipeline_cache,
-                                                   modules_[uint32_t(color)][uint32_t(cloud)], layout_, flags,
-                                                   "cloud pass", &slot);
-        if (r != CSK_SUCCESS) return r;
-    }
-    *out = slot;
-    return CSK_SUCCESS;
+    return pipelines_[uint32_t(color)][uint32_t(cloud)].get(env.device, env.pipeline_cache, env.host,
+                                                             modules_[uint32_t(color)][uint32_t(cloud)], layout_, flags,
+                                                             "cloud pass", out);
 }
 
 void CloudPass::record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const {

@@ -18,9 +18,6 @@ namespace csk {
 // the shader). The same three for the colour and the cloud image.
 enum class OutputFormat : uint32_t { Rgba16f = 0, Rgba32f = 1, Rgba8 = 2, Count = 3 };
 constexpr uint32_t kOutputFormatCount = uint32_t(OutputFormat::Count);
-// Every subset of the CSK_FLAG_* bits (the highest is CSK_FLAG_SKY_TILE_4): the pipeline
-// table of a format pair (allocated when first used) has a slot for each.
-constexpr uint32_t kCloudFlagCombinations = 2 * CSK_FLAG_SKY_TILE_4;
 
 // The sky tile as the pipeline's flags say it (clouds.comp's main): pixels per axis that an
 // invocation shades, and the flag for a tile of 1, 2 or 4 (1: none).
@@ -133,7 +130,7 @@ class CloudPass {
     VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     OutputModules modules_ = {};
-    VkPipeline* pipelines_[kOutputFormatCount][kOutputFormatCount] = {}; // kCloudFlagCombinations each, on first use
+    vk::FlagPipelines pipelines_[kOutputFormatCount][kOutputFormatCount]; // by flags, on first use
     bool format_supported_[kOutputFormatCount] = {};
 };
 

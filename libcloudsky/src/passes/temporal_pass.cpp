@@ -75,12 +75,7 @@ csk_result TemporalPass::create(const PassEnvironment& env) {
 void TemporalPass::destroy(const PassEnvironment& env) {
     const vk::Device& d = env.device;
     for (auto& by_color : pipelines_)
-        for (auto& by_cloud : by_color)
-            for (auto& by_output : by_cloud)
-                for (VkPipeline& p : by_output) {
-                    if (p) d.fn.vkDestroyPipeline(d.device, p, d.allocator);
-                    p = VK_NULL_HANDLE;
-                }
+        for (vk::FlagPipelines& pipelines : by_color) pipelines.destroy(d, env.host);
     destroy_output_modules(env, modules_);
     if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
     if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
@@ -136,18 +131,11 @@ csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewS
     return CSK_SUCCESS;
 }
 
-csk_result TemporalPass::pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud,
-                                  bool cloud_output, bool scene, VkPipeline* out) {
-    VkPipeline& slot = pipelines_[uint32_t(color)][uint32_t(cloud)][cloud_output ? 1 : 0][scene ? 1 : 0];
-    if (!slot) {
-        const uint32_t flags = (cloud_output ? CSK_FLAG_CLOUD_OUTPUT : 0u) | (scene ? CSK_FLAG_SCENE : 0u);
-        csk_result r = vk::create_compute_pipeline(env.device, env.pipeline_cache,
-                                                   modules_[uint32_t(color)][uint32_t(cloud)], layout_, flags,
-                                                   "temporal pass", &slot);
-        if (r != CSK_SUCCESS) return r;
-    }
-    *out = slot;
-    return CSK_SUCCESS;
+csk_result TemporalPass::pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud, uint32_t flags,
+                                  VkPipeline* out) {
+    return pipelines_[uint32_t(color)][uint32_t(cloud)].get(env.device, env.pipeline_cache, env.host,
+                                                             modules_[uint32_t(color)][uint32_t(cloud)], layout_, flags,
+                                                             "temporal pass", out);
 }
 
 void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing,

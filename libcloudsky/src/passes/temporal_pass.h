@@ -59,9 +59,10 @@ class TemporalPass {
     csk_result ensure_images(const PassEnvironment& env, TemporalViewState& view, uint32_t width,
                              uint32_t height) const;
 
-    // The pipeline for the host's formats, created on first use. Under the context's lock.
-    csk_result pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud, bool cloud_output,
-                        bool scene, VkPipeline* out);
+    // The pipeline for the host's formats and `flags` (CSK_FLAG_CLOUD_OUTPUT, CSK_FLAG_SCENE,
+    // CSK_FLAG_MARCH_COST), created on first use. Under the context's lock.
+    csk_result pipeline(const PassEnvironment& env, OutputFormat color, OutputFormat cloud, uint32_t flags,
+                        VkPipeline* out);
 
     // Records the dispatch; the march images must hold this frame's samples (readable), the
     // history images and the host's images be in GENERAL.
@@ -75,7 +76,7 @@ class TemporalPass {
     VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     OutputModules modules_ = {};
-    VkPipeline pipelines_[kOutputFormatCount][kOutputFormatCount][2][2] = {}; // [.][.][cloud output][scene]
+    vk::FlagPipelines pipelines_[kOutputFormatCount][kOutputFormatCount]; // by flags, on first use
 };
 
 } // namespace csk

@@ -27,6 +27,40 @@ csk_result create_compute_pipeline(const Device& d, VkPipelineCache cache, VkSha
     return r == VK_SUCCESS ? CSK_SUCCESS : vulkan_failure(d, r, "vkCreateComputePipelines", what);
 }
 
+csk_result FlagPipelines::get(const Device& d, VkPipelineCache cache, HostMemory& host, VkShaderModule module,
+                              VkPipelineLayout layout, uint32_t flags, const char* what, VkPipeline* out) {
+    for (uint32_t i = 0; i < count_; ++i) {
+        if (entries_[i].flags == flags) {
+            *out = entries_[i].pipeline;
+            return CSK_SUCCESS;
+        }
+    }
+    if (count_ == capacity_) {
+        const uint32_t capacity = capacity_ ? 2 * capacity_ : 16;
+        auto* grown = static_cast<Entry*>(host.allocate(capacity * sizeof(Entry), alignof(Entry)));
+        if (!grown)
+            return d.logger->fail(CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_LOG_ID_OUT_OF_HOST_MEMORY,
+                                  "out of host memory for the %s's pipeline list", what);
+        for (uint32_t i = 0; i < count_; ++i) grown[i] = entries_[i];
+        if (entries_) host.free(entries_, capacity_ * sizeof(Entry));
+        entries_ = grown;
+        capacity_ = capacity;
+    }
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    csk_result r = create_compute_pipeline(d, cache, module, layout, flags, what, &pipeline);
+    if (r != CSK_SUCCESS) return r;
+    entries_[count_++] = {flags, pipeline};
+    *out = pipeline;
+    return CSK_SUCCESS;
+}
+
+void FlagPipelines::destroy(const Device& d, HostMemory& host) {
+    for (uint32_t i = 0; i < count_; ++i) d.fn.vkDestroyPipeline(d.device, entries_[i].pipeline, d.allocator);
+    if (entries_) host.free(entries_, capacity_ * sizeof(Entry));
+    entries_ = nullptr;
+    count_ = capacity_ = 0;
+}
+
 } // namespace csk::vk
 
 #include "csk_shader_interface.h"

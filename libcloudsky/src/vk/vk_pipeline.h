@@ -3,6 +3,8 @@
 
 #include "vk_device.h"
 
+#include "../core/host_memory.h"
+
 #include <cstddef>
 #include <cstdint>
 
@@ -20,6 +22,30 @@ csk_result create_shader_module(const Device& d, ShaderCode code, const char* wh
 csk_result create_compute_pipeline(const Device& d, VkPipelineCache cache, VkShaderModule module,
                                    VkPipelineLayout layout, uint32_t flags, const char* what,
                                    VkPipeline* out);
+
+// The pipelines of one shader module by their specialization flags, each created on first
+// use. A frame uses a handful of flag combinations, so a short list in the host's memory
+// (searched in order) serves better than a table over every combination. Not thread-safe:
+// the context calls it under its lock.
+class FlagPipelines {
+  public:
+    FlagPipelines() = default;
+    FlagPipelines(const FlagPipelines&) = delete;
+    FlagPipelines& operator=(const FlagPipelines&) = delete;
+
+    csk_result get(const Device& d, VkPipelineCache cache, HostMemory& host, VkShaderModule module,
+                   VkPipelineLayout layout, uint32_t flags, const char* what, VkPipeline* out);
+    // Destroys every pipeline; the GPU must no longer use them.
+    void destroy(const Device& d, HostMemory& host);
+
+  private:
+    struct Entry {
+        uint32_t flags;
+        VkPipeline pipeline;
+    };
+    Entry* entries_ = nullptr;
+    uint32_t count_ = 0, capacity_ = 0;
+};
 
 } // namespace csk::vk
 
