@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets ...]
+#                     costmodel|farfield|targets|speed ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -89,10 +89,12 @@ for step in "${steps[@]}"; do
         --resolutions 1280x720,2560x1440,3840x2160 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
         --json "$OUT/costmodel_gpu.json" 2> "$OUT/costmodel_gpu.log" || status=1
       tail -2 "$OUT/costmodel_gpu.log" ;;
-    farfield)  # how the march's time follows the far field: high with the march cut at 60, 30, 15 km
-      $B/cloudsky-bench --time-only --cost-model --presets high --variant high_60km=high,max_distance_m=60000 \
-        --variant high_30km=high,max_distance_m=30000 --variant high_15km=high,max_distance_m=15000 \
-        --resolutions 2560x1440 --scenarios cruise,paper_view_level,paper_view_20,cumulus_ground,sunset_above \
+    farfield)  # the march's time against the far field (steps growing beyond 5, 10, 20 km; cut at 30 km) and parts per ray
+      $B/cloudsky-bench --time-only --cost-model --presets high --variant high_far5k=high,far_step_distance_m=5000 \
+        --variant high_far10k=high,far_step_distance_m=10000 --variant high_far20k=high,far_step_distance_m=20000 \
+        --variant high_30km=high,max_distance_m=30000 --variant high_parts2=high,march_segments=2 \
+        --variant high_parts4=high,march_segments=4 --variant high_far20k_parts2=high,far_step_distance_m=20000,march_segments=2 \
+        --resolutions 2560x1440 --scenarios cruise,paper_view_level,paper_view_20,cumulus_ground,sunset_above,overcast_stratus,flight_through_layer,straight_down \
         --frames 30 --warmup 5 --json "$OUT/farfield_gpu.json" 2> "$OUT/farfield_gpu.log" || status=1
       grep -E "ms" "$OUT/farfield_gpu.log" | tr -s ' ' ;;
     targets)  # the issue's targets at 1440p with their errors: high, paper, high marching every pixel
@@ -100,6 +102,34 @@ for step in "${steps[@]}"; do
         --resolutions 2560x1440 --scenarios all --frames 40 --warmup 10 \
         --json "$OUT/targets_gpu.json" 2> "$OUT/targets_gpu.log" || status=1
       grep -E "ms" "$OUT/targets_gpu.log" | tr -s ' ' ;;
+    speed)  # the speed issue in one lease: the cost model's fit, the new settings against the baseline, the targets
+      V="--variant high_nofar=high,far_step_distance_m=10000000 --variant high_parts2=high,march_segments=2"
+      V="$V --variant high_parts4=high,march_segments=4 --variant high_every_pixel=high,temporal_pattern=1"
+      $B/cloudsky-bench --time-only --cost-model --presets ultra,high,low,paper $V \
+        --resolutions 1280x720,2560x1440,3840x2160 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
+        --json "$OUT/speed_costs.json" 2> "$OUT/speed_costs.log" || status=1
+      tail -1 "$OUT/speed_costs.log"
+      CLOUDSKY_LIGHT_BATCH=8 $B/cloudsky-bench --time-only --cost-model --presets high \
+        --variant high_nofar=high,far_step_distance_m=10000000 --variant high_parts4=high,march_segments=4 \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
+        --json "$OUT/speed_light8.json" 2> "$OUT/speed_light8.log" || status=1
+      tail -1 "$OUT/speed_light8.log"
+      if [ -x $B/base/cloudsky-bench ]; then  # the library before this work (scripts/package-device.sh --base)
+        LD_LIBRARY_PATH="$PWD/$B/base/lib:$LD_LIBRARY_PATH" $B/base/cloudsky-bench --time-only --presets high,paper \
+          --variant high_every_pixel=high,temporal_pattern=1 --resolutions 2560x1440 --scenarios all \
+          --frames 20 --warmup 5 --warmup-ms 200 --json "$OUT/speed_base.json" 2> "$OUT/speed_base.log" || status=1
+        tail -1 "$OUT/speed_base.log"
+      fi
+      for t in 1 2 4; do
+        CLOUDSKY_SKY_TILE=$t $B/cloudsky-bench --time-only --presets high --scenarios empty_sky \
+          --resolutions 2560x1440 --frames 40 --warmup 10 --json "$OUT/speed_sky$t.json" 2>/dev/null || status=1
+        python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['rows'][0]; print('sky tile', sys.argv[2], r['gpu_ms_median'])" \
+          "$OUT/speed_sky$t.json" $t
+      done
+      timeout 200 $B/cloudsky-bench --cost-model --presets high,paper --variant high_nofar=high,far_step_distance_m=10000000 \
+        --resolutions 2560x1440 --scenarios all --frames 40 --warmup 10 \
+        --json "$OUT/speed_targets.json" 2> "$OUT/speed_targets.log" || status=1
+      tail -1 "$OUT/speed_targets.log" ;;
     flight)  # the shipped flight over the default scene, headless, at 1440p (the sky pass recomputed every frame)
       for r in 2560x1440; do
         $B/cloudsky-sim --headless --width "${r%x*}" --height "${r#*x}" --flight default --frames 240 \

@@ -33,6 +33,8 @@ constexpr double kDegrees = 3.14159265358979323846 / 180.0;
 
 
 constexpr int kExitRuntime = 1;
+// Clouds farther than this are the far field, whose error rows report apart.
+constexpr double kFarFieldM = 20000.0;
 constexpr int kExitBadArguments = 2;
 
 // The quality fields: what distinguishes a preset from the reference of the same look.
@@ -457,6 +459,19 @@ int main(int argc, char** argv) {
                         references[ref_key] = std::move(ref);
                     }
                     const host::FrameResult& reference = references[ref_key]; // empty with --time-only
+                    // Where the reference's cloud is: its distance per pixel, for the far field's error.
+                    const std::string distance_key = ref_key + "/distance";
+                    if (!options.time_only && !references.count(distance_key)) {
+                        csk_settings distance_settings = ref_settings;
+                        distance_settings.debug_output = CSK_DEBUG_OUTPUT_CLOUD_DISTANCE;
+                        host::FrameResult distances;
+                        if (csk_set_settings(session.context(), &distance_settings) != CSK_SUCCESS ||
+                            session.render(last_frame_view(request, options.frames), &distances, &error) != CSK_SUCCESS) {
+                            std::fprintf(stderr, "cloudsky-bench: reference distances failed: %s\n", error.c_str());
+                            return kExitRuntime;
+                        }
+                        references[distance_key] = std::move(distances);
+                    }
 
                     if (csk_set_settings(session.context(), &settings) != CSK_SUCCESS) {
                         std::fprintf(stderr, "cloudsky-bench: settings refused\n");
@@ -528,6 +543,15 @@ int main(int argc, char** argv) {
                     }
                     const bench::ImageError e =
                         bench::compare_images(result.color, result.cloud, reference.color, reference.cloud);
+                    // The far field: the pixels whose reference cloud lies beyond kFarFieldM.
+                    const std::vector<float>& distance = references[distance_key].cloud;
+                    std::vector<bool> far(distance.size() / 4);
+                    size_t far_pixels = 0;
+                    for (size_t i = 0; i < far.size(); ++i) {
+                        far[i] = distance[i * 4] > kFarFieldM && distance[i * 4 + 1] > 0.01f;
+                        far_pixels += far[i] ? 1 : 0;
+                    }
+                    const double far_error = bench::masked_cloud_rel_rmse(result.cloud, reference.cloud, far);
                     // Temporal figures. Flicker: two more frames of a still camera at the last
                     // pose, continuing the history: the relative RMS change of the cloud between
                     // them. Ghosting (flights): the cloud error over the pixels whose reference
@@ -622,7 +646,9 @@ int main(int argc, char** argv) {
                                     {"opacity_mean", e.opacity_mean},
                                     {"flicker", flicker},
                                     {"ghost_cloud_rel_rmse", ghost_error},
-                                    {"ghost_pixels", ghost_pixels}};
+                                    {"ghost_pixels", ghost_pixels},
+                                    {"far_cloud_rel_rmse", far_error},
+                                    {"far_pixels", far_pixels}};
                     row["flights"] = flights;
                     row["cost_model"] = cost;
                     if (options.fetch_counts) {

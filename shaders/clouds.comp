@@ -166,17 +166,16 @@ float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
 }
 
 // Optical depth from camera-relative point p toward the sun: the planet's shadow (a depth
-// no light crosses), then
-// `light_steps` midpoint samples over the light distance, stopping where the light ray
-// leaves the layer.
+// no light crosses), then `light_steps` midpoint samples over the light distance, stopping
+// where the light ray leaves the layer.
 //
-// With CSK_FLAG_BATCHED_FETCH the samples are taken CSK_LIGHT_BATCH at a time, and every
-// texture read of a batch (weather, base and detail noise of each sample) is issued before
-// any result is used: a GPU then waits for one read latency per batch instead of up to three
-// per sample, which is what bounds a long ray (the reads are independent of one another;
-// only the work-efficient order made them wait). The result is the same: a sample beyond
-// the layer's exit is read but not counted.
-const uint CSK_LIGHT_BATCH = 4u;
+// With CSK_FLAG_BATCHED_FETCH the samples are taken CSK_LIGHT_BATCH at a time (4, or 8 with
+// CSK_FLAG_LIGHT_BATCH_8), and every texture read of a batch (weather, base and detail noise
+// of each sample) is issued before any result is used: a GPU then waits for one read latency
+// per batch instead of up to three per sample, which is what bounds a long ray (the reads
+// are independent of one another; only the work-efficient order made them wait). The result
+// is the same: a sample beyond the layer's exit is read but not counted.
+const uint CSK_LIGHT_BATCH = (CSK_SPEC_FLAGS & CSK_FLAG_LIGHT_BATCH_8) != 0u ? 8u : 4u;
 
 const float CSK_PLANET_SHADOW_DEPTH = 1e20;
 
@@ -243,11 +242,16 @@ float light_optical_depth(vec3 p, float rel_alt) {
 // Marches [t_start, t_stop] of the ray, accumulating into radiance and transmittance.
 // Long steps cross empty space on the cheap density; the first long step that finds
 // density is taken again with short steps, and `empty_samples_to_long` consecutive empty
-// short samples return to long steps.
+// short samples return to long steps. In the far field (beyond 1 / u.speed.x) the long
+// steps are longer in proportion to their distance (short steps keep their length).
 // `depth_sum` accumulates each step's distance weighted by the opacity it adds.
+// A part of a ray (`part_of_ray`, the sparse march's parts) does not know the transmittance x
+// in front of it, on which the octaves' build-up depends: `radiance` gets the light of build-up
+// b0 and `later` the sun's scattered light (per unit of sun colour) of b1 and b2, the
+// coefficients of x and x^2 (csk_octave_buildup_terms), for the temporal pass to complete.
 void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, float jitter,
-                   float cos_sun, inout vec3 radiance, inout float transmittance, inout uint steps,
-                   inout float depth_sum) {
+                   float cos_sun, bool part_of_ray, inout vec3 radiance, inout vec2 later,
+                   inout float transmittance, inout uint steps, inout float depth_sum) {
     bool long_short = has_flag(CSK_FLAG_LONG_SHORT);
     bool short_mode = !long_short;
     float short_step = u.march.x * step_scale;
@@ -261,7 +265,8 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         if (steps >= u.counts.x || transmittance < u.march.z) return;
         steps += 1u;
         if (counting()) g_steps += 1u;
-        float dt = min((short_mode ? short_step : long_step) * first_fraction, t_stop - t);
+        float far = short_mode ? 1.0 : max(1.0, t * u.speed.x);
+        float dt = min((short_mode ? short_step : long_step) * far * first_fraction, t_stop - t);
         vec3 p = dir * (t + 0.5 * dt);
         float rel_alt = csk_relative_altitude(p, u.geometry.x);
         float h = height_fraction(rel_alt);
@@ -295,13 +300,26 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
                                                        : detailed_density_at(p, rel_alt, h, density);
         if (density > 0.0) {
             float extinction = u.medium.y * density;
-            float buildup = csk_octave_buildup(transmittance, transmittance * exp(-extinction * dt), coverage);
-            float sun_scattering = csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, u.medium.w, u.octaves, buildup);
+            float tau = light_optical_depth(p, rel_alt);
             vec3 ambient = csk_ambient_radiance(density, h, u.ambient_top, u.ambient_bottom, u.medium.z);
-            vec3 source = csk_source_radiance(sun_scattering, u.sun_color.xyz, ambient);
             float before = transmittance;
-            csk_integrate_step(radiance, transmittance, extinction, source, dt,
-                               has_flag(CSK_FLAG_ANALYTIC));
+            if (!part_of_ray) {
+                float buildup = csk_octave_buildup(transmittance, transmittance * exp(-extinction * dt), coverage);
+                float sun_scattering = csk_sun_scattering(tau, cos_sun, u.medium.w, u.octaves, buildup);
+                vec3 source = csk_source_radiance(sun_scattering, u.sun_color.xyz, ambient);
+                csk_integrate_step(radiance, transmittance, extinction, source, dt, has_flag(CSK_FLAG_ANALYTIC));
+            } else {
+                float step_transmittance = exp(-extinction * dt);
+                vec2 octaves = csk_sun_octaves(tau, cos_sun, u.medium.w, u.octaves);
+                vec3 buildup = csk_octave_buildup_terms(before, before * step_transmittance, coverage);
+                vec3 source = csk_source_radiance(octaves.x + octaves.y * buildup.x, u.sun_color.xyz, ambient);
+                // The light a unit source adds over the step (csk_integrate_step's weights).
+                float weight = has_flag(CSK_FLAG_ANALYTIC) ? before * (1.0 - step_transmittance)
+                                                           : before * step_transmittance * extinction * dt;
+                radiance += weight * source;
+                later += (weight * octaves.y) * buildup.yz;
+                transmittance = before * step_transmittance;
+            }
             depth_sum += (before - transmittance) * (t + 0.5 * dt);
             empty = 0u;
         } else if (long_short) {
@@ -311,6 +329,57 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         t += dt;
         first_fraction = 1.0;
     }
+}
+
+// ---- The sparse march's parts: u.speed.y invocations per ray, each marching a part of it ----
+
+// Where the march's first steps start to grow: the far field's start with long steps; never
+// with short steps only (march_segment).
+float growth_start() {
+    return has_flag(CSK_FLAG_LONG_SHORT) ? 1.0 / u.speed.x : 1e30;
+}
+// The first steps from the camera to distance t: `step` metres each up to growth_start(),
+// longer in proportion to the distance beyond it.
+float steps_to(float t, float step) {
+    float far = growth_start();
+    return t <= far ? t / step : (far / step) * (1.0 + log(t / far));
+}
+// The inverse: the distance after n steps.
+float distance_after(float n, float step) {
+    float far = growth_start();
+    return n <= far / step ? n * step : far * exp(n * step / far - 1.0);
+}
+
+// The distance `n` long steps into the layer interval `seg`. Before the far field the march's
+// steps lie on a regular grid (the first one `jitter` of a step long): the cut lands on it,
+// so the parts together take the same steps as one invocation would.
+float cut_at(vec2 seg, float n, float step, float jitter) {
+    float t = distance_after(steps_to(seg.x, step) + n, step);
+    if (t < growth_start()) t = seg.x + (jitter + max(round((t - seg.x) / step - jitter), 0.0)) * step;
+    return clamp(t, seg.x, seg.y);
+}
+
+// Part `part` of `parts` of the ray's path through the layer (the interval seg0, then seg1
+// when `intervals` is 2), cut where the long steps from the path's start reach equal shares
+// of the whole: the intervals clipped to the part (empty where x >= y), and each one's first
+// step as a fraction of a step (the jitter where the part starts an interval, else 1).
+void march_part(uint part, uint parts, int intervals, float step, float jitter, inout vec2 seg0, inout vec2 seg1,
+                out vec2 first_fraction) {
+    float n0 = steps_to(seg0.y, step) - steps_to(seg0.x, step);
+    float n1 = intervals > 1 ? steps_to(seg1.y, step) - steps_to(seg1.x, step) : 0.0;
+    float total = n0 + n1;
+    // The same expression for a cut in both parts that meet there: the same float.
+    float lo = total * float(part) / float(parts);
+    float hi = total * float(part + 1u) / float(parts);
+    bool first = part == 0u, last = part + 1u == parts;
+    vec2 a = seg0, b = seg1;
+    a.x = first ? seg0.x : lo >= n0 ? seg0.y : cut_at(seg0, lo, step, jitter);
+    a.y = last || hi >= n0 ? seg0.y : cut_at(seg0, hi, step, jitter);
+    b.x = lo <= n0 ? seg1.x : cut_at(seg1, lo - n0, step, jitter);
+    b.y = last ? seg1.y : hi <= n0 ? seg1.x : cut_at(seg1, hi - n0, step, jitter);
+    first_fraction = vec2(first ? jitter : 1.0, lo <= n0 ? jitter : 1.0);
+    seg0 = a;
+    seg1 = b;
 }
 
 // This invocation's cost (CSK_DEBUG_OUTPUT_MARCH_COST): steps, read rounds, fetches, 1.
@@ -355,6 +424,7 @@ void shade(uvec2 target) {
     if (geometry) t_end = min(t_end, t_scene);
 
     vec3 radiance = vec3(0.0);
+    vec2 later = vec2(0.0); // a part's light that waits for the transmittance in front (march_segment)
     float transmittance = 1.0;
     float depth_sum = 0.0;
     float layer_middle = -1.0; // where the ray crosses the layer, for rays that find no cloud
@@ -374,13 +444,27 @@ void shade(uvec2 target) {
             } else if (has_flag(CSK_FLAG_JITTER)) {
                 jitter = max(float(csk_pcg3d(uvec3(pixel, u.counts.w)).x) * (1.0 / 4294967296.0), 0.02);
             }
+            // The sparse march may share the ray among u.speed.y invocations (gl_GlobalInvocationID.z
+            // the part), each from transmittance 1; the temporal pass composites them in order.
+            vec2 first_fraction = vec2(jitter);
+            uint parts = has_flag(CSK_FLAG_TEMPORAL_MARCH) ? uint(u.speed.y) : 1u;
+            if (parts > 1u) {
+                float grid = (has_flag(CSK_FLAG_LONG_SHORT) ? u.march.y : u.march.x) * step_scale;
+                march_part(gl_GlobalInvocationID.z, parts, segments, grid, jitter, seg0, seg1, first_fraction);
+            }
             float cos_sun = dot(dir, sun);
             uint steps = 0u;
-            march_segment(dir, seg0.x, seg0.y, step_scale, jitter, cos_sun, radiance, transmittance, steps,
-                          depth_sum);
+            bool part_of_ray = parts > 1u;
+            march_segment(dir, seg0.x, seg0.y, step_scale, first_fraction.x, cos_sun, part_of_ray, radiance, later,
+                          transmittance, steps, depth_sum);
             if (segments > 1)
-                march_segment(dir, seg1.x, seg1.y, step_scale, jitter, cos_sun, radiance, transmittance, steps,
-                              depth_sum);
+                march_segment(dir, seg1.x, seg1.y, step_scale, first_fraction.y, cos_sun, part_of_ray, radiance,
+                              later, transmittance, steps, depth_sum);
+            // The first part has nothing in front of it: its light is complete (x = 1).
+            if (part_of_ray && gl_GlobalInvocationID.z == 0u) {
+                radiance += u.sun_color.xyz * (later.x + later.y);
+                later = vec2(0.0);
+            }
         }
     }
 
@@ -388,15 +472,23 @@ void shade(uvec2 target) {
     // mean of where they were met).
     vec2 screen_uv = position / vec2(u.extent.xy);
     float opacity = 1.0 - transmittance;
-    if (opacity > 0.0) radiance = csk_apply_aerial(radiance, opacity, aerial_at(screen_uv, depth_sum / opacity), u.sun.w);
+    if (opacity > 0.0) {
+        vec4 aerial = aerial_at(screen_uv, depth_sum / opacity);
+        radiance = csk_apply_aerial(radiance, opacity, aerial, u.sun.w);
+        later *= aerial.w;
+    }
 
     if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) {
         float depth = opacity > 1e-4 ? depth_sum / opacity : layer_middle;
         // With the cost diagnostic the sample's place holds the march's cost (temporal.comp
         // lays it out in dispatch order).
-        imageStore(out_color, ivec2(target),
-                   has_flag(CSK_FLAG_MARCH_COST) ? march_cost() : vec4(radiance, opacity));
-        imageStore(out_cloud, ivec2(target), vec4(depth, t_scene, 0.0, 0.0));
+        // Part z of the ray goes to column x + z (march width): temporal.comp's composite_sample.
+        // The parts after the first keep the light that waits for the transmittance in front
+        // where the first keeps the scene's distance.
+        uint part = gl_GlobalInvocationID.z;
+        ivec2 texel = ivec2(target.x + part * u.extent.z, target.y);
+        imageStore(out_color, texel, has_flag(CSK_FLAG_MARCH_COST) ? march_cost() : vec4(radiance, opacity));
+        imageStore(out_cloud, texel, part == 0u ? vec4(depth, t_scene, 0.0, 0.0) : vec4(depth, later, 0.0));
         return;
     }
     if (geometry && u.scene.z > 0.5) {
@@ -416,6 +508,8 @@ void shade(uvec2 target) {
     if (has_flag(CSK_FLAG_FETCH_COUNTS)) {
         imageStore(out_cloud, ivec2(pixel), vec4(float(g_fetches), float(g_light_fetches), float(g_steps),
                                                  float(g_light_samples)));
+    } else if (has_flag(CSK_FLAG_CLOUD_DISTANCE)) {
+        imageStore(out_cloud, ivec2(pixel), vec4(opacity > 0.0 ? depth_sum / opacity : 0.0, opacity, 0.0, 1.0));
     } else if (has_flag(CSK_FLAG_CLOUD_OUTPUT)) {
         imageStore(out_cloud, ivec2(pixel), vec4(radiance, 1.0 - transmittance));
     }

@@ -60,26 +60,96 @@ ivec2 march_size() {
     return ivec2(u.extent.zw);
 }
 
-// This frame's sample of block `cell` (clamped to the march image). With the cost
-// diagnostic the march image holds costs instead: no cloud.
+// Where a pixel lies among the blocks' samples, in block units, and the block whose sample
+// is nearest. A resolution pattern's samples lie at the blocks' centres.
+vec2 block_position(ivec2 pixel) {
+    float k = float(u.pattern.x);
+    return u.pattern.w != 0u ? (vec2(pixel) + 0.5) / k - 0.5 : (vec2(pixel) - vec2(u.pattern.yz)) / k;
+}
+ivec2 nearest_block(ivec2 pixel) {
+    return ivec2(floor(block_position(pixel) + 0.5));
+}
+
+// This frame's sample of block `cell` (clamped to the march image): its parts (u.speed.y
+// invocations shared the ray, each from transmittance 1; part z in column x + z march
+// widths) composited in order, L = L0 + T0 L1 + T0 T1 L2 ..., each part's light completed
+// with the transmittance x in front of it (its sun light of the octaves' build-up terms in x
+// and x^2, in its distance texel's G and B: clouds.comp's march_segment); `depth` the cloud's
+// distance (R, the opacity-weighted mean over the parts; part 0's where there is next to no
+// cloud: where the ray crosses the layer) and the scene's (G, part 0's).
+void composite_sample(ivec2 cell, out vec4 color, out vec2 depth) {
+    ivec2 c = clamp(cell, ivec2(0), march_size() - 1);
+    color = texelFetch(march_color, c, 0);
+    depth = texelFetch(march_depth, c, 0).rg;
+    uint parts = uint(u.speed.y);
+    if (parts == 1u) return;
+    float transmittance = 1.0 - color.a;
+    float weighted = color.a * depth.x;
+    for (uint z = 1u; z < parts; ++z) {
+        ivec2 texel = c + ivec2(int(z) * march_size().x, 0);
+        vec4 part = texelFetch(march_color, texel, 0);
+        vec3 distance_later = texelFetch(march_depth, texel, 0).rgb;
+        float x = transmittance;
+        color.rgb += x * (part.rgb + u.sun_color.xyz * (x * (distance_later.y + x * distance_later.z)));
+        weighted += x * part.a * distance_later.x;
+        transmittance *= 1.0 - part.a;
+    }
+    color.a = 1.0 - transmittance;
+    if (color.a > 1e-4) depth.x = weighted / color.a;
+}
+
+// This frame's samples around the workgroup's pixels, composited once per workgroup: each
+// pixel reads the 3x3 blocks around its nearest one, and over a row of 8 pixels those span
+// at most 7 blocks (the 2x2 patterns; 5 for 4x4). With the cost diagnostic the march images
+// hold costs instead: no cloud.
+const int CSK_STAGED = 7;
+shared vec4 staged_color[CSK_STAGED * CSK_STAGED];
+shared vec2 staged_depth[CSK_STAGED * CSK_STAGED];
+
+ivec2 staged_origin() {
+    return nearest_block(ivec2(gl_WorkGroupID.xy * CSK_IMAGE_GROUP)) - 1;
+}
+
+void stage_samples() {
+    ivec2 origin = staged_origin();
+    for (uint i = gl_LocalInvocationIndex; i < uint(CSK_STAGED * CSK_STAGED); i += CSK_IMAGE_GROUP * CSK_IMAGE_GROUP) {
+        vec4 color = vec4(0.0);
+        vec2 depth = vec2(0.0, CSK_NO_SCENE);
+        if (!has_flag(CSK_FLAG_MARCH_COST))
+            composite_sample(origin + ivec2(int(i) % CSK_STAGED, int(i) / CSK_STAGED), color, depth);
+        staged_color[i] = color;
+        staged_depth[i] = depth;
+    }
+    barrier();
+}
+
+int staged_index(ivec2 cell) {
+    ivec2 at = clamp(cell - staged_origin(), ivec2(0), ivec2(CSK_STAGED - 1));
+    return at.y * CSK_STAGED + at.x;
+}
 vec4 sample_of(ivec2 cell) {
-    if (has_flag(CSK_FLAG_MARCH_COST)) return vec4(0.0);
-    return texelFetch(march_color, clamp(cell, ivec2(0), march_size() - 1), 0);
+    return staged_color[staged_index(cell)];
+}
+vec2 distances_of(ivec2 cell) {
+    return staged_depth[staged_index(cell)];
 }
 
 // CSK_DEBUG_OUTPUT_MARCH_COST: the march's cost (clouds.comp's march_cost, one per march
 // texel) of the invocation that comes index-th in dispatch order, workgroup after workgroup
-// of 8x8 over the march image, as cloudsky.h lays it out; (0, 0, 0, 1) for a launched
-// invocation outside the image, 0 past the last one.
+// of 8x8 over the blocks, part after part (the dispatch's z), as cloudsky.h lays it out;
+// (0, 0, 0, 1) for a launched invocation outside the blocks, 0 past the last one.
 vec4 march_cost_in_dispatch_order(uint index) {
     const uint lanes = CSK_IMAGE_GROUP * CSK_IMAGE_GROUP;
     uvec2 size = u.extent.zw;
     uvec2 groups = (size + CSK_IMAGE_GROUP - 1u) / CSK_IMAGE_GROUP;
+    uint parts = uint(u.speed.y); // the dispatch's z: part z of block (x, y) at column x + z widths
     uint group = index / lanes, lane = index % lanes;
-    if (group >= groups.x * groups.y) return vec4(0.0);
-    uvec2 texel = uvec2(group % groups.x, group / groups.x) * CSK_IMAGE_GROUP +
+    if (group >= groups.x * groups.y * parts) return vec4(0.0);
+    uint part = group / (groups.x * groups.y), in_part = group % (groups.x * groups.y);
+    uvec2 block = uvec2(in_part % groups.x, in_part / groups.x) * CSK_IMAGE_GROUP +
                   uvec2(lane % CSK_IMAGE_GROUP, lane / CSK_IMAGE_GROUP);
-    return all(lessThan(texel, size)) ? texelFetch(march_color, ivec2(texel), 0) : vec4(0.0, 0.0, 0.0, 1.0);
+    if (!all(lessThan(block, size))) return vec4(0.0, 0.0, 0.0, 1.0);
+    return texelFetch(march_color, ivec2(block.x + part * size.x, block.y), 0);
 }
 
 // The full-resolution pixel that block `cell` marched this frame.
@@ -124,6 +194,7 @@ void store_cloud_output(ivec2 pixel, vec4 cloud) {
 }
 
 void main() {
+    stage_samples(); // every invocation takes part, before any returns
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (pixel.x >= int(u.extent.x) || pixel.y >= int(u.extent.y)) return;
 
@@ -162,8 +233,8 @@ void main() {
     // upsampled estimate as its new sample, every frame.
     float k = float(u.pattern.x);
     bool resolution = u.pattern.w != 0u;
-    vec2 at = resolution ? (vec2(pixel) + 0.5) / k - 0.5 : (vec2(pixel) - vec2(u.pattern.yz)) / k;
-    ivec2 nearest = ivec2(floor(at + 0.5));
+    vec2 at = block_position(pixel);
+    ivec2 nearest = nearest_block(pixel);
     bool marched = !resolution && marched_pixel(nearest) == pixel && all(lessThan(nearest, march_size())) &&
                    all(greaterThanEqual(nearest, ivec2(0)));
     // This frame's samples of the 3x3 blocks around the pixel, read once: the clip box, the
@@ -176,17 +247,14 @@ void main() {
     // With a scene, only samples whose rays met the same surface (or, like this pixel, none)
     // stand for this pixel: across a silhouette the other side's samples saw other geometry,
     // and taking them would draw a halo of sky around it or cloud on it.
-    // (With a scene every sample's distances are read here, once: R the cloud's, G the scene's.)
+    // (Every sample's distances: R the cloud's, G the scene's.)
     float usable[9];
     vec2 distances[9];
     float usable_count = 0.0;
     for (int i = 0; i < 9; ++i) {
         usable[i] = 1.0;
-        if (has_flag(CSK_FLAG_SCENE)) {
-            ivec2 cell = clamp(nearest + ivec2(i % 3 - 1, i / 3 - 1), ivec2(0), march_size() - 1);
-            distances[i] = texelFetch(march_depth, cell, 0).rg;
-            usable[i] = csk_same_surface(t_scene, distances[i].y) ? 1.0 : 0.0;
-        }
+        distances[i] = distances_of(nearest + ivec2(i % 3 - 1, i / 3 - 1));
+        if (has_flag(CSK_FLAG_SCENE)) usable[i] = csk_same_surface(t_scene, distances[i].y) ? 1.0 : 0.0;
         usable_count += usable[i];
     }
     if (usable_count == 0.0) { // no sample saw this pixel's surface: take them all
@@ -205,11 +273,7 @@ void main() {
             int i = (dy + 1) * 3 + dx + 1;
             if (usable[i] == 0.0) continue;
             vec4 s = around[i];
-            if (s.a > 0.05) {
-                ivec2 cell = clamp(nearest + ivec2(dx, dy), ivec2(0), march_size() - 1);
-                float d = has_flag(CSK_FLAG_SCENE) ? distances[i].x : texelFetch(march_depth, cell, 0).r;
-                cloud_depth = min(cloud_depth, d);
-            }
+            if (s.a > 0.05) cloud_depth = min(cloud_depth, distances[i].x);
             vec4 y = vec4(to_ycocg(s.rgb), s.a);
             sum += y;
             sum_sq += y * y;
@@ -247,8 +311,7 @@ void main() {
 
     if (u.temporal.y > 0.5) {
         // The cloud point this pixel shows, from the nearest sample's distance along its ray.
-        float depth = cloud_depth < 1e29 ? cloud_depth
-                                         : texelFetch(march_depth, clamp(nearest, ivec2(0), march_size() - 1), 0).r;
+        float depth = cloud_depth < 1e29 ? cloud_depth : distances[4].x;
         if (!(depth > 0.0)) depth = 20000.0; // no layer on the ray: any distance reprojects the sky alike
         depth = min(depth, t_scene);          // geometry in front of the cloud moves as geometry
         vec4 prev = u.prev_clip_from_world * vec4(dir * depth, 1.0);

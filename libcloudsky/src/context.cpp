@@ -122,6 +122,16 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
         }
     }
 
+    if (const char* batch = std::getenv("CLOUDSKY_LIGHT_BATCH")) {
+        if (std::strcmp(batch, "4") == 0 || std::strcmp(batch, "8") == 0) {
+            c->light_batch = uint32_t(batch[0] - '0');
+            c->logger.log(CSK_LOG_LEVEL_INFO, CSK_LOG_ID_ENVIRONMENT_OVERRIDE, "CLOUDSKY_LIGHT_BATCH=%s", batch);
+        } else {
+            c->logger.log(CSK_LOG_LEVEL_WARNING, CSK_LOG_ID_ENVIRONMENT_OVERRIDE,
+                          "CLOUDSKY_LIGHT_BATCH=%s ignored: it takes 4 or 8", batch);
+        }
+    }
+
     r = check_device(*c, info);
     if (r == CSK_SUCCESS) {
         VkPipelineCacheCreateInfo cache_info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};

@@ -63,6 +63,11 @@ struct Context {
     // 14 ms); the GPU measurement is bench/gpu_run.sh's `sky` step. CLOUDSKY_SKY_TILE=1|2|4
     // in the environment picks one when a context is created.
     uint32_t sky_tile = 1;
+    // Light-march samples whose reads a batched march issues together (CSK_FLAG_BATCHED_FETCH):
+    // 4, or 8 (CSK_FLAG_LIGHT_BATCH_8: `high`'s 6 samples in one read latency instead of two,
+    // for twice the registers). 4 until 8 is measured faster on a GPU (bench/gpu_run.sh);
+    // CLOUDSKY_LIGHT_BATCH=4|8 picks one when a context is created.
+    uint32_t light_batch = 4;
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }
 

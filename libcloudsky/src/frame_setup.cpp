@@ -207,6 +207,7 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         glm::uvec3(s.seed, uint32_t(frame.frame_index), uint32_t(frame.frame_index >> 32)));
     u.counts = glm::uvec4(s.max_steps, s.empty_samples_to_long, s.light_steps, seed_hash.x);
     u.extent = glm::uvec4(width, height, 0, 0);
+    u.speed = glm::vec4(1.0f / s.far_step_distance_m, 1.0f, 0.0f, 0.0f);
 
     // Values beyond single precision (a camera 1e39 m up, a degenerate projection) would
     // reach the GPU as infinities: refuse them here.
@@ -290,6 +291,8 @@ void setup_temporal(const csk_frame& frame, const csk_settings& s, uint32_t bloc
     u.pattern = resolution ? glm::uvec4(block, 0, 0, 1) : glm::uvec4(block, index % block, index / block, 0);
     u.extent.z = (u.extent.x + block - 1) / block;
     u.extent.w = (u.extent.y + block - 1) / block;
+    // Parts per ray: the 4x4 patterns only (a fast turn's 2x2 marches the whole ray).
+    u.speed.y = float(block == 4 ? s.march_segments : 1u);
 
     // A point that is at p (relative to this camera) now was at p - wind * dt, which the last
     // camera saw at p + (camera - last camera) - wind * dt.

@@ -103,14 +103,16 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         if (plan->scene_depth) setup_scene(frame, plan->composite_over_scene, &plan->setup);
         const bool fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
         const bool march_cost = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_MARCH_COST;
-        // A pattern needs clouds to march; fetch counts are per ray, so they march every pixel.
-        if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts) block = pattern_block(settings);
+        const bool cloud_distance = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_CLOUD_DISTANCE;
+        // A pattern needs clouds to march; fetch counts and distances are per ray, so they march
+        // every pixel.
+        if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts && !cloud_distance) block = pattern_block(settings);
         if (march_cost) plan->setup.flags |= CSK_FLAG_MARCH_COST;
         // The cost diagnostic counts the march as a GPU runs it, on any device.
         const bool batched = c.fetch_batching == Context::FetchBatching::On ||
                              (c.fetch_batching == Context::FetchBatching::Auto && (c.batching_device || march_cost) &&
                               block > 1);
-        if (batched) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH;
+        if (batched) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH | (c.light_batch == 8 ? CSK_FLAG_LIGHT_BATCH_8 : 0u);
         if (!(plan->setup.flags & CSK_FLAG_CLOUDS) && !march_cost) plan->setup.flags |= sky_tile_flag(c.sky_tile);
         const PassEnvironment env = c.env();
         if (block > 1) {
@@ -126,7 +128,8 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         } else {
             // The cost diagnostic writes the cloud image in dispatch order, not per pixel.
             if (frame.cloud && !march_cost)
-                plan->setup.flags |= CSK_FLAG_CLOUD_OUTPUT | (fetch_counts ? CSK_FLAG_FETCH_COUNTS : 0u);
+                plan->setup.flags |= CSK_FLAG_CLOUD_OUTPUT | (fetch_counts ? CSK_FLAG_FETCH_COUNTS : 0u) |
+                                     (cloud_distance ? CSK_FLAG_CLOUD_DISTANCE : 0u);
             r = c.clouds.pipeline(env, plan->color_format, plan->cloud_format, plan->setup.flags,
                                   &plan->cloud_pipeline);
         }
@@ -238,7 +241,8 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
                                            t.march_color.view, t.march_depth.view, depth ? depth->view : VK_NULL_HANDLE,
                                            weather_target, sky};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, march_images,
-                        plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w);
+                        plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w,
+                        uint32_t(plan.setup.uniforms.speed.y));
         VkMemoryBarrier samples{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
         samples.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
         samples.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;

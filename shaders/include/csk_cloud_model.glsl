@@ -82,6 +82,29 @@ real csk_sun_scattering(real tau, real cos_theta, real g, vec4 octaves, real bui
     return sum;
 }
 
+// csk_sun_scattering's octaves apart: x the first (single scattering), y the sum of the
+// others before their build-up weight, so that csk_sun_scattering = x + y * buildup.
+vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
+    real first = 0.0;
+    real higher = 0.0;
+    real a = 1.0;
+    real b = 1.0;
+    real c = 1.0;
+    int count = int(octaves.w);
+    for (int i = 0; i < count; ++i) {
+        real term = a * csk_phase_hg(cos_theta, g * c) * exp(-b * tau);
+        if (i == 0) {
+            first = term;
+        } else {
+            higher += term;
+        }
+        a *= octaves.x;
+        b *= octaves.y;
+        c *= octaves.z;
+    }
+    return vec2(first, higher);
+}
+
 // The weight of the octaves beyond the first over one march step: how much of the light
 // that scattered several times is there at the point. Fitted to Mitsuba 3 (docs/lighting.md)
 // as the sum of two terms, both averaged over the step as its light is (the transmittance
@@ -107,6 +130,19 @@ real csk_octave_buildup(real t_front, real t_back, real coverage) {
     real c = csk_saturate(coverage);
     return CSK_BUILDUP_VIEW * (o0 * o0 + o0 * o1 + o1 * o1) * (1.0 / 3.0) +
            CSK_BUILDUP_COVERAGE * (c * c) * (c * c) * 0.5 * (o0 + o1);
+}
+
+// The same build-up for a step of a part of the ray whose own transmittance falls from
+// `t_front` to `t_back`, behind an unknown transmittance x in front of the part: the
+// coefficients (b0, b1, b2) of b0 + b1 x + b2 x^2 = csk_octave_buildup(x t_front, x t_back,
+// coverage), so that the part's light can be completed once x is known (the sparse march's
+// parts, temporal.comp).
+vec3 csk_octave_buildup_terms(real t_front, real t_back, real coverage) {
+    real c = csk_saturate(coverage);
+    real c4 = (c * c) * (c * c);
+    return vec3(CSK_BUILDUP_VIEW + CSK_BUILDUP_COVERAGE * c4,
+                -(t_front + t_back) * (CSK_BUILDUP_VIEW + 0.5 * CSK_BUILDUP_COVERAGE * c4),
+                CSK_BUILDUP_VIEW * (t_front * t_front + t_front * t_back + t_back * t_back) * (1.0 / 3.0));
 }
 
 // Ambient radiance scattered at a point of density `density` at height fraction h of the

@@ -81,6 +81,8 @@ CSK_CONST CSK_FLAG_SCENE = 2048u;          // the host's depth bounds the rays; 
 CSK_CONST CSK_FLAG_SKY_TILE_2 = 4096u;     // without clouds an invocation shades 2x2 pixels
 CSK_CONST CSK_FLAG_SKY_TILE_4 = 8192u;     // ... or 4x4 (neither: one pixel; Context::sky_tile)
 CSK_CONST CSK_FLAG_MARCH_COST = 16384u;    // the march's cost per invocation (CSK_DEBUG_OUTPUT_MARCH_COST)
+CSK_CONST CSK_FLAG_CLOUD_DISTANCE = 32768u; // the cloud image receives distance and opacity (diagnostic)
+CSK_CONST CSK_FLAG_LIGHT_BATCH_8 = 65536u;  // a batched light march reads 8 samples at once (else 4)
 
 // Noise volume sizes (texels per side) and the default weather map size (the context may
 // choose another: csk_vk_weather_map_create_info; the CPU reference renders this one).
@@ -172,9 +174,13 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     vec4 atmosphere;
     vec4 sun_color;
     vec4 sun_ground;
+    // The speed settings (0.4): x the far field's inverse distance (1/m: a step at distance t is
+    // max(1, t x) times its length, csk_settings.far_step_distance_m); y the march segments per
+    // ray of the sparse march (1 without a temporal pattern); zw unused.
+    vec4 speed;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 2 * 64 + 19 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 2 * 64 + 20 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

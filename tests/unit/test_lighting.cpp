@@ -90,6 +90,23 @@ void levels(double sun_y, double albedo, double scale, m::vec3* top, m::vec3* bo
                           *top, *bottom);
 }
 
+// The sparse march's parts (clouds.comp) do not know the transmittance x in front of them:
+// their light is the first octave plus the others times the build-up, completed as a
+// polynomial in x once x is known. Both pieces give back the whole ray's functions exactly.
+TEST(Lighting, PartsOfARayCompleteTheirLightOnceTheTransmittanceInFrontIsKnown) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const m::vec4 octaves(1.0, 0.15, 0.35, 4.0);
+    for (int i = 0; i < 1000; ++i) {
+        const double t_front = unit(rng), t_back = t_front * unit(rng), x = unit(rng), coverage = 1.2 * unit(rng);
+        const m::vec3 b = m::csk_octave_buildup_terms(t_front, t_back, coverage);
+        EXPECT_NEAR(b.x + x * (b.y + x * b.z), m::csk_octave_buildup(x * t_front, x * t_back, coverage), 1e-12);
+        const double tau = 5.0 * unit(rng), cos_theta = 2.0 * unit(rng) - 1.0, buildup = unit(rng);
+        const m::vec2 parts = m::csk_sun_octaves(tau, cos_theta, 0.5, octaves);
+        EXPECT_NEAR(parts.x + parts.y * buildup, m::csk_sun_scattering(tau, cos_theta, 0.5, octaves, buildup), 1e-12);
+    }
+}
+
 TEST(Lighting, AmbientModelSkyIsFiniteFromNoonToNight) {
     for (double sun_y = -1.0; sun_y <= 1.0; sun_y += 0.05) {
         m::vec3 top, bottom;

@@ -117,6 +117,9 @@ class csk_settings(Structure):
         ("ambient_model", c_enum),
         ("ground_albedo", c_float),
         ("aerial_perspective", c_enum),
+        # speed (0.4)
+        ("far_step_distance_m", c_float),
+        ("march_segments", c_uint32),
     ]
 
 

@@ -76,7 +76,8 @@ const FieldOffset kOffsets[] = {
     PYHOST_FIELD(csk_settings, scattering_octaves) PYHOST_FIELD(csk_settings, octave_attenuation)
     PYHOST_FIELD(csk_settings, octave_extinction) PYHOST_FIELD(csk_settings, octave_eccentricity)
     PYHOST_FIELD(csk_settings, ambient_model) PYHOST_FIELD(csk_settings, ground_albedo)
-    PYHOST_FIELD(csk_settings, aerial_perspective)
+    PYHOST_FIELD(csk_settings, aerial_perspective) PYHOST_FIELD(csk_settings, far_step_distance_m)
+    PYHOST_FIELD(csk_settings, march_segments)
 
     PYHOST_FIELD(csk_param_info, name) PYHOST_FIELD(csk_param_info, unit) PYHOST_FIELD(csk_param_info, description)
     PYHOST_FIELD(csk_param_info, kind) PYHOST_FIELD(csk_param_info, min_value)

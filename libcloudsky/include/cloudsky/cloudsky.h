@@ -81,9 +81,12 @@ extern "C" {
  * "weather_update" timing. No struct of 0.2.1 changed.
  * 0.3.0 appends the lighting fields to csk_settings (scattering_octaves ... ground_albedo,
  * csk_ambient_model) and adds csk_reference_sample_density; nothing is renamed or removed,
- * but csk_settings grew, so 0.2 hosts must be rebuilt (the library refuses their headers). */
+ * but csk_settings grew, so 0.2 hosts must be rebuilt (the library refuses their headers).
+ * 0.4.0 appends the speed fields to csk_settings (far_step_distance_m, march_segments) and
+ * the diagnostics CSK_DEBUG_OUTPUT_MARCH_COST and _CLOUD_DISTANCE; nothing is renamed or
+ * removed, but csk_settings grew, so 0.3 hosts must be rebuilt. */
 #define CSK_HEADER_VERSION_MAJOR 0
-#define CSK_HEADER_VERSION_MINOR 3
+#define CSK_HEADER_VERSION_MINOR 4
 #define CSK_HEADER_VERSION_PATCH 0
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
@@ -304,6 +307,11 @@ typedef enum csk_debug_output {
      * tail of a partial last row of workgroups) are not written. bench/ turns it into
      * warp-iterations, critical path and waves (docs/cost-model.md). */
     CSK_DEBUG_OUTPUT_MARCH_COST = 3,
+    /* Per pixel: R the cloud's distance from the camera in metres (the mean of the distances
+     * where its opacity was met, weighted by the opacity each added; 0 where there is no
+     * cloud), G its opacity, B 0, A 1. Marches every pixel (no temporal pattern). For
+     * figures by distance (the far field's error) and hosts' own depth effects. */
+    CSK_DEBUG_OUTPUT_CLOUD_DISTANCE = 4,
     CSK_DEBUG_OUTPUT_MAX_ENUM = 0x7FFFFFFF
 } csk_debug_output;
 
@@ -369,8 +377,8 @@ typedef struct csk_settings {
 
     /* --- diagnostics [0 = preset] --------------------------------------- */
     csk_debug_output debug_output; /* what frame->cloud receives; default: the cloud image.
-                                    * FETCH_COUNTS marches every pixel (no temporal pattern);
-                                    * MARCH_COST keeps the pattern */
+                                    * FETCH_COUNTS and CLOUD_DISTANCE march every pixel (no
+                                    * temporal pattern); MARCH_COST keeps the pattern */
 
     /* --- temporal [0 = preset] ------------------------------------------ */
     csk_temporal_pattern temporal_pattern;
@@ -398,6 +406,24 @@ typedef struct csk_settings {
      * (a per-view aerial-perspective volume of the sky, docs/lighting.md); off: seen as if
      * through vacuum, and the host's scene pixels without cloud in front stay exactly as given. */
     csk_toggle aerial_perspective;
+
+    /* --- speed [0 = preset] (0.4) ----------------------------------------- */
+    /* The far field: beyond this distance from the camera the march's long steps (through
+     * empty space) grow in proportion to the distance, a long step at twice this distance
+     * being twice as long, so that the cost of a grazing ray stops growing with its length
+     * (about ln(length / distance) more long steps instead of length / long_step). Steps
+     * inside cloud keep their length: stretching them, or thinning the light march, cost far
+     * more accuracy than time (docs/cost-model.md). 100..1e7 m; at max_distance_m or beyond
+     * it has no effect (reference, paper). */
+    float far_step_distance_m;
+    /* Invocations that share each ray of the sparse march (the 4x4 temporal patterns), 1..4:
+     * the ray's path through the layer is cut into this many parts of equal long-step count,
+     * marched in parallel from full transmittance and composited in order (L0 + T0 L1 + ...),
+     * so that the longest rays stop setting the march's time. The parts' early stops do not
+     * see each other (the far ones march behind opaque cloud), and each part may take
+     * max_steps; with long_short_steps off and no far field the image is the one part's. 1:
+     * one invocation per ray. */
+    uint32_t march_segments;
 } csk_settings;
 
 /* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH).

@@ -40,6 +40,8 @@ void fill_common(csk_settings& s) {
     s.octave_extinction = 0.15f;
     s.octave_eccentricity = 0.35f;
     s.aerial_perspective = CSK_TOGGLE_ON;
+    s.far_step_distance_m = 1e7f; // no far field: every step as long as near the camera
+    s.march_segments = 1;
 }
 
 struct QualityRow {
@@ -88,15 +90,22 @@ bool preset_values(csk_preset preset, csk_settings* out) {
     case CSK_PRESET_ULTRA:
         fill_quality(s, {40.0f, 160.0f, 6, 2.0f, 0.005f, 768, 8, on, on, on});
         s.temporal_pattern = CSK_TEMPORAL_PATTERN_QUARTER;
+        s.far_step_distance_m = 80000.0f;
         break;
     case CSK_PRESET_HIGH:
         fill_quality(s, {60.0f, 240.0f, 5, 3.0f, 0.01f, 384, 6, on, on, on});
+        // Long steps beyond 50 km grow with the distance: at 160x90 (lavapipe, 32 frames) the
+        // horizon views' critical path 28-36% shorter for +0.1-0.2% of cloud error (30 km:
+        // 40-45% shorter for up to +1.5%); docs/cost-model.md.
+        s.far_step_distance_m = 50000.0f;
         break;
     case CSK_PRESET_MEDIUM:
         fill_quality(s, {90.0f, 320.0f, 4, 3.0f, 0.02f, 256, 5, on, on, on});
+        s.far_step_distance_m = 40000.0f;
         break;
     case CSK_PRESET_LOW:
         fill_quality(s, {140.0f, 480.0f, 3, 4.0f, 0.04f, 160, 4, on, on, on});
+        s.far_step_distance_m = 30000.0f;
         break;
     case CSK_PRESET_PAPER:
         // Section 4: "all cloud examples were rendered using a cloud layer thickness of

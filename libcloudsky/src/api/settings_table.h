@@ -43,9 +43,9 @@ CSK_ENUM_PARAM(light_detail, csk_toggle, CSK_TOGGLE_ON, "light march uses the de
 CSK_ENUM_PARAM(jitter, csk_toggle, CSK_TOGGLE_ON, "per-pixel random start offset of the march: 1 off, 2 on")
 CSK_ENUM_PARAM(exact_filtering, csk_toggle, CSK_TOGGLE_ON,
                "trilinear filtering in the shader at float precision instead of the sampler's: 1 off, 2 on")
-CSK_ENUM_PARAM(debug_output, csk_debug_output, CSK_DEBUG_OUTPUT_MARCH_COST,
+CSK_ENUM_PARAM(debug_output, csk_debug_output, CSK_DEBUG_OUTPUT_CLOUD_DISTANCE,
                "what frame->cloud receives: 1 the cloud image, 2 per-pixel fetch counts, 3 the march's cost per "
-               "invocation in dispatch order (diagnostics)")
+               "invocation in dispatch order, 4 the cloud's distance and opacity (diagnostics)")
 CSK_ENUM_PARAM(temporal_pattern, csk_temporal_pattern, CSK_TEMPORAL_PATTERN_QUARTER_RESOLUTION,
                "pixels marched per frame: 1 all (no history), 2 one in 2x2, 3 one in 4x4 (history carries the rest), "
                "4 half resolution, 5 quarter resolution (block centres, upsampled, averaged over frames)")
@@ -61,3 +61,7 @@ CSK_ENUM_PARAM(ambient_model, csk_ambient_model, CSK_AMBIENT_MODEL_SKY,
 CSK_FLOAT_PARAM(ground_albedo, "", 0.001, 1.0, 1, "ground reflectance lighting the clouds' base (ambient model sky)")
 CSK_ENUM_PARAM(aerial_perspective, csk_toggle, CSK_TOGGLE_ON,
                "distant clouds, ground and scene fade into the atmosphere's haze: 1 off, 2 on")
+CSK_FLOAT_PARAM(far_step_distance_m, "m", 100.0, 1e7, 1,
+                "beyond this distance the march's long steps grow in proportion to the distance (the far field)")
+CSK_UINT_PARAM(march_segments, "", 1.0, 4.0, 1,
+               "invocations sharing each ray of the sparse (4x4) march, its path cut into parts of equal long-step count")

@@ -191,7 +191,7 @@ void CloudPass::record_initialisation(const PassEnvironment& env, VkCommandBuffe
 
 void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, CloudViewState& view,
                        uint32_t slot, const gpu::FrameUniforms& uniforms, VkPipeline pipeline,
-                       const CloudPassImages& images, uint32_t width, uint32_t height) const {
+                       const CloudPassImages& images, uint32_t width, uint32_t height, uint32_t parts) const {
     const vk::Functions& fn = env.device.fn;
     // The host has waited for the frame that used this slot last, so it is free to overwrite.
     std::memcpy(static_cast<char*>(view.uniforms.mapped()) + slot * view.uniform_stride, &uniforms, sizeof uniforms);
@@ -229,7 +229,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
     fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.sets[slot], 1,
                                &dynamic_offset);
     fn.vkCmdDispatch(cmd, (width + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP, (height + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP,
-                     1);
+                     parts);
     timing.end_pass();
 }
 

@@ -105,12 +105,12 @@ class CloudPass {
     void record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const;
 
     // Writes `uniforms` into the view's slot, points the slot's descriptor set at `images`
-    // and dispatches width x height invocations (clouds.comp: one a pixel, one a march texel, or
-    // with a sky tile one per n x n pixels: CSK_FLAG_SKY_TILE_*). The images must already be in
-    // their layouts.
+    // and dispatches width x height x parts invocations (clouds.comp: one a pixel, one a march
+    // texel and part of its ray, or with a sky tile one per n x n pixels: CSK_FLAG_SKY_TILE_*).
+    // The images must already be in their layouts.
     void record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, CloudViewState& view,
                 uint32_t slot, const gpu::FrameUniforms& uniforms, VkPipeline pipeline,
-                const CloudPassImages& images, uint32_t width, uint32_t height) const;
+                const CloudPassImages& images, uint32_t width, uint32_t height, uint32_t parts = 1) const;
 
     VkDeviceSize gpu_bytes() const { return unused_cloud_target_.bytes(); }
 

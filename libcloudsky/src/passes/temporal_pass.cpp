@@ -2,6 +2,8 @@
 
 #include "../vk/vk_pipeline.h"
 
+#include <algorithm>
+
 #include <array>
 
 #include "cloudsky_spirv/csk_spv_temporal_rgba16f_rgba16f_ubo.h"
@@ -109,7 +111,11 @@ csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewS
     view.layout_proven = false;
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
     const VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
-    const VkExtent3D march{(width + 1) / 2, (height + 1) / 2, 1}, full{width, height, 1};
+    // The march images hold a 2x2 pattern's samples, or the parts of a 4x4 pattern's rays side
+    // by side (csk_settings.march_segments, up to kMaxMarchParts): sized for the most parts, so
+    // that a change of settings never remakes images that frames in flight use.
+    const VkExtent3D march{std::max((width + 1) / 2, kMaxMarchParts * ((width + 3) / 4)), (height + 1) / 2, 1};
+    const VkExtent3D full{width, height, 1};
     csk_result r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, march, usage, "view march samples", &view.march_color);
     if (r == CSK_SUCCESS)
         r = vk::create_image(d, VK_IMAGE_TYPE_2D, format, march, usage, "view march distances", &view.march_depth);

@@ -4,8 +4,9 @@
 // the last camera, moved by the wind, clipped to this frame's samples), writes the new
 // history, and composites the cloud layer over the analytic sky into the host's images.
 //
-// Per view: two full-size history images and two sample-count images (ping-pong), two march images (a quarter of the
-// pixels each: the 2x2 pattern's size, which the 4x4 pattern uses a corner of), descriptor
+// Per view: two full-size history images and two sample-count images (ping-pong), two march
+// images (half the height, and half the width or as wide as a 4x4 pattern's parts per ray
+// need: the 2x2 pattern's size, of which a 4x4 pattern uses kMaxMarchParts strips), descriptor
 // sets per frame slot, and the last frame's camera. Images are created on a view's first
 // temporal frame and again after csk_view_resize.
 #pragma once
@@ -16,6 +17,9 @@
 #include <atomic>
 
 namespace csk {
+
+// The most invocations that share a ray of the sparse march (csk_settings.march_segments).
+constexpr uint32_t kMaxMarchParts = 4;
 
 struct TemporalViewState {
     vk::Image march_color, march_depth; // this frame's samples: premultiplied + opacity; distance in R
