@@ -152,6 +152,80 @@ vec4 march_cost_in_dispatch_order(uint index) {
     return texelFetch(march_color, ivec2(block.x + part * size.x, block.y), 0);
 }
 
+// The clip box of a pixel's samples (the 3x3 blocks around its nearest, those of them that
+// are usable), in YCoCg and opacity: mean, deviation and range; and the distance to
+// reproject with: the nearest cloud among them (its motion is what an edge pixel shows),
+// 1e30 where none has cloud.
+struct SampleBox {
+    vec4 mean, sigma, lo, hi;
+    float cloud_depth;
+};
+
+SampleBox box_of(vec4 around[9], vec2 distances[9], float usable[9], float usable_count) {
+    vec4 sum = vec4(0.0), sum_sq = vec4(0.0);
+    SampleBox box;
+    box.lo = vec4(1e30);
+    box.hi = vec4(-1e30);
+    box.cloud_depth = 1e30;
+    for (int i = 0; i < 9; ++i) {
+        if (usable[i] == 0.0) continue;
+        vec4 s = around[i];
+        if (s.a > 0.05) box.cloud_depth = min(box.cloud_depth, distances[i].x);
+        vec4 y = vec4(to_ycocg(s.rgb), s.a);
+        sum += y;
+        sum_sq += y * y;
+        box.lo = min(box.lo, y);
+        box.hi = max(box.hi, y);
+    }
+    box.mean = sum / usable_count;
+    box.sigma = sqrt(max(sum_sq / usable_count - box.mean * box.mean, vec4(0.0)));
+    return box;
+}
+
+// Without a scene every sample is usable, so a box depends on the nearest block alone: the
+// workgroup makes each once (the blocks that can be a pixel's nearest: the staged ones but
+// the border) instead of each pixel its own.
+const int CSK_BOXED = CSK_STAGED - 2;
+shared vec4 boxed_mean[CSK_BOXED * CSK_BOXED], boxed_sigma[CSK_BOXED * CSK_BOXED];
+shared vec4 boxed_lo[CSK_BOXED * CSK_BOXED], boxed_hi[CSK_BOXED * CSK_BOXED];
+shared float boxed_cloud_depth[CSK_BOXED * CSK_BOXED];
+
+void stage_boxes() {
+    if (has_flag(CSK_FLAG_SCENE)) return; // a specialization constant: the whole workgroup returns
+    ivec2 first = staged_origin() + 1;
+    for (uint i = gl_LocalInvocationIndex; i < uint(CSK_BOXED * CSK_BOXED); i += CSK_IMAGE_GROUP * CSK_IMAGE_GROUP) {
+        ivec2 nearest = first + ivec2(int(i) % CSK_BOXED, int(i) / CSK_BOXED);
+        vec4 around[9];
+        vec2 distances[9];
+        float usable[9];
+        for (int k = 0; k < 9; ++k) {
+            ivec2 cell = nearest + ivec2(k % 3 - 1, k / 3 - 1);
+            around[k] = sample_of(cell);
+            distances[k] = distances_of(cell);
+            usable[k] = 1.0;
+        }
+        SampleBox box = box_of(around, distances, usable, 9.0);
+        boxed_mean[i] = box.mean;
+        boxed_sigma[i] = box.sigma;
+        boxed_lo[i] = box.lo;
+        boxed_hi[i] = box.hi;
+        boxed_cloud_depth[i] = box.cloud_depth;
+    }
+    barrier();
+}
+
+SampleBox staged_box(ivec2 nearest) {
+    ivec2 at = clamp(nearest - (staged_origin() + 1), ivec2(0), ivec2(CSK_BOXED - 1));
+    int i = at.y * CSK_BOXED + at.x;
+    SampleBox box;
+    box.mean = boxed_mean[i];
+    box.sigma = boxed_sigma[i];
+    box.lo = boxed_lo[i];
+    box.hi = boxed_hi[i];
+    box.cloud_depth = boxed_cloud_depth[i];
+    return box;
+}
+
 // The full-resolution pixel that block `cell` marched this frame.
 ivec2 marched_pixel(ivec2 cell) {
     ivec2 k = ivec2(u.pattern.x);
@@ -194,7 +268,8 @@ void store_cloud_output(ivec2 pixel, vec4 cloud) {
 }
 
 void main() {
-    stage_samples(); // every invocation takes part, before any returns
+    stage_samples(); // every invocation takes part in both, before any returns
+    stage_boxes();
     ivec2 pixel = ivec2(gl_GlobalInvocationID.xy);
     if (pixel.x >= int(u.extent.x) || pixel.y >= int(u.extent.y)) return;
 
@@ -262,27 +337,14 @@ void main() {
         usable_count = 9.0;
     }
 
-    // The box of this frame's usable samples around the pixel.
-    // Also the distance to reproject with: the nearest cloud among them (its motion is what
-    // an edge pixel shows), else the nearest sample's (the layer, for rays without cloud).
-    vec4 sum = vec4(0.0), sum_sq = vec4(0.0);
-    vec4 lo = vec4(1e30), hi = vec4(-1e30);
-    float cloud_depth = 1e30;
-    for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-            int i = (dy + 1) * 3 + dx + 1;
-            if (usable[i] == 0.0) continue;
-            vec4 s = around[i];
-            if (s.a > 0.05) cloud_depth = min(cloud_depth, distances[i].x);
-            vec4 y = vec4(to_ycocg(s.rgb), s.a);
-            sum += y;
-            sum_sq += y * y;
-            lo = min(lo, y);
-            hi = max(hi, y);
-        }
+    // The box of this frame's usable samples around the pixel (without a scene all of them:
+    // the workgroup's boxes were made once per block, stage_boxes).
+    SampleBox box;
+    if (has_flag(CSK_FLAG_SCENE)) {
+        box = box_of(around, distances, usable, usable_count);
+    } else {
+        box = staged_box(nearest);
     }
-    vec4 mean = sum / usable_count;
-    vec4 sigma = sqrt(max(sum_sq / usable_count - mean * mean, vec4(0.0)));
 
     // Without history: the bilinear mix of the four samples around the pixel (the lower-left
     // one is the nearest or the one before it, so all four are among the 3x3), of the usable
@@ -311,7 +373,7 @@ void main() {
 
     if (u.temporal.y > 0.5) {
         // The cloud point this pixel shows, from the nearest sample's distance along its ray.
-        float depth = cloud_depth < 1e29 ? cloud_depth : distances[4].x;
+        float depth = box.cloud_depth < 1e29 ? box.cloud_depth : distances[4].x;
         if (!(depth > 0.0)) depth = 20000.0; // no layer on the ray: any distance reprojects the sky alike
         depth = min(depth, t_scene);          // geometry in front of the cloud moves as geometry
         vec4 prev = u.prev_clip_from_world * vec4(dir * depth, 1.0);
@@ -328,8 +390,10 @@ void main() {
                 vec2 uv_far = far.xy / far.w * 0.5 + 0.5;
                 float motion = far.w > 0.0 ? length((uv - uv_far) * vec2(u.extent.xy)) / k : 1.0;
                 float z = mix(8.0, u.temporal.z, clamp(motion, 0.0, 1.0));
-                vec4 box_lo = motion < 0.05 ? vec4(-1e30) : max(lo - (hi - lo) * (1.0 - motion), mean - z * sigma);
-                vec4 box_hi = motion < 0.05 ? vec4(1e30) : min(hi + (hi - lo) * (1.0 - motion), mean + z * sigma);
+                vec4 box_lo = motion < 0.05 ? vec4(-1e30)
+                                            : max(box.lo - (box.hi - box.lo) * (1.0 - motion), box.mean - z * box.sigma);
+                vec4 box_hi = motion < 0.05 ? vec4(1e30)
+                                            : min(box.hi + (box.hi - box.lo) * (1.0 - motion), box.mean + z * box.sigma);
                 vec4 y = clamp(vec4(to_ycocg(h.rgb), h.a), box_lo, box_hi);
                 vec4 clipped = vec4(from_ycocg(y.xyz), y.w);
                 // Every resampling of a moving history blurs it a little, and a pixel gets a

@@ -95,8 +95,8 @@ bool preset_values(csk_preset preset, csk_settings* out) {
     case CSK_PRESET_HIGH:
         fill_quality(s, {60.0f, 240.0f, 5, 3.0f, 0.01f, 384, 6, on, on, on});
         // Long steps beyond 50 km grow with the distance: at 160x90 (lavapipe, 32 frames) the
-        // horizon views' critical path 28-36% shorter for +0.1-0.2% of cloud error (30 km:
-        // 40-45% shorter for up to +1.5%); docs/cost-model.md.
+        // horizon views' critical path 29-32% shorter for at most +0.2% of cloud error (from
+        // 30 km: 37-46% shorter for up to +1.5%); docs/cost-model.md.
         s.far_step_distance_m = 50000.0f;
         break;
     case CSK_PRESET_MEDIUM:
