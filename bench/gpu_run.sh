@@ -103,14 +103,15 @@ for step in "${steps[@]}"; do
         --json "$OUT/targets_gpu.json" 2> "$OUT/targets_gpu.log" || status=1
       grep -E "ms" "$OUT/targets_gpu.log" | tr -s ' ' ;;
     speed)  # the speed issue in one lease: the cost model's fit, the new settings against the baseline, the targets
-      V="--variant high_nofar=high,far_step_distance_m=10000000 --variant high_parts4=high,march_segments=4"
-      V="$V --variant high_every_pixel=high,temporal_pattern=1"
+      # high_base: the march of 0.3 (no far field, whole rays); high_far: the far field alone.
+      V="--variant high_base=high,far_step_distance_m=10000000,march_segments=1"
+      V="$V --variant high_far=high,march_segments=1 --variant high_every_pixel=high,temporal_pattern=1,march_segments=1"
       $B/cloudsky-bench --time-only --cost-model --presets ultra,high,low,paper $V \
         --resolutions 1280x720,2560x1440,3840x2160 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
         --json "$OUT/speed_costs.json" 2> "$OUT/speed_costs.log" || status=1
       tail -1 "$OUT/speed_costs.log"
       CLOUDSKY_LIGHT_BATCH=8 $B/cloudsky-bench --time-only --cost-model --presets high \
-        --variant high_nofar=high,far_step_distance_m=10000000 --variant high_parts4=high,march_segments=4 \
+        --variant high_base=high,far_step_distance_m=10000000,march_segments=1 --variant high_far=high,march_segments=1 \
         --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
         --json "$OUT/speed_light8.json" 2> "$OUT/speed_light8.log" || status=1
       tail -1 "$OUT/speed_light8.log"
@@ -126,7 +127,7 @@ for step in "${steps[@]}"; do
         python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['rows'][0]; print('sky tile', sys.argv[2], r['gpu_ms_median'])" \
           "$OUT/speed_sky$t.json" $t
       done
-      timeout 150 $B/cloudsky-bench --cost-model --presets high,paper --variant high_nofar=high,far_step_distance_m=10000000 \
+      timeout 150 $B/cloudsky-bench --cost-model --presets high,paper --variant high_base=high,far_step_distance_m=10000000,march_segments=1 \
         --resolutions 2560x1440 --scenarios all --frames 40 --warmup 10 \
         --json "$OUT/speed_targets.json" 2> "$OUT/speed_targets.log" || status=1
       tail -1 "$OUT/speed_targets.log" ;;

@@ -488,7 +488,8 @@ void shade(uvec2 target) {
         uint part = gl_GlobalInvocationID.z;
         ivec2 texel = ivec2(target.x + part * u.extent.z, target.y);
         imageStore(out_color, texel, has_flag(CSK_FLAG_MARCH_COST) ? march_cost() : vec4(radiance, opacity));
-        imageStore(out_cloud, texel, part == 0u ? vec4(depth, t_scene, 0.0, 0.0) : vec4(depth, later, 0.0));
+        vec2 distances = vec2(depth, t_scene) * (1.0 / CSK_MARCH_DISTANCE_UNIT);
+        imageStore(out_cloud, texel, part == 0u ? vec4(distances, 0.0, 0.0) : vec4(distances.x, later, 0.0));
         return;
     }
     if (geometry && u.scene.z > 0.5) {

@@ -80,7 +80,7 @@ ivec2 nearest_block(ivec2 pixel) {
 void composite_sample(ivec2 cell, out vec4 color, out vec2 depth) {
     ivec2 c = clamp(cell, ivec2(0), march_size() - 1);
     color = texelFetch(march_color, c, 0);
-    depth = texelFetch(march_depth, c, 0).rg;
+    depth = texelFetch(march_depth, c, 0).rg * CSK_MARCH_DISTANCE_UNIT;
     uint parts = uint(u.speed.y);
     if (parts == 1u) return;
     float transmittance = 1.0 - color.a;
@@ -91,7 +91,7 @@ void composite_sample(ivec2 cell, out vec4 color, out vec2 depth) {
         vec3 distance_later = texelFetch(march_depth, texel, 0).rgb;
         float x = transmittance;
         color.rgb += x * (part.rgb + u.sun_color.xyz * (x * (distance_later.y + x * distance_later.z)));
-        weighted += x * part.a * distance_later.x;
+        weighted += x * part.a * (distance_later.x * CSK_MARCH_DISTANCE_UNIT);
         transmittance *= 1.0 - part.a;
     }
     color.a = 1.0 - transmittance;

@@ -4,9 +4,14 @@
 #ifndef CSK_SCENE_GLSL
 #define CSK_SCENE_GLSL
 
-// Beyond this distance (m) a scene surface counts as none: the march images store the
-// distance in half floats, and no cloud is marched this far behind geometry anyway.
+// Beyond this distance (m) a scene surface counts as none: no cloud is marched this far
+// behind geometry anyway.
 const float CSK_NO_SCENE = 60000.0;
+
+// The march images keep distances (the cloud's, the scene's) in half floats, in units of
+// 256 m: up to 16,700 km (max_distance_m is at most 1e7 m) at a relative precision of 1e-3.
+// In metres a half float ends at 65.5 km, and the far field's clouds lie beyond it.
+const float CSK_MARCH_DISTANCE_UNIT = 256.0;
 
 // Metres from the camera to the scene surface seen at `pixel`, whose view ray goes through
 // `ndc`; CSK_NO_SCENE where the depth holds no geometry (the far plane) or there is no scene.

@@ -98,6 +98,9 @@ bool preset_values(csk_preset preset, csk_settings* out) {
         // horizon views' critical path 29-32% shorter for at most +0.2% of cloud error (from
         // 30 km: 37-46% shorter for up to +1.5%); docs/cost-model.md.
         s.far_step_distance_m = 50000.0f;
+        // Four invocations a ray: the cost model's makespan at 2560x1440 is 20-30% shorter on
+        // every scenario it was run on, for 0.07% more cloud error (docs/cost-model.md).
+        s.march_segments = 4;
         break;
     case CSK_PRESET_MEDIUM:
         fill_quality(s, {90.0f, 320.0f, 4, 3.0f, 0.02f, 256, 5, on, on, on});
