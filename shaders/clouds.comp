@@ -359,15 +359,27 @@ float cut_at(vec2 seg, float n, float step, float jitter) {
     return clamp(t, seg.x, seg.y);
 }
 
+// A path is cut only where each part gets at least this many first steps: short paths
+// (steep rays) cost little whole, and their parts would each restart the long/short logic.
+const float CSK_PART_STEPS = 16.0;
+
 // Part `part` of `parts` of the ray's path through the layer (the interval seg0, then seg1
 // when `intervals` is 2), cut where the long steps from the path's start reach equal shares
-// of the whole: the intervals clipped to the part (empty where x >= y), and each one's first
-// step as a fraction of a step (the jitter where the part starts an interval, else 1).
+// of the whole, into as many parts as give each CSK_PART_STEPS (the others are empty): the
+// intervals clipped to the part (empty where x >= y), and each one's first step as a
+// fraction of a step (the jitter where the part starts an interval, else 1).
 void march_part(uint part, uint parts, int intervals, float step, float jitter, inout vec2 seg0, inout vec2 seg1,
                 out vec2 first_fraction) {
     float n0 = steps_to(seg0.y, step) - steps_to(seg0.x, step);
     float n1 = intervals > 1 ? steps_to(seg1.y, step) - steps_to(seg1.x, step) : 0.0;
     float total = n0 + n1;
+    parts = clamp(uint(total / CSK_PART_STEPS), 1u, parts);
+    if (part >= parts) { // no share of this ray
+        seg0 = vec2(seg0.y);
+        seg1 = vec2(seg1.y);
+        first_fraction = vec2(1.0);
+        return;
+    }
     // The same expression for a cut in both parts that meet there: the same float.
     float lo = total * float(part) / float(parts);
     float hi = total * float(part + 1u) / float(parts);
