@@ -102,35 +102,39 @@ for step in "${steps[@]}"; do
         --resolutions 2560x1440 --scenarios all --frames 40 --warmup 10 \
         --json "$OUT/targets_gpu.json" 2> "$OUT/targets_gpu.log" || status=1
       grep -E "ms" "$OUT/targets_gpu.log" | tr -s ' ' ;;
-    speed)  # the speed issue in one lease: the cost model's fit, the new settings against the baseline, the targets
+    speed)  # the speed issue in one lease, most needed first: the new settings against the baseline
+            # build and 0.3's march at 1440p, the targets' errors, the light batch, the sky tiles,
+            # then the other resolutions for the cost model's fit
       # high_base: the march of 0.3 (no far field, whole rays); high_far: the far field alone.
-      V="--variant high_base=high,far_step_distance_m=10000000,march_segments=1"
-      V="$V --variant high_far=high,march_segments=1 --variant high_every_pixel=high,temporal_pattern=1,march_segments=1"
-      $B/cloudsky-bench --time-only --cost-model --presets ultra,high,low,paper $V \
-        --resolutions 1280x720,2560x1440,3840x2160 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
-        --json "$OUT/speed_costs.json" 2> "$OUT/speed_costs.log" || status=1
-      tail -1 "$OUT/speed_costs.log"
-      CLOUDSKY_LIGHT_BATCH=8 $B/cloudsky-bench --time-only --cost-model --presets high \
-        --variant high_base=high,far_step_distance_m=10000000,march_segments=1 --variant high_far=high,march_segments=1 \
-        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
-        --json "$OUT/speed_light8.json" 2> "$OUT/speed_light8.log" || status=1
-      tail -1 "$OUT/speed_light8.log"
+      V="--variant high_base=high,far_step_distance_m=10000000,march_segments=1 --variant high_far=high,march_segments=1"
+      V="$V --variant high_every_pixel=high,temporal_pattern=1"
+      $B/cloudsky-bench --time-only --cost-model --presets ultra,high,paper $V --resolutions 2560x1440 --scenarios all \
+        --frames 20 --warmup 5 --warmup-ms 200 --json "$OUT/speed_1440.json" 2> "$OUT/speed_1440.log" || status=1
+      tail -1 "$OUT/speed_1440.log"
       if [ -x $B/base/cloudsky-bench ]; then  # the library before this work (scripts/package-device.sh --base)
         LD_LIBRARY_PATH="$PWD/$B/base/lib:$LD_LIBRARY_PATH" $B/base/cloudsky-bench --time-only --presets high,paper \
           --variant high_every_pixel=high,temporal_pattern=1 --resolutions 2560x1440 --scenarios all \
           --frames 20 --warmup 5 --warmup-ms 200 --json "$OUT/speed_base.json" 2> "$OUT/speed_base.log" || status=1
         tail -1 "$OUT/speed_base.log"
       fi
+      timeout 100 $B/cloudsky-bench --presets high --variant high_base=high,far_step_distance_m=10000000,march_segments=1 \
+        --resolutions 2560x1440 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,straight_down,cruise \
+        --frames 40 --warmup 10 --json "$OUT/speed_targets.json" 2> "$OUT/speed_targets.log" || status=1
+      tail -1 "$OUT/speed_targets.log"
+      CLOUDSKY_LIGHT_BATCH=8 $B/cloudsky-bench --time-only --cost-model --presets high \
+        --variant high_base=high,far_step_distance_m=10000000,march_segments=1 \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 200 \
+        --json "$OUT/speed_light8.json" 2> "$OUT/speed_light8.log" || status=1
+      tail -1 "$OUT/speed_light8.log"
       for t in 1 2 4; do
         CLOUDSKY_SKY_TILE=$t $B/cloudsky-bench --time-only --presets high --scenarios empty_sky \
           --resolutions 2560x1440 --frames 40 --warmup 10 --json "$OUT/speed_sky$t.json" 2>/dev/null || status=1
         python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['rows'][0]; print('sky tile', sys.argv[2], r['gpu_ms_median'])" \
           "$OUT/speed_sky$t.json" $t
       done
-      timeout 150 $B/cloudsky-bench --cost-model --presets high,paper --variant high_base=high,far_step_distance_m=10000000,march_segments=1 \
-        --resolutions 2560x1440 --scenarios all --frames 40 --warmup 10 \
-        --json "$OUT/speed_targets.json" 2> "$OUT/speed_targets.log" || status=1
-      tail -1 "$OUT/speed_targets.log" ;;
+      $B/cloudsky-bench --time-only --cost-model --presets high,paper $V --resolutions 1280x720,3840x2160 --scenarios all \
+        --frames 20 --warmup 5 --warmup-ms 200 --json "$OUT/speed_fit.json" 2> "$OUT/speed_fit.log" || status=1
+      tail -1 "$OUT/speed_fit.log" ;;
     flight)  # the shipped flight over the default scene, headless, at 1440p (the sky pass recomputed every frame)
       for r in 2560x1440; do
         $B/cloudsky-sim --headless --width "${r%x*}" --height "${r#*x}" --flight default --frames 240 \
