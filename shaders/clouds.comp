@@ -331,7 +331,9 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
     }
 }
 
-// ---- The sparse march's parts: u.speed.y invocations per ray, each marching a part of it ----
+// ---- The sparse march's parts: CSK_MARCH_PARTS invocations per ray, each marching a part ----
+
+const uint CSK_MARCH_PARTS = ((CSK_SPEC_FLAGS & CSK_FLAG_MARCH_PARTS_MASK) >> CSK_FLAG_MARCH_PARTS_SHIFT) + 1u;
 
 // Where the march's first steps start to grow: the far field's start with long steps; never
 // with short steps only (march_segment).
@@ -456,10 +458,11 @@ void shade(uvec2 target) {
             } else if (has_flag(CSK_FLAG_JITTER)) {
                 jitter = max(float(csk_pcg3d(uvec3(pixel, u.counts.w)).x) * (1.0 / 4294967296.0), 0.02);
             }
-            // The sparse march may share the ray among u.speed.y invocations (gl_GlobalInvocationID.z
-            // the part), each from transmittance 1; the temporal pass composites them in order.
+            // The sparse march may share the ray among CSK_MARCH_PARTS invocations
+            // (gl_GlobalInvocationID.z the part), each from transmittance 1; the temporal pass
+            // composites them in order.
             vec2 first_fraction = vec2(jitter);
-            uint parts = has_flag(CSK_FLAG_TEMPORAL_MARCH) ? uint(u.speed.y) : 1u;
+            const uint parts = has_flag(CSK_FLAG_TEMPORAL_MARCH) ? CSK_MARCH_PARTS : 1u;
             if (parts > 1u) {
                 float grid = (has_flag(CSK_FLAG_LONG_SHORT) ? u.march.y : u.march.x) * step_scale;
                 march_part(gl_GlobalInvocationID.z, parts, segments, grid, jitter, seg0, seg1, first_fraction);

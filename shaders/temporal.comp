@@ -70,7 +70,9 @@ ivec2 nearest_block(ivec2 pixel) {
     return ivec2(floor(block_position(pixel) + 0.5));
 }
 
-// This frame's sample of block `cell` (clamped to the march image): its parts (u.speed.y
+const uint CSK_MARCH_PARTS = ((CSK_SPEC_FLAGS & CSK_FLAG_MARCH_PARTS_MASK) >> CSK_FLAG_MARCH_PARTS_SHIFT) + 1u;
+
+// This frame's sample of block `cell` (clamped to the march image): its parts (CSK_MARCH_PARTS
 // invocations shared the ray, each from transmittance 1; part z in column x + z march
 // widths) composited in order, L = L0 + T0 L1 + T0 T1 L2 ..., each part's light completed
 // with the transmittance x in front of it (its sun light of the octaves' build-up terms in x
@@ -81,7 +83,7 @@ void composite_sample(ivec2 cell, out vec4 color, out vec2 depth) {
     ivec2 c = clamp(cell, ivec2(0), march_size() - 1);
     color = texelFetch(march_color, c, 0);
     depth = texelFetch(march_depth, c, 0).rg * CSK_MARCH_DISTANCE_UNIT;
-    uint parts = uint(u.speed.y);
+    const uint parts = CSK_MARCH_PARTS;
     if (parts == 1u) return;
     float transmittance = 1.0 - color.a;
     float weighted = color.a * depth.x;
@@ -98,10 +100,19 @@ void composite_sample(ivec2 cell, out vec4 color, out vec2 depth) {
     if (color.a > 1e-4) depth.x = weighted / color.a;
 }
 
-// This frame's samples around the workgroup's pixels, composited once per workgroup: each
-// pixel reads the 3x3 blocks around its nearest one, and over a row of 8 pixels those span
-// at most 7 blocks (the 2x2 patterns; 5 for 4x4). With the cost diagnostic the march images
-// hold costs instead: no cloud.
+// A block's sample as the pixels use it: composited, or with the cost diagnostic (the march
+// images hold costs then) no cloud.
+void read_sample(ivec2 cell, out vec4 color, out vec2 depth) {
+    color = vec4(0.0);
+    depth = vec2(0.0, CSK_NO_SCENE);
+    if (!has_flag(CSK_FLAG_MARCH_COST)) composite_sample(cell, color, depth);
+}
+
+// With CSK_FLAG_STAGED_SAMPLES (GPUs) this frame's samples around the workgroup's pixels are
+// composited once per workgroup into shared memory: each pixel reads the 3x3 blocks around
+// its nearest one, and over a row of 8 pixels those span at most 7 blocks (the 2x2 patterns;
+// 5 for 4x4). CPU implementations run a workgroup's invocations one after the other and pay
+// for each barrier: there every pixel reads its own (1.5x faster on lavapipe).
 const int CSK_STAGED = 7;
 shared vec4 staged_color[CSK_STAGED * CSK_STAGED];
 shared vec2 staged_depth[CSK_STAGED * CSK_STAGED];
@@ -111,27 +122,42 @@ ivec2 staged_origin() {
 }
 
 void stage_samples() {
+    if (!has_flag(CSK_FLAG_STAGED_SAMPLES)) return; // a specialization constant: the whole workgroup returns
     ivec2 origin = staged_origin();
     for (uint i = gl_LocalInvocationIndex; i < uint(CSK_STAGED * CSK_STAGED); i += CSK_IMAGE_GROUP * CSK_IMAGE_GROUP) {
-        vec4 color = vec4(0.0);
-        vec2 depth = vec2(0.0, CSK_NO_SCENE);
-        if (!has_flag(CSK_FLAG_MARCH_COST))
-            composite_sample(origin + ivec2(int(i) % CSK_STAGED, int(i) / CSK_STAGED), color, depth);
+        vec4 color;
+        vec2 depth;
+        read_sample(origin + ivec2(int(i) % CSK_STAGED, int(i) / CSK_STAGED), color, depth);
         staged_color[i] = color;
         staged_depth[i] = depth;
     }
     barrier();
 }
 
+// Block `cell`'s sample and its distances (the cloud's, the scene's): staged, or read (a
+// ray of one part reads only the texel asked for).
 int staged_index(ivec2 cell) {
     ivec2 at = clamp(cell - staged_origin(), ivec2(0), ivec2(CSK_STAGED - 1));
     return at.y * CSK_STAGED + at.x;
 }
 vec4 sample_of(ivec2 cell) {
-    return staged_color[staged_index(cell)];
+    if (has_flag(CSK_FLAG_STAGED_SAMPLES)) return staged_color[staged_index(cell)];
+    if (has_flag(CSK_FLAG_MARCH_COST)) return vec4(0.0);
+    if (CSK_MARCH_PARTS == 1u) return texelFetch(march_color, clamp(cell, ivec2(0), march_size() - 1), 0);
+    vec4 color;
+    vec2 depth;
+    composite_sample(cell, color, depth);
+    return color;
 }
 vec2 distances_of(ivec2 cell) {
-    return staged_depth[staged_index(cell)];
+    if (has_flag(CSK_FLAG_STAGED_SAMPLES)) return staged_depth[staged_index(cell)];
+    if (has_flag(CSK_FLAG_MARCH_COST)) return vec2(0.0, CSK_NO_SCENE);
+    if (CSK_MARCH_PARTS == 1u)
+        return texelFetch(march_depth, clamp(cell, ivec2(0), march_size() - 1), 0).rg * CSK_MARCH_DISTANCE_UNIT;
+    vec4 color;
+    vec2 depth;
+    composite_sample(cell, color, depth);
+    return depth;
 }
 
 // CSK_DEBUG_OUTPUT_MARCH_COST: the march's cost (clouds.comp's march_cost, one per march
@@ -142,7 +168,7 @@ vec4 march_cost_in_dispatch_order(uint index) {
     const uint lanes = CSK_IMAGE_GROUP * CSK_IMAGE_GROUP;
     uvec2 size = u.extent.zw;
     uvec2 groups = (size + CSK_IMAGE_GROUP - 1u) / CSK_IMAGE_GROUP;
-    uint parts = uint(u.speed.y); // the dispatch's z: part z of block (x, y) at column x + z widths
+    const uint parts = CSK_MARCH_PARTS; // the dispatch's z: part z of block (x, y) at column x + z widths
     uint group = index / lanes, lane = index % lanes;
     if (group >= groups.x * groups.y * parts) return vec4(0.0);
     uint part = group / (groups.x * groups.y), in_part = group % (groups.x * groups.y);
@@ -182,16 +208,20 @@ SampleBox box_of(vec4 around[9], vec2 distances[9], float usable[9], float usabl
     return box;
 }
 
-// Without a scene every sample is usable, so a box depends on the nearest block alone: the
-// workgroup makes each once (the blocks that can be a pixel's nearest: the staged ones but
-// the border) instead of each pixel its own.
+// Without a scene every sample is usable, so a box depends on the nearest block alone: with
+// staged samples the workgroup makes each once (the blocks that can be a pixel's nearest:
+// the staged ones but the border) instead of each pixel its own.
 const int CSK_BOXED = CSK_STAGED - 2;
 shared vec4 boxed_mean[CSK_BOXED * CSK_BOXED], boxed_sigma[CSK_BOXED * CSK_BOXED];
 shared vec4 boxed_lo[CSK_BOXED * CSK_BOXED], boxed_hi[CSK_BOXED * CSK_BOXED];
 shared float boxed_cloud_depth[CSK_BOXED * CSK_BOXED];
 
+bool staged_boxes() {
+    return has_flag(CSK_FLAG_STAGED_SAMPLES) && !has_flag(CSK_FLAG_SCENE);
+}
+
 void stage_boxes() {
-    if (has_flag(CSK_FLAG_SCENE)) return; // a specialization constant: the whole workgroup returns
+    if (!staged_boxes()) return; // specialization constants: the whole workgroup returns
     ivec2 first = staged_origin() + 1;
     for (uint i = gl_LocalInvocationIndex; i < uint(CSK_BOXED * CSK_BOXED); i += CSK_IMAGE_GROUP * CSK_IMAGE_GROUP) {
         ivec2 nearest = first + ivec2(int(i) % CSK_BOXED, int(i) / CSK_BOXED);
@@ -314,22 +344,25 @@ void main() {
                    all(greaterThanEqual(nearest, ivec2(0)));
     // This frame's samples of the 3x3 blocks around the pixel, read once: the clip box, the
     // reprojection distance and the bilinear estimate all use them.
+    // With their distances (R the cloud's, G the scene's) where they are used: with a scene
+    // every sample's, else those with cloud and the nearest's (read where not staged).
     vec4 around[9];
-    for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) around[(dy + 1) * 3 + dx + 1] = sample_of(nearest + ivec2(dx, dy));
+    vec2 distances[9];
+    for (int i = 0; i < 9; ++i) {
+        ivec2 cell = nearest + ivec2(i % 3 - 1, i / 3 - 1);
+        around[i] = sample_of(cell);
+        bool used = has_flag(CSK_FLAG_STAGED_SAMPLES) || has_flag(CSK_FLAG_SCENE) || around[i].a > 0.05 || i == 4;
+        distances[i] = used ? distances_of(cell) : vec2(0.0);
+    }
     vec4 current = around[4];
 
     // With a scene, only samples whose rays met the same surface (or, like this pixel, none)
     // stand for this pixel: across a silhouette the other side's samples saw other geometry,
     // and taking them would draw a halo of sky around it or cloud on it.
-    // (Every sample's distances: R the cloud's, G the scene's.)
     float usable[9];
-    vec2 distances[9];
     float usable_count = 0.0;
     for (int i = 0; i < 9; ++i) {
-        usable[i] = 1.0;
-        distances[i] = distances_of(nearest + ivec2(i % 3 - 1, i / 3 - 1));
-        if (has_flag(CSK_FLAG_SCENE)) usable[i] = csk_same_surface(t_scene, distances[i].y) ? 1.0 : 0.0;
+        usable[i] = has_flag(CSK_FLAG_SCENE) && !csk_same_surface(t_scene, distances[i].y) ? 0.0 : 1.0;
         usable_count += usable[i];
     }
     if (usable_count == 0.0) { // no sample saw this pixel's surface: take them all
@@ -337,13 +370,13 @@ void main() {
         usable_count = 9.0;
     }
 
-    // The box of this frame's usable samples around the pixel (without a scene all of them:
-    // the workgroup's boxes were made once per block, stage_boxes).
+    // The box of this frame's usable samples around the pixel (without a scene all of them,
+    // and with staged samples the workgroup made it once for its block: stage_boxes).
     SampleBox box;
-    if (has_flag(CSK_FLAG_SCENE)) {
-        box = box_of(around, distances, usable, usable_count);
-    } else {
+    if (staged_boxes()) {
         box = staged_box(nearest);
+    } else {
+        box = box_of(around, distances, usable, usable_count);
     }
 
     // Without history: the bilinear mix of the four samples around the pixel (the lower-left

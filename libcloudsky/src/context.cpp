@@ -122,6 +122,17 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
         }
     }
 
+    c->staged_temporal = c->batching_device;
+    if (const char* staging = std::getenv("CLOUDSKY_TEMPORAL_STAGING")) {
+        const bool on = std::strcmp(staging, "on") == 0;
+        if (on || std::strcmp(staging, "off") == 0) {
+            c->staged_temporal = on;
+            c->logger.log(CSK_LOG_LEVEL_INFO, CSK_LOG_ID_ENVIRONMENT_OVERRIDE, "CLOUDSKY_TEMPORAL_STAGING=%s", staging);
+        } else {
+            c->logger.log(CSK_LOG_LEVEL_WARNING, CSK_LOG_ID_ENVIRONMENT_OVERRIDE,
+                          "CLOUDSKY_TEMPORAL_STAGING=%s ignored: it takes on or off", staging);
+        }
+    }
     if (const char* batch = std::getenv("CLOUDSKY_LIGHT_BATCH")) {
         if (std::strcmp(batch, "4") == 0 || std::strcmp(batch, "8") == 0) {
             c->light_batch = uint32_t(batch[0] - '0');

@@ -68,6 +68,11 @@ struct Context {
     // for twice the registers). 4 until 8 is measured faster on a GPU (bench/gpu_run.sh);
     // CLOUDSKY_LIGHT_BATCH=4|8 picks one when a context is created.
     uint32_t light_batch = 4;
+    // The temporal pass stages each workgroup's samples and clip boxes in shared memory
+    // (CSK_FLAG_STAGED_SAMPLES): on GPUs, not on CPU implementations, where a workgroup's
+    // barrier costs more than the reads it saves (lavapipe, 640x360: 93-121 ms staged against
+    // 63-67 ms per pixel). CLOUDSKY_TEMPORAL_STAGING=on|off forces either.
+    bool staged_temporal = false;
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }
 

@@ -246,39 +246,53 @@ void setup_scene(const csk_frame& frame, bool composite, FrameSetup* setup) {
     setup->flags |= CSK_FLAG_SCENE;
 }
 
+namespace {
+
+// Whether the last frame's history may be used for this one.
+bool history_valid(const csk_frame& frame, const csk_settings& s, bool usable, const TemporalHistory& h) {
+    const glm::dvec3 camera(frame.camera_position[0], frame.camera_position[1], frame.camera_position[2]);
+    const bool cut = (frame.flags & CSK_FRAME_RESET_HISTORY) != 0;
+    return usable && !cut && h.has_previous && h.prev_seed == s.seed &&
+           glm::length(camera - h.prev_camera) <= kHistoryMaxMove &&
+           std::fabs(frame.time_s - h.prev_time) <= kHistoryMaxTimeJump;
+}
+
+} // namespace
+
+uint32_t temporal_block(const csk_frame& frame, const csk_settings& s, uint32_t block, bool usable,
+                        const TemporalHistory& history, const FrameSetup& setup) {
+    // A fast turn moves the image by pixels a frame, and a pixel marched once per 16 frames
+    // then shows little but its neighbours' estimate: while the turn alone moves the image by
+    // more than a pixel a frame, march one pixel in 2x2 instead.
+    if (history_valid(frame, s, usable, history) && block > 2) {
+        const glm::dmat4 world_from_clip = glm::inverse(setup.clip_from_world);
+        double moved = 0.0;
+        const double points[5][2] = {{0.0, 0.0}, {-0.9, -0.9}, {0.9, -0.9}, {-0.9, 0.9}, {0.9, 0.9}};
+        for (const auto& ndc : points) {
+            const glm::dvec4 on_ray = world_from_clip * glm::dvec4(ndc[0], ndc[1], 0.5, 1.0);
+            const glm::dvec3 dir = glm::dvec3(on_ray) / on_ray.w;
+            const glm::dvec4 prev = history.prev_clip_from_world * glm::dvec4(dir, 0.0);
+            if (!(prev.w > 0.0)) {
+                moved = 1e9;
+                break;
+            }
+            const double dx = (prev.x / prev.w - ndc[0]) * 0.5 * setup.uniforms.extent.x;
+            const double dy = (prev.y / prev.w - ndc[1]) * 0.5 * setup.uniforms.extent.y;
+            moved = std::max(moved, std::sqrt(dx * dx + dy * dy));
+        }
+        if (moved > 1.0) block = 2;
+    }
+    return block;
+}
+
 void setup_temporal(const csk_frame& frame, const csk_settings& s, uint32_t block, bool usable,
                     TemporalHistory* h, FrameSetup* setup) {
     // Interleaved (Bayer) order: consecutive frames march pixels far apart in the block.
     static const uint8_t kBayer2[4] = {0, 2, 3, 1};
     static const uint8_t kBayer4[16] = {0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5};
     const glm::dvec3 camera(frame.camera_position[0], frame.camera_position[1], frame.camera_position[2]);
-    const bool cut = (frame.flags & CSK_FRAME_RESET_HISTORY) != 0;
-    bool valid = usable && !cut && h->has_previous && h->prev_seed == s.seed &&
-                 glm::length(camera - h->prev_camera) <= kHistoryMaxMove &&
-                 std::fabs(frame.time_s - h->prev_time) <= kHistoryMaxTimeJump;
+    const bool valid = history_valid(frame, s, usable, *h);
     if (!valid) h->frames_since_reset = 0;
-
-    // A fast turn moves the image by pixels a frame, and a pixel marched once per 16 frames
-    // then shows little but its neighbours' estimate: while the turn alone moves the image by
-    // more than a pixel a frame, march one pixel in 2x2 instead.
-    if (valid && block > 2) {
-        const glm::dmat4 world_from_clip = glm::inverse(setup->clip_from_world);
-        double moved = 0.0;
-        const double points[5][2] = {{0.0, 0.0}, {-0.9, -0.9}, {0.9, -0.9}, {-0.9, 0.9}, {0.9, 0.9}};
-        for (const auto& ndc : points) {
-            const glm::dvec4 on_ray = world_from_clip * glm::dvec4(ndc[0], ndc[1], 0.5, 1.0);
-            const glm::dvec3 dir = glm::dvec3(on_ray) / on_ray.w;
-            const glm::dvec4 prev = h->prev_clip_from_world * glm::dvec4(dir, 0.0);
-            if (!(prev.w > 0.0)) {
-                moved = 1e9;
-                break;
-            }
-            const double dx = (prev.x / prev.w - ndc[0]) * 0.5 * setup->uniforms.extent.x;
-            const double dy = (prev.y / prev.w - ndc[1]) * 0.5 * setup->uniforms.extent.y;
-            moved = std::max(moved, std::sqrt(dx * dx + dy * dy));
-        }
-        if (moved > 1.0) block = 2;
-    }
 
     const uint32_t cells = block * block;
     const uint32_t phase = uint32_t(h->frames_since_reset % cells);
@@ -291,8 +305,6 @@ void setup_temporal(const csk_frame& frame, const csk_settings& s, uint32_t bloc
     u.pattern = resolution ? glm::uvec4(block, 0, 0, 1) : glm::uvec4(block, index % block, index / block, 0);
     u.extent.z = (u.extent.x + block - 1) / block;
     u.extent.w = (u.extent.y + block - 1) / block;
-    // Parts per ray: the 4x4 patterns only (a fast turn's 2x2 marches the whole ray).
-    u.speed.y = float(block == 4 ? s.march_segments : 1u);
 
     // A point that is at p (relative to this camera) now was at p - wind * dt, which the last
     // camera saw at p + (camera - last camera) - wind * dt.

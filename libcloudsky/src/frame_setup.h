@@ -69,13 +69,18 @@ struct TemporalHistory {
 constexpr double kHistoryMaxMove = 1000.0; // m
 constexpr double kHistoryMaxTimeJump = 2.0; // s
 
-// Fills the temporal fields of `setup` (already made by setup_frame for this frame) for a
-// pattern of `block` x `block` pixels (2 instead of 4 while the camera turns by more than a
-// pixel a frame; the history does not depend on it): which pixel of each block is marched, the march
-// image size, the reprojection from this camera into the last frame's clip space (moved
-// back by the wind), the new-sample weight and whether the history is valid. `usable` is
-// false when the view's history images cannot be trusted (just created, layouts unproven).
-// Then records this frame in `history`.
+// The block size this frame marches with a pattern of `block` x `block` pixels: 2 instead of
+// 4 while the camera turns by more than a pixel a frame (the history does not depend on it).
+// `usable` as for setup_temporal. Changes nothing.
+uint32_t temporal_block(const csk_frame& frame, const csk_settings& effective, uint32_t block, bool usable,
+                        const TemporalHistory& history, const FrameSetup& setup);
+
+// Fills the temporal fields of `setup` (already made by setup_frame for this frame) for the
+// `block` x `block` pixels temporal_block chose: which pixel of each block is marched, the
+// march image size, the reprojection from this camera into the last frame's clip space
+// (moved back by the wind), the new-sample weight and whether the history is valid. `usable`
+// is false when the view's history images cannot be trusted (just created, layouts
+// unproven). Then records this frame in `history`.
 void setup_temporal(const csk_frame& frame, const csk_settings& effective, uint32_t block, bool usable,
                     TemporalHistory* history, FrameSetup* setup);
 

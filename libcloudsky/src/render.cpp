@@ -34,6 +34,7 @@ struct FramePlan {
     bool history_layouts = false; // transition the history image that is read, too
     const csk_vk_image* scene_depth = nullptr; // the host's depth (csk_vk_scene), or none
     bool composite_over_scene = false;         // frame->color holds the host's scene
+    uint32_t parts = 1;                        // invocations per ray of the sparse march
 };
 
 // The pattern's block size: 1 (every pixel), 2 or 4.
@@ -91,9 +92,10 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         plan->composite_over_scene = scene->composite != 0;
     }
 
-    // The shared part, under the context's lock: settings, initialisation, pipelines.
+    // The shared part, under the context's lock: settings and what the frame marches.
     csk_settings settings;
     uint32_t block = 1;
+    bool fetch_counts = false, march_cost = false, cloud_distance = false;
     {
         std::lock_guard<std::mutex> lock(c.mutex);
         settings = c.settings;
@@ -101,9 +103,9 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem, c.weather.drift());
         if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
         if (plan->scene_depth) setup_scene(frame, plan->composite_over_scene, &plan->setup);
-        const bool fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
-        const bool march_cost = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_MARCH_COST;
-        const bool cloud_distance = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_CLOUD_DISTANCE;
+        fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
+        march_cost = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_MARCH_COST;
+        cloud_distance = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_CLOUD_DISTANCE;
         // A pattern needs clouds to march; fetch counts and distances are per ray, so they march
         // every pixel.
         if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts && !cloud_distance) block = pattern_block(settings);
@@ -114,6 +116,25 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
                               block > 1);
         if (batched) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH | (c.light_batch == 8 ? CSK_FLAG_LIGHT_BATCH_8 : 0u);
         if (!(plan->setup.flags & CSK_FLAG_CLOUDS) && !march_cost) plan->setup.flags |= sky_tile_flag(c.sky_tile);
+    }
+
+    // The view's own part: its temporal images and the block this frame marches (no lock: one
+    // thread per view).
+    if (block > 1) {
+        TemporalViewState& t = v.temporal;
+        r = c.temporal.ensure_images(c.env(), t, v.width, v.height);
+        if (r != CSK_SUCCESS) return r;
+        if (!t.layout_proven && t.layout_first_serial && v.timeline.has_completed(t.layout_first_serial))
+            t.layout_proven = true;
+        block = temporal_block(frame, settings, block, t.layout_proven, v.temporal_history, plan->setup);
+        // Parts per ray: the 4x4 patterns only (a fast turn's 2x2 marches whole rays).
+        plan->parts = block == 4 ? settings.march_segments : 1u;
+        plan->setup.flags |= march_parts_flag(plan->parts);
+    }
+
+    // The pipelines and the initialisation, under the lock again.
+    {
+        std::lock_guard<std::mutex> lock(c.mutex);
         const PassEnvironment env = c.env();
         if (block > 1) {
             r = c.clouds.pipeline(env, OutputFormat::Rgba16f, OutputFormat::Rgba16f,
@@ -123,7 +144,9 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
                                         frame.cloud ? plan->cloud_format : OutputFormat::Rgba16f,
                                         (frame.cloud ? CSK_FLAG_CLOUD_OUTPUT : 0u) |
                                             (plan->scene_depth ? CSK_FLAG_SCENE : 0u) |
-                                            (march_cost ? CSK_FLAG_MARCH_COST : 0u),
+                                            (march_cost ? CSK_FLAG_MARCH_COST : 0u) |
+                                            (c.staged_temporal ? CSK_FLAG_STAGED_SAMPLES : 0u) |
+                                            march_parts_flag(plan->parts),
                                         &plan->temporal_pipeline);
         } else {
             // The cost diagnostic writes the cloud image in dispatch order, not per pixel.
@@ -141,13 +164,9 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         if (plan->initialise && v.init_first_serial == 0) v.init_first_serial = v.timeline.next_serial();
     }
 
-    // The view's own part: its temporal images and history (no lock: one thread per view).
+    // The view's history, once nothing can fail any more.
     if (block > 1) {
         TemporalViewState& t = v.temporal;
-        r = c.temporal.ensure_images(c.env(), t, v.width, v.height);
-        if (r != CSK_SUCCESS) return r;
-        if (!t.layout_proven && t.layout_first_serial && v.timeline.has_completed(t.layout_first_serial))
-            t.layout_proven = true;
         plan->history_layouts = !t.layout_proven;
         if (plan->history_layouts && t.layout_first_serial == 0) t.layout_first_serial = v.timeline.next_serial();
         setup_temporal(frame, settings, block, t.layout_proven, &v.temporal_history, &plan->setup);
@@ -241,8 +260,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
                                            t.march_color.view, t.march_depth.view, depth ? depth->view : VK_NULL_HANDLE,
                                            weather_target, sky};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, march_images,
-                        plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w,
-                        uint32_t(plan.setup.uniforms.speed.y));
+                        plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w, plan.parts);
         VkMemoryBarrier samples{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
         samples.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
         samples.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;

@@ -83,6 +83,12 @@ CSK_CONST CSK_FLAG_SKY_TILE_4 = 8192u;     // ... or 4x4 (neither: one pixel; Co
 CSK_CONST CSK_FLAG_MARCH_COST = 16384u;    // the march's cost per invocation (CSK_DEBUG_OUTPUT_MARCH_COST)
 CSK_CONST CSK_FLAG_CLOUD_DISTANCE = 32768u; // the cloud image receives distance and opacity (diagnostic)
 CSK_CONST CSK_FLAG_LIGHT_BATCH_8 = 65536u;  // a batched light march reads 8 samples at once (else 4)
+CSK_CONST CSK_FLAG_STAGED_SAMPLES = 131072u; // temporal pass: a workgroup's samples in shared memory (GPUs)
+// Bits 18-19: the sparse march's parts per ray minus one (csk_settings.march_segments; a 4x4
+// pattern only), in both passes. A constant, not a frame parameter: CPU implementations run
+// both sides of a branch on a buffer value, and every sample read would composite four parts.
+CSK_CONST CSK_FLAG_MARCH_PARTS_SHIFT = 18u;
+CSK_CONST CSK_FLAG_MARCH_PARTS_MASK = 3u << 18u;
 
 // Noise volume sizes (texels per side) and the default weather map size (the context may
 // choose another: csk_vk_weather_map_create_info; the CPU reference renders this one).
@@ -174,9 +180,8 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     vec4 atmosphere;
     vec4 sun_color;
     vec4 sun_ground;
-    // The speed settings (0.4): x the far field's inverse distance (1/m: a step at distance t is
-    // max(1, t x) times its length, csk_settings.far_step_distance_m); y the march segments per
-    // ray of the sparse march (1 without a temporal pattern); zw unused.
+    // The speed settings (0.4): x the far field's inverse distance (1/m: a long step at distance
+    // t is max(1, t x) times its length, csk_settings.far_step_distance_m); yzw unused.
     vec4 speed;
 #ifdef __cplusplus
 };

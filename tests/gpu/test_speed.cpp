@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 namespace {
@@ -208,6 +209,46 @@ TEST(CloudDistance, LiesInTheLayerWithTheCloudsOpacity) {
         EXPECT_LE(distance.cloud[i * 4], s.max_distance_m);
     }
     EXPECT_GT(cloudy, size_t(50));
+}
+
+// GPUs stage each workgroup's samples and clip boxes in shared memory (CLOUDSKY_TEMPORAL_STAGING;
+// CPU implementations read per pixel): the same image, with and without a host scene, whole
+// rays and rays in parts, over frames that use the history.
+TEST(TemporalStaging, StagedSamplesRenderTheSameImage) {
+    gpu::ValidationCheck validation;
+    setenv("CLOUDSKY_TEMPORAL_STAGING", "on", 1);
+    host::CloudSession staged(gpu::vulkan());
+    std::string error;
+    ASSERT_EQ(staged.init(preset(CSK_PRESET_HIGH), 2, &error), CSK_SUCCESS) << error;
+    unsetenv("CLOUDSKY_TEMPORAL_STAGING");
+    host::CloudSession& direct = gpu::shared_session();
+    gpu::SettingsGuard guard(direct);
+    for (uint32_t parts : {1u, 4u}) {
+        for (bool scene : {false, true}) {
+            host::FrameRequest request = gpu::small_request(70, 45); // partial workgroups on both axes
+            request.frames = 6;
+            request.velocity = {40.0, 0.0, 0.0};
+            if (scene)
+                request.scene = [](const std::array<double, 3>&, const std::array<double, 3>& dir, double* t,
+                                   std::array<float, 4>* color) {
+                    if (dir[0] <= 0.0) return false; // a wall to the right, 2 km away
+                    *t = 2000.0 / dir[0];
+                    *color = {0.2f, 0.3f, 0.2f, 1.0f};
+                    return true;
+                };
+            csk_settings s = preset(CSK_PRESET_HIGH);
+            s.march_segments = parts;
+            const host::FrameResult a = render(staged, s, request);
+            const host::FrameResult b = render(direct, s, request);
+            ASSERT_EQ(a.color.size(), b.color.size());
+            double worst = 0.0;
+            for (size_t i = 0; i < a.color.size(); ++i) {
+                worst = std::max(worst, double(std::fabs(a.color[i] - b.color[i])));
+                worst = std::max(worst, double(std::fabs(a.cloud[i] - b.cloud[i])));
+            }
+            EXPECT_LE(worst, 1e-5 * std::max(max_abs(b.color), 1.0)) << parts << " parts, scene " << scene;
+        }
+    }
 }
 
 } // namespace

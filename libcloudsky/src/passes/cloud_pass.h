@@ -28,6 +28,11 @@ constexpr uint32_t sky_tile_flag(uint32_t tile) {
     return tile == 4 ? CSK_FLAG_SKY_TILE_4 : tile == 2 ? CSK_FLAG_SKY_TILE_2 : 0u;
 }
 
+// The flag bits of the sparse march's parts per ray (1..4), in both passes' pipelines.
+constexpr uint32_t march_parts_flag(uint32_t parts) {
+    return ((parts - 1) << CSK_FLAG_MARCH_PARTS_SHIFT) & CSK_FLAG_MARCH_PARTS_MASK;
+}
+
 // False for a VkFormat (given as its raw value) the pass has no variant for.
 bool output_format_from_vk(uint32_t format, OutputFormat* out);
 
