@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 
 #include "api/settings.h"
 
@@ -123,14 +124,18 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
     }
 
     c->staged_temporal = c->batching_device;
-    if (const char* staging = std::getenv("CLOUDSKY_TEMPORAL_STAGING")) {
-        const bool on = std::strcmp(staging, "on") == 0;
-        if (on || std::strcmp(staging, "off") == 0) {
-            c->staged_temporal = on;
-            c->logger.log(CSK_LOG_LEVEL_INFO, CSK_LOG_ID_ENVIRONMENT_OVERRIDE, "CLOUDSKY_TEMPORAL_STAGING=%s", staging);
+    c->march_parts = c->batching_device;
+    for (auto [name, value] : {std::pair<const char*, bool*>{"CLOUDSKY_TEMPORAL_STAGING", &c->staged_temporal},
+                               std::pair<const char*, bool*>{"CLOUDSKY_MARCH_PARTS", &c->march_parts}}) {
+        const char* setting = std::getenv(name);
+        if (!setting) continue;
+        const bool on = std::strcmp(setting, "on") == 0;
+        if (on || std::strcmp(setting, "off") == 0) {
+            *value = on;
+            c->logger.log(CSK_LOG_LEVEL_INFO, CSK_LOG_ID_ENVIRONMENT_OVERRIDE, "%s=%s", name, setting);
         } else {
-            c->logger.log(CSK_LOG_LEVEL_WARNING, CSK_LOG_ID_ENVIRONMENT_OVERRIDE,
-                          "CLOUDSKY_TEMPORAL_STAGING=%s ignored: it takes on or off", staging);
+            c->logger.log(CSK_LOG_LEVEL_WARNING, CSK_LOG_ID_ENVIRONMENT_OVERRIDE, "%s=%s ignored: it takes on or off",
+                          name, setting);
         }
     }
     if (const char* batch = std::getenv("CLOUDSKY_LIGHT_BATCH")) {

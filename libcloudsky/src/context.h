@@ -73,6 +73,11 @@ struct Context {
     // barrier costs more than the reads it saves (lavapipe, 640x360: 93-121 ms staged against
     // 63-67 ms per pixel). CLOUDSKY_TEMPORAL_STAGING=on|off forces either.
     bool staged_temporal = false;
+    // The sparse march cuts rays into csk_settings.march_segments parts: on GPUs, where the
+    // longest rays set the dispatch's time; CPU implementations run invocations one after
+    // another and would only do more work (lavapipe, 1920x1080: 4 parts cost the march and
+    // the temporal pass's composite). CLOUDSKY_MARCH_PARTS=on|off forces either.
+    bool march_parts = false;
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }
 

@@ -127,8 +127,10 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
         if (!t.layout_proven && t.layout_first_serial && v.timeline.has_completed(t.layout_first_serial))
             t.layout_proven = true;
         block = temporal_block(frame, settings, block, t.layout_proven, v.temporal_history, plan->setup);
-        // Parts per ray: the 4x4 patterns only (a fast turn's 2x2 marches whole rays).
-        plan->parts = block == 4 ? settings.march_segments : 1u;
+        // Parts per ray: the 4x4 patterns only (a fast turn's 2x2 marches whole rays), where
+        // the device gains from them (Context::march_parts; the cost diagnostic counts them as a
+        // GPU would run them).
+        plan->parts = block == 4 && (c.march_parts || march_cost) ? settings.march_segments : 1u;
         plan->setup.flags |= march_parts_flag(plan->parts);
     }
 

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace {
 
@@ -27,6 +29,24 @@ csk_settings preset(csk_preset p) {
     csk_settings s{};
     csk_settings_default(p, &s);
     return s;
+}
+
+// A session whose context was created with `variables` set (CLOUDSKY_* choices a context
+// reads once), kept until the end of the test program.
+host::CloudSession& session_with(std::vector<std::pair<const char*, const char*>> variables) {
+    for (const auto& [name, value] : variables) setenv(name, value, 1);
+    auto* session = new host::CloudSession(gpu::vulkan());
+    std::string error;
+    EXPECT_EQ(session->init(preset(CSK_PRESET_HIGH), 2, &error), CSK_SUCCESS) << error;
+    for (const auto& [name, value] : variables) unsetenv(name);
+    gpu::at_teardown([session] { delete session; });
+    return *session;
+}
+
+// CPU implementations march whole rays unless told otherwise (Context::march_parts).
+host::CloudSession& parts_session() {
+    static host::CloudSession& session = session_with({{"CLOUDSKY_MARCH_PARTS", "on"}});
+    return session;
 }
 
 // The pixel (or march texel) of the i-th invocation of a dispatch over `width` columns in
@@ -129,7 +149,7 @@ TEST(MarchCost, SparseMarchHasOneInvocationPerBlockAndPart) {
 // stop), the parts take the whole ray's steps, and their composite is its image. The march
 // images hold half floats, each part rounded on its own: within their rounding.
 TEST(MarchParts, CutRaysRenderTheWholeRaysImage) {
-    host::CloudSession& session = gpu::shared_session();
+    host::CloudSession& session = parts_session();
     gpu::SettingsGuard guard(session);
     gpu::ValidationCheck validation;
     const host::FrameRequest request = gpu::small_request(96, 54);
@@ -160,7 +180,7 @@ TEST(MarchParts, CutRaysRenderTheWholeRaysImage) {
 // With the presets' adaptive steps the parts are not exact (each starts with long steps and
 // stops on its own transmittance), but they stay as close to the reference.
 TEST(MarchParts, AdaptiveStepsStayAsCloseToTheReference) {
-    host::CloudSession& session = gpu::shared_session();
+    host::CloudSession& session = parts_session();
     gpu::SettingsGuard guard(session);
     gpu::ValidationCheck validation;
     host::FrameRequest request = gpu::small_request(96, 54);
@@ -183,6 +203,23 @@ TEST(MarchParts, AdaptiveStepsStayAsCloseToTheReference) {
     };
     const double one = error(1);
     for (uint32_t parts : {2u, 4u}) EXPECT_LE(error(parts), one + 0.01) << parts << " parts (one: " << one << ")";
+}
+
+// CPU implementations run invocations one after another, where parts are only more work:
+// without CLOUDSKY_MARCH_PARTS they march whole rays, whatever march_segments says.
+TEST(MarchParts, CpuImplementationsMarchWholeRays) {
+    if (gpu::vulkan().properties().deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU) GTEST_SKIP() << "a GPU cuts the rays";
+    host::CloudSession& session = gpu::shared_session();
+    gpu::SettingsGuard guard(session);
+    gpu::ValidationCheck validation;
+    const host::FrameRequest request = gpu::small_request(96, 54);
+    csk_settings s = preset(CSK_PRESET_HIGH);
+    s.march_segments = 1;
+    const host::FrameResult whole = render(session, s, request);
+    s.march_segments = 4;
+    const host::FrameResult asked = render(session, s, request);
+    EXPECT_EQ(whole.cloud, asked.cloud);
+    EXPECT_EQ(whole.color, asked.color);
 }
 
 // The cloud's distance: its opacity is the cloud image's, and cloudy pixels lie between the
@@ -216,13 +253,8 @@ TEST(CloudDistance, LiesInTheLayerWithTheCloudsOpacity) {
 // rays and rays in parts, over frames that use the history.
 TEST(TemporalStaging, StagedSamplesRenderTheSameImage) {
     gpu::ValidationCheck validation;
-    setenv("CLOUDSKY_TEMPORAL_STAGING", "on", 1);
-    host::CloudSession staged(gpu::vulkan());
-    std::string error;
-    ASSERT_EQ(staged.init(preset(CSK_PRESET_HIGH), 2, &error), CSK_SUCCESS) << error;
-    unsetenv("CLOUDSKY_TEMPORAL_STAGING");
-    host::CloudSession& direct = gpu::shared_session();
-    gpu::SettingsGuard guard(direct);
+    host::CloudSession& staged = session_with({{"CLOUDSKY_TEMPORAL_STAGING", "on"}, {"CLOUDSKY_MARCH_PARTS", "on"}});
+    host::CloudSession& direct = parts_session();
     for (uint32_t parts : {1u, 4u}) {
         for (bool scene : {false, true}) {
             host::FrameRequest request = gpu::small_request(70, 45); // partial workgroups on both axes

@@ -422,7 +422,8 @@ typedef struct csk_settings {
      * so that the longest rays stop setting the march's time. The parts' early stops do not
      * see each other (the far ones march behind opaque cloud), and each part may take
      * max_steps; with long_short_steps off and no far field the image is the one part's. 1:
-     * one invocation per ray. */
+     * one invocation per ray. CPU implementations (VK_PHYSICAL_DEVICE_TYPE_CPU), which run
+     * invocations one after another and gain nothing from the parts, march whole rays. */
     uint32_t march_segments;
 } csk_settings;
 
