@@ -262,8 +262,10 @@ ivec2 marched_pixel(ivec2 cell) {
     return min(cell * k + ivec2(u.pattern.yz), ivec2(u.extent.xy) - 1);
 }
 
-// The history at `uv` through a Catmull-Rom filter (9 bilinear taps over the 4x4 texels):
-// bilinear resampling blurs a moving history a little every frame, which adds up.
+// The history at `uv` through a Catmull-Rom filter: bilinear resampling blurs a moving
+// history a little every frame, which adds up. Five bilinear taps over the 4x4 texels: the
+// filter's four corners weigh at most 1/64 between them and are left out (the others
+// renormalised), which saves four of nine reads.
 vec4 history_at(vec2 uv) {
     vec2 size = vec2(textureSize(history_in, 0));
     vec2 position = uv * size;
@@ -276,16 +278,13 @@ vec4 history_at(vec2 uv) {
     vec2 w12 = w1 + w2;
     vec2 t0 = (center - 1.0) / size, t3 = (center + 2.0) / size, t12 = (center + w2 / w12) / size;
     vec4 r = vec4(0.0);
-    r += textureLod(history_in, vec2(t0.x, t0.y), 0.0) * (w0.x * w0.y);
     r += textureLod(history_in, vec2(t12.x, t0.y), 0.0) * (w12.x * w0.y);
-    r += textureLod(history_in, vec2(t3.x, t0.y), 0.0) * (w3.x * w0.y);
     r += textureLod(history_in, vec2(t0.x, t12.y), 0.0) * (w0.x * w12.y);
     r += textureLod(history_in, vec2(t12.x, t12.y), 0.0) * (w12.x * w12.y);
     r += textureLod(history_in, vec2(t3.x, t12.y), 0.0) * (w3.x * w12.y);
-    r += textureLod(history_in, vec2(t0.x, t3.y), 0.0) * (w0.x * w3.y);
     r += textureLod(history_in, vec2(t12.x, t3.y), 0.0) * (w12.x * w3.y);
-    r += textureLod(history_in, vec2(t3.x, t3.y), 0.0) * (w3.x * w3.y);
-    return r;
+    float total = w12.x * (w0.y + w12.y + w3.y) + (w0.x + w3.x) * w12.y;
+    return r / total;
 }
 
 // The host's cloud image, when it asked for one: the pixel's cloud, or the cost diagnostic.
