@@ -117,7 +117,7 @@ for step in "${steps[@]}"; do
           --frames 20 --warmup 5 --warmup-ms 200 --json "$OUT/speed_base.json" 2> "$OUT/speed_base.log" || status=1
         tail -1 "$OUT/speed_base.log"
       fi
-      timeout 100 $B/cloudsky-bench --presets high --variant high_base=high,far_step_distance_m=10000000,march_segments=1 \
+      timeout 80 $B/cloudsky-bench --presets high --variant high_base=high,far_step_distance_m=10000000,march_segments=1 \
         --resolutions 2560x1440 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,straight_down,cruise \
         --frames 40 --warmup 10 --json "$OUT/speed_targets.json" 2> "$OUT/speed_targets.log" || status=1
       tail -1 "$OUT/speed_targets.log"
