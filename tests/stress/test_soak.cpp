@@ -131,7 +131,9 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     // driver's compiled pipelines are in place (they are cached for the context's lifetime).
     const char* toggles[] = {"long_short_steps", "cheap_sample_first", "light_detail", "jitter", "exact_filtering"};
     constexpr uint32_t kToggles = sizeof(toggles) / sizeof(toggles[0]);
-    for (uint32_t variant = 0; variant < (16u << kToggles); ++variant) {
+    const csk_debug_output outputs[] = {CSK_DEBUG_OUTPUT_NONE, CSK_DEBUG_OUTPUT_FETCH_COUNTS,
+                                        CSK_DEBUG_OUTPUT_MARCH_COST, CSK_DEBUG_OUTPUT_CLOUD_DISTANCE};
+    for (uint32_t variant = 0; variant < (8u << kToggles); ++variant) {
         csk_settings v = settings;
         for (uint32_t t = 0; t < kToggles; ++t) {
             uint32_t index;
@@ -141,12 +143,20 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
         const uint32_t rest = variant >> kToggles;
         v.integrator = (rest & 1) ? CSK_INTEGRATOR_PAPER : CSK_INTEGRATOR_ANALYTIC;
         v.coverage = (rest & 2) ? 0.0f : 1.0f;
-        v.debug_output = (rest & 4) ? CSK_DEBUG_OUTPUT_FETCH_COUNTS : CSK_DEBUG_OUTPUT_NONE;
         // The march-into-pattern variant and the temporal pass's (2x2 and 4x4 share them).
-        v.temporal_pattern = (rest & 8) ? CSK_TEMPORAL_PATTERN_SIXTEENTH : CSK_TEMPORAL_PATTERN_OFF;
-        ASSERT_EQ(csk_set_settings(session.context(), &v), CSK_SUCCESS);
-        host::FrameResult warm;
-        ASSERT_EQ(session.render(request, &warm, &error), CSK_SUCCESS) << error;
+        v.temporal_pattern = (rest & 4) ? CSK_TEMPORAL_PATTERN_SIXTEENTH : CSK_TEMPORAL_PATTERN_OFF;
+        for (csk_debug_output output : outputs) {
+            v.debug_output = output;
+            // The parts per ray are pipeline constants where they apply (the cost diagnostic
+            // counts them on any device).
+            const uint32_t most_parts = output == CSK_DEBUG_OUTPUT_MARCH_COST && (rest & 4) ? 4 : 1;
+            for (uint32_t parts = 1; parts <= most_parts; ++parts) {
+                v.march_segments = parts;
+                ASSERT_EQ(csk_set_settings(session.context(), &v), CSK_SUCCESS);
+                host::FrameResult warm;
+                ASSERT_EQ(session.render(request, &warm, &error), CSK_SUCCESS) << error;
+            }
+        }
     }
     ASSERT_EQ(csk_set_settings(session.context(), &settings), CSK_SUCCESS);
 
