@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed ...]
+#                     costmodel|farfield|targets|speed|speedmin ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -135,6 +135,24 @@ for step in "${steps[@]}"; do
       $B/cloudsky-bench --time-only --cost-model --presets high,paper $V --resolutions 1280x720,3840x2160 --scenarios all \
         --frames 20 --warmup 5 --warmup-ms 200 --json "$OUT/speed_fit.json" 2> "$OUT/speed_fit.log" || status=1
       tail -1 "$OUT/speed_fit.log" ;;
+    speedmin)  # the speed step's first rows only, for a lease of about two minutes
+      V="--variant high_base=high,far_step_distance_m=10000000,march_segments=1 --variant high_far=high,march_segments=1"
+      $B/cloudsky-bench --time-only --cost-model --presets high,paper $V --variant high_every_pixel=high,temporal_pattern=1 \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/speed_1440.json" 2> "$OUT/speed_1440.log" || status=1
+      tail -1 "$OUT/speed_1440.log"
+      LD_LIBRARY_PATH="$PWD/$B/base/lib:$LD_LIBRARY_PATH" $B/base/cloudsky-bench --time-only --presets high \
+        --variant high_every_pixel=high,temporal_pattern=1 --resolutions 2560x1440 --scenarios all \
+        --frames 20 --warmup 5 --warmup-ms 100 --json "$OUT/speed_base.json" 2> "$OUT/speed_base.log" || status=1
+      tail -1 "$OUT/speed_base.log"
+      for t in 1 2 4; do
+        CLOUDSKY_SKY_TILE=$t $B/cloudsky-bench --time-only --presets high --scenarios empty_sky \
+          --resolutions 2560x1440 --frames 40 --warmup 10 --json "$OUT/speed_sky$t.json" 2>/dev/null || status=1
+      done
+      CLOUDSKY_LIGHT_BATCH=8 $B/cloudsky-bench --time-only --cost-model --presets high $V \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/speed_light8.json" 2> "$OUT/speed_light8.log" || status=1
+      tail -1 "$OUT/speed_light8.log" ;;
     flight)  # the shipped flight over the default scene, headless, at 1440p (the sky pass recomputed every frame)
       for r in 2560x1440; do
         $B/cloudsky-sim --headless --width "${r%x*}" --height "${r#*x}" --flight default --frames 240 \
