@@ -4,14 +4,15 @@
 #ifndef CSK_SCENE_GLSL
 #define CSK_SCENE_GLSL
 
-// Beyond this distance (m) a scene surface counts as none: no cloud is marched this far
-// behind geometry anyway.
-const float CSK_NO_SCENE = 60000.0;
-
 // The march images keep distances (the cloud's, the scene's) in half floats, in units of
 // 256 m: up to 16,700 km (max_distance_m is at most 1e7 m) at a relative precision of 1e-3.
-// In metres a half float ends at 65.5 km, and the far field's clouds lie beyond it.
+// In metres a half float ends at 65.5 km: a flight simulator's terrain and the far field's
+// clouds lie beyond it.
 const float CSK_MARCH_DISTANCE_UNIT = 256.0;
+
+// "No scene surface on this ray" (the far plane, or no scene), and the farthest a surface
+// can be: 16,000 km, within the march images' range.
+const float CSK_NO_SCENE = 1.6e7;
 
 // Metres from the camera to the scene surface seen at `pixel`, whose view ray goes through
 // `ndc`; CSK_NO_SCENE where the depth holds no geometry (the far plane) or there is no scene.
@@ -27,7 +28,8 @@ float csk_scene_distance(ivec2 pixel, vec2 ndc) {
 }
 
 // A distance as the temporal pass keeps it beside each history pixel (8 bits, logarithmic:
-// about 4% a step), to tell a history pixel of other geometry from the pixel's own.
+// about 7% a step up to CSK_NO_SCENE), to tell a history pixel of other geometry from the
+// pixel's own.
 float csk_scene_code(float t) {
     return t >= CSK_NO_SCENE ? 1.0 : log2(1.0 + t) / log2(1.0 + CSK_NO_SCENE);
 }

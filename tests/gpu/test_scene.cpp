@@ -149,6 +149,61 @@ TEST_F(Scene, GeometryNearerThanTheLayerKeepsTheHostColour) {
     }
 }
 
+// A flight simulator's terrain reaches the horizon, hundreds of kilometres away: geometry
+// at 100 and 300 km that the rays meet before the layer (here the paper's, 11-16 km up)
+// keeps the host's colour exactly, with standard Z (far plane 1e6 m) and reversed Z
+// (infinite far plane), with and without a pattern; beside it the sky is drawn.
+TEST_F(Scene, GeometryHundredsOfKilometresAwayIsKept) {
+    for (double distance : {100000.0, 300000.0}) {
+        for (bool reversed : {false, true}) {
+            for (csk_temporal_pattern pattern : {CSK_TEMPORAL_PATTERN_OFF, CSK_TEMPORAL_PATTERN_SIXTEENTH}) {
+                host::FrameRequest request = gpu::small_request(64, 36);
+                request.pose = {0.0, 0.4, 6.0}; // a narrow view just above the horizon
+                request.reversed_z = reversed;
+                request.frames = 2;
+                // A band of terrain, met `distance` away along the rays up to 0.57 degrees above the
+                // horizon (below 10.5 km there: under the layer).
+                auto band = [distance](const std::array<double, 3>&, const std::array<double, 3>& dir, double* t,
+                                       std::array<float, 4>* c) {
+                    if (dir[1] < 0.0 || dir[1] > 0.01) return false;
+                    *t = distance;
+                    *c = {0.3f, 0.25f, 0.2f, 1.0f};
+                    return true;
+                };
+                request.scene = band;
+                csk_settings s{};
+                csk_settings_default(CSK_PRESET_HIGH, &s);
+                s.aerial_perspective = CSK_TOGGLE_OFF;
+                s.temporal_pattern = pattern;
+                s.layer_bottom_m = 11000.0f;
+                s.layer_top_m = 16000.0f;
+                s.coverage = 1.4f;
+                ASSERT_EQ(csk_set_settings(session_.context(), &s), CSK_SUCCESS);
+                host::FrameResult r;
+                std::string error;
+                ASSERT_EQ(session_.render(request, &r, &error), CSK_SUCCESS) << error;
+                size_t kept = 0, sky = 0;
+                for (uint32_t y = 0; y < request.height; ++y)
+                    for (uint32_t x = 0; x < request.width; ++x) {
+                        const size_t i = size_t(y) * request.width + x;
+                        double t;
+                        std::array<float, 4> c;
+                        if (band(request.camera, host::pixel_ray(request, x, y), &t, &c)) {
+                            ++kept;
+                            ASSERT_EQ(std::memcmp(&r.color[i * 4], &r.scene_color[i * 4], 4 * sizeof(float)), 0)
+                                << distance << " m, reversed " << reversed << ", pattern " << pattern << ": pixel "
+                                << x << "," << y << " is not the host's";
+                        } else {
+                            sky += r.color[i * 4 + 2] > 0.0f ? 1 : 0;
+                        }
+                    }
+                EXPECT_GT(kept, size_t(64 * 2)) << "rows of terrain";
+                EXPECT_GT(sky, size_t(64 * 20)) << "the sky above it";
+            }
+        }
+    }
+}
+
 TEST_F(Scene, HostsThatCompositeThemselvesGetTheCloudAlone) {
     // csk_vk_scene.composite = 0: frame->color is the cloud over black where there is
     // geometry (here a mountain face in the layer), the sky and clouds elsewhere; the host
