@@ -62,28 +62,12 @@ real csk_phase_hg(real cos_theta, real g) {
 
 // The sun's light scattered toward the viewer, per unit of sun radiance, at a point whose
 // optical depth toward the sun is `tau`, for the cosine `cos_theta` between the view ray's
-// direction and the sun's. Single scattering is T f_p (paper eq. 1); multiple scattering is
-// approximated by octaves (Wrenninge et al. 2013): octave i carries a^i of the light, sees
-// b^i of the optical depth and scatters with anisotropy g c^i, where `octaves` = (a, b, c,
-// count); a count of 1 is single scattering alone. The octaves beyond the first are
-// weighted by `buildup` (csk_octave_buildup, 0 to CSK_BUILDUP_VIEW + CSK_BUILDUP_COVERAGE).
-real csk_sun_scattering(real tau, real cos_theta, real g, vec4 octaves, real buildup) {
-    real sum = 0.0;
-    real a = 1.0;
-    real b = 1.0;
-    real c = 1.0;
-    int count = int(octaves.w);
-    for (int i = 0; i < count; ++i) {
-        sum += a * csk_phase_hg(cos_theta, g * c) * exp(-b * tau) * (i == 0 ? 1.0 : buildup);
-        a *= octaves.x;
-        b *= octaves.y;
-        c *= octaves.z;
-    }
-    return sum;
-}
-
-// csk_sun_scattering's octaves apart: x the first (single scattering), y the sum of the
-// others before their build-up weight, so that csk_sun_scattering = x + y * buildup.
+// direction and the sun's, its octaves apart: x the first (single scattering), y the sum of
+// the others before their build-up weight (csk_sun_scattering; the sparse march's parts keep
+// them apart). Single scattering is T f_p (paper eq. 1); multiple scattering is approximated
+// by octaves (Wrenninge et al. 2013): octave i carries a^i of the light, sees b^i of the
+// optical depth and scatters with anisotropy g c^i, where `octaves` = (a, b, c, count); a
+// count of 1 is single scattering alone.
 vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
     real first = 0.0;
     real higher = 0.0;
@@ -103,6 +87,13 @@ vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
         c *= octaves.z;
     }
     return vec2(first, higher);
+}
+
+// The same light with the octaves beyond the first weighted by `buildup`
+// (csk_octave_buildup, 0 to CSK_BUILDUP_VIEW + CSK_BUILDUP_COVERAGE).
+real csk_sun_scattering(real tau, real cos_theta, real g, vec4 octaves, real buildup) {
+    vec2 split = csk_sun_octaves(tau, cos_theta, g, octaves);
+    return split.x + split.y * buildup;
 }
 
 // The weight of the octaves beyond the first over one march step: how much of the light

@@ -92,7 +92,8 @@ void levels(double sun_y, double albedo, double scale, m::vec3* top, m::vec3* bo
 
 // The sparse march's parts (clouds.comp) do not know the transmittance x in front of them:
 // their light is the first octave plus the others times the build-up, completed as a
-// polynomial in x once x is known. Both pieces give back the whole ray's functions exactly.
+// polynomial in x once x is known: the polynomial gives back the build-up exactly, and the
+// octaves apart are their definition.
 TEST(Lighting, PartsOfARayCompleteTheirLightOnceTheTransmittanceInFrontIsKnown) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -101,9 +102,14 @@ TEST(Lighting, PartsOfARayCompleteTheirLightOnceTheTransmittanceInFrontIsKnown) 
         const double t_front = unit(rng), t_back = t_front * unit(rng), x = unit(rng), coverage = 1.2 * unit(rng);
         const m::vec3 b = m::csk_octave_buildup_terms(t_front, t_back, coverage);
         EXPECT_NEAR(b.x + x * (b.y + x * b.z), m::csk_octave_buildup(x * t_front, x * t_back, coverage), 1e-12);
-        const double tau = 5.0 * unit(rng), cos_theta = 2.0 * unit(rng) - 1.0, buildup = unit(rng);
+        // The octaves apart, against their definition (a^i of the light, b^i of the depth, g c^i).
+        const double tau = 5.0 * unit(rng), cos_theta = 2.0 * unit(rng) - 1.0;
         const m::vec2 parts = m::csk_sun_octaves(tau, cos_theta, 0.5, octaves);
-        EXPECT_NEAR(parts.x + parts.y * buildup, m::csk_sun_scattering(tau, cos_theta, 0.5, octaves, buildup), 1e-12);
+        double higher = 0.0;
+        for (int k = 1; k < 4; ++k)
+            higher += std::pow(1.0, k) * m::csk_phase_hg(cos_theta, 0.5 * std::pow(0.35, k)) * std::exp(-std::pow(0.15, k) * tau);
+        EXPECT_NEAR(parts.x, m::csk_phase_hg(cos_theta, 0.5) * std::exp(-tau), 1e-12);
+        EXPECT_NEAR(parts.y, higher, 1e-12);
     }
 }
 
