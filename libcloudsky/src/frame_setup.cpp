@@ -232,6 +232,9 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     if (s.jitter == CSK_TOGGLE_ON) flags |= CSK_FLAG_JITTER;
     if (s.integrator == CSK_INTEGRATOR_ANALYTIC) flags |= CSK_FLAG_ANALYTIC;
     if (s.exact_filtering == CSK_TOGGLE_ON) flags |= CSK_FLAG_EXACT_FILTER;
+    // Without clouds nothing is marched: of the march's choices only the filtering of the sky's
+    // tables is left, so every such frame shares one pipeline (fewer to compile).
+    if (!(flags & CSK_FLAG_CLOUDS)) flags &= CSK_FLAG_EXACT_FILTER;
     out->flags = flags;
     return CSK_SUCCESS;
 }
