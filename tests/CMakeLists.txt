@@ -15,6 +15,10 @@ target_compile_options(csk_header_test_cpp17 PRIVATE -Wall -Wextra -Werror -peda
 add_test(NAME headers_compile
          COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target csk_header_test_c99 csk_header_test_cpp17)
 set_tests_properties(headers_compile PROPERTIES LABELS unit)
+# A test that fails when a document, the header (its version macros and change list) or a
+# binding's version is behind the library's (project() in the top CMakeLists.txt).
+add_test(NAME docs_versions COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_versions.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(docs_versions PROPERTIES LABELS unit)
 
 # White-box unit tests link the library's objects statically (cloudsky_internal), plus the
 # sample's camera conventions (compiled in: csk_host would bring the shared library too).

@@ -84,10 +84,12 @@ extern "C" {
  * but csk_settings grew, so 0.2 hosts must be rebuilt (the library refuses their headers).
  * 0.4.0 appends the speed fields to csk_settings (far_step_distance_m, march_segments) and
  * the diagnostics CSK_DEBUG_OUTPUT_MARCH_COST and _CLOUD_DISTANCE; nothing is renamed or
- * removed, but csk_settings grew, so 0.3 hosts must be rebuilt. */
+ * removed, but csk_settings grew, so 0.3 hosts must be rebuilt.
+ * 0.4.1 extends 0.4.0 (no struct changed): see the change list in docs/architecture.md's
+ * Versions section. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 4
-#define CSK_HEADER_VERSION_PATCH 0
+#define CSK_HEADER_VERSION_PATCH 1
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
