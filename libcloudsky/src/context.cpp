@@ -160,7 +160,7 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
     if (r == CSK_SUCCESS) r = c->atmosphere.create(env);
     if (r == CSK_SUCCESS) r = c->clouds.create(env);
     if (r == CSK_SUCCESS) r = c->temporal.create(env);
-    if (r == CSK_SUCCESS) r = c->init.prepare_timeline.create(d, 1, true, "prepare completion marker");
+    if (r == CSK_SUCCESS) r = c->init.prepare_timeline.create(d, c->host, 1, true, "prepare completion marker");
     if (r != CSK_SUCCESS) {
         destroy_context(c);
         return r;
@@ -183,14 +183,14 @@ void destroy_context(Context* c) {
         c->atmosphere.destroy(env);
         c->weather.destroy(env);
         c->noise.destroy(env);
-        c->init.prepare_timeline.destroy(d);
+        c->init.prepare_timeline.destroy(d, c->host);
         if (c->pipeline_cache) d.fn.vkDestroyPipelineCache(d.device, c->pipeline_cache, d.allocator);
     }
     HostMemory host = c->host;
     host.destroy(c);
 }
 
-csk_result create_view(Context& c, const csk_view_create_info& info, View** out) {
+csk_result create_view(Context& c, const csk_view_create_info& info, uint32_t frames_kept, View** out) {
     View* v = c.host.create<View>();
     if (!v) return c.logger.fail(CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_LOG_ID_OUT_OF_HOST_MEMORY, "out of host memory");
     v->context = &c;
@@ -199,7 +199,8 @@ csk_result create_view(Context& c, const csk_view_create_info& info, View** out)
     csk_result r = c.atmosphere.create_view(c.env(), &v->atmosphere);
     if (r == CSK_SUCCESS) r = c.clouds.create_view(c.env(), &v->clouds);
     if (r == CSK_SUCCESS) r = c.temporal.create_view(c.env(), &v->temporal);
-    if (r == CSK_SUCCESS) r = v->timeline.create(c.device, c.frames_in_flight, true, "view completion marker");
+    if (r == CSK_SUCCESS) r = v->timeline.create(c.device, c.host, c.frames_in_flight, true, "view completion marker",
+                                                     frames_kept);
     if (r != CSK_SUCCESS) {
         destroy_view(v);
         return r;
@@ -227,7 +228,7 @@ void destroy_view(View* v) {
         std::lock_guard<std::mutex> lock(c.mutex);
         c.weather.forget_consumer(&v->timeline);
     }
-    v->timeline.destroy(c.device);
+    v->timeline.destroy(c.device, c.host);
     c.temporal.destroy_view(c.env(), v->temporal);
     c.clouds.destroy_view(c.env(), v->clouds);
     c.atmosphere.destroy_view(c.env(), v->atmosphere);

@@ -108,7 +108,8 @@ struct View {
 
 csk_result create_context(const csk_vk_context_create_info& info, const WeatherMapConfig& weather, Context** out);
 void destroy_context(Context* context);
-csk_result create_view(Context& context, const csk_view_create_info& info, View** out);
+// `frames_kept`: frames whose timings the view keeps (csk_view_timings_create_info).
+csk_result create_view(Context& context, const csk_view_create_info& info, uint32_t frames_kept, View** out);
 void destroy_view(View* view);
 
 // Under the context's lock: whether a recording must include the initialisation, after

@@ -1,8 +1,9 @@
 // The one rule for `next` chains, applied by every call that takes a struct: each chained
 // struct must be of a type this library version defines as an extension of the struct it
 // hangs from; anything else is refused (CSK_LOG_ID_UNKNOWN_STRUCTURE). This version
-// defines two extension structs (check_chain_with): csk_vk_scene of csk_frame, and
-// csk_vk_weather_map_create_info of csk_vk_context_create_info.
+// defines three extension structs (check_chain_with): csk_vk_scene of csk_frame,
+// csk_vk_weather_map_create_info of csk_vk_context_create_info, and
+// csk_view_timings_create_info of csk_view_create_info.
 #pragma once
 
 #include "core/log.h"

@@ -7,11 +7,13 @@
 #include <cloudsky/cloudsky_vulkan.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -42,6 +44,7 @@ class RawHost {
         const csk_settings* settings = nullptr;
         const csk_vk_memory_callbacks* memory = nullptr;
         VkFormat cloud_format = VK_FORMAT_R32G32B32A32_SFLOAT;
+        uint32_t frames_kept = 0; // csk_view_timings_create_info's, when nonzero
     };
 
     explicit RawHost(const Options& options) : vk_(gpu::vulkan()), options_(options) {
@@ -61,6 +64,9 @@ class RawHost {
         csk_view_create_info view_info{};
         view_info.width = options.width;
         view_info.height = options.height;
+        csk_view_timings_create_info timings_info{CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO, nullptr,
+                                                  options.frames_kept};
+        if (options.frames_kept) view_info.next = &timings_info;
         result_ = csk_view_create(context_, &view_info, &view_);
         std::string error;
         const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
@@ -101,7 +107,7 @@ class RawHost {
     // (with jitter on, the march's offsets follow the index).
     // `sun_elevation_deg` < -90: the request's own sun.
     csk_result record(VkCommandBuffer cmd, uint64_t frame_index, bool with_cloud = true,
-                      double sun_elevation_deg = -100.0) {
+                      double sun_elevation_deg = -100.0, uint32_t flags = 0) {
         host::FrameRequest request = gpu::small_request(options_.width, options_.height);
         if (sun_elevation_deg >= -90.0) request.sun_elevation_deg = sun_elevation_deg;
         std::array<double, 3> camera{};
@@ -117,6 +123,7 @@ class RawHost {
                                                         VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
         frame.color = &color;
         frame.cloud = with_cloud ? &cloud : nullptr;
+        frame.flags = flags;
         return csk_vk_cmd_render(context_, cmd, &frame);
     }
 
@@ -476,12 +483,88 @@ TEST(Timings, EveryFrameIsReadableWithThreeInFlight) {
     }
     EXPECT_EQ(read.size(), frames) << "every frame's timings were read";
     csk_timings t{};
-    EXPECT_EQ(csk_view_get_frame_timings(host.view(), 2, &t), CSK_ERROR_OUT_OF_RANGE) << "slot reused since";
-    EXPECT_EQ(host.log().back().first, CSK_LOG_ID_TIMINGS_NOT_HELD);
-    EXPECT_EQ(csk_view_get_frame_timings(host.view(), 99, &t), CSK_ERROR_OUT_OF_RANGE) << "never recorded";
+    // Kept after their queries were reused (64 frames by default), each read again alike.
+    ASSERT_EQ(csk_view_get_frame_timings(host.view(), 2, &t), CSK_SUCCESS) << "kept after its slot was reused";
+    EXPECT_EQ(t.frame_index, 2u);
+    EXPECT_EQ(csk_view_get_frame_timings(host.view(), 99, &t), CSK_NOT_READY) << "not recorded yet";
+    EXPECT_TRUE(host.log().empty()) << "reading timings logs nothing";
     EXPECT_EQ(csk_view_get_timings(host.view(), &t), CSK_SUCCESS);
     EXPECT_EQ(t.frame_index, frames - 1) << "the newest finished frame";
     for (int i = 0; i < 3; ++i) {
+        vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[i]);
+        vkDestroyFence(vk.device(), fences[i], nullptr);
+    }
+}
+
+// A reader thread polls every frame's timings while the host records with 3 in flight: it
+// gets each one (the view keeps the last frames_kept), and an answer without a log for those
+// it cannot have (dropped, or older than the window).
+TEST(Timings, AReaderThreadGetsEveryFrameOfItsWindow) {
+    gpu::ValidationCheck validation;
+    auto& vk = gpu::vulkan();
+    constexpr uint32_t kInFlight = 3, kKept = 16;
+    constexpr uint64_t kFrames = 1000;
+    RawHost host({16, 9, kInFlight, nullptr, nullptr, VK_FORMAT_R32G32B32A32_SFLOAT, kKept});
+    ASSERT_EQ(host.created(), CSK_SUCCESS);
+    std::atomic<uint64_t> got{0}, missed{0}, polls{0};
+    std::thread reader([&] {
+        for (uint64_t n = 0; n < kFrames;) {
+            csk_timings t{};
+            const csk_result r = csk_view_get_frame_timings(host.view(), n, &t);
+            polls.fetch_add(1);
+            if (r == CSK_SUCCESS) {
+                if (t.frame_index == n && t.total_gpu_ms > 0.0) got.fetch_add(1);
+                ++n;
+            } else if (r == CSK_NOT_AVAILABLE) {
+                missed.fetch_add(1);
+                ++n;
+            } else {
+                EXPECT_EQ(r, CSK_NOT_READY);
+                std::this_thread::yield();
+            }
+        }
+    });
+    VkFence fences[kInFlight];
+    VkCommandBuffer cmds[kInFlight] = {};
+    for (VkFence& f : fences) {
+        VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+        info.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+        vkCreateFence(vk.device(), &info, nullptr, &f);
+    }
+    for (uint64_t n = 0; n < kFrames; ++n) {
+        const uint32_t slot = uint32_t(n % kInFlight);
+        vkWaitForFences(vk.device(), 1, &fences[slot], VK_TRUE, UINT64_MAX);
+        if (cmds[slot]) vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[slot]);
+        cmds[slot] = host.begin();
+        ASSERT_EQ(host.record(cmds[slot], n, false), CSK_SUCCESS);
+        vkResetFences(vk.device(), 1, &fences[slot]);
+        host.submit(cmds[slot], fences[slot]);
+    }
+    reader.join();
+    vkQueueWaitIdle(vk.queue());
+    std::printf("reader thread: %llu of %llu frames read, %llu not available, %llu calls\n",
+                static_cast<unsigned long long>(got.load()), static_cast<unsigned long long>(kFrames),
+                static_cast<unsigned long long>(missed.load()), static_cast<unsigned long long>(polls.load()));
+    EXPECT_EQ(got.load(), kFrames) << "every frame, read within its window";
+
+    // Outside the window, and a dropped frame: CSK_NOT_AVAILABLE, not logged.
+    csk_timings t{};
+    EXPECT_EQ(csk_view_get_frame_timings(host.view(), kFrames - 1, &t), CSK_SUCCESS);
+    EXPECT_EQ(csk_view_get_frame_timings(host.view(), kFrames - kKept - 1, &t), CSK_NOT_AVAILABLE) << "window passed";
+    VkCommandBuffer dropped = host.begin();
+    ASSERT_EQ(host.record(dropped, kFrames, false), CSK_SUCCESS);
+    host.drop(dropped);
+    EXPECT_EQ(csk_view_get_frame_timings(host.view(), kFrames, &t), CSK_NOT_READY) << "recorded, never finished";
+    for (uint64_t n = kFrames + 1; n <= kFrames + kInFlight; ++n) {
+        VkCommandBuffer cmd = host.begin();
+        // The frame after a dropped one says so (CSK_FRAME_RESET_HISTORY).
+        ASSERT_EQ(host.record(cmd, n, false, -100.0, n == kFrames + 1 ? CSK_FRAME_RESET_HISTORY : 0u), CSK_SUCCESS);
+        host.submit_and_wait(cmd);
+    }
+    EXPECT_EQ(csk_view_get_frame_timings(host.view(), kFrames, &t), CSK_NOT_AVAILABLE) << "its queries were reused";
+    EXPECT_EQ(csk_view_get_frame_timings(host.view(), kFrames + 2, &t), CSK_SUCCESS);
+    EXPECT_TRUE(host.log().empty()) << "reading timings logs nothing";
+    for (uint32_t i = 0; i < kInFlight; ++i) {
         vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[i]);
         vkDestroyFence(vk.device(), fences[i], nullptr);
     }

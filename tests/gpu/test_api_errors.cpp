@@ -362,6 +362,20 @@ TEST_F(RenderErrors, UnknownChainedStructsAreRefusedEverywhere) {
     csk_view* view = nullptr;
     expect_logged(csk_view_create(session.context(), &view_info, &view));
     EXPECT_EQ(view, nullptr);
+    // The timings window (0.4.1) is the one extension of csk_view_create_info: nothing may
+    // hang from it, and its size has a range.
+    csk_view_timings_create_info kept{CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO, &unknown, 8};
+    view_info.next = &kept;
+    expect_logged(csk_view_create(session.context(), &view_info, &view));
+    kept.next = nullptr;
+    kept.frames_kept = CSK_MAX_FRAMES_KEPT + 1;
+    EXPECT_EQ(csk_view_create(session.context(), &view_info, &view), CSK_ERROR_OUT_OF_RANGE);
+    EXPECT_EQ(session.log_messages().back().first, CSK_LOG_ID_SETTING_OUT_OF_RANGE);
+    EXPECT_EQ(view, nullptr);
+    kept.frames_kept = CSK_MAX_FRAMES_KEPT;
+    ASSERT_EQ(csk_view_create(session.context(), &view_info, &view), CSK_SUCCESS);
+    csk_view_destroy(view);
+    view = nullptr;
 
     csk_timings timings{};
     timings.next = &unknown;

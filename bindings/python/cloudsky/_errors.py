@@ -62,7 +62,8 @@ class CloudskyError(Exception):
 
     Attributes:
         result: the result's name, e.g. ``"CSK_ERROR_OUT_OF_RANGE"``.
-        code: the csk_result value (negative for errors, 1 for CSK_NOT_READY).
+        code: the csk_result value (negative for errors, 1 for CSK_NOT_READY, 2 for
+            CSK_NOT_AVAILABLE).
         message: what failed, naming the Python argument where one is to blame, and the
             library's log message when it logged one.
         log_id: the stable csk_log_id of that log message (``None`` when none was logged);

@@ -103,6 +103,9 @@ typedef enum csk_result {
     /* Not an error: the data asked for is not available yet (e.g. GPU timings of a
      * frame the GPU has not finished). */
     CSK_NOT_READY = 1,
+    /* Not an error (0.4.1): the data asked for will never be available (e.g. GPU timings of
+     * a frame older than those the view keeps, or of a frame that was dropped). */
+    CSK_NOT_AVAILABLE = 2,
     /* A pointer that must not be NULL was NULL, or a struct's type tag is wrong. */
     CSK_ERROR_INVALID_ARGUMENT = -1,
     /* A numeric field is NaN, infinite or outside its documented range. */
@@ -141,6 +144,8 @@ typedef enum csk_structure_type {
     CSK_STRUCTURE_TYPE_WEATHER_UPDATE = 6,
     CSK_STRUCTURE_TYPE_WEATHER_STATE = 7,
     CSK_STRUCTURE_TYPE_REFERENCE_WEATHER = 8, /* csk_reference_weather (cloudsky_reference.h) */
+    /* csk_view_timings_create_info, chained to csk_view_create_info.next (0.4.1) */
+    CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO = 9,
     CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO = 100,
     CSK_STRUCTURE_TYPE_VK_IMAGE = 101,
     CSK_STRUCTURE_TYPE_VK_SCENE = 102, /* csk_vk_scene, chained to csk_frame.next */
@@ -201,7 +206,7 @@ typedef enum csk_log_id {
     CSK_LOG_ID_IMAGE_ACCESS_NOT_IN_STAGE = 30, /* an access flag no stage of the stage mask performs */
     CSK_LOG_ID_IMAGE_STAGE_NOT_ON_QUEUE = 31,  /* a stage the context's queue family lacks */
     CSK_LOG_ID_HOST_MEMORY_CALLBACK = 32,      /* the host's device-memory callback broke its contract */
-    CSK_LOG_ID_TIMINGS_NOT_HELD = 33,          /* timings asked for a frame the view does not hold */
+    CSK_LOG_ID_TIMINGS_NOT_HELD = 33,          /* unused since 0.4.1 (CSK_NOT_AVAILABLE is not logged) */
     CSK_LOG_ID_ENVIRONMENT_OVERRIDE = 34,      /* a CLOUDSKY_* diagnostic environment variable was
                                                 * applied (info) or ignored (warning) */
     CSK_LOG_ID_WEATHER_REGION_OUT_OF_MAP = 35,  /* an update's region is empty or leaves the map */
@@ -513,12 +518,26 @@ typedef struct csk_view csk_view;
 
 typedef struct csk_view_create_info {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO or 0 */
-    const void* next;        /* NULL */
+    const void* next;        /* NULL, or a csk_view_timings_create_info */
     uint32_t width, height;  /* output size in pixels, 1..16384 each */
 } csk_view_create_info;
 
-/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT (NULL pointers, wrong type, a `next` chain);
- * CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384; CSK_ERROR_OUT_OF_HOST_MEMORY,
+/* How many of the view's last recorded frames keep their GPU timings (see "timings and
+ * memory" below), chained to csk_view_create_info.next (type
+ * CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO, 0.4.1). Without it: CSK_DEFAULT_FRAMES_KEPT. */
+#define CSK_DEFAULT_FRAMES_KEPT 64u
+#define CSK_MAX_FRAMES_KEPT 65536u
+typedef struct csk_view_timings_create_info {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO (required) */
+    const void* next;        /* NULL */
+    /* 0..CSK_MAX_FRAMES_KEPT; 0 = CSK_DEFAULT_FRAMES_KEPT; below frames_in_flight counts as
+     * frames_in_flight. About 160 bytes of CPU memory per frame. */
+    uint32_t frames_kept;
+} csk_view_timings_create_info;
+
+/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT (NULL pointers, wrong type, a `next` chain other
+ * than one csk_view_timings_create_info); CSK_ERROR_OUT_OF_RANGE: frames_kept above
+ * CSK_MAX_FRAMES_KEPT; CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384; CSK_ERROR_OUT_OF_HOST_MEMORY,
  * CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_ERROR_VULKAN. *out_view is NULL on error. */
 CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_info* info,
                                    csk_view** out_view);
@@ -701,24 +720,30 @@ typedef struct csk_timings {
     double total_gpu_ms; /* first timestamp to last */
 } csk_timings;
 
-/* Timings are read from GPU queries without waiting. A view holds the timings of its last
- * frames_in_flight recorded frames; a frame's timings become readable once the GPU has
- * finished it. The passes a frame recorded are listed (a frame that carried the noise
+/* Timings are read from GPU queries without waiting. A view keeps the timings of its last
+ * frames_kept recorded frames (csk_view_timings_create_info; 64 by default): a frame's
+ * timings become readable once the GPU has finished it, and stay readable until frames_kept
+ * newer frames of the view have been recorded. The queries of a frame are reused by the
+ * frame frames_in_flight later; its timings are read from them at the latest then (the host
+ * has waited for it by that rule), so a frame that had not finished by then (dropped, or
+ * never submitted) has none. The passes a frame recorded are listed (a frame that carried the noise
  * generation lists "noise", "weather" and "sky_tables"; generation recorded by csk_vk_cmd_prepare is
  * not timed). Both calls may run on any thread, also while another thread records the
- * view. */
+ * view; neither logs. */
 
 /* The newest finished frame of `view`. CSK_SUCCESS; CSK_NOT_READY: no recorded frame has
  * finished yet, or the queue family has no timestamps; CSK_ERROR_INVALID_ARGUMENT: a NULL
  * pointer, wrong type or a `next` chain. */
 CSK_API csk_result csk_view_get_timings(const csk_view* view, csk_timings* out_timings);
 
-/* The timings of frame `frame_index` of `view`: read every frame, e.g. after waiting for
- * its fence. CSK_SUCCESS; CSK_NOT_READY: the frame is recorded but not finished on the GPU
- * (or was never submitted), or the queue family has no timestamps;
- * CSK_ERROR_OUT_OF_RANGE: the view holds no such frame (never recorded, or older than the
- * last frames_in_flight frames: read sooner), logged as CSK_LOG_ID_TIMINGS_NOT_HELD;
- * CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type or a `next` chain. */
+/* The timings of frame `frame_index` of `view`, e.g. after waiting for its fence, or from a
+ * reader thread that polls each frame in turn. CSK_SUCCESS; CSK_NOT_READY: the frame is
+ * recorded but not finished on the GPU, or not recorded yet (an index above the view's
+ * newest), or the queue family has no timestamps; CSK_NOT_AVAILABLE (since 0.4.1; 0.4.0
+ * returned CSK_ERROR_OUT_OF_RANGE and logged CSK_LOG_ID_TIMINGS_NOT_HELD): the view holds no
+ * timings of that frame and never will (older than its last frames_kept frames, an index it
+ * skipped, or a frame that had not finished when its queries were reused: dropped or never
+ * submitted); CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type or a `next` chain. */
 CSK_API csk_result csk_view_get_frame_timings(const csk_view* view, uint64_t frame_index,
                                               csk_timings* out_timings);
 

@@ -33,6 +33,7 @@ CSK_API const char* csk_result_to_string(csk_result result) {
     switch (result) {
     case CSK_SUCCESS: return "CSK_SUCCESS";
     case CSK_NOT_READY: return "CSK_NOT_READY";
+    case CSK_NOT_AVAILABLE: return "CSK_NOT_AVAILABLE";
     case CSK_ERROR_INVALID_ARGUMENT: return "CSK_ERROR_INVALID_ARGUMENT";
     case CSK_ERROR_OUT_OF_RANGE: return "CSK_ERROR_OUT_OF_RANGE";
     case CSK_ERROR_UNSUPPORTED_FORMAT: return "CSK_ERROR_UNSUPPORTED_FORMAT";
@@ -132,14 +133,25 @@ CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_i
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                              "info->type is %u, expected CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO or 0",
                              csk::raw_enum(info->type));
-    csk_result r = csk::check_chain(c.logger, info->next, "info", "csk_view_create_info");
+    const void* extension = nullptr;
+    csk_result r = csk::check_chain_with(c.logger, info->next, "info", "csk_view_create_info",
+                                         CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO, "csk_view_timings_create_info",
+                                         &extension);
     if (r != CSK_SUCCESS) return r;
+    uint32_t frames_kept = CSK_DEFAULT_FRAMES_KEPT;
+    if (const auto* timings = static_cast<const csk_view_timings_create_info*>(extension)) {
+        if (timings->frames_kept > CSK_MAX_FRAMES_KEPT)
+            return c.logger.fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_OUT_OF_RANGE,
+                                 "csk_view_timings_create_info.frames_kept is %u; valid range is 0..%u (0 = %u)",
+                                 timings->frames_kept, CSK_MAX_FRAMES_KEPT, CSK_DEFAULT_FRAMES_KEPT);
+        if (timings->frames_kept) frames_kept = timings->frames_kept;
+    }
     if (info->width == 0 || info->height == 0 || info->width > csk::kMaxViewSize || info->height > csk::kMaxViewSize)
         return c.logger.fail(CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE,
                              "view size %ux%u is outside 1..%u per side", info->width, info->height,
                              csk::kMaxViewSize);
     csk::View* view = nullptr;
-    r = csk::create_view(c, *info, &view);
+    r = csk::create_view(c, *info, frames_kept, &view);
     if (r == CSK_SUCCESS) *out_view = reinterpret_cast<csk_view*>(view);
     return r;
 }
@@ -268,14 +280,9 @@ CSK_API csk_result csk_view_get_frame_timings(const csk_view* view, uint64_t fra
     const auto& v = *reinterpret_cast<const csk::View*>(view);
     csk_result r = check_timings_struct(v.context->logger, out_timings);
     if (r != CSK_SUCCESS) return r;
-    const uint32_t slot = uint32_t(frame_index % v.context->frames_in_flight);
-    r = v.timeline.read_frame(v.context->device, frame_index, slot, out_timings);
-    if (r == CSK_ERROR_OUT_OF_RANGE)
-        v.context->logger.log(CSK_LOG_LEVEL_ERROR, CSK_LOG_ID_TIMINGS_NOT_HELD,
-                              "csk_view_get_frame_timings: the view holds no frame %llu (never recorded, or more "
-                              "than frames_in_flight frames ago)",
-                              static_cast<unsigned long long>(frame_index));
-    return r;
+    // A frame no longer held is an answer, not a mistake: no log (a reader thread that falls
+    // behind would flood it).
+    return v.timeline.read_frame(v.context->device, frame_index, out_timings);
 }
 
 CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_usage* out_usage) {

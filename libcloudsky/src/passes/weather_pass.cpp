@@ -91,12 +91,12 @@ csk_result WeatherPass::create(const PassEnvironment& env, const WeatherMapConfi
     if (r == CSK_SUCCESS)
         r = vk::create_mapped_buffer(d, staging_per_frame_ * (env.frames_in_flight + 1), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                      "weather staging ring", &staging_);
-    if (r == CSK_SUCCESS) r = upload_timeline_.create(d, 1, false, "weather upload completion marker");
+    if (r == CSK_SUCCESS) r = upload_timeline_.create(d, env.host, 1, false, "weather upload completion marker");
     return r;
 }
 
 void WeatherPass::destroy(const PassEnvironment& env) {
-    upload_timeline_.destroy(env.device);
+    upload_timeline_.destroy(env.device, env.host);
     vk::destroy_buffer(env.device, staging_);
     vk::destroy_storage_image_kernel(env.device, blend_kernel_);
     for (int i = 0; i < 2; ++i) {

@@ -5,18 +5,30 @@
 namespace csk::vk {
 namespace {
 
-uint32_t load_marker(const Buffer& marker) {
+// Word 0: the serial of the newest finished recording; word 1 + s: of the newest finished
+// recording in slot s (a dropped recording leaves its slot's word at an older serial).
+uint32_t load_marker(const Buffer& marker, uint32_t word = 0) {
     // Written by the GPU; a stale read only sees an older serial, which is safe.
-    return __atomic_load_n(static_cast<const uint32_t*>(marker.mapped()), __ATOMIC_ACQUIRE);
+    return __atomic_load_n(static_cast<const uint32_t*>(marker.mapped()) + word, __ATOMIC_ACQUIRE);
 }
 
 } // namespace
 
-csk_result Timeline::create(const Device& d, uint32_t slot_count, bool timestamps, const char* what) {
+csk_result Timeline::create(const Device& d, HostMemory& host, uint32_t slot_count, bool timestamps,
+                            const char* what, uint32_t kept) {
     slot_count_ = slot_count;
-    csk_result r = create_mapped_buffer(d, sizeof(uint32_t), VK_BUFFER_USAGE_TRANSFER_DST_BIT, what, &marker_);
+    kept_count_ = kept > slot_count ? kept : slot_count;
+    kept_ = static_cast<KeptTimings*>(host.allocate(sizeof(KeptTimings) * kept_count_, alignof(KeptTimings)));
+    if (!kept_) {
+        kept_count_ = 0;
+        return d.logger->fail(CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_LOG_ID_OUT_OF_HOST_MEMORY,
+                              "out of host memory for the timings of %u frames (%s)", kept, what);
+    }
+    for (uint32_t i = 0; i < kept_count_; ++i) new (&kept_[i]) KeptTimings();
+    const VkDeviceSize marker_bytes = sizeof(uint32_t) * (1 + slot_count);
+    csk_result r = create_mapped_buffer(d, marker_bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, what, &marker_);
     if (r != CSK_SUCCESS) return r;
-    std::memset(marker_.mapped(), 0, sizeof(uint32_t)); // serial 0: nothing has finished
+    std::memset(marker_.mapped(), 0, marker_bytes); // serial 0: nothing has finished
     if (timestamps && d.timestamp_valid_bits != 0) {
         VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
         info.queryType = VK_QUERY_TYPE_TIMESTAMP;
@@ -27,10 +39,18 @@ csk_result Timeline::create(const Device& d, uint32_t slot_count, bool timestamp
     return CSK_SUCCESS;
 }
 
-void Timeline::destroy(const Device& d) {
+void Timeline::destroy(const Device& d, HostMemory& host) {
     if (queries_) d.fn.vkDestroyQueryPool(d.device, queries_, d.allocator);
     queries_ = VK_NULL_HANDLE;
     destroy_buffer(d, marker_);
+    host.free(kept_, sizeof(KeptTimings) * kept_count_); // trivially destructible entries
+    kept_ = nullptr;
+    kept_count_ = 0;
+}
+
+uint32_t Timeline::slot_serial(uint32_t slot) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return slots_[slot].serial;
 }
 
 bool Timeline::has_completed(uint32_t serial) const {
@@ -40,7 +60,9 @@ bool Timeline::has_completed(uint32_t serial) const {
 }
 
 csk_result Timeline::read_slot(const Device& d, const TimelineSlot& slot, uint32_t index, csk_timings* out) const {
-    if (!queries_ || slot.pass_count == 0 || !has_completed(slot.serial)) return CSK_NOT_READY;
+    // This very recording finished in its slot (not a later one after it was dropped).
+    if (!queries_ || slot.pass_count == 0 || !marker_.mapped() || load_marker(marker_, 1 + index) != slot.serial)
+        return CSK_NOT_READY;
     uint64_t values[2 * CSK_MAX_PASSES][2] = {}; // (timestamp, availability) pairs
     VkResult r = d.fn.vkGetQueryPoolResults(d.device, queries_, index * 2 * CSK_MAX_PASSES, 2 * slot.pass_count,
                                             sizeof values, values, 2 * sizeof(uint64_t),
@@ -64,27 +86,50 @@ csk_result Timeline::read_slot(const Device& d, const TimelineSlot& slot, uint32
     return CSK_SUCCESS;
 }
 
+void Timeline::settle(const Device& d, KeptTimings& entry, bool reusing) const {
+    if (entry.state != KeptTimings::State::Pending) return;
+    for (uint32_t s = 0; s < slot_count_; ++s) {
+        if (slots_[s].serial != entry.serial) continue;
+        if (read_slot(d, slots_[s], s, &entry.timings) == CSK_SUCCESS) entry.state = KeptTimings::State::Read;
+        else if (reusing) entry.state = KeptTimings::State::Lost;
+        return;
+    }
+    entry.state = KeptTimings::State::Lost; // its slot holds a newer recording
+}
+
 csk_result Timeline::read_newest(const Device& d, csk_timings* out) const {
     std::lock_guard<std::mutex> lock(mutex_);
-    bool tried[8] = {};
-    for (uint32_t attempt = 0; attempt < slot_count_; ++attempt) {
-        int best = -1; // the newest recording not tried yet
-        for (uint32_t s = 0; s < slot_count_; ++s) {
-            if (slots_[s].serial == 0 || tried[s]) continue;
-            if (best < 0 || int32_t(slots_[s].serial - slots_[best].serial) > 0) best = int(s);
+    if (!queries_) return CSK_NOT_READY; // the queue family has no timestamps
+    // Newest first: the recordings in the slots, then the kept ones before them.
+    uint32_t newest = 0;
+    for (uint32_t s = 0; s < slot_count_; ++s)
+        if (slots_[s].serial && (newest == 0 || int32_t(slots_[s].serial - newest) > 0)) newest = slots_[s].serial;
+    for (uint32_t i = 0, serial = newest; newest && i < kept_count_; ++i, serial -= serial == 1 ? 2 : 1) {
+        KeptTimings& entry = *kept_entry(serial);
+        if (entry.serial != serial) break;
+        settle(d, entry, false);
+        if (entry.state == KeptTimings::State::Read) {
+            *out = entry.timings;
+            return CSK_SUCCESS;
         }
-        if (best < 0) break;
-        tried[best] = true;
-        if (read_slot(d, slots_[best], uint32_t(best), out) == CSK_SUCCESS) return CSK_SUCCESS;
     }
     return CSK_NOT_READY;
 }
 
-csk_result Timeline::read_frame(const Device& d, uint64_t frame_index, uint32_t slot, csk_timings* out) const {
+csk_result Timeline::read_frame(const Device& d, uint64_t frame_index, csk_timings* out) const {
     std::lock_guard<std::mutex> lock(mutex_);
-    const TimelineSlot& s = slots_[slot];
-    if (s.serial == 0 || s.frame_index != frame_index) return CSK_ERROR_OUT_OF_RANGE;
-    return read_slot(d, s, slot, out);
+    if (!queries_ || !any_published_ || frame_index > newest_frame_index_) return CSK_NOT_READY; // not recorded yet
+    for (uint32_t i = 0; i < kept_count_; ++i) {
+        KeptTimings& entry = kept_[i];
+        if (entry.state == KeptTimings::State::Empty || entry.frame_index != frame_index) continue;
+        settle(d, entry, false);
+        if (entry.state == KeptTimings::State::Read) {
+            *out = entry.timings;
+            return CSK_SUCCESS;
+        }
+        return entry.state == KeptTimings::State::Pending ? CSK_NOT_READY : CSK_NOT_AVAILABLE;
+    }
+    return CSK_NOT_AVAILABLE;
 }
 
 Recording::Recording(const Device& d, Timeline* timeline, VkCommandBuffer cmd, uint32_t slot, uint64_t frame_index)
@@ -93,6 +138,15 @@ Recording::Recording(const Device& d, Timeline* timeline, VkCommandBuffer cmd, u
     if (!timeline_) return;
     pending_.serial = timeline_->next_serial_;
     timeline_->next_serial_ += timeline_->next_serial_ == UINT32_MAX ? 2 : 1; // 0 means "never"
+    if (timeline_->queries_) {
+        // The slot's previous recording: its timings are read now if it has finished (the host
+        // waited for it before reusing the slot), or never.
+        std::lock_guard<std::mutex> lock(timeline_->mutex_);
+        if (const uint32_t previous = timeline_->slots_[slot_].serial) {
+            KeptTimings& entry = *timeline_->kept_entry(previous);
+            if (entry.serial == previous) timeline_->settle(d_, entry, true);
+        }
+    }
     if (timeline_->queries_)
         d_.fn.vkCmdResetQueryPool(cmd_, timeline_->queries_, slot_ * 2 * CSK_MAX_PASSES, 2 * CSK_MAX_PASSES);
 }
@@ -120,6 +174,8 @@ void Recording::end() {
     d_.fn.vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
                                VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &before, 0, nullptr, 0, nullptr);
     d_.fn.vkCmdFillBuffer(cmd_, timeline_->marker_.buffer, 0, sizeof(uint32_t), pending_.serial);
+    d_.fn.vkCmdFillBuffer(cmd_, timeline_->marker_.buffer, sizeof(uint32_t) * (1 + slot_), sizeof(uint32_t),
+                          pending_.serial);
     VkBufferMemoryBarrier to_host{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
     to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
     to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
@@ -130,6 +186,13 @@ void Recording::end() {
                                &to_host, 0, nullptr);
     std::lock_guard<std::mutex> lock(timeline_->mutex_);
     timeline_->slots_[slot_] = pending_;
+    KeptTimings& entry = *timeline_->kept_entry(pending_.serial);
+    entry = KeptTimings{};
+    entry.state = timeline_->queries_ && pending_.pass_count ? KeptTimings::State::Pending : KeptTimings::State::Lost;
+    entry.serial = pending_.serial;
+    entry.frame_index = pending_.frame_index;
+    timeline_->newest_frame_index_ = pending_.frame_index;
+    timeline_->any_published_ = true;
 }
 
 } // namespace csk::vk
