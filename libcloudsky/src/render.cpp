@@ -119,14 +119,15 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
     }
 
     // The view's own part: its temporal images and the block this frame marches (no lock: one
-    // thread per view).
+    // thread per view). After a dropped frame (the host's CSK_FRAME_RESET_HISTORY) the images
+    // may never have been put in GENERAL: they are transitioned again, the history void.
+    bool layout_ready = false;
     if (block > 1) {
         TemporalViewState& t = v.temporal;
         r = c.temporal.ensure_images(c.env(), t, v.width, v.height);
         if (r != CSK_SUCCESS) return r;
-        if (!t.layout_proven && t.layout_first_serial && v.timeline.has_completed(t.layout_first_serial))
-            t.layout_proven = true;
-        block = temporal_block(frame, settings, block, t.layout_proven, v.temporal_history, plan->setup);
+        layout_ready = t.layout_recorded && !(frame.flags & CSK_FRAME_RESET_HISTORY);
+        block = temporal_block(frame, settings, block, layout_ready, v.temporal_history, plan->setup);
         // Parts per ray: the 4x4 patterns only (a fast turn's 2x2 marches whole rays), where
         // the device gains from them (Context::march_parts; the cost diagnostic counts them as a
         // GPU would run them).
@@ -169,9 +170,9 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
     // The view's history, once nothing can fail any more.
     if (block > 1) {
         TemporalViewState& t = v.temporal;
-        plan->history_layouts = !t.layout_proven;
-        if (plan->history_layouts && t.layout_first_serial == 0) t.layout_first_serial = v.timeline.next_serial();
-        setup_temporal(frame, settings, block, t.layout_proven, &v.temporal_history, &plan->setup);
+        plan->history_layouts = !layout_ready;
+        t.layout_recorded = true;
+        setup_temporal(frame, settings, block, layout_ready, &v.temporal_history, &plan->setup);
     }
     *out_view = &v;
     return CSK_SUCCESS;

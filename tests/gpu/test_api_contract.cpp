@@ -570,6 +570,61 @@ TEST(Timings, AReaderThreadGetsEveryFrameOfItsWindow) {
     }
 }
 
+// A frame's image is a function of the calls alone: a temporal run recorded three frames
+// ahead of the GPU, under CPU load, equals bit for bit one that waits for every frame (in
+// 0.4.0 a frame recorded before the GPU had run its predecessor ignored the history).
+TEST(Determinism, TemporalFramesDoNotDependOnHowFarTheGpuHasGot) {
+    gpu::ValidationCheck validation;
+    auto& vk = gpu::vulkan();
+    csk_settings temporal;
+    csk_settings_default(CSK_PRESET_HIGH, &temporal); // the 1/16 pattern with its history
+    constexpr uint32_t kInFlight = 3;
+    constexpr uint64_t kFrames = 7;
+    auto run = [&](bool wait_each_frame) {
+        RawHost host({48, 27, kInFlight, &temporal});
+        EXPECT_EQ(host.created(), CSK_SUCCESS);
+        VkFence fences[kInFlight];
+        VkCommandBuffer cmds[kInFlight] = {};
+        for (VkFence& f : fences) {
+            VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+            info.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+            vkCreateFence(vk.device(), &info, nullptr, &f);
+        }
+        for (uint64_t n = 0; n < kFrames; ++n) {
+            const uint32_t slot = uint32_t(n % kInFlight);
+            vkWaitForFences(vk.device(), 1, &fences[slot], VK_TRUE, UINT64_MAX);
+            if (cmds[slot]) vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[slot]);
+            cmds[slot] = host.begin();
+            EXPECT_EQ(host.record(cmds[slot], n), CSK_SUCCESS);
+            vkResetFences(vk.device(), 1, &fences[slot]);
+            host.submit(cmds[slot], fences[slot]);
+            if (wait_each_frame) vkWaitForFences(vk.device(), 1, &fences[slot], VK_TRUE, UINT64_MAX);
+        }
+        vkQueueWaitIdle(vk.queue());
+        for (uint32_t i = 0; i < kInFlight; ++i) {
+            vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[i]);
+            vkDestroyFence(vk.device(), fences[i], nullptr);
+        }
+        return std::make_pair(host.color(), host.cloud());
+    };
+    const auto waited = run(true);
+    std::atomic<bool> stop{false};
+    std::vector<std::thread> load;
+    for (int i = 0; i < 2; ++i)
+        load.emplace_back([&] {
+            volatile double x = 1.0;
+            while (!stop.load()) x = x * 1.0000001 + 1e-9;
+        });
+    const auto ahead = run(false);
+    stop = true;
+    for (std::thread& t : load) t.join();
+    EXPECT_EQ(relative_rmse(ahead.first, waited.first), 0.0) << "colour";
+    EXPECT_TRUE(ahead.second == waited.second) << "cloud image, bit for bit";
+    double cloud = 0.0;
+    for (float v : waited.second) cloud += v;
+    EXPECT_GT(cloud, 0.0);
+}
+
 TEST(Views, ResizeChangesTheSizeFramesMustHave) {
     gpu::ValidationCheck validation;
     RawHost host({48, 27});

@@ -592,10 +592,16 @@ typedef struct csk_frame {
 /* The camera cut to an unrelated view (a new scene, a replay jump, a teleport): the
  * temporal history is dropped and this frame is built from its own samples only. The view
  * also drops it by itself when the camera moves more than 1 km or time jumps more than 2 s
- * between two frames, after csk_view_resize or a change of seed, and while a dropped
- * command buffer could have left it unwritten. After dropping a recorded
- * frame, set this flag on the next one (otherwise one frame reprojects a history one frame
- * older than it assumes, clamped to the new samples). */
+ * between two frames, and after csk_view_resize or a change of seed.
+ *
+ * Deterministic frames (0.4.1): a frame's image is a function of the sequence of calls
+ * (settings, weather, frames and their flags) alone, never of how far the GPU has got when it
+ * is recorded: each frame takes the view's last recorded frame as run. So after dropping a
+ * recorded frame (its command buffer reset or freed unsubmitted), set this flag on the view's
+ * next frame: it then rebuilds the history's images from scratch. Without it that frame
+ * reprojects a history one frame older than it assumes (clamped to the new samples), and if
+ * the dropped frame was the view's first with a temporal pattern, reads images that were never
+ * put in the layout it uses. */
 #define CSK_FRAME_RESET_HISTORY 0x1u
 
 /* ---- the weather map -------------------------------------------------------

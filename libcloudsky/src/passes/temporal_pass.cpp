@@ -107,8 +107,7 @@ csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewS
     for (vk::Image* image : all_images(view)) vk::destroy_image(d, *image);
     view.allocated_bytes = 0;
     view.width = view.height = 0;
-    view.layout_first_serial = 0;
-    view.layout_proven = false;
+    view.layout_recorded = false;
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
     const VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
     // The march images hold a 2x2 pattern's samples, or the parts of a 4x4 pattern's rays side

@@ -30,11 +30,11 @@ struct TemporalViewState {
     VkDescriptorSet sets[kMaxFramesInFlight] = {};
     uint32_t history_read = 0; // history[history_read] holds the last frame's result
 
-    // The history images are in GENERAL only once a frame that put them there has run
-    // (the same proof as the context's initialisation, from the view's own timeline);
-    // until then every frame transitions them again and treats the history as void.
-    uint32_t layout_first_serial = 0;
-    bool layout_proven = false;
+    // The history images are in GENERAL once a frame that put them there was recorded: the
+    // host submits what it records, or says it dropped a frame (CSK_FRAME_RESET_HISTORY on the
+    // next one, which transitions them again and treats the history as void). Recorded, not
+    // proven executed: a frame's image must not depend on how far the GPU has got.
+    bool layout_recorded = false;
 
     // The images' bytes, for csk_get_memory_usage on any thread while the view's own
     // thread (re)creates them.
