@@ -104,6 +104,10 @@ struct View {
     uint32_t init_first_serial = 0; // guarded by the context's mutex: see Initialisation
     bool has_rendered = false;
     uint64_t last_frame_index = 0;
+    // The command buffer each per-frame slot was last recorded into: a second frame of the
+    // view in the same slot and command buffer would overwrite the first's descriptor sets
+    // and parameters before either runs (render.cpp refuses it).
+    VkCommandBuffer slot_command_buffers[8] = {};
 };
 
 csk_result create_context(const csk_vk_context_create_info& info, const WeatherMapConfig& weather, Context** out);

@@ -48,7 +48,7 @@ uint32_t pattern_block(const csk_settings& s) {
     }
 }
 
-csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, FramePlan* plan) {
+csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, View** out_view, FramePlan* plan) {
     const Logger& log = c.logger;
     if (!has_type(frame, CSK_STRUCTURE_TYPE_FRAME))
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
@@ -69,6 +69,20 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
                         "frame->frame_index %llu does not follow %llu: it must increase for each view",
                         static_cast<unsigned long long>(frame.frame_index),
                         static_cast<unsigned long long>(v.last_frame_index));
+    // Frames N and N + frames_in_flight share per-frame resources, which the host may reuse
+    // only after the GPU ran frame N: never in one command buffer. Frame N is known not to be
+    // in a command buffer still being recorded once it, or any later frame of the view, has
+    // run (a dropped frame's handle may come back from the pool); a frame after a dropped one
+    // (CSK_FRAME_RESET_HISTORY) may reuse the dropped one's handle anyway.
+    const uint32_t slot = uint32_t(frame.frame_index % c.frames_in_flight);
+    if (v.has_rendered && v.slot_command_buffers[slot] == cmd && !(frame.flags & CSK_FRAME_RESET_HISTORY) &&
+        !v.timeline.has_completed(v.timeline.slot_serial(slot)))
+        return log.fail(CSK_ERROR_INVALID_STATE, CSK_LOG_ID_FRAME_SLOT_IN_USE,
+                        "frame %llu falls on per-frame slot %u (frame_index %% frames_in_flight %u), which an "
+                        "earlier frame of this view recorded into the same command buffer still uses: record it "
+                        "into another command buffer after that one has run (or, if that command buffer was "
+                        "dropped, set CSK_FRAME_RESET_HISTORY)",
+                        static_cast<unsigned long long>(frame.frame_index), slot, c.frames_in_flight);
     r = check_output_image(c.device, log, *frame.color, {"frame->color", v.width, v.height}, c.clouds,
                            &plan->color_format);
     if (r == CSK_SUCCESS && frame.cloud) {
@@ -183,7 +197,7 @@ csk_result check_frame(Context& c, const csk_frame& frame, View** out_view, Fram
 csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame) {
     View* view = nullptr;
     FramePlan plan;
-    csk_result r = check_frame(c, frame, &view, &plan);
+    csk_result r = check_frame(c, cmd, frame, &view, &plan);
     if (r != CSK_SUCCESS) return r;
     View& v = *view;
     const PassEnvironment env = c.env();
@@ -279,6 +293,10 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
                             after ? after : VkPipelineStageFlags(VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT), 0, 0, nullptr,
                             0, nullptr, out_count, out);
     timing.end();
+    // A frame after a dropped one: the dropped frames' command buffers hold nothing that runs.
+    if (frame.flags & CSK_FRAME_RESET_HISTORY)
+        for (VkCommandBuffer& used : v.slot_command_buffers) used = VK_NULL_HANDLE;
+    v.slot_command_buffers[slot] = cmd;
     v.has_rendered = true;
     v.last_frame_index = frame.frame_index;
     return CSK_SUCCESS;

@@ -625,6 +625,29 @@ TEST(Determinism, TemporalFramesDoNotDependOnHowFarTheGpuHasGot) {
     EXPECT_GT(cloud, 0.0);
 }
 
+// Two frames of one view that share a per-frame slot (frames_in_flight apart) cannot share a
+// command buffer: the second is refused before it touches the first's descriptor sets. The
+// same command buffer handle is fine once that frame has run, or after a drop the host reports.
+TEST(Views, TwoFramesOfOneSlotInOneCommandBufferAreRefused) {
+    gpu::ValidationCheck validation;
+    RawHost host({48, 27, 2});
+    VkCommandBuffer cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 0), CSK_SUCCESS);
+    ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS) << "another slot: fine in one command buffer";
+    EXPECT_EQ(host.record(cmd, 2), CSK_ERROR_INVALID_STATE) << "slot 0 again, frame 0 not run";
+    ASSERT_FALSE(host.log().empty());
+    EXPECT_EQ(host.log().back().first, CSK_LOG_ID_FRAME_SLOT_IN_USE);
+    host.submit_and_wait(cmd);
+    cmd = host.begin();
+    EXPECT_EQ(host.record(cmd, 2), CSK_SUCCESS) << "frame 0 has run";
+    host.drop(cmd);
+    cmd = host.begin(); // may be the dropped handle again
+    EXPECT_EQ(host.record(cmd, 4, true, -100.0, CSK_FRAME_RESET_HISTORY), CSK_SUCCESS) << "after a reported drop";
+    EXPECT_EQ(host.record(cmd, 5), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    EXPECT_EQ(host.log().size(), 1u) << "one refusal, nothing else";
+}
+
 TEST(Views, ResizeChangesTheSizeFramesMustHave) {
     gpu::ValidationCheck validation;
     RawHost host({48, 27});

@@ -215,6 +215,9 @@ typedef enum csk_log_id {
     CSK_LOG_ID_WEATHER_UPDATE_TOO_LARGE = 38,   /* more bytes than one frame's staging holds */
     CSK_LOG_ID_WEATHER_STAGING_FULL = 39,       /* the staging ring is full until the GPU catches up */
     CSK_LOG_ID_WEATHER_TRANSITION = 40,         /* a transition's duration is NaN, negative or too long */
+    /* 0.4.1: a frame whose per-frame slot an unfinished frame of the view recorded into the
+     * same command buffer still uses (two frames frames_in_flight apart in one command buffer) */
+    CSK_LOG_ID_FRAME_SLOT_IN_USE = 41,
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 

@@ -271,7 +271,12 @@ CSK_API csk_result csk_get_prepare_timings(const csk_context* context, csk_timin
  * CSK_ERROR_UNSUPPORTED_FORMAT: an image format listed above as unsupported (for a
  *   csk_vk_scene's depth: not one of its depth formats the device can sample);
  * CSK_ERROR_SIZE_MISMATCH: an image's size (the scene's depth included) differs from the view's;
- * CSK_ERROR_INVALID_STATE: frame_index does not increase;
+ * CSK_ERROR_INVALID_STATE: frame_index does not increase (CSK_LOG_ID_FRAME_INDEX_NOT_INCREASING);
+ *   or (0.4.1) the frame falls on the per-frame slot (frame_index % frames_in_flight) of an
+ *   earlier frame of the view that was recorded into this same command buffer, while neither
+ *   it nor any later frame of the view has run (CSK_LOG_ID_FRAME_SLOT_IN_USE): two frames
+ *   frames_in_flight apart never share a command buffer. A frame with
+ *   CSK_FRAME_RESET_HISTORY (after a drop) may reuse a dropped command buffer's handle;
  * CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_ERROR_VULKAN: creating the frame's pipeline variant
  *   (on first use of a format or settings combination) failed;
  * CSK_ERROR_OUT_OF_DEVICE_MEMORY: the view's temporal images (created by its first frame
