@@ -32,7 +32,7 @@ csk_result check_device(Context& c, const csk_vk_context_create_info& info) {
     if (family_count > 64) family_count = 64;
     d.fn.vkGetPhysicalDeviceQueueFamilyProperties(d.physical_device, &family_count, families);
     if (info.queue_family_index >= family_count)
-        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_DEVICE_MISSING_FEATURE,
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NO_SUCH_QUEUE_FAMILY,
                         "queue_family_index %u does not exist (the device has %u families)", info.queue_family_index,
                         family_count);
     const VkQueueFamilyProperties& family = families[info.queue_family_index];

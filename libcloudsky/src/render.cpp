@@ -64,6 +64,11 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_VIEW_OF_OTHER_CONTEXT,
                         "frame->view was created from another context");
     if (!frame.color) return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "frame->color is NULL");
+    if (frame.flags & ~CSK_FRAME_RESET_HISTORY)
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_FLAGS,
+                        "frame->flags is 0x%x: bits 0x%x are no CSK_FRAME_* flag of cloudsky %u.%u.%u", frame.flags,
+                        frame.flags & ~CSK_FRAME_RESET_HISTORY, CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR,
+                        CSK_HEADER_VERSION_PATCH);
     if (v.has_rendered && frame.frame_index <= v.last_frame_index)
         return log.fail(CSK_ERROR_INVALID_STATE, CSK_LOG_ID_FRAME_INDEX_NOT_INCREASING,
                         "frame->frame_index %llu does not follow %llu: it must increase for each view",
@@ -89,7 +94,7 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         r = check_output_image(c.device, log, *frame.cloud, {"frame->cloud", v.width, v.height}, c.clouds,
                                &plan->cloud_format);
         if (r == CSK_SUCCESS && frame.cloud->image == frame.color->image)
-            r = log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT,
+            r = log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_SAME_IMAGE_TWICE,
                          "frame->cloud and frame->color must be different images");
     }
     if (r != CSK_SUCCESS) return r;

@@ -719,11 +719,9 @@ struct HostDeviceMemory {
             vkMapMemory(self.device, memory, 0, VK_WHOLE_SIZE, 0, &base);
             out->mapped = static_cast<char*>(base) + offset;
         }
+        // With NullMemory the host still holds the block under its own handle: a successful
+        // allocate is owed its free, even when cloudsky refuses what it returned.
         out->host_data = reinterpret_cast<void*>(memory);
-        if (self.mistake == Mistake::NullMemory) { // the host loses it: free it here
-            vkFreeMemory(self.device, memory, nullptr);
-            return VK_SUCCESS;
-        }
         self.live += 1;
         self.total += 1;
         self.live_bytes += request->size;

@@ -49,7 +49,7 @@ TEST(ApiErrors, ContextCreationRejectsBadInfo) {
     auto info = base_info(&log);
     info.queue_family_index = 99;
     EXPECT_EQ(csk_vk_context_create(&info, &context), CSK_ERROR_INVALID_ARGUMENT);
-    EXPECT_EQ(log.last(), CSK_LOG_ID_DEVICE_MISSING_FEATURE);
+    EXPECT_EQ(log.last(), CSK_LOG_ID_NO_SUCH_QUEUE_FAMILY);
     EXPECT_EQ(context, nullptr);
 
     info = base_info(&log);
@@ -270,7 +270,12 @@ TEST_F(RenderErrors, ImagesThatDoNotFit) {
     f.cloud = &bgra;
     expect_failure(&f, CSK_ERROR_UNSUPPORTED_FORMAT, CSK_LOG_ID_IMAGE_UNSUPPORTED_FORMAT);
     f.cloud = &color;
-    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_IMAGE_BAD_LAYOUT);
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_SAME_IMAGE_TWICE);
+
+    // A flag bit this version does not define is refused, not ignored.
+    f = frame(&color);
+    f.flags = CSK_FRAME_RESET_HISTORY | 0x80u;
+    expect_failure(&f, CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_FLAGS);
 }
 
 // What the host declared is checked against the layouts it asks for, each mismatch with its

@@ -218,6 +218,9 @@ typedef enum csk_log_id {
     /* 0.4.1: a frame whose per-frame slot an unfinished frame of the view recorded into the
      * same command buffer still uses (two frames frames_in_flight apart in one command buffer) */
     CSK_LOG_ID_FRAME_SLOT_IN_USE = 41,
+    CSK_LOG_ID_UNKNOWN_FLAGS = 42,        /* 0.4.1: a flags field holds a bit this version does not define */
+    CSK_LOG_ID_NO_SUCH_QUEUE_FAMILY = 43, /* 0.4.1: queue_family_index names no family (was 17) */
+    CSK_LOG_ID_SAME_IMAGE_TWICE = 44,     /* 0.4.1: frame->color and frame->cloud are one image (was 14) */
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 
@@ -588,7 +591,7 @@ typedef struct csk_frame {
      * 1 - transmittance (A), in front of the scene's geometry when there is a scene. NULL
      * when not wanted. An RGBA8 image clamps radiance to 0..1. */
     const struct csk_vk_image* cloud;
-    /* CSK_FRAME_* bits; 0 for none. */
+    /* CSK_FRAME_* bits; 0 for none. Other bits are refused (CSK_LOG_ID_UNKNOWN_FLAGS). */
     uint32_t flags;
 } csk_frame;
 

@@ -67,6 +67,9 @@ csk_result allocate(const Device& d, const VkMemoryRequirements& requirements, V
                 d.allocated_bytes += memory.bytes; // release() subtracts it again
                 d.allocation_count += 1;
                 release(d, memory);
+            } else {
+                // Still a successful allocate: its free is owed (the host's own handle may hold a block).
+                d.memory_callbacks.free(d.memory_callbacks.user_data, &given);
             }
             return d.logger->fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_HOST_MEMORY_CALLBACK,
                                   "the host's memory_callbacks.allocate %s (for %s, %llu bytes)", problem, what,
