@@ -201,6 +201,7 @@ csk_result create_view(Context& c, const csk_view_create_info& info, uint32_t fr
     if (r == CSK_SUCCESS) r = c.temporal.create_view(c.env(), &v->temporal);
     if (r == CSK_SUCCESS) r = v->timeline.create(c.device, c.host, c.frames_in_flight, true, "view completion marker",
                                                      frames_kept);
+    if (r == CSK_SUCCESS) r = create_temporal_images(c, *v);
     if (r != CSK_SUCCESS) {
         destroy_view(v);
         return r;
@@ -210,6 +211,26 @@ csk_result create_view(Context& c, const csk_view_create_info& info, uint32_t fr
     c.views = v;
     *out = v;
     return CSK_SUCCESS;
+}
+
+csk_result create_temporal_images(Context& c, View& v) {
+    bool temporal = false;
+    {
+        std::lock_guard<std::mutex> lock(c.mutex);
+        temporal = c.settings.temporal_pattern != CSK_TEMPORAL_PATTERN_OFF;
+    }
+    return temporal ? c.temporal.ensure_images(c.env(), v.temporal, v.width, v.height) : CSK_SUCCESS;
+}
+
+csk_result resize_view(View& v, uint32_t width, uint32_t height) {
+    if (v.width == width && v.height == height) return CSK_SUCCESS;
+    Context& c = *v.context;
+    // The host waited for the view's frames: its images at the old size may go now (a frame
+    // that finds none, after a failure here or a change to a temporal pattern, makes them).
+    c.temporal.destroy_images(c.env(), v.temporal);
+    v.width = width;
+    v.height = height;
+    return create_temporal_images(c, v);
 }
 
 void destroy_view(View* v) {

@@ -115,6 +115,10 @@ void destroy_context(Context* context);
 // `frames_kept`: frames whose timings the view keeps (csk_view_timings_create_info).
 csk_result create_view(Context& context, const csk_view_create_info& info, uint32_t frames_kept, View** out);
 void destroy_view(View* view);
+// The view's temporal images, made with the view and on a resize (never while recording) when
+// the settings use a temporal pattern; a frame makes them only if a pattern was set later.
+csk_result create_temporal_images(Context& context, View& view);
+csk_result resize_view(View& view, uint32_t width, uint32_t height);
 
 // Under the context's lock: whether a recording must include the initialisation, after
 // checking the completion markers for proof that an earlier one was executed.

@@ -365,6 +365,24 @@ TEST(Initialisation, DroppedPrepareIsRecordedAgainByTheFrame) {
     EXPECT_LT(relative_rmse(host.color(), reference), 1e-6);
 }
 
+// The header allows csk_vk_cmd_prepare at the top of a frame's own command buffer: the frame
+// after it in the same command buffer is free of hazards (synchronization validation: the
+// generations' layout transitions wait for the earlier writes) and renders the clean image.
+TEST(Initialisation, PrepareAndFrameInOneCommandBufferAreHazardFree) {
+    gpu::ValidationCheck validation;
+    const std::vector<float> reference = clean_frame_1();
+    RawHost host({});
+    VkCommandBuffer cmd = host.begin();
+    ASSERT_EQ(csk_vk_cmd_prepare(host.context(), cmd), CSK_SUCCESS);
+    ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    EXPECT_LT(relative_rmse(host.color(), reference), 1e-6);
+    cmd = host.begin();
+    ASSERT_EQ(host.record(cmd, 2), CSK_SUCCESS);
+    host.submit_and_wait(cmd);
+    EXPECT_EQ(host.passes(2), (std::vector<std::string>{"sky", "clouds"})) << "generated once the GPU has run it";
+}
+
 TEST(Initialisation, PrepareSubmittedLetsFramesSkipTheRepeat) {
     gpu::ValidationCheck validation;
     const std::vector<float> reference = clean_frame_1();
@@ -761,6 +779,53 @@ TEST(DeviceMemory, EveryAllocationGoesThroughTheHostAndIsCounted) {
     }
     EXPECT_EQ(memory.live, 0) << "every allocation was given back";
     EXPECT_GT(memory.total, 5);
+}
+
+// An engine allocator is called at create, resize and prepare, never while a command buffer
+// is being recorded: a view's temporal images come with the view (and its resize).
+TEST(DeviceMemory, NothingIsAllocatedWhileRecording) {
+    gpu::ValidationCheck validation;
+    HostDeviceMemory memory;
+    memory.device = gpu::vulkan().device();
+    csk_vk_memory_callbacks callbacks{&memory, &HostDeviceMemory::allocate, &HostDeviceMemory::free};
+    csk_settings temporal;
+    csk_settings_default(CSK_PRESET_HIGH, &temporal); // the 1/16 pattern: the view has a history
+    int at_context = 0, at_view = 0, at_prepare = 0, in_frames = 0, at_resize = 0;
+    {
+        RawHost::Options options;
+        options.memory = &callbacks;
+        options.settings = &temporal;
+        RawHost host(options);
+        ASSERT_EQ(host.created(), CSK_SUCCESS);
+        at_context = memory.total; // the context and the view (RawHost makes both)
+        VkCommandBuffer cmd = host.begin();
+        ASSERT_EQ(csk_vk_cmd_prepare(host.context(), cmd), CSK_SUCCESS);
+        at_prepare = memory.total - at_context;
+        const int before_frames = memory.total;
+        for (uint64_t n = 0; n < 3; ++n) {
+            if (n) cmd = host.begin();
+            ASSERT_EQ(host.record(cmd, n), CSK_SUCCESS); // the first after the prepare
+            host.submit_and_wait(cmd);
+        }
+        in_frames = memory.total - before_frames;
+        const int before_resize = memory.total;
+        ASSERT_EQ(csk_view_resize(host.view(), 48, 27), CSK_SUCCESS); // same size: nothing to do
+        ASSERT_EQ(csk_view_resize(host.view(), 40, 20), CSK_SUCCESS);
+        at_resize = memory.total - before_resize;
+        ASSERT_EQ(csk_view_resize(host.view(), 48, 27), CSK_SUCCESS);
+        const int before_more = memory.total;
+        cmd = host.begin();
+        ASSERT_EQ(host.record(cmd, 4), CSK_SUCCESS);
+        host.submit_and_wait(cmd);
+        in_frames += memory.total - before_more;
+        at_view = memory.live;
+    }
+    std::printf("device-memory allocate calls: context + view %d, prepare %d, 4 frames %d, resize %d; live before "
+                "destruction %d\n",
+                at_context, at_prepare, in_frames, at_resize, at_view);
+    EXPECT_EQ(in_frames, 0) << "no allocate call while recording frames";
+    EXPECT_GT(at_resize, 0) << "a resize makes the view's temporal images anew";
+    EXPECT_EQ(memory.live, 0) << "every block freed";
 }
 
 TEST(DeviceMemory, HostMistakesAreRefusedWithoutLeaks) {

@@ -551,8 +551,13 @@ CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_i
  * new size; the temporal history restarts (its images are made anew by the next frame);
  * frame indices go on increasing. The host must have
  * waited for every frame of this view it submitted (their fences); other views may go on
- * recording and rendering meanwhile. CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: view is
- * NULL; CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384 (nothing changes). */
+ * recording and rendering meanwhile. With a temporal pattern in the settings it makes the
+ * view's temporal images anew (device memory is allocated here and at view creation, not while
+ * frames are recorded, unless the settings switch to a pattern later). CSK_SUCCESS;
+ * CSK_ERROR_INVALID_ARGUMENT: view is NULL; CSK_ERROR_SIZE_MISMATCH: width or height outside
+ * 1..16384 (nothing changes); CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_ERROR_VULKAN: the temporal
+ * images could not be made (the size has changed; the next frame tries again, failing the same
+ * way if memory is still short). */
 CSK_API csk_result csk_view_resize(csk_view* view, uint32_t width, uint32_t height);
 /* Destroys the view. The host must have waited for every frame of this view it submitted;
  * the context's other views are unaffected and may record meanwhile. NULL is ignored. */

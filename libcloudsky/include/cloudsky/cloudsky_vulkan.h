@@ -27,8 +27,8 @@ extern "C" {
 /*
  * Device memory through the host (optional). Engines that account for or pool GPU memory
  * (VMA and the like) give cloudsky these callbacks; without them cloudsky calls
- * vkAllocateMemory once per resource (about 4 + 3 per view). Either way every allocation
- * is counted in csk_get_memory_usage.
+ * vkAllocateMemory once per resource (14 for a context and one view, 6 more for the view's
+ * temporal images). Either way every allocation is counted in csk_get_memory_usage.
  */
 typedef struct csk_vk_memory_request {
     VkDeviceSize size;                /* bytes */
@@ -52,7 +52,12 @@ typedef struct csk_vk_memory_callbacks {
     void* user_data;
     /* Returns VK_SUCCESS and fills `out`, or an error (VK_ERROR_OUT_OF_DEVICE_MEMORY...),
      * which fails the cloudsky call that needed the memory. Called from the thread of that
-     * call (context or view creation, csk_view_resize), possibly from several threads at once. */
+     * call, possibly from several threads at once: csk_vk_context_create, csk_view_create and
+     * csk_view_resize (a view's temporal images, when the settings use a temporal pattern),
+     * and csk_vk_cmd_render only for a view whose settings switched to a temporal pattern
+     * after its creation or last resize (its temporal images, once). A VK_SUCCESS with a null
+     * `memory`, a misaligned offset or no `mapped` pointer for host-visible memory is refused
+     * (CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_HOST_MEMORY_CALLBACK) and freed at once. */
     VkResult (*allocate)(void* user_data, const csk_vk_memory_request* request,
                          csk_vk_memory_allocation* out);
     /* Called once per successful allocate, after the GPU no longer uses it (when the view or
@@ -228,6 +233,12 @@ typedef struct csk_vk_scene {
  * repeat in frames recorded before the GPU reached the prepare command buffer, call
  * csk_vk_prepare_submitted once it is submitted.
  *
+ * Prepare at the top of a frame's own command buffer, then the frame (or several views'
+ * frames), is correct and free of hazards, but those frames record the generation again
+ * (lavapipe: 1-3 s more in that one command buffer; a GPU about 0.5 ms): cloudsky cannot tell
+ * that command buffer from one dropped and allocated again with the same handle, whose frames
+ * must generate. Once a recording of it has run, no frame records it any more.
+ *
  * Same command-buffer rules and bound-state rule as csk_vk_cmd_render.
  * CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: context or command_buffer is NULL (logged
  * when context is not).
@@ -284,8 +295,9 @@ CSK_API csk_result csk_get_prepare_timings(const csk_context* context, csk_timin
  *   CSK_FRAME_RESET_HISTORY (after a drop) may reuse a dropped command buffer's handle;
  * CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_ERROR_VULKAN: creating the frame's pipeline variant
  *   (on first use of a format or settings combination) failed;
- * CSK_ERROR_OUT_OF_DEVICE_MEMORY: the view's temporal images (created by its first frame
- *   with a temporal pattern, and again after csk_view_resize) could not be allocated.
+ * CSK_ERROR_OUT_OF_DEVICE_MEMORY: the view's temporal images (made with the view and by
+ *   csk_view_resize when the settings use a temporal pattern; by a frame only when the
+ *   settings switched to one later, or when making them failed there) could not be allocated.
  *
  * With a temporal pattern (csk_settings.temporal_pattern) the view keeps a history of its
  * last result: about 24 bytes per output pixel (two RGBA16F and two RGBA8 images at the

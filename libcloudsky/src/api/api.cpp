@@ -163,10 +163,7 @@ CSK_API csk_result csk_view_resize(csk_view* view, uint32_t width, uint32_t heig
         return v.context->logger.fail(CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE,
                                       "csk_view_resize: %ux%u is outside 1..%u per side", width, height,
                                       csk::kMaxViewSize);
-    // No per-view resource depends on the size yet; the temporal history will restart here.
-    v.width = width;
-    v.height = height;
-    return CSK_SUCCESS;
+    return csk::resize_view(v, width, height);
 }
 
 CSK_API void csk_view_destroy(csk_view* view) {

@@ -93,21 +93,23 @@ csk_result TemporalPass::create_view(const PassEnvironment& env, TemporalViewSta
 
 void TemporalPass::destroy_view(const PassEnvironment& env, TemporalViewState& view) const {
     const vk::Device& d = env.device;
-    for (vk::Image* image : all_images(view)) vk::destroy_image(d, *image);
+    destroy_images(env, view);
     if (view.pool) d.fn.vkDestroyDescriptorPool(d.device, view.pool, d.allocator);
     view.pool = VK_NULL_HANDLE;
-    view.width = view.height = 0;
+}
+
+void TemporalPass::destroy_images(const PassEnvironment& env, TemporalViewState& view) const {
+    for (vk::Image* image : all_images(view)) vk::destroy_image(env.device, *image);
     view.allocated_bytes = 0;
+    view.width = view.height = 0;
+    view.layout_recorded = false;
 }
 
 csk_result TemporalPass::ensure_images(const PassEnvironment& env, TemporalViewState& view, uint32_t width,
                                        uint32_t height) const {
     if (view.width == width && view.height == height) return CSK_SUCCESS;
     const vk::Device& d = env.device;
-    for (vk::Image* image : all_images(view)) vk::destroy_image(d, *image);
-    view.allocated_bytes = 0;
-    view.width = view.height = 0;
-    view.layout_recorded = false;
+    destroy_images(env, view);
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT;
     const VkFormat format = VK_FORMAT_R16G16B16A16_SFLOAT;
     // The march images hold a 2x2 pattern's samples, or the parts of a 4x4 pattern's rays side

@@ -62,6 +62,7 @@ class TemporalPass {
     // ones any more. Their layouts are unproven again, so the history restarts.
     csk_result ensure_images(const PassEnvironment& env, TemporalViewState& view, uint32_t width,
                              uint32_t height) const;
+    void destroy_images(const PassEnvironment& env, TemporalViewState& view) const;
 
     // The pipeline for the host's formats and `flags` (CSK_FLAG_CLOUD_OUTPUT, CSK_FLAG_SCENE,
     // CSK_FLAG_MARCH_COST), created on first use. Under the context's lock.
