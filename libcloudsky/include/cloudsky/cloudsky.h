@@ -18,7 +18,8 @@
  *   type this library version does not define as an extension of the struct it hangs
  *   from is refused with CSK_ERROR_INVALID_ARGUMENT (CSK_LOG_ID_UNKNOWN_STRUCTURE).
  *   The extension structs this version defines are named where they chain (csk_frame.next,
- *   csk_vk_context_create_info.next); every other `next` must be NULL.
+ *   csk_vk_context_create_info.next, csk_view_create_info.next, and
+ *   csk_reference_options.next in cloudsky_reference.h); every other `next` must be NULL.
  * - Versions: the host passes CSK_HEADER_VERSION at context creation. Before 1.0,
  *   struct layouts may change between minor versions, so the library accepts only
  *   headers of its own major.minor; from 1.0 on, headers of the same major and a
@@ -86,7 +87,11 @@ extern "C" {
  * the diagnostics CSK_DEBUG_OUTPUT_MARCH_COST and _CLOUD_DISTANCE; nothing is renamed or
  * removed, but csk_settings grew, so 0.3 hosts must be rebuilt.
  * 0.4.1 extends 0.4.0 (no struct changed): see the change list in docs/architecture.md's
- * Versions section. */
+ * Versions section. In short: csk_view_timings_create_info and CSK_NOT_AVAILABLE (timings of
+ * the last frames_kept frames, no ERROR log for a frame no longer held), deterministic frames
+ * (CSK_FRAME_RESET_HISTORY required after a drop), same-slot frames in one command buffer
+ * refused, unknown frame flags refused, log IDs 41-44, temporal images made at view creation
+ * and resize, host geometry honoured to 16,000 km. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 4
 #define CSK_HEADER_VERSION_PATCH 1
