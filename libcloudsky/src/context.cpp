@@ -81,6 +81,9 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
         destroy_context(c);
         return r;
     }
+    if (look_partially_zeroed(*requested))
+        c->logger.log(CSK_LOG_LEVEL_WARNING, CSK_LOG_ID_SETTINGS_LOOK_PARTIAL, kLookPartiallyZeroed,
+                      "csk_vk_context_create");
     c->init.seed = c->settings.seed;
 
     vk::Device& d = c->device;

@@ -11,5 +11,7 @@ int csk_header_test_cpp17() {
     csk_settings settings{};
     settings.preset = CSK_PRESET_LOW;
     cloudsky::Context context; // empty owner
-    return int(settings.preset) + (context ? 1 : 0) + int(CSK_HEADER_VERSION_MAJOR);
+    csk_settings from_preset = CSK_SETTINGS_INIT(CSK_PRESET_LOW); // every field named: -Wextra quiet
+    from_preset.coverage = 0.5f;
+    return int(settings.preset) + (context ? 1 : 0) + int(CSK_HEADER_VERSION_MAJOR) + (from_preset.coverage > 0.0f);
 }

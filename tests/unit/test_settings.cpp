@@ -1,5 +1,6 @@
 // Settings without a GPU: defaults, zero-means-default, validation, reflection.
 #include <cloudsky/cloudsky_vulkan.h>
+#include "api/settings.h"
 
 #include <gtest/gtest.h>
 
@@ -90,6 +91,52 @@ TEST(Settings, LookFieldsAreTakenAsGivenUnlessAllAreZero) {
     s.absorption = 0.0f;
     ASSERT_EQ(csk_settings_validate(&s, &effective, nullptr), CSK_SUCCESS);
     EXPECT_EQ(effective.absorption, defaults(CSK_PRESET_LOW).absorption);
+}
+
+// The partial-zero trap (issue 25): {preset, coverage} gave sun, ambient and erosion 0. From
+// CSK_SETTINGS_INIT a struct with any subset of fields set is the preset with those changed,
+// and "no sun" / "no ambient" stay reachable.
+TEST(Settings, InitialiserLeavesEveryUnsetFieldToThePreset) {
+    for (csk_preset preset : {CSK_PRESET_DEFAULT, CSK_PRESET_REFERENCE, CSK_PRESET_LOW, CSK_PRESET_PAPER}) {
+        csk_settings expected{}, got{};
+        ASSERT_EQ(csk_settings_default(preset, &expected), CSK_SUCCESS);
+        csk_settings init = CSK_SETTINGS_INIT(preset);
+        ASSERT_EQ(csk_settings_validate(&init, &got, nullptr), CSK_SUCCESS);
+        EXPECT_EQ(std::memcmp(&got, &expected, sizeof got), 0) << "CSK_SETTINGS_INIT alone is the preset";
+
+        init.coverage = 0.5f;
+        expected.coverage = 0.5f;
+        ASSERT_EQ(csk_settings_validate(&init, &got, nullptr), CSK_SUCCESS);
+        EXPECT_EQ(std::memcmp(&got, &expected, sizeof got), 0) << "one field changed, the rest the preset's";
+
+        init.sun_intensity = 0.0f;
+        init.ambient = 0.0f;
+        init.max_steps = 77;
+        expected.sun_intensity = 0.0f;
+        expected.ambient = 0.0f;
+        expected.max_steps = 77;
+        ASSERT_EQ(csk_settings_validate(&init, &got, nullptr), CSK_SUCCESS);
+        EXPECT_EQ(std::memcmp(&got, &expected, sizeof got), 0) << "no sun and no ambient stay reachable";
+    }
+    // The sentinel means the preset in every [look] float field, also in a struct from elsewhere.
+    csk_settings low{};
+    csk_settings_default(CSK_PRESET_LOW, &low);
+    csk_settings from_default = low;
+    from_default.phase_g = CSK_PRESET_VALUE;
+    csk_settings got{};
+    ASSERT_EQ(csk_settings_validate(&from_default, &got, nullptr), CSK_SUCCESS);
+    EXPECT_EQ(got.phase_g, low.phase_g);
+    // And the trap itself still means what 0.4.0 said (0 is 0 once any [look] field is set).
+    csk_settings partial{};
+    partial.preset = CSK_PRESET_LOW;
+    partial.coverage = 0.5f;
+    ASSERT_EQ(csk_settings_validate(&partial, &got, nullptr), CSK_SUCCESS);
+    EXPECT_EQ(got.sun_intensity, 0.0f);
+    EXPECT_TRUE(csk::look_partially_zeroed(partial)) << "the context warns about it";
+    EXPECT_FALSE(csk::look_partially_zeroed(low));
+    csk_settings init = CSK_SETTINGS_INIT(CSK_PRESET_LOW);
+    init.coverage = 0.5f;
+    EXPECT_FALSE(csk::look_partially_zeroed(init));
 }
 
 TEST(Settings, DefaultPresetIsHigh) {

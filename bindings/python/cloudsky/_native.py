@@ -33,6 +33,7 @@ c_enum = c_int32
 CSK_SUCCESS = 0
 CSK_NOT_READY = 1
 CSK_NOT_AVAILABLE = 2  # 0.4.1: what was asked for will never be available
+CSK_PRESET_VALUE = -3.0e38  # 0.4.1: in a [look] float field of csk_settings, "the preset's value"
 CSK_ERROR_INVALID_ARGUMENT = -1
 CSK_ERROR_OUT_OF_RANGE = -2
 CSK_ERROR_UNSUPPORTED_FORMAT = -3

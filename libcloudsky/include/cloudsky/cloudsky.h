@@ -226,6 +226,9 @@ typedef enum csk_log_id {
     CSK_LOG_ID_UNKNOWN_FLAGS = 42,        /* 0.4.1: a flags field holds a bit this version does not define */
     CSK_LOG_ID_NO_SUCH_QUEUE_FAMILY = 43, /* 0.4.1: queue_family_index names no family (was 17) */
     CSK_LOG_ID_SAME_IMAGE_TWICE = 44,     /* 0.4.1: frame->color and frame->cloud are one image (was 14) */
+    /* 0.4.1, a warning: settings with some [look] fields set and sun_intensity and ambient 0
+     * (a zeroed struct filled in part: no light; CSK_SETTINGS_INIT keeps the preset's) */
+    CSK_LOG_ID_SETTINGS_LOOK_PARTIAL = 45,
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 
@@ -340,9 +343,14 @@ typedef enum csk_debug_output {
  *  [0 = preset]  zero takes the preset's value (quality, world, absorption).
  *  [look]        physical quantities for which zero is a meaningful value (coverage 0
  *                means no cloud, ambient 0 no ambient light). They are taken as given,
- *                with one exception: when every [look] field is zero, they all take
- *                the preset's values (that is the zeroed struct). To change the look,
- *                start from csk_settings_default() or csk_get_settings().
+ *                with two exceptions: when every [look] field is zero, they all take
+ *                the preset's values (that is the zeroed struct); and a [look] field
+ *                holding CSK_PRESET_VALUE takes the preset's value (0.4.1). To change a
+ *                few fields of a preset, start from CSK_SETTINGS_INIT(preset) (every
+ *                field the preset's) or from csk_settings_default() / csk_get_settings().
+ *                A zeroed struct with only some [look] fields set gives the others 0 (no
+ *                sun, no ambient: a black sky), which the context logs as a warning
+ *                (CSK_LOG_ID_SETTINGS_LOOK_PARTIAL).
  *  [enum]        0 takes the preset's choice.
  * Ranges are inclusive; NaN and infinities are refused. csk_param_*() lists the
  * same fields with their names, units, ranges and defaults at run time.
@@ -444,6 +452,30 @@ typedef struct csk_settings {
      * invocations one after another and gain nothing from the parts, march whole rays. */
     uint32_t march_segments;
 } csk_settings;
+
+/* In a [look] float field: "the preset's value" (0.4.1). Outside every field's range, so a
+ * 0.4.0 library refuses it (CSK_ERROR_OUT_OF_RANGE) rather than misreading it. */
+#define CSK_PRESET_VALUE (-3.0e38f)
+
+/* An initialiser for csk_settings that leaves every field to `preset` (0.4.1): the [look]
+ * fields CSK_PRESET_VALUE (the seed 0, every preset's), every other field 0. Set afterwards
+ * only the fields to change; 0 then means 0 in a [look] field (no sun, no ambient):
+ *     csk_settings s = CSK_SETTINGS_INIT(CSK_PRESET_LOW);
+ *     s.coverage = 0.5f;     (the rest is `low`'s)
+ * C99 and C++ alike; every field is named, so -Wmissing-field-initializers stays quiet. */
+#define CSK_SETTINGS_INIT(preset)                                                                  \
+    {                                                                                              \
+        CSK_STRUCTURE_TYPE_SETTINGS, NULL, (csk_preset)(preset), /* coverage */ CSK_PRESET_VALUE,   \
+            /* absorption */ 0.0f, /* erosion */ CSK_PRESET_VALUE, /* ambient */ CSK_PRESET_VALUE,  \
+            /* sun_intensity */ CSK_PRESET_VALUE, /* phase_g */ CSK_PRESET_VALUE,                   \
+            /* layer_bottom_m */ CSK_PRESET_VALUE, /* wind_speed_mps */ CSK_PRESET_VALUE,           \
+            /* wind_direction_deg */ CSK_PRESET_VALUE, /* seed */ 0u, /* world */ 0.0f, 0.0f, 0.0f, \
+            0u, 0u, 0.0f, 0.0f, /* quality */ CSK_INTEGRATOR_DEFAULT, 0.0f, 0.0f,                   \
+            CSK_TOGGLE_DEFAULT, 0u, 0.0f, CSK_TOGGLE_DEFAULT, 0.0f, 0u, 0u, CSK_TOGGLE_DEFAULT,      \
+            CSK_TOGGLE_DEFAULT, CSK_TOGGLE_DEFAULT, CSK_DEBUG_OUTPUT_DEFAULT,                       \
+            CSK_TEMPORAL_PATTERN_DEFAULT, 0.0f, /* lighting */ 0u, 0.0f, 0.0f, 0.0f,                \
+            CSK_AMBIENT_MODEL_DEFAULT, 0.0f, CSK_TOGGLE_DEFAULT, /* speed */ 0.0f, 0u               \
+    }
 
 /* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH).
  * CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: out_settings is NULL; CSK_ERROR_OUT_OF_RANGE:

@@ -109,6 +109,9 @@ CSK_API csk_result csk_set_settings(csk_context* context, const csk_settings* se
     csk_settings effective;
     csk_result r = csk::validate_settings(settings, &effective, &problem);
     if (r != CSK_SUCCESS) return c.logger.fail(r, problem.id, "csk_set_settings: %s", problem.message);
+    if (csk::look_partially_zeroed(*settings))
+        c.logger.log(CSK_LOG_LEVEL_WARNING, CSK_LOG_ID_SETTINGS_LOOK_PARTIAL, csk::kLookPartiallyZeroed,
+                     "csk_set_settings");
     std::lock_guard<std::mutex> lock(c.mutex);
     c.settings = effective;
     return CSK_SUCCESS;

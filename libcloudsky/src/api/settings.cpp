@@ -72,6 +72,13 @@ void write_field(csk_settings& s, const ParamEntry& p, double value) {
 
 } // namespace
 
+bool look_partially_zeroed(const csk_settings& in) {
+    bool any_look = false;
+    for (uint32_t i = 0; i < kParamCount; ++i)
+        if (!kParams[i].zero_is_default && read_field(in, kParams[i]) != 0.0) any_look = true;
+    return any_look && in.sun_intensity == 0.0f && in.ambient == 0.0f;
+}
+
 csk_result validate_settings(const csk_settings* in, csk_settings* effective, Problem* problem) {
     auto fail = [&](csk_result r, csk_log_id id, const char* fmt, auto... args) {
         if (problem) {
@@ -114,6 +121,7 @@ csk_result validate_settings(const csk_settings* in, csk_settings* effective, Pr
         if (std::strcmp(p.name, "preset") == 0) continue;
         const double v = read_field(*in, p);
         if (v == 0.0 && (p.zero_is_default || look_all_zero)) continue; // keep the preset's value
+        if (p.type == FieldType::Float && v == double(CSK_PRESET_VALUE)) continue; // asked for explicitly
         if (!std::isfinite(v))
             return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_NOT_FINITE,
                         "settings.%s is not finite (%g)", p.name, v);
