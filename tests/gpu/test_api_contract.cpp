@@ -715,13 +715,20 @@ struct HostDeviceMemory {
     enum class Mistake { None, NullMemory, Misaligned, NoMappedPointer, OutOfMemory };
     VkDevice device = VK_NULL_HANDLE;
     Mistake mistake = Mistake::None;
-    int live = 0, total = 0;
+    int live = 0, total = 0, images = 0, dedicated = 0;
     VkDeviceSize live_bytes = 0;
     std::set<std::string> purposes;
 
     static VkResult allocate(void* user, const csk_vk_memory_request* request, csk_vk_memory_allocation* out) {
         auto& self = *static_cast<HostDeviceMemory*>(user);
         if (self.mistake == Mistake::OutOfMemory) return VK_ERROR_OUT_OF_DEVICE_MEMORY;
+        // What VMA takes: the type bits include cloudsky's choice, which has the properties.
+        EXPECT_TRUE(request->memory_type_bits & (1u << request->memory_type_index)) << request->purpose;
+        EXPECT_TRUE(request->resource_is_image == 0 || request->resource_is_image == 1);
+        EXPECT_EQ(request->prefers_dedicated, request->size >= (4u << 20) ? 1u : 0u) << request->purpose;
+        EXPECT_TRUE(request->priority > 0.0f && request->priority <= 1.0f);
+        if (request->resource_is_image) self.images += 1;
+        if (request->prefers_dedicated) self.dedicated += 1;
         const VkDeviceSize offset = request->alignment ? request->alignment : 256;
         VkMemoryAllocateInfo info{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
         info.allocationSize = request->size + offset;
@@ -779,6 +786,9 @@ TEST(DeviceMemory, EveryAllocationGoesThroughTheHostAndIsCounted) {
     }
     EXPECT_EQ(memory.live, 0) << "every allocation was given back";
     EXPECT_GT(memory.total, 5);
+    EXPECT_GT(memory.images, 0);
+    EXPECT_LT(memory.images, memory.total) << "buffers too";
+    EXPECT_GT(memory.dedicated, 0) << "the noise volumes are large";
 }
 
 // An engine allocator is called at create, resize and prepare, never while a command buffer

@@ -590,10 +590,14 @@ TEST(Weather, MapSizesAndTheirBadValues) {
     csk_memory_usage usage{};
     usage.type = CSK_STRUCTURE_TYPE_MEMORY_USAGE;
     ASSERT_EQ(csk_get_memory_usage(session.context(), &usage), CSK_SUCCESS);
-    EXPECT_GE(usage.gpu_weather_bytes, 2ull * 1024 * 1024 * 4 + 3ull * 1024 * 1024 * 4);
+    EXPECT_EQ(usage.gpu_weather_bytes, 2ull * 1024 * 1024 * 4) << "the two maps; no staging before an update";
+    EXPECT_EQ(state.staging_bytes, 0u);
     // The far corner of a 1024 map takes an update; one texel beyond does not.
     const std::vector<Texel> one(1, Texel{255, 0, 255, 255});
     EXPECT_EQ(stage(session, rgba8_update(1023, 1023, 1, 1, one)), CSK_SUCCESS);
+    ASSERT_EQ(csk_get_memory_usage(session.context(), &usage), CSK_SUCCESS);
+    EXPECT_EQ(usage.gpu_weather_bytes, 2ull * 1024 * 1024 * 4 + 3ull * 1024 * 1024 * 4) << "the ring, by the update";
+    EXPECT_EQ(weather_state(session).staging_bytes, 3ull * 1024 * 1024 * 4);
     EXPECT_EQ(stage(session, rgba8_update(1024, 0, 1, 1, one)), CSK_ERROR_SIZE_MISMATCH);
     host::FrameResult result;
     EXPECT_EQ(session.render(gpu::small_request(32, 18), &result, &error), CSK_SUCCESS) << error;

@@ -719,7 +719,9 @@ typedef struct csk_weather_update {
  * or above 1e6; CSK_ERROR_SIZE_MISMATCH: the region is empty or leaves the map
  * (CSK_LOG_ID_WEATHER_REGION_OUT_OF_MAP), data_bytes or the pitch is too small
  * (CSK_LOG_ID_WEATHER_DATA_TOO_SMALL), or more than staging_bytes_per_frame
- * (CSK_LOG_ID_WEATHER_UPDATE_TOO_LARGE). Errors are logged. Any thread. */
+ * (CSK_LOG_ID_WEATHER_UPDATE_TOO_LARGE); CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_ERROR_VULKAN: the
+ * first update could not allocate the staging ring (through the host's memory callbacks when
+ * given; nothing changed, try again later). Errors are logged. Any thread. */
 CSK_API csk_result csk_update_weather(csk_context* context, const csk_weather_update* update);
 
 /* The map moves with the settings' wind (wind_speed_mps, wind_direction_deg) at this
@@ -741,7 +743,7 @@ typedef struct csk_weather_state {
     float blend;
     double transition_start_s, transition_end_s; /* of the last transition; 0, 0 before any */
     float drift;                      /* csk_set_weather_drift's fraction */
-    uint64_t staging_bytes;           /* the ring's size */
+    uint64_t staging_bytes;           /* the ring's size; 0 until the first csk_update_weather */
     uint64_t staging_bytes_per_frame; /* the most one update may hold */
     uint64_t staging_bytes_in_use;    /* staged or not yet executed */
     uint64_t updates_staged;          /* accepted by csk_update_weather, in all */

@@ -33,10 +33,26 @@ extern "C" {
 typedef struct csk_vk_memory_request {
     VkDeviceSize size;                /* bytes */
     VkDeviceSize alignment;           /* the returned offset must be a multiple of it */
-    uint32_t memory_type_index;       /* allocate from this memory type (cloudsky chose it) */
+    /* cloudsky's choice: the first memory type of memory_type_bits with `properties`. Since
+     * 0.4.1 the host may allocate from any type in memory_type_bits that has `properties`. */
+    uint32_t memory_type_index;
     VkMemoryPropertyFlags properties; /* what cloudsky needs of it: DEVICE_LOCAL, or
                                        * HOST_VISIBLE | HOST_COHERENT (then `mapped` is required) */
     const char* purpose;              /* "base noise", "view frame parameters"...: static string */
+    /* 0.4.1 (appended: the host only reads this struct, so 0.4.0 hosts are unaffected), what a
+     * pooling allocator such as VMA takes: */
+    uint32_t memory_type_bits; /* VkMemoryRequirements::memoryTypeBits of the resource */
+    /* Wanted besides `properties`, never required: DEVICE_LOCAL for the host-visible rings
+     * (written by the CPU, read once by the GPU: resizable-BAR memory where there is some). */
+    VkMemoryPropertyFlags preferred_properties;
+    /* 1: an optimal-tiling image (mind bufferImageGranularity next to buffers); 0: a buffer. */
+    uint32_t resource_is_image;
+    /* 1: a resource of 4 MiB or more (noise volumes, weather maps, full-size history) that
+     * gains from a block of its own (VK_KHR_dedicated_allocation's hint); 0: sub-allocate. */
+    uint32_t prefers_dedicated;
+    /* VK_EXT_memory_priority's priority, 0..1: 1 for images every frame samples, 0.5 for
+     * buffers. */
+    float priority;
 } csk_vk_memory_request;
 
 typedef struct csk_vk_memory_allocation {
@@ -100,7 +116,8 @@ typedef struct csk_vk_context_create_info {
  * (type CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO). Without it: 512 texels, and
  * staging_bytes_per_frame = the whole map (1 MiB). The map takes 2 * 4 * size^2 bytes of
  * device memory (the weather and a transition's target), the ring (frames_in_flight + 1) *
- * staging_bytes_per_frame of host-visible memory.
+ * staging_bytes_per_frame of host-visible memory, allocated by the first csk_update_weather
+ * (since 0.4.1: a host that never updates the weather from the CPU holds none).
  */
 typedef struct csk_vk_weather_map_create_info {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO (required) */

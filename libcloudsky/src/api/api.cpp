@@ -211,7 +211,7 @@ CSK_API csk_result csk_update_weather(csk_context* context, const csk_weather_up
     csk_result r = csk::check_chain(c.logger, update->next, "update", "csk_weather_update");
     if (r != CSK_SUCCESS) return r;
     std::lock_guard<std::mutex> lock(c.mutex);
-    return c.weather.stage(c.logger, *update);
+    return c.weather.stage(c.env(), c.logger, *update);
 }
 
 CSK_API csk_result csk_set_weather_drift(csk_context* context, float wind_fraction) {

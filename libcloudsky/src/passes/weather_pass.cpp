@@ -87,10 +87,6 @@ csk_result WeatherPass::create(const PassEnvironment& env, const WeatherMapConfi
         r = vk::create_storage_image_kernel(d, env.pipeline_cache, {csk_spv_weather_blend, sizeof csk_spv_weather_blend},
                                             sizeof(gpu::GenPushConstants), both, 2, "weather transition blend",
                                             &blend_kernel_);
-    // Room for every frame in flight plus the one being prepared.
-    if (r == CSK_SUCCESS)
-        r = vk::create_mapped_buffer(d, staging_per_frame_ * (env.frames_in_flight + 1), VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
-                                     "weather staging ring", &staging_);
     if (r == CSK_SUCCESS) r = upload_timeline_.create(d, env.host, 1, false, "weather upload completion marker");
     return r;
 }
@@ -258,10 +254,16 @@ void convert_weather_texels(const csk_weather_update& u, unsigned char* dst) {
     }
 }
 
-csk_result WeatherPass::stage(const Logger& log, const csk_weather_update& u) {
+csk_result WeatherPass::stage(const PassEnvironment& env, const Logger& log, const csk_weather_update& u) {
     VkDeviceSize bytes = 0;
     csk_result r = check_weather_update(log, map_size_, staging_per_frame_, u, &bytes);
     if (r != CSK_SUCCESS) return r;
+    // The ring, on the first update: room for every frame in flight plus the one being prepared.
+    if (!staging_.buffer) {
+        r = vk::create_mapped_buffer(env.device, staging_per_frame_ * (env.frames_in_flight + 1),
+                                     VK_BUFFER_USAGE_TRANSFER_SRC_BIT, "weather staging ring", &staging_);
+        if (r != CSK_SUCCESS) return r;
+    }
     reclaim();
     VkDeviceSize offset = 0;
     if (!allocate(bytes, &offset)) {

@@ -50,8 +50,9 @@ class WeatherPass {
     // leaving them SHADER_READ_ONLY for compute reads; valid whatever earlier recordings did.
     void record_generation(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, uint32_t seed);
 
-    // csk_update_weather: checks, converts into the ring. Nothing changes on failure.
-    csk_result stage(const Logger& log, const csk_weather_update& update);
+    // csk_update_weather: checks, converts into the ring (made by the first update: hosts that
+    // never update from the CPU hold no staging). Nothing changes on failure.
+    csk_result stage(const PassEnvironment& env, const Logger& log, const csk_weather_update& update);
     // csk_vk_cmd_update_weather: checks the description (before anything is recorded).
     csk_result check_image_update(const vk::Device& d, const Logger& log, const csk_vk_weather_image_update& update) const;
 

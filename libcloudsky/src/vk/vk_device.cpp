@@ -32,8 +32,12 @@ void release(const Device& d, Memory& memory) {
 // Allocates memory for `requirements` with `required` properties, mapped when they include
 // HOST_VISIBLE. Through the host's callbacks when it gave them: what they return is checked
 // before it is bound, so a host mistake is reported here rather than by the validation layer.
+// A resource this large gains from a block of its own (the host's dedicated-allocation hint):
+// the noise volumes, the weather maps, full-resolution history images.
+constexpr VkDeviceSize kDedicatedHintBytes = 4u << 20;
+
 csk_result allocate(const Device& d, const VkMemoryRequirements& requirements, VkMemoryPropertyFlags required,
-                    const char* what, Memory* out) {
+                    bool image, const char* what, Memory* out) {
     uint32_t type_index = 0;
     if (!find_memory_type(d, requirements.memoryTypeBits, required, &type_index))
         return d.logger->fail(CSK_ERROR_UNSUPPORTED_DEVICE, CSK_LOG_ID_DEVICE_MISSING_FEATURE,
@@ -48,6 +52,15 @@ csk_result allocate(const Device& d, const VkMemoryRequirements& requirements, V
         request.memory_type_index = type_index;
         request.properties = required;
         request.purpose = what;
+        request.memory_type_bits = requirements.memoryTypeBits;
+        // Host-visible rings are written by the CPU and read once by the GPU: device-local
+        // host-visible memory (resizable BAR) is better where there is some, never required.
+        const bool host_visible_ring = (required & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) != 0;
+        request.preferred_properties = host_visible_ring ? VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT : 0u;
+        request.resource_is_image = image ? 1u : 0u;
+        request.prefers_dedicated = requirements.size >= kDedicatedHintBytes ? 1u : 0u;
+        // What every frame samples (images) matters most when memory is oversubscribed.
+        request.priority = image ? 1.0f : 0.5f;
         csk_vk_memory_allocation given{};
         VkResult r = d.memory_callbacks.allocate(d.memory_callbacks.user_data, &request, &given);
         if (r != VK_SUCCESS) return vulkan_failure(d, r, "the host's memory_callbacks.allocate", what);
@@ -130,7 +143,7 @@ csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkEx
 
     VkMemoryRequirements requirements;
     d.fn.vkGetImageMemoryRequirements(d.device, image.image, &requirements);
-    csk_result cr = allocate(d, requirements, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, what, &image.memory);
+    csk_result cr = allocate(d, requirements, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, true, what, &image.memory);
     if (cr != CSK_SUCCESS) {
         destroy_image(d, image);
         return cr;
@@ -179,7 +192,7 @@ csk_result create_mapped_buffer(const Device& d, VkDeviceSize size, VkBufferUsag
     VkMemoryRequirements requirements;
     d.fn.vkGetBufferMemoryRequirements(d.device, buffer.buffer, &requirements);
     csk_result cr = allocate(d, requirements,
-                             VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT,
+                             VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, false,
                              what, &buffer.memory);
     if (cr != CSK_SUCCESS) {
         destroy_buffer(d, buffer);
