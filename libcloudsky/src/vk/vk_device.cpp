@@ -56,7 +56,7 @@ csk_result allocate(const Device& d, const VkMemoryRequirements& requirements, V
         // Host-visible rings are written by the CPU and read once by the GPU: device-local
         // host-visible memory (resizable BAR) is better where there is some, never required.
         const bool host_visible_ring = (required & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) != 0;
-        request.preferred_properties = host_visible_ring ? VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT : 0u;
+        request.preferred_properties = host_visible_ring ? VkMemoryPropertyFlags(VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT) : 0u;
         request.resource_is_image = image ? 1u : 0u;
         request.prefers_dedicated = requirements.size >= kDedicatedHintBytes ? 1u : 0u;
         // What every frame samples (images) matters most when memory is oversubscribed.
