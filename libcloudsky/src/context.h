@@ -58,11 +58,12 @@ struct Context {
     FetchBatching fetch_batching = FetchBatching::Auto;
     bool batching_device = false; // Auto batches on this device (not VK_PHYSICAL_DEVICE_TYPE_CPU)
     // Pixels per axis that one cloud-pass invocation shades when there are no clouds (1, 2 or
-    // 4; CSK_FLAG_SKY_TILE_*), to spread an invocation's fixed cost over more sky pixels. 1
-    // until a larger tile is measured faster: on lavapipe all three take the same time (640x360,
-    // 14 ms); the GPU measurement is bench/gpu_run.sh's `sky` step. CLOUDSKY_SKY_TILE=1|2|4
-    // in the environment picks one when a context is created.
-    uint32_t sky_tile = 1;
+    // 4; CSK_FLAG_SKY_TILE_*), to spread an invocation's fixed cost over more sky pixels. 2:
+    // the empty sky at 2560x1440 on an H100 (2026-12-21, median of 40 frames) took 0.0436 ms
+    // with 1, 0.0292 ms with 2 and 0.0338 ms with 4; on lavapipe all three take the same time
+    // (640x360, 14 ms). CLOUDSKY_SKY_TILE=1|2|4 in the environment picks one when a context
+    // is created (bench/gpu_run.sh's `sky` step).
+    uint32_t sky_tile = 2;
     // Light-march samples whose reads a batched march issues together (CSK_FLAG_BATCHED_FETCH):
     // 4, or 8 (CSK_FLAG_LIGHT_BATCH_8: `high`'s 6 samples in one read latency instead of two,
     // for twice the registers). 4 until 8 is measured faster on a GPU (bench/gpu_run.sh);
