@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin ...]
+#                     costmodel|farfield|targets|speed|speedmin|late ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -153,6 +153,20 @@ for step in "${steps[@]}"; do
         --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/speed_light8.json" 2> "$OUT/speed_light8.log" || status=1
       tail -1 "$OUT/speed_light8.log" ;;
+    late)  # the temporal pass with its samples staged in shared memory and without (0.4's GPU
+           # default against reading them per pixel), and the mountain-edge test per GPU option
+      for st in on off; do
+        CLOUDSKY_TEMPORAL_STAGING=$st $B/cloudsky-bench --time-only --presets high \
+          --variant high_base=high,far_step_distance_m=10000000,march_segments=1 --resolutions 2560x1440,3840x2160 \
+          --scenarios all --frames 20 --warmup 5 --warmup-ms 100 --json "$OUT/late_staging_$st.json" \
+          2> "$OUT/late_staging_$st.log" || status=1
+        tail -1 "$OUT/late_staging_$st.log"
+      done
+      for option in CLOUDSKY_TEMPORAL_STAGING=on CLOUDSKY_TEMPORAL_STAGING=off CLOUDSKY_MARCH_PARTS=off; do
+        env "$option" $B/csk_gpu_tests --gtest_filter='Scene.FlyingPastAMountainEdgeLeavesNoHalo' \
+          > "$OUT/late_edge_${option//[^A-Za-z0-9]/_}.log" 2>&1 || status=1
+        echo "$option: $(grep -E 'flight past|OK \]|FAILED  \]' "$OUT/late_edge_${option//[^A-Za-z0-9]/_}.log" | tr '\n' ' ')"
+      done ;;
     flight)  # the shipped flight over the default scene, headless, at 1440p (the sky pass recomputed every frame)
       for r in 2560x1440; do
         $B/cloudsky-sim --headless --width "${r%x*}" --height "${r#*x}" --flight default --frames 240 \
