@@ -265,6 +265,7 @@ bool initialisation_pending(Context& c) {
         init.seed = c.settings.seed;
         init.confirmed = false;
         init.prepare_first_serial = 0;
+        init.last_prepare_generated = false; // it generated another seed's content
         for (View* v = c.views; v; v = v->next_view) v->init_first_serial = 0;
     }
     if (init.confirmed) return false;

@@ -40,6 +40,10 @@ struct Initialisation {
     bool confirmed = false; // the content of `seed` exists on the GPU
     vk::Timeline prepare_timeline; // csk_vk_cmd_prepare's recordings
     uint32_t prepare_first_serial = 0; // first prepare recording of `seed`'s content; 0: none
+    // The command buffer of the last csk_vk_cmd_prepare call, and whether that call recorded
+    // the generation of `seed`: frames with CSK_FRAME_AFTER_PREPARE in it skip theirs.
+    VkCommandBuffer last_prepare_cmd = VK_NULL_HANDLE;
+    bool last_prepare_generated = false;
 };
 
 struct Context {

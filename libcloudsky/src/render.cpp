@@ -64,10 +64,11 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_VIEW_OF_OTHER_CONTEXT,
                         "frame->view was created from another context");
     if (!frame.color) return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER, "frame->color is NULL");
-    if (frame.flags & ~CSK_FRAME_RESET_HISTORY)
+    constexpr uint32_t kFrameFlags = CSK_FRAME_RESET_HISTORY | CSK_FRAME_AFTER_PREPARE;
+    if (frame.flags & ~kFrameFlags)
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_FLAGS,
                         "frame->flags is 0x%x: bits 0x%x are no CSK_FRAME_* flag of cloudsky %u.%u.%u", frame.flags,
-                        frame.flags & ~CSK_FRAME_RESET_HISTORY, CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR,
+                        frame.flags & ~kFrameFlags, CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR,
                         CSK_HEADER_VERSION_PATCH);
     if (v.has_rendered && frame.frame_index <= v.last_frame_index)
         return log.fail(CSK_ERROR_INVALID_STATE, CSK_LOG_ID_FRAME_INDEX_NOT_INCREASING,
@@ -179,7 +180,14 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
                                   &plan->cloud_pipeline);
         }
         if (r != CSK_SUCCESS) return r;
-        plan->initialise = initialisation_pending(c);
+        // Decided by the calls alone, never by how far the GPU has got.
+        const bool after_prepare = (frame.flags & CSK_FRAME_AFTER_PREPARE) != 0;
+        if (after_prepare && c.init.last_prepare_cmd != cmd)
+            return log.fail(CSK_ERROR_INVALID_STATE, CSK_LOG_ID_NOT_AFTER_PREPARE,
+                            "frame %llu has CSK_FRAME_AFTER_PREPARE, but its command buffer is not the one the "
+                            "context's last csk_vk_cmd_prepare recorded into",
+                            static_cast<unsigned long long>(frame.frame_index));
+        plan->initialise = initialisation_pending(c) && !(after_prepare && c.init.last_prepare_generated);
         plan->seed = c.init.seed;
         // This frame will carry the initialisation (should it fail below, the next one that
         // records gets the same serial, so the rule holds).
@@ -312,6 +320,8 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
 csk_result record_prepare(Context& c, VkCommandBuffer cmd) {
     std::lock_guard<std::mutex> lock(c.mutex); // prepare recordings are rare: record under the lock
     const bool initialise = initialisation_pending(c);
+    c.init.last_prepare_cmd = cmd;
+    c.init.last_prepare_generated = initialise;
     if (!initialise && !c.weather.has_unrecorded()) return CSK_SUCCESS;
     Initialisation& init = c.init;
     if (initialise && init.prepare_first_serial == 0) init.prepare_first_serial = init.prepare_timeline.next_serial();

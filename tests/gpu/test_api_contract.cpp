@@ -367,20 +367,47 @@ TEST(Initialisation, DroppedPrepareIsRecordedAgainByTheFrame) {
 
 // The header allows csk_vk_cmd_prepare at the top of a frame's own command buffer: the frame
 // after it in the same command buffer is free of hazards (synchronization validation: the
-// generations' layout transitions wait for the earlier writes) and renders the clean image.
-TEST(Initialisation, PrepareAndFrameInOneCommandBufferAreHazardFree) {
+// generations' layout transitions wait for the earlier writes) and renders the clean image;
+// with CSK_FRAME_AFTER_PREPARE it records no second generation, and a drop of the two
+// together leaves the next frame to generate.
+TEST(Initialisation, PrepareAndFrameInOneCommandBufferGenerateOnce) {
     gpu::ValidationCheck validation;
     const std::vector<float> reference = clean_frame_1();
+    {
+        RawHost host({});
+        VkCommandBuffer cmd = host.begin();
+        ASSERT_EQ(csk_vk_cmd_prepare(host.context(), cmd), CSK_SUCCESS);
+        ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS); // without the flag: generates again
+        host.submit_and_wait(cmd);
+        EXPECT_TRUE(has(host.passes(1), "noise"));
+        EXPECT_LT(relative_rmse(host.color(), reference), 1e-6);
+        cmd = host.begin();
+        ASSERT_EQ(host.record(cmd, 2), CSK_SUCCESS);
+        host.submit_and_wait(cmd);
+        EXPECT_EQ(host.passes(2), (std::vector<std::string>{"sky", "clouds"})) << "generated once the GPU ran it";
+    }
     RawHost host({});
+    VkCommandBuffer other = host.begin();
+    EXPECT_EQ(host.record(other, 0, true, -100.0, CSK_FRAME_AFTER_PREPARE), CSK_ERROR_INVALID_STATE)
+        << "no prepare was recorded into this command buffer";
+    ASSERT_FALSE(host.log().empty());
+    EXPECT_EQ(host.log().back().first, CSK_LOG_ID_NOT_AFTER_PREPARE);
+    host.drop(other);
+    // Prepare + flagged frame, dropped together: the next frame generates.
     VkCommandBuffer cmd = host.begin();
     ASSERT_EQ(csk_vk_cmd_prepare(host.context(), cmd), CSK_SUCCESS);
-    ASSERT_EQ(host.record(cmd, 1), CSK_SUCCESS);
-    host.submit_and_wait(cmd);
-    EXPECT_LT(relative_rmse(host.color(), reference), 1e-6);
+    ASSERT_EQ(host.record(cmd, 0, true, -100.0, CSK_FRAME_AFTER_PREPARE), CSK_SUCCESS);
+    host.drop(cmd);
     cmd = host.begin();
-    ASSERT_EQ(host.record(cmd, 2), CSK_SUCCESS);
+    ASSERT_EQ(csk_vk_cmd_prepare(host.context(), cmd), CSK_SUCCESS) << "records the generation again";
+    ASSERT_EQ(host.record(cmd, 1, true, -100.0, CSK_FRAME_AFTER_PREPARE | CSK_FRAME_RESET_HISTORY), CSK_SUCCESS);
     host.submit_and_wait(cmd);
-    EXPECT_EQ(host.passes(2), (std::vector<std::string>{"sky", "clouds"})) << "generated once the GPU has run it";
+    EXPECT_EQ(host.passes(1), (std::vector<std::string>{"sky", "clouds"})) << "the prepare's generation, once";
+    EXPECT_LT(relative_rmse(host.color(), reference), 1e-6) << "no garbage from the dropped pair";
+    csk_timings prepared{};
+    ASSERT_EQ(csk_get_prepare_timings(host.context(), &prepared), CSK_SUCCESS);
+    EXPECT_STREQ(prepared.passes[0].name, "noise") << "the generation ran in the prepare";
+    EXPECT_EQ(host.log().size(), 1u) << "the one refusal";
 }
 
 TEST(Initialisation, PrepareSubmittedLetsFramesSkipTheRepeat) {

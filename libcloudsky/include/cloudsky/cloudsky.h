@@ -89,9 +89,11 @@ extern "C" {
  * 0.4.1 extends 0.4.0 (no struct changed): see the change list in docs/architecture.md's
  * Versions section. In short: csk_view_timings_create_info and CSK_NOT_AVAILABLE (timings of
  * the last frames_kept frames, no ERROR log for a frame no longer held), deterministic frames
- * (CSK_FRAME_RESET_HISTORY required after a drop), same-slot frames in one command buffer
- * refused, unknown frame flags refused, log IDs 41-44, temporal images made at view creation
- * and resize, host geometry honoured to 16,000 km. */
+ * (CSK_FRAME_RESET_HISTORY required after a drop), CSK_FRAME_AFTER_PREPARE, same-slot frames
+ * in one command buffer refused, unknown frame flags refused, CSK_SETTINGS_INIT and
+ * CSK_PRESET_VALUE, log IDs 41-46, csk_vk_memory_request's allocator fields (appended),
+ * temporal images made at view creation and resize, the weather staging by the first
+ * update, host geometry honoured to 16,000 km. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 4
 #define CSK_HEADER_VERSION_PATCH 1
@@ -229,6 +231,8 @@ typedef enum csk_log_id {
     /* 0.4.1, a warning: settings with some [look] fields set and sun_intensity and ambient 0
      * (a zeroed struct filled in part: no light; CSK_SETTINGS_INIT keeps the preset's) */
     CSK_LOG_ID_SETTINGS_LOOK_PARTIAL = 45,
+    /* 0.4.1: CSK_FRAME_AFTER_PREPARE on a frame whose command buffer is not the last prepare's */
+    CSK_LOG_ID_NOT_AFTER_PREPARE = 46,
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 
@@ -651,6 +655,16 @@ typedef struct csk_frame {
  * the dropped frame was the view's first with a temporal pattern, reads images that were never
  * put in the layout it uses. */
 #define CSK_FRAME_RESET_HISTORY 0x1u
+
+/* This frame is recorded into the same command buffer as the context's last
+ * csk_vk_cmd_prepare, after it (0.4.1): it relies on that prepare's generation instead of
+ * recording it again (prepare at the top of a frame's own command buffer). Should the command
+ * buffer be dropped, the prepare and the frame go together and the next recordings generate
+ * again. A frame with this flag whose command buffer is not the one the context's last
+ * csk_vk_cmd_prepare call recorded into is refused (CSK_ERROR_INVALID_STATE,
+ * CSK_LOG_ID_NOT_AFTER_PREPARE). Without it such a frame records the generation a second time
+ * (correct, only slower: lavapipe 1-3 s once, a GPU about 0.5 ms). */
+#define CSK_FRAME_AFTER_PREPARE 0x2u
 
 /* ---- the weather map -------------------------------------------------------
  * The weather map is a square of texels (512 x 512, or the size chosen at context creation

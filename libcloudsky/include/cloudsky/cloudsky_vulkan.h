@@ -251,10 +251,12 @@ typedef struct csk_vk_scene {
  * csk_vk_prepare_submitted once it is submitted.
  *
  * Prepare at the top of a frame's own command buffer, then the frame (or several views'
- * frames), is correct and free of hazards, but those frames record the generation again
- * (lavapipe: 1-3 s more in that one command buffer; a GPU about 0.5 ms): cloudsky cannot tell
- * that command buffer from one dropped and allocated again with the same handle, whose frames
- * must generate. Once a recording of it has run, no frame records it any more.
+ * frames): give those frames CSK_FRAME_AFTER_PREPARE (cloudsky.h) and the generation is
+ * recorded once, by the prepare. Without the flag it is correct and free of hazards too, but
+ * those frames record the generation again (lavapipe: 1-3 s more in that one command buffer;
+ * a GPU about 0.5 ms): cloudsky cannot tell that command buffer from one dropped and
+ * allocated again with the same handle, whose frames must generate. Once a recording of the
+ * generation has run, no frame records it any more.
  *
  * Same command-buffer rules and bound-state rule as csk_vk_cmd_render.
  * CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: context or command_buffer is NULL (logged
