@@ -560,6 +560,8 @@ int main(int argc, char** argv) {
         if (options.scene != "none") {
             if (!renderer.init(vulkan, scene, options.request.color_format, VK_FORMAT_D32_SFLOAT, &error))
                 return fail("scene renderer: " + error);
+            // The scene's depth is reversed Z (the frames' projection too): exact to any distance.
+            options.request.reversed_z = true;
             const host::FrameRequest& request = options.request;
             const csk_settings& settings = options.settings;
             options.request.draw_scene = [&renderer, &request, &settings, &vehicle](VkCommandBuffer cmd,
@@ -571,7 +573,7 @@ int main(int argc, char** argv) {
                 scene::DrawCamera c;
                 c.position = camera;
                 c.view = host::view_matrix(pose);
-                c.projection = host::projection_matrix(pose, double(request.width) / double(request.height));
+                c.projection = host::projection_matrix(pose, double(request.width) / double(request.height), true);
                 const auto sun = host::direction_from_angles(request.sun_azimuth_deg, request.sun_elevation_deg);
                 c.sun = {float(sun[0]), float(sun[1]), float(sun[2])};
                 c.sun_radiance = settings.sun_intensity;

@@ -443,14 +443,17 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
             if (!vulkan_.read_bytes(scene_depth_, 4, &bytes, error)) return CSK_ERROR_VULKAN;
             std::vector<float> depth(bytes.size() / 4);
             std::memcpy(depth.data(), bytes.data(), bytes.size());
-            // Standard Z: view-space z from the depth, then the distance along the pixel ray.
-            const auto p = projection_matrix(last_pose, double(request.width) / double(request.height), false);
+            // View-space z from the depth (standard or reversed Z, as drawn), then the distance
+            // along the pixel ray.
+            const auto p = projection_matrix(last_pose, double(request.width) / double(request.height),
+                                             request.reversed_z);
+            const float far_depth = request.reversed_z ? 0.0f : 1.0f;
             const auto forward = direction_from_angles(last_pose.yaw_deg, last_pose.pitch_deg);
             result->depth.assign(depth.size(), std::numeric_limits<float>::infinity());
             for (uint32_t y = 0; y < request.height; ++y)
                 for (uint32_t x = 0; x < request.width; ++x) {
                     const size_t i = size_t(y) * request.width + x;
-                    if (!(depth[i] < 1.0f)) continue;
+                    if (depth[i] == far_depth || !std::isfinite(depth[i])) continue;
                     const double z = -double(p[14]) / (double(depth[i]) + double(p[10])); // view-space, < 0
                     const auto dir = pixel_ray(request, last_pose, x, y);
                     const double cosine = dir[0] * forward[0] + dir[1] * forward[1] + dir[2] * forward[2];

@@ -146,7 +146,9 @@ bool SceneRenderer::init(host::HeadlessVulkan& vulkan, const Scene& scene, VkFor
     VkPipelineDepthStencilStateCreateInfo depth{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
     depth.depthTestEnable = VK_TRUE;
     depth.depthWriteEnable = VK_TRUE;
-    depth.depthCompareOp = VK_COMPARE_OP_LESS;
+    // Reversed Z with an infinite far plane (host::projection_matrix(..., true)): float depth
+    // keeps its precision to any distance (standard Z at 300 km resolves about 10 km).
+    depth.depthCompareOp = VK_COMPARE_OP_GREATER;
     VkPipelineColorBlendAttachmentState blend_attachment{};
     blend_attachment.colorWriteMask = 0xF;
     VkPipelineColorBlendStateCreateInfo blend{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
@@ -303,7 +305,7 @@ bool SceneRenderer::record(VkCommandBuffer cmd, const host::HostImage& color, co
     VkFramebuffer fb = framebuffer(color, depth, error);
     if (!fb) return false;
     VkClearValue clears[2] = {};
-    clears[1].depthStencil = {1.0f, 0};
+    clears[1].depthStencil = {0.0f, 0}; // reversed Z: 0 is the infinite far plane
     VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     begin.renderPass = render_pass_;
     begin.framebuffer = fb;

@@ -17,7 +17,9 @@ namespace scene {
 struct DrawCamera {
     std::array<double, 3> position;
     std::array<float, 16> view;       // column-major world-to-view rotation (host::view_matrix)
-    std::array<float, 16> projection; // column-major Vulkan projection (host::projection_matrix)
+    // Column-major Vulkan projection, reversed Z with an infinite far plane
+    // (host::projection_matrix(pose, aspect, true)): the renderer's depth test is GREATER.
+    std::array<float, 16> projection;
     std::array<float, 3> sun;         // unit vector toward the sun
     float sun_radiance = 20.0f, ambient = 1.2f;
     // The scene's vehicle meshes (Mesh::vehicle): where they stand, at a pose (position, and
