@@ -223,7 +223,10 @@ typedef struct csk_vk_image {
  * The depth is read as the projection of csk_frame.projection_matrix writes it: standard or
  * reversed Z, finite or infinite far plane. The far plane's value (1, or 0 with reversed Z,
  * read from the projection) means "no geometry"; geometry at any other depth is honoured at
- * its distance, up to 16,000 km (farther counts as none). Errors: as for the output images
+ * its distance, up to 16,000 km (farther counts as none). Its aerial perspective (the haze in
+ * front of it, csk_settings.aerial_perspective) is the view's aerial volume, which reaches
+ * max_distance_m (clamped to 1..400 km): geometry beyond gets the haze of that distance.
+ * Errors: as for the output images
  * (CSK_ERROR_UNSUPPORTED_FORMAT, CSK_ERROR_SIZE_MISMATCH, CSK_ERROR_INVALID_ARGUMENT with the
  * CSK_LOG_ID_* of the problem).
  */
