@@ -127,6 +127,7 @@ bool weather_from_metar(const std::string& report, uint32_t map_size, csk_settin
         *error = std::string("malformed METAR report: ") + (message ? message : "");
         return false;
     }
+    if (weather.flags & CSK_METAR_FLAG_WARNINGS) std::fprintf(stderr, "cloudsky-sim: METAR report: %s\n", message);
     texels->assign(size_t(map_size) * map_size * 4, 0);
     if (csk_metar_apply(&weather, settings->seed, settings, texels->data(), texels->size(), map_size, &message) !=
         CSK_SUCCESS) {

@@ -33,7 +33,7 @@ namespace {
 
 bool in(float v, float lo, float hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
-constexpr uint32_t kAllFlags = 0x1FFFu;
+constexpr uint32_t kAllFlags = 0x3FFFu;
 
 void check_parsed(const csk_metar_weather& w) {
     if (w.type != 0 || w.next != nullptr) violated("type or next not zero");
@@ -61,9 +61,12 @@ void check_parsed(const csk_metar_weather& w) {
         violated("wind sector values without the flag");
     if (!in(w.visibility_m, 0, 160000)) violated("visibility out of range");
     if (!(w.flags & CSK_METAR_FLAG_VISIBILITY) && w.visibility_m != 0) violated("visibility without the flag");
+    // CAVOK: no cloud (unless cloud groups contradict it: they are kept, with a warning).
     if ((w.flags & CSK_METAR_FLAG_CAVOK) &&
-        (!(w.flags & CSK_METAR_FLAG_SKY_CLEAR) || !(w.flags & CSK_METAR_FLAG_VISIBILITY) || w.visibility_m != 10000))
+        ((!(w.flags & CSK_METAR_FLAG_SKY_CLEAR) && w.layer_count == 0) || !(w.flags & CSK_METAR_FLAG_VISIBILITY) ||
+         w.visibility_m != 10000))
         violated("CAVOK without its implications");
+    if ((w.flags & CSK_METAR_FLAG_SKY_CLEAR) && w.layer_count != 0) violated("sky clear with cloud layers");
     if (w.precipitation > 3 || w.thunderstorm > 2) violated("weather out of range");
     if (w.layer_count > CSK_METAR_MAX_LAYERS) violated("too many layers");
     for (uint32_t i = 0; i < CSK_METAR_MAX_LAYERS; ++i) {
@@ -159,11 +162,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (csk_metar_parse(text.c_str(), &again, nullptr) != r) violated("parse not deterministic");
     if (r != CSK_SUCCESS) {
         if (message[0] == '\0') violated("a refusal without a message");
-        if (std::strlen(message) > 255) violated("message longer than its buffer");
+        if (std::strlen(message) > 1023) violated("message longer than its buffer");
         if (std::memcmp(&w, &untouched, sizeof w) != 0) violated("a refusal changed the output");
         return 0;
     }
-    if (message[0] != '\0') violated("success with a message", message);
+    // On success the message holds the warnings, exactly when the flag says there are some.
+    if ((message[0] != '\0') != ((w.flags & CSK_METAR_FLAG_WARNINGS) != 0))
+        violated("warnings and CSK_METAR_FLAG_WARNINGS disagree", message);
+    if (std::strlen(message) > 1023) violated("warnings longer than their buffer");
     // Every field but the padding (after `type`, and at the end).
     const size_t first = offsetof(csk_metar_weather, next);
     const size_t end = offsetof(csk_metar_weather, layer_top_m) + sizeof w.layer_top_m;

@@ -301,7 +301,6 @@ TEST(Metar, RefusesMalformedReports) {
     std::string many_layers = "EGLL 151250Z 24012KT 9999";
     for (int i = 1; i <= 9; ++i) many_layers += " FEW0" + std::to_string(i) + "0";
     // A report within the length limit that is all spaces after the time, then garbage.
-    const std::string long_but_spaces = "EGLL 151250Z" + std::string(4000, ' ') + "ZZZZZ";
     struct Bad {
         std::string report;
         const char* names; // a word the message must hold (the group), or nullptr
@@ -319,37 +318,18 @@ TEST(Metar, RefusesMalformedReports) {
         {"EGLL 151260Z 24012KT", "minute"},
         {"EGLL 1512Z 24012KT", "time"},
         {"EGLL 151250Z NIL", "NIL"},
-        {"EGLL 151250Z 24O12KT 9999", "wind"},
-        {"EGLL 151250Z ABCDEKT 9999", "wind"},
-        {"EGLL 151250Z 37012KT 9999", "wind"},
-        {"EGLL 151250Z 2401KT 9999", "wind"},
-        {"EGLL 151250Z 24012GKT 9999", "wind"},
-        {"EGLL 151250Z 240120000KT 9999", "wind"},
-        {"EGLL 151250Z 24012KT 24015KT 9999", "wind"},
-        {"EGLL 151250Z 24012KT 400V120 9999", "wind sector"},
         {"EGLL 151250Z 24012KT 9999 BKN0A0", "cloud"},
         {"EGLL 151250Z 24012KT 9999 FEW12", "cloud"},
-        {"EGLL 151250Z 24012KT 9999 SCT025XY", "cloud"},
         {"EGLL 151250Z 24012KT 9999 VV01", "cloud"},
         {many_layers, "more than 8"},
-        {"EGLL 151250Z 24012KT 9999 9999", "visibility"},
-        {"EGLL 151250Z 24012KT 9999XY", "visibility"},
-        {"EGLL 151250Z 24012KT 1/0SM", "visibility"},
-        {"EGLL 151250Z 24012KT 1 9999", "visibility"},
-        {"EGLL 151250Z 24012KT 100SM", "visibility"},
-        {"EGLL 151250Z 24012KT R2/1200 9999", "runway"},
-        {"EGLL 151250Z 24012KT 9999 12/8 Q1012", "temperature"},
-        {"EGLL 151250Z 24012KT 9999 12/08 12/08", "temperature"},
-        {"EGLL 151250Z 24012KT 9999 12/08 Q10A2", "pressure"},
-        {"EGLL 151250Z 24012KT 9999 XYZZY", "not a METAR group"},
-        {"EGLL 151250Z 24012KT 9999 @@@", "not a METAR group"},
-        {"EGLL 151250Z 24012KT 9999 +XX", "not a METAR group"},
         {"hello world", "station"},
         {"EGLL 151250Z 24012KT 9999 caf\xC3\xA9", "ASCII"},
         {std::string("EGLL 151250Z 24012KT\x01 9999"), "ASCII"},
         {"EGLL 151250Z 24012KT\x7F", "ASCII"},
         {too_long, "longer than 4096"},
-        {long_but_spaces, "not a METAR group"},
+        {"EGLL 151250Z AUTO NIL", "NIL"},
+        {"TAF EGLL 151100Z 1512/1618 24012KT 9999 SCT030", "TAF"},
+        {"EGLL 151100Z 1512/1618 24012KT 9999 SCT030", "TAF"},
     };
     for (const Bad& b : bad) {
         SCOPED_TRACE(b.report.substr(0, 80));
@@ -377,6 +357,81 @@ TEST(Metar, RefusesMalformedReports) {
     EXPECT_EQ(csk_metar_parse(at_limit.c_str(), &w, &message), CSK_SUCCESS) << message;
     EXPECT_EQ(w.layer_count, 0u);
     EXPECT_EQ(w.flags, 0u);
+}
+
+// Only what the sky depends on refuses a report (issue 27): every other malformed or unknown
+// group is skipped with a warning naming it, and the sky comes out as the report says.
+TEST(Metar, GroupsTheSkyDoesNotDependOnAreSkippedWithAWarning) {
+    const std::string long_but_spaces = "EGLL 151250Z" + std::string(4000, ' ') + "ZZZZZ";
+    struct Lenient {
+        std::string report;
+        const char* names;   // in the warnings
+        uint32_t layers;     // cloud layers read
+        uint32_t clear;      // CSK_METAR_FLAG_SKY_CLEAR expected (0/1)
+    };
+    const std::vector<Lenient> lenient = {
+        {"EGLL 151250Z 24O12KT 9999 SCT025", "24O12KT", 1, 0},
+        {"EGLL 151250Z ABCDEKT 9999 SCT025", "ABCDEKT", 1, 0},
+        {"EGLL 151250Z 37012KT 9999 SCT025", "37012KT", 1, 0},
+        {"EGLL 151250Z 2401KT 9999 SCT025", "2401KT", 1, 0},
+        {"EGLL 151250Z 24012GKT 9999 SCT025", "24012GKT", 1, 0},
+        {"EGLL 151250Z 240120000KT 9999 SCT025", "240120000KT", 1, 0},
+        {"EGLL 151250Z 24012KT 24015KT 9999 SCT025", "24015KT", 1, 0},
+        {"EGLL 151250Z 24012KT 400V120 9999 SCT025", "400V120", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 9999 SCT025", "9999", 1, 0},
+        {"EGLL 151250Z 24012KT 9999XY SCT025", "9999XY", 1, 0},
+        {"EGLL 151250Z 24012KT 1/0SM SCT025", "1/0SM", 1, 0},
+        {"EGLL 151250Z 24012KT 1 9999 SCT025", "'1'", 1, 0},
+        {"EGLL 151250Z 24012KT 100SM SCT025", "100SM", 1, 0},
+        {"EGLL 151250Z 24012KT R2/1200 9999 SCT025", "R2/1200", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 SCT025 12/8 Q1012", "12/8", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 SCT025 12/08 12/08", "temperature", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 SCT025 12/08 Q10A2", "Q10A2", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 XYZZY SCT025", "XYZZY", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 @@@ SCT025", "@@@", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 +XX SCT025", "+XX", 1, 0},
+        // The forms of issue 27: a unit-less wind, 20KMH-style oddities, ///V///, a lone M.
+        {"UUEE 151230Z 24012 20KM BKN020 M05/M08 Q1020", "24012", 1, 0},
+        {"EGLL 151250Z 24012KT ///V/// 9999 FEW030 12/08 Q1012", "///V///", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 FEW030 M Q1012", "'M'", 1, 0},
+        {"KJFK 151251Z 24012KT 10SM FEW025SC BKN250 12/08 A2992", "FEW025SC", 2, 0},
+        {"EGLL 151250Z 24012KT CAVOK FEW030 12/08 Q1012", "CAVOK", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 FEW030 NCD 12/08 Q1012", "NCD", 1, 0},
+        {long_but_spaces, "ZZZZZ", 0, 0},
+    };
+    for (const Lenient& l : lenient) {
+        SCOPED_TRACE(l.report.substr(0, 80));
+        csk_metar_weather w{};
+        const char* message = nullptr;
+        ASSERT_EQ(csk_metar_parse(l.report.c_str(), &w, &message), CSK_SUCCESS) << (message ? message : "");
+        ASSERT_NE(message, nullptr);
+        EXPECT_NE(std::string(message).find(l.names), std::string::npos) << message;
+        EXPECT_TRUE(w.flags & CSK_METAR_FLAG_WARNINGS);
+        EXPECT_EQ(w.layer_count, l.layers);
+        EXPECT_EQ((w.flags & CSK_METAR_FLAG_SKY_CLEAR) != 0, l.clear != 0);
+    }
+    // What is read around a skipped group is kept: the wind, the visibility in km, the layer.
+    csk_metar_weather w{};
+    const char* message = nullptr;
+    ASSERT_EQ(csk_metar_parse("UUEE 151230Z 24006MPS 20KM XYZZY BKN020 M05/M08 Q1020", &w, &message), CSK_SUCCESS);
+    EXPECT_NEAR(w.wind_speed_mps, 6.0f, 1e-4);
+    EXPECT_NEAR(w.visibility_m, 20000.0f, 0.01);
+    ASSERT_EQ(w.layer_count, 1u);
+    EXPECT_EQ(w.layers[0].cover, CSK_METAR_COVER_BKN);
+    EXPECT_EQ(w.temperature_c, -5.0f);
+    EXPECT_NE(std::string(message).find("XYZZY"), std::string::npos);
+    // Automatic stations' convection with an unknown amount is drawn, as the least amount.
+    ASSERT_EQ(csk_metar_parse("EGXX 151250Z AUTO 24012KT 9999 //////CB 12/08 Q1012", &w, &message), CSK_SUCCESS);
+    ASSERT_EQ(w.layer_count, 1u);
+    EXPECT_EQ(w.layers[0].cover, CSK_METAR_COVER_FEW);
+    EXPECT_EQ(w.layers[0].convection, CSK_METAR_CONVECTION_CB);
+    EXPECT_EQ(w.cloud_type, 1.0f) << "a CB makes the layer cumulus";
+    EXPECT_STREQ(message, "");
+    // A clean report has no warnings.
+    ASSERT_EQ(csk_metar_parse("EGLL 151250Z 24012KT 9999 FEW012 SCT025 BKN040 12/08 Q1012", &w, &message),
+              CSK_SUCCESS);
+    EXPECT_STREQ(message, "");
+    EXPECT_FALSE(w.flags & CSK_METAR_FLAG_WARNINGS);
 }
 
 TEST(Metar, ApplyRefusesBadArgumentsAndWritesNothing) {

@@ -78,6 +78,9 @@ typedef struct csk_metar_layer {
 #define CSK_METAR_FLAG_DEWPOINT 0x0400u      /* dewpoint_c */
 #define CSK_METAR_FLAG_PRESSURE 0x0800u      /* pressure_hpa */
 #define CSK_METAR_FLAG_LAYER_ALTITUDES 0x1000u /* the mapping set layer_bottom_m, layer_top_m */
+/* 0.4.1: the report was accepted with warnings (groups skipped, a cloud group taken in part,
+ * a contradiction resolved), listed in csk_metar_parse's `message`. */
+#define CSK_METAR_FLAG_WARNINGS 0x2000u
 
 /*
  * A parsed report and its mapping to cloudsky. csk_metar_parse fills every field; a host
@@ -167,18 +170,28 @@ typedef struct csk_metar_weather {
  * everything from a trend or remarks keyword on (NOSIG, BECMG, TEMPO, INTER, PROB30,
  * PROB40, RMK), are not interpreted. Runway visual range groups (Rnn/...) are checked and
  * skipped; "/" groups (not observed) are skipped; cloud groups with an unknown amount
- * (//////, ///nnn) are skipped.
+ * (//////, ///nnn) are skipped, unless they name a CB or TCU (//////CB, ///030TCU: an
+ * automatic station saw convection), which counts as FEW. nnKM is a visibility in km.
+ *
+ * What may refuse a report (0.4.1): only what the sky depends on. A malformed cloud or
+ * vertical-visibility group (amount or base not readable), more than CSK_METAR_MAX_LAYERS of
+ * them, a broken header (station, time) or a NIL report or a TAF refuse it. Every other group
+ * that is malformed or not recognised (a wind without its unit, 20KMH..., a second
+ * visibility or temperature, a lone M, an unknown weather code, a bad RVR) is skipped with a
+ * warning naming it; a cloud group with an unknown suffix after its base (FEW025SC) keeps
+ * its layer with a warning; CAVOK, SKC, CLR, NSC or NCD alongside cloud groups keep the cloud
+ * groups with a warning. A report with warnings sets CSK_METAR_FLAG_WARNINGS.
  *
  * On success *out_weather holds the report and its mapping; on error it is unchanged.
- * `message`, when not NULL, receives "" on success, else which group is wrong and why; the
- * string stays valid until the next csk_metar_parse on this thread.
+ * `message`, when not NULL, receives on success "" or the warnings ("skipped wind group
+ * '24015': ...; ..."), on error which group is wrong and why; the string stays valid until
+ * the next csk_metar_parse on this thread.
  *
  * CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: `report` or `out_weather` is NULL, or the
- * report is malformed: empty, longer than 4096 characters, a character outside printable
- * ASCII (tab, CR and LF allowed), no station or time group, a NIL report, a group that is
- * not recognised or is malformed (a wind that is not digits, a cloud base that is not
- * three digits...), a second wind, visibility or temperature group, more than
- * CSK_METAR_MAX_LAYERS cloud groups, a day, hour, minute or direction out of range.
+ * report cannot be read: empty, longer than 4096 characters, a character outside printable
+ * ASCII (tab, CR and LF allowed), no station or time group, a day, hour or minute out of
+ * range, a NIL report, a TAF, a malformed cloud group, more than CSK_METAR_MAX_LAYERS cloud
+ * groups.
  */
 CSK_API csk_result csk_metar_parse(const char* report, csk_metar_weather* out_weather,
                                    const char** message);

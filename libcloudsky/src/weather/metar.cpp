@@ -14,9 +14,9 @@
 namespace csk::metar {
 namespace {
 
-// The first problem found, for the caller's message.
+// The first problem found, for the caller's message; on success, the groups skipped.
 struct Problem {
-    char message[256] = "";
+    char message[1024] = "";
 };
 
 // ---- the calibrated coverage table ------------------------------------------------------
@@ -184,9 +184,16 @@ private:
     bool weather(Text g);
     bool add_layer(csk_metar_cover cover, float base_m, csk_metar_convection convection, Text g);
     bool set_visibility(float metres, Text g);
+    // A group the sky does not depend on was malformed (its problem just recorded by fail):
+    // it is skipped with a warning instead of refusing the report (cloudsky_metar.h).
+    void skip_group();
+    // A note for the caller on success (a sky group taken in part, a contradiction).
+    void warn(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
 
     Problem& problem_;
     csk_metar_weather w_{};
+    char warnings_[sizeof(Problem::message)] = "";
+    size_t warnings_length_ = 0;
 };
 
 bool Parser::fail(const char* fmt, ...) {
@@ -195,6 +202,25 @@ bool Parser::fail(const char* fmt, ...) {
     std::vsnprintf(problem_.message, sizeof problem_.message, fmt, args);
     va_end(args);
     return false;
+}
+
+void Parser::warn(const char* fmt, ...) {
+    if (warnings_length_ + 8 >= sizeof warnings_) return; // full: the first ones are the useful ones
+    if (warnings_length_) {
+        std::memcpy(warnings_ + warnings_length_, "; ", 3);
+        warnings_length_ += 2;
+    }
+    va_list args;
+    va_start(args, fmt);
+    const int n = std::vsnprintf(warnings_ + warnings_length_, sizeof warnings_ - warnings_length_, fmt, args);
+    va_end(args);
+    if (n > 0) warnings_length_ = std::min(sizeof warnings_ - 1, warnings_length_ + size_t(n));
+    w_.flags |= CSK_METAR_FLAG_WARNINGS;
+}
+
+void Parser::skip_group() {
+    warn("skipped %s", problem_.message);
+    problem_.message[0] = '\0';
 }
 
 bool Parser::fail_group(const char* kind, Text group, const char* why) {
@@ -215,6 +241,7 @@ bool Parser::parse_header(Groups& groups) {
             groups.next(clock);
         if (!groups.next(g)) return fail("the report has no station group after its date line");
     }
+    if (g.is("TAF")) return fail("this is a TAF (a forecast), not a METAR or SPECI report");
     if (g.is("METAR") || g.is("SPECI")) {
         if (g.is("SPECI")) w_.flags |= CSK_METAR_FLAG_SPECI;
         const char* type = g.is("SPECI") ? "SPECI" : "METAR";
@@ -268,61 +295,67 @@ bool Parser::parse_body(Groups& groups) {
             continue;
         }
         if (g.is("RTD") || g.is("NDV") || all_slashes(g)) continue; // delayed; no directional variation; not observed
-        if (g.ends("KT") || g.ends("MPS") || g.ends("KMH")) {
-            if (!wind(g)) return false;
-            continue;
-        }
-        if (g.n == 7 && g.p[3] == 'V' && all_digits(g.sub(0, 3)) && all_digits(g.sub(4, 3))) {
-            if (!wind_sector(g)) return false;
-            continue;
-        }
-        if (g.is("CAVOK")) {
-            if (!set_visibility(10000.0f, g)) return false;
-            w_.flags |= CSK_METAR_FLAG_CAVOK | CSK_METAR_FLAG_SKY_CLEAR;
-            continue;
-        }
-        if (g.n >= 4 && all_digits(g.sub(0, 4))) {
-            if (!visibility_metres(g)) return false;
-            continue;
-        }
-        if (g.ends("SM")) {
-            if (!visibility_miles(g, 0, false)) return false;
-            continue;
-        }
-        if (g.n <= 2 && all_digits(g)) { // the whole miles of "1 1/2SM"
-            Text fraction;
-            if (groups.peek(fraction) && fraction.ends("SM") && fraction.n > 2 && is_digit(fraction.p[0])) {
-                groups.next(fraction);
-                if (!visibility_miles(fraction, value_of(g), true)) return false;
-                continue;
-            }
-            return fail_group("visibility", g,
-                              "whole statute miles must be followed by a fraction ending in SM (1 1/2SM)");
-        }
-        if (g.n >= 3 && g.p[0] == 'R' && is_digit(g.p[1])) {
-            if (!runway_visual_range(g)) return false;
-            continue;
-        }
+        if (g.is("NIL")) return fail("the report is NIL: the observation is missing");
+        // A TAF's validity period (ddhh/ddhh) right after the time: a forecast, not a report.
+        if (g.n == 9 && g.p[4] == '/' && all_digits(g.sub(0, 4)) && all_digits(g.sub(5, 4)) &&
+            !(w_.flags & (CSK_METAR_FLAG_WIND | CSK_METAR_FLAG_VISIBILITY)) && w_.layer_count == 0)
+            return fail_group("validity", g, "this is a TAF (a forecast with its validity period), not a METAR");
+        // The sky's groups: a malformed one refuses the report (the sky would be a guess).
+        const bool wind_unit = g.ends("KT") || g.ends("MPS") || g.ends("KMH");
         if (g.starts("FEW") || g.starts("SCT") || g.starts("BKN") || g.starts("OVC") || g.starts("VV") ||
-            g.starts("///")) {
+            (g.starts("///") && !wind_unit && g.n >= 6 && (is_digit(g.p[3]) || g.p[3] == '/'))) {
             if (!cloud(g)) return false;
             continue;
         }
+        if (g.is("CAVOK")) {
+            if (w_.layer_count) warn("CAVOK after cloud groups: the cloud groups are kept");
+            if (w_.flags & CSK_METAR_FLAG_VISIBILITY) {
+                warn("CAVOK after a visibility group: the visibility is CAVOK's, 10 km or more");
+                w_.flags &= ~CSK_METAR_FLAG_VISIBILITY;
+            }
+            set_visibility(10000.0f, g);
+            w_.flags |= CSK_METAR_FLAG_CAVOK | (w_.layer_count ? 0u : CSK_METAR_FLAG_SKY_CLEAR);
+            continue;
+        }
         if (g.is("SKC") || g.is("CLR") || g.is("NSC") || g.is("NCD")) {
-            w_.flags |= CSK_METAR_FLAG_SKY_CLEAR;
+            if (w_.layer_count)
+                warn("%.*s alongside cloud groups: the cloud groups are kept", int(g.n), g.p);
+            else
+                w_.flags |= CSK_METAR_FLAG_SKY_CLEAR;
             continue;
         }
-        if ((g.p[0] == 'Q' || g.p[0] == 'A') && g.n == 5) {
-            if (!pressure(g)) return false;
+        // Everything else: a malformed group is skipped with a warning.
+        bool ok = true;
+        if (wind_unit) {
+            ok = wind(g);
+        } else if (g.n == 7 && g.p[3] == 'V' && all_digits(g.sub(0, 3)) && all_digits(g.sub(4, 3))) {
+            ok = wind_sector(g);
+        } else if (g.n >= 4 && all_digits(g.sub(0, 4))) {
+            ok = visibility_metres(g);
+        } else if (g.n >= 3 && g.n <= 4 && g.ends("KM") && all_digits(g.drop_back(2))) {
+            ok = set_visibility(float(value_of(g.drop_back(2))) * 1000.0f, g); // nnKM: kilometres
+        } else if (g.ends("SM")) {
+            ok = visibility_miles(g, 0, false);
+        } else if (g.n <= 2 && all_digits(g)) { // the whole miles of "1 1/2SM"
+            Text fraction;
+            if (groups.peek(fraction) && fraction.ends("SM") && fraction.n > 2 && is_digit(fraction.p[0])) {
+                groups.next(fraction);
+                ok = visibility_miles(fraction, value_of(g), true);
+            } else {
+                ok = fail_group("visibility", g,
+                                "whole statute miles must be followed by a fraction ending in SM (1 1/2SM)");
+            }
+        } else if (g.n >= 3 && g.p[0] == 'R' && is_digit(g.p[1])) {
+            ok = runway_visual_range(g);
+        } else if ((g.p[0] == 'Q' || g.p[0] == 'A') && g.n == 5 && (is_digit(g.p[1]) || g.p[1] == '/')) {
+            if (!pressure(g)) skip_group();
             break; // supplementary groups follow: not interpreted
+        } else {
+            bool has_slash = false;
+            for (size_t i = 0; i < g.n; ++i) has_slash = has_slash || g.p[i] == '/';
+            ok = has_slash ? temperature(g) : weather(g);
         }
-        bool has_slash = false;
-        for (size_t i = 0; i < g.n; ++i) has_slash = has_slash || g.p[i] == '/';
-        if (has_slash) {
-            if (!temperature(g)) return false;
-            continue;
-        }
-        if (!weather(g)) return false;
+        if (!ok) skip_group();
     }
     return true;
 }
@@ -472,6 +505,11 @@ bool Parser::runway_visual_range(Text g) {
 
 bool Parser::add_layer(csk_metar_cover cover, float base_m, csk_metar_convection convection, Text g) {
     if (w_.layer_count >= CSK_METAR_MAX_LAYERS) return fail_group("cloud", g, "more than 8 cloud groups");
+    if (w_.flags & CSK_METAR_FLAG_SKY_CLEAR) { // CAVOK, SKC, CLR, NSC or NCD came first
+        warn("cloud group '%.*s' after CAVOK, SKC, CLR, NSC or NCD: the cloud groups are kept", int(g.n > 32 ? 32 : g.n),
+             g.p);
+        w_.flags &= ~CSK_METAR_FLAG_SKY_CLEAR;
+    }
     csk_metar_layer& layer = w_.layers[w_.layer_count++];
     layer.cover = cover;
     layer.base_m = base_m;
@@ -500,9 +538,17 @@ bool Parser::cloud(Text g) {
     } else if (suffix.is("TCU")) {
         convection = CSK_METAR_CONVECTION_TCU;
     } else if (suffix.n != 0 && !suffix.is("///")) {
-        return fail_group(kind, g, "after the base only CB, TCU or /// may follow");
+        // A national cloud-type suffix (FEW025SC, BKN030AC): the amount and base decide the sky.
+        warn("cloud group '%.*s': '%.*s' after the base is not CB, TCU or ///: the layer is kept without it",
+             int(g.n > 32 ? 32 : g.n), g.p, int(suffix.n > 8 ? 8 : suffix.n), suffix.p);
     }
-    if (g.starts("///")) return true; // amount not observed: no layer
+    if (g.starts("///")) {
+        // Amount not observed: no layer, unless an automatic station saw convection
+        // (//////CB, ///030TCU): then the least amount, FEW, so that the CB or TCU is drawn.
+        if (convection == CSK_METAR_CONVECTION_NONE) return true;
+        return add_layer(CSK_METAR_COVER_FEW, all_digits(base) ? float(value_of(base)) * kMetresPerHundredFeet : -1.0f,
+                         convection, g);
+    }
     const csk_metar_cover cover = g.starts("FEW")   ? CSK_METAR_COVER_FEW
                                   : g.starts("SCT") ? CSK_METAR_COVER_SCT
                                   : g.starts("BKN") ? CSK_METAR_COVER_BKN
@@ -638,11 +684,13 @@ csk_result Parser::parse(const char* report, csk_metar_weather* out) {
     text[n] = '\0';
 
     w_ = csk_metar_weather{};
+    warnings_[0] = '\0';
+    warnings_length_ = 0;
     Groups groups(text, n);
     if (!parse_header(groups) || !parse_body(groups)) return kMalformed;
     map_report(w_);
     *out = w_;
-    problem_.message[0] = '\0';
+    std::memcpy(problem_.message, warnings_, warnings_length_ + 1); // "" without warnings
     return CSK_SUCCESS;
 }
 
@@ -900,7 +948,7 @@ CSK_API csk_result csk_metar_parse(const char* report, csk_metar_weather* out_we
         std::snprintf(problem.message, sizeof problem.message, "internal error");
         r = CSK_ERROR_INVALID_ARGUMENT;
     }
-    if (message) *message = r == CSK_SUCCESS ? "" : problem.message;
+    if (message) *message = problem.message; // on success "" or the warnings
     return r;
 }
 
