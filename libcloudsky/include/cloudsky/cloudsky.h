@@ -201,7 +201,7 @@ typedef enum csk_log_id {
     CSK_LOG_ID_OUT_OF_HOST_MEMORY = 19,
     CSK_LOG_ID_OUT_OF_DEVICE_MEMORY = 20,
     CSK_LOG_ID_FUNCTION_NOT_LOADED = 21,   /* a Vulkan entry point could not be loaded */
-    CSK_LOG_ID_UNKNOWN_PARAMETER = 22,     /* csk_param_* given a name that does not exist */
+    CSK_LOG_ID_UNKNOWN_PARAMETER = 22,     /* unused: csk_param_* have no context and never log */
     CSK_LOG_ID_CONTEXT_CREATED = 23,       /* info: device name, memory */
     CSK_LOG_ID_UNKNOWN_STRUCTURE = 24,     /* a `next` chain holds a struct type not defined for it */
     /* An image's layout needs a usage flag the image was not declared with: */
@@ -543,9 +543,11 @@ typedef struct csk_context csk_context;
 /* Validates, then applies from the next recorded frame on; the frames already recorded
  * keep the settings they were recorded with. A new `seed` regenerates the noise and
  * weather (recorded by csk_vk_cmd_prepare or the next frame); a preset switch that keeps
- * the seed regenerates nothing. On error nothing changes. CSK_SUCCESS;
- * CSK_ERROR_INVALID_ARGUMENT (context or settings NULL, wrong type, a `next` chain);
- * CSK_ERROR_OUT_OF_RANGE: as csk_settings_validate. Errors are logged. */
+ * the seed regenerates nothing. On error nothing changes. CSK_SUCCESS (with a warning,
+ * CSK_LOG_ID_SETTINGS_LOOK_PARTIAL, when some [look] fields are set and sun_intensity and
+ * ambient are 0); CSK_ERROR_INVALID_ARGUMENT (context or settings NULL, wrong type, a `next`
+ * chain); CSK_ERROR_OUT_OF_RANGE: as csk_settings_validate. Errors are logged with the log ID
+ * of the problem (CSK_LOG_ID_SETTING_*, _UNKNOWN_ENUM_VALUE...), except a NULL context. */
 CSK_API csk_result csk_set_settings(csk_context* context, const csk_settings* settings);
 /* The effective settings (every default filled in). CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT
  * for a NULL pointer (not logged). */
@@ -583,9 +585,12 @@ typedef struct csk_view_timings_create_info {
 } csk_view_timings_create_info;
 
 /* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT (NULL pointers, wrong type, a `next` chain other
- * than one csk_view_timings_create_info); CSK_ERROR_OUT_OF_RANGE: frames_kept above
- * CSK_MAX_FRAMES_KEPT; CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384; CSK_ERROR_OUT_OF_HOST_MEMORY,
- * CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_ERROR_VULKAN. *out_view is NULL on error. */
+ * than one csk_view_timings_create_info, a memory callback that broke its contract:
+ * CSK_LOG_ID_HOST_MEMORY_CALLBACK); CSK_ERROR_OUT_OF_RANGE: frames_kept above
+ * CSK_MAX_FRAMES_KEPT; CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384
+ * (CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE); CSK_ERROR_UNSUPPORTED_DEVICE: no memory type for one of
+ * the view's resources; CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_ERROR_OUT_OF_DEVICE_MEMORY,
+ * CSK_ERROR_VULKAN. Errors are logged, except a NULL context. *out_view is NULL on error. */
 CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_info* info,
                                    csk_view** out_view);
 /* Changes the view's output size (a window resize). Later frames must pass images of the
@@ -595,10 +600,13 @@ CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_i
  * recording and rendering meanwhile. With a temporal pattern in the settings it makes the
  * view's temporal images anew (device memory is allocated here and at view creation, not while
  * frames are recorded, unless the settings switch to a pattern later). CSK_SUCCESS;
- * CSK_ERROR_INVALID_ARGUMENT: view is NULL; CSK_ERROR_SIZE_MISMATCH: width or height outside
- * 1..16384 (nothing changes); CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_ERROR_VULKAN: the temporal
- * images could not be made (the size has changed; the next frame tries again, failing the same
- * way if memory is still short). */
+ * CSK_ERROR_INVALID_ARGUMENT: view is NULL (not logged); CSK_ERROR_SIZE_MISMATCH: width or
+ * height outside 1..16384 (nothing changes; CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE);
+ * CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_ERROR_VULKAN,
+ * CSK_ERROR_UNSUPPORTED_DEVICE (no memory type), CSK_ERROR_INVALID_ARGUMENT (a memory callback
+ * that broke its contract: CSK_LOG_ID_HOST_MEMORY_CALLBACK): the temporal images could not be
+ * made (the size has changed; the next frame tries again, failing the same way if memory is
+ * still short). */
 CSK_API csk_result csk_view_resize(csk_view* view, uint32_t width, uint32_t height);
 /* Destroys the view. The host must have waited for every frame of this view it submitted;
  * the context's other views are unaffected and may record meanwhile. NULL is ignored. */
@@ -726,16 +734,20 @@ typedef struct csk_weather_update {
 } csk_weather_update;
 
 /* Stages one update (see above). CSK_SUCCESS; CSK_NOT_READY: the staging ring has no room
- * until the GPU finishes earlier recordings (nothing changed; retry after a frame);
- * CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type, a `next` chain, an unknown
- * format; CSK_ERROR_OUT_OF_RANGE: a float texel NaN, infinite or outside 0..1
- * (CSK_LOG_ID_WEATHER_TEXEL_OUT_OF_RANGE, the message names it), transition_s NaN, negative
- * or above 1e6; CSK_ERROR_SIZE_MISMATCH: the region is empty or leaves the map
- * (CSK_LOG_ID_WEATHER_REGION_OUT_OF_MAP), data_bytes or the pitch is too small
- * (CSK_LOG_ID_WEATHER_DATA_TOO_SMALL), or more than staging_bytes_per_frame
- * (CSK_LOG_ID_WEATHER_UPDATE_TOO_LARGE); CSK_ERROR_OUT_OF_DEVICE_MEMORY, CSK_ERROR_VULKAN: the
- * first update could not allocate the staging ring (through the host's memory callbacks when
- * given; nothing changed, try again later). Errors are logged. Any thread. */
+ * (or holds 256 updates) until the GPU finishes earlier recordings (nothing changed; retry
+ * after a frame; a warning, CSK_LOG_ID_WEATHER_STAGING_FULL); CSK_ERROR_INVALID_ARGUMENT: a
+ * NULL pointer (texels included), wrong type, a `next` chain, an unknown format
+ * (CSK_LOG_ID_UNKNOWN_ENUM_VALUE); CSK_ERROR_OUT_OF_RANGE: a float texel NaN, infinite or
+ * outside 0..1 (CSK_LOG_ID_WEATHER_TEXEL_OUT_OF_RANGE, the message names it), transition_s
+ * NaN, negative or above 1e6 (CSK_LOG_ID_WEATHER_TRANSITION); CSK_ERROR_SIZE_MISMATCH: the
+ * region is empty or leaves the map (CSK_LOG_ID_WEATHER_REGION_OUT_OF_MAP), data_bytes or the
+ * pitch is too small (CSK_LOG_ID_WEATHER_DATA_TOO_SMALL), or more than staging_bytes_per_frame
+ * (CSK_LOG_ID_WEATHER_UPDATE_TOO_LARGE); CSK_ERROR_OUT_OF_DEVICE_MEMORY,
+ * CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_ERROR_VULKAN, CSK_ERROR_UNSUPPORTED_DEVICE (no
+ * host-visible memory type), CSK_ERROR_INVALID_ARGUMENT (a memory callback that broke its
+ * contract: CSK_LOG_ID_HOST_MEMORY_CALLBACK): the first update could not allocate the staging
+ * ring (through the host's memory callbacks when given; nothing changed, try again later).
+ * Errors are logged, except a NULL context. Any thread. */
 CSK_API csk_result csk_update_weather(csk_context* context, const csk_weather_update* update);
 
 /* The map moves with the settings' wind (wind_speed_mps, wind_direction_deg) at this
@@ -743,7 +755,8 @@ CSK_API csk_result csk_update_weather(csk_context* context, const csk_weather_up
  * weather with the wind that scrolls the noise, so fronts drift over the ground. Applies
  * from the next recorded frame; the map's texels stay where they are, its placement moves
  * (world x = texel x * period / size + fraction * wind_x * time_s). CSK_SUCCESS;
- * CSK_ERROR_INVALID_ARGUMENT: context NULL; CSK_ERROR_OUT_OF_RANGE: NaN or outside 0..4. */
+ * CSK_ERROR_INVALID_ARGUMENT: context NULL (not logged); CSK_ERROR_OUT_OF_RANGE: NaN or
+ * outside 0..4 (CSK_LOG_ID_SETTING_OUT_OF_RANGE). */
 CSK_API csk_result csk_set_weather_drift(csk_context* context, float wind_fraction);
 
 typedef struct csk_weather_state {
@@ -799,7 +812,8 @@ typedef struct csk_timings {
  * never submitted) has none. The passes a frame recorded are listed (a frame that carried the noise
  * generation lists "noise", "weather" and "sky_tables"; generation recorded by csk_vk_cmd_prepare is
  * not timed). Both calls may run on any thread, also while another thread records the
- * view; neither logs. */
+ * view. Neither logs CSK_NOT_READY, CSK_NOT_AVAILABLE or a NULL pointer; a wrong type or a
+ * `next` chain of out_timings is logged (CSK_LOG_ID_WRONG_STRUCTURE_TYPE, _UNKNOWN_STRUCTURE). */
 
 /* The newest finished frame of `view`. CSK_SUCCESS; CSK_NOT_READY: no recorded frame has
  * finished yet, or the queue family has no timestamps; CSK_ERROR_INVALID_ARGUMENT: a NULL
@@ -830,7 +844,8 @@ typedef struct csk_memory_usage {
     uint32_t gpu_allocation_count;
 } csk_memory_usage;
 
-/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: a NULL pointer, wrong type or a `next` chain. */
+/* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT: a NULL pointer (not logged), wrong type or a `next`
+ * chain (logged: CSK_LOG_ID_WRONG_STRUCTURE_TYPE, _UNKNOWN_STRUCTURE). */
 CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_usage* out_usage);
 
 #ifdef __cplusplus

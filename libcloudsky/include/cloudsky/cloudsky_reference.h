@@ -55,8 +55,9 @@ typedef struct csk_reference_weather {
  * Both arrays hold 4 * width * height floats. `options` may be NULL (defaults).
  * CSK_SUCCESS. On error it writes nothing and logs nothing (there is no context; see
  * csk_reference_last_error): CSK_ERROR_INVALID_ARGUMENT: settings, frame or out_color
- * NULL, a wrong type, a `next` chain other than one csk_reference_weather, or its texels
- * NULL; CSK_ERROR_OUT_OF_RANGE: the bad frames and settings csk_vk_cmd_render refuses (NaN
+ * NULL, the settings' wrong type or `next` chain, an options `next` other than one
+ * csk_reference_weather (of its type, its own next NULL), or its texels NULL;
+ * CSK_ERROR_OUT_OF_RANGE: the bad frames and settings csk_vk_cmd_render refuses (NaN
  * camera, singular matrices, invalid settings...), options outside their ranges, or a
  * csk_reference_weather map_size or drift outside its values; CSK_ERROR_SIZE_MISMATCH: a size
  * outside 1..16384.
@@ -75,9 +76,10 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
  * the field to other renderers (cloudsky-sim --export-density) and for tests.
  * CSK_SUCCESS; on error nothing is written (csk_reference_last_error):
  * CSK_ERROR_INVALID_ARGUMENT: settings or frame NULL, or points / out_density NULL with
- * count > 0, or a bad options chain as for csk_reference_render; CSK_ERROR_OUT_OF_RANGE:
- * a point that is not finite, or what csk_reference_render refuses of the settings, frame
- * and options; CSK_ERROR_SIZE_MISMATCH: count above 2^32. Thread-safe; blocks until done.
+ * count > 0, or the settings or options as for csk_reference_render; CSK_ERROR_OUT_OF_RANGE:
+ * a point that is not finite (checked before the settings, frame and options), or what
+ * csk_reference_render refuses of the settings, frame and options; CSK_ERROR_SIZE_MISMATCH:
+ * count above 2^32. Thread-safe; blocks until done.
  */
 CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, const csk_frame* frame,
                                                 const csk_reference_options* options, uint64_t count,
