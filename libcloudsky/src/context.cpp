@@ -126,7 +126,7 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
         }
     }
 
-    c->staged_temporal = c->batching_device;
+    c->staged_temporal = false; // measured slower on an H100 too (context.h)
     c->march_parts = c->batching_device;
     for (auto [name, value] : {std::pair<const char*, bool*>{"CLOUDSKY_TEMPORAL_STAGING", &c->staged_temporal},
                                std::pair<const char*, bool*>{"CLOUDSKY_MARCH_PARTS", &c->march_parts}}) {

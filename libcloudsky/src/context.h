@@ -73,10 +73,12 @@ struct Context {
     // for twice the registers). 4 until 8 is measured faster on a GPU (bench/gpu_run.sh);
     // CLOUDSKY_LIGHT_BATCH=4|8 picks one when a context is created.
     uint32_t light_batch = 4;
-    // The temporal pass stages each workgroup's samples and clip boxes in shared memory
-    // (CSK_FLAG_STAGED_SAMPLES): on GPUs, not on CPU implementations, where a workgroup's
-    // barrier costs more than the reads it saves (lavapipe, 640x360: 93-121 ms staged against
-    // 63-67 ms per pixel). CLOUDSKY_TEMPORAL_STAGING=on|off forces either.
+    // The temporal pass can stage each workgroup's samples and clip boxes in shared memory
+    // (CSK_FLAG_STAGED_SAMPLES). Off on every device: a workgroup's barrier costs more than
+    // the reads it saves, on lavapipe (640x360: 93-121 ms staged against 63-67 ms per pixel)
+    // and on an H100 (2560x1440, `high`, median of 20 frames, 2026-12-21: the temporal pass
+    // 0.273 ms staged against 0.249 ms; with whole rays 0.263 against 0.187).
+    // CLOUDSKY_TEMPORAL_STAGING=on forces it.
     bool staged_temporal = false;
     // The sparse march cuts rays into csk_settings.march_segments parts: on GPUs, where the
     // longest rays set the dispatch's time; CPU implementations run invocations one after
