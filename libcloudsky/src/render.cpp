@@ -136,6 +136,12 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
                               block > 1);
         if (batched) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH | (c.light_batch == 8 ? CSK_FLAG_LIGHT_BATCH_8 : 0u);
         if (!(plan->setup.flags & CSK_FLAG_CLOUDS) && !march_cost) plan->setup.flags |= sky_tile_flag(c.sky_tile);
+        // Before anything of the view changes (its temporal images below).
+        if ((frame.flags & CSK_FRAME_AFTER_PREPARE) && c.init.last_prepare_cmd != cmd)
+            return log.fail(CSK_ERROR_INVALID_STATE, CSK_LOG_ID_NOT_AFTER_PREPARE,
+                            "frame %llu has CSK_FRAME_AFTER_PREPARE, but its command buffer is not the one the "
+                            "context's last csk_vk_cmd_prepare recorded into",
+                            static_cast<unsigned long long>(frame.frame_index));
     }
 
     // The view's own part: its temporal images and the block this frame marches (no lock: one
@@ -180,13 +186,8 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
                                   &plan->cloud_pipeline);
         }
         if (r != CSK_SUCCESS) return r;
-        // Decided by the calls alone, never by how far the GPU has got.
+        // Decided by the calls alone, never by how far the GPU has got (checked above).
         const bool after_prepare = (frame.flags & CSK_FRAME_AFTER_PREPARE) != 0;
-        if (after_prepare && c.init.last_prepare_cmd != cmd)
-            return log.fail(CSK_ERROR_INVALID_STATE, CSK_LOG_ID_NOT_AFTER_PREPARE,
-                            "frame %llu has CSK_FRAME_AFTER_PREPARE, but its command buffer is not the one the "
-                            "context's last csk_vk_cmd_prepare recorded into",
-                            static_cast<unsigned long long>(frame.frame_index));
         plan->initialise = initialisation_pending(c) && !(after_prepare && c.init.last_prepare_generated);
         plan->seed = c.init.seed;
         // This frame will carry the initialisation (should it fail below, the next one that

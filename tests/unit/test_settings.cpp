@@ -137,6 +137,14 @@ TEST(Settings, InitialiserLeavesEveryUnsetFieldToThePreset) {
     csk_settings init = CSK_SETTINGS_INIT(CSK_PRESET_LOW);
     init.coverage = 0.5f;
     EXPECT_FALSE(csk::look_partially_zeroed(init));
+    // Reflection carries the sentinel both ways (bindings copy settings field by field).
+    uint32_t index = 0;
+    ASSERT_EQ(csk_param_find("sun_intensity", &index), CSK_SUCCESS);
+    double value = 0.0;
+    ASSERT_EQ(csk_param_get(&init, index, &value), CSK_SUCCESS);
+    csk_settings copy{};
+    EXPECT_EQ(csk_param_set(&copy, index, value), CSK_SUCCESS);
+    EXPECT_EQ(copy.sun_intensity, CSK_PRESET_VALUE);
 }
 
 TEST(Settings, DefaultPresetIsHigh) {

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 namespace csk {
 namespace {
@@ -234,8 +235,8 @@ CSK_API csk_result csk_param_set(csk_settings* settings, uint32_t index, double 
         // Integers and enums: whole, non-negative, representable in 32 bits.
         if (value < 0.0 || value > 4294967295.0 || value != std::floor(value))
             return CSK_ERROR_OUT_OF_RANGE;
-    } else if (std::fabs(value) > 3.0e38) {
-        return CSK_ERROR_OUT_OF_RANGE;
+    } else if (std::fabs(value) > double(std::numeric_limits<float>::max())) {
+        return CSK_ERROR_OUT_OF_RANGE; // not a float (CSK_PRESET_VALUE, read back, is one)
     }
     csk::write_field(*settings, p, value);
     return CSK_SUCCESS;
