@@ -47,7 +47,7 @@ add_dependencies(csk_tone_map csk_scene_spirv)
 
 add_library(csk_scene STATIC scene/gltf_loader.cpp scene/default_scene.cpp scene/scene_renderer.cpp)
 target_include_directories(csk_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${scene_spirv_dir})
-target_link_libraries(csk_scene PUBLIC csk_host PRIVATE TinyGLTF::TinyGLTF glm::glm csk_warnings)
+target_link_libraries(csk_scene PUBLIC csk_host PRIVATE TinyGLTF::TinyGLTF glm::glm nlohmann_json::nlohmann_json csk_warnings)
 add_dependencies(csk_scene csk_scene_spirv)
 
 # Command line and image output, shared with the tests (which exercise the CLI contract).

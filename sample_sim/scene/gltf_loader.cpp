@@ -6,10 +6,13 @@
 
 #include <tiny_gltf.h>
 
+#include <nlohmann/json.hpp>
+
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <fstream>
@@ -296,12 +299,56 @@ class Loader {
     size_t total_vertices_ = 0, total_indices_ = 0;
 };
 
+// The document's JSON: the whole text of a .gltf, the first chunk of a .glb ("" when the
+// container is malformed: tinygltf then says why).
+std::string json_text(const uint8_t* data, size_t size, bool binary) {
+    if (!binary) return std::string(reinterpret_cast<const char*>(data), size);
+    if (size < 20) return {};
+    uint32_t length = 0, type = 0;
+    std::memcpy(&length, data + 12, 4);
+    std::memcpy(&type, data + 16, 4);
+    if (type != 0x4E4F534Au || length > size - 20) return {}; // "JSON", little-endian
+    return std::string(reinterpret_cast<const char*>(data) + 20, length);
+}
+
+// The loader implements no glTF extension (core glTF 2.0). A file that requires one is
+// refused by name before tinygltf reads it: compressed or quantised geometry would otherwise
+// fail with a message about its accessors that never names the cause, and other required
+// extensions would render wrong. Extensions used but not required are ignored, with one
+// line on stderr naming them.
+bool check_extensions(const uint8_t* data, size_t size, bool binary, const std::string& name, std::string* error) {
+    const nlohmann::json doc = nlohmann::json::parse(json_text(data, size, binary), nullptr, false);
+    if (!doc.is_object()) return true; // not JSON: tinygltf's message says so
+    auto names = [&](const char* key) {
+        std::vector<std::string> out;
+        const auto it = doc.find(key);
+        if (it != doc.end() && it->is_array())
+            for (const auto& e : *it)
+                if (e.is_string()) out.push_back(e.get<std::string>());
+        return out;
+    };
+    const std::vector<std::string> required = names("extensionsRequired");
+    std::string missing;
+    for (const std::string& e : required) missing += (missing.empty() ? "" : ", ") + e;
+    if (!missing.empty()) {
+        *error = name + ": requires the glTF extension(s) " + missing +
+                 ", which this loader does not implement (it reads core glTF 2.0: uncompressed float "
+                 "geometry, PNG and JPEG images)";
+        return false;
+    }
+    std::string ignored;
+    for (const std::string& e : names("extensionsUsed")) ignored += (ignored.empty() ? "" : ", ") + e;
+    if (!ignored.empty()) std::fprintf(stderr, "%s: ignoring optional glTF extension(s) %s\n", name.c_str(), ignored.c_str());
+    return true;
+}
+
 bool parse(tinygltf::TinyGLTF& gltf, tinygltf::Model* model, const uint8_t* data, size_t size, bool binary,
            const std::string& base_dir, const std::string& name, std::string* error) {
     if (size > (size_t(1) << 31)) {
         *error = name + ": larger than 2 GiB";
         return false;
     }
+    if (!check_extensions(data, size, binary, name, error)) return false;
     std::string err, warn;
     bool ok = false;
     // tinygltf reports most problems in `err`, but some malformed files make it throw (found

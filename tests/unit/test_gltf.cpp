@@ -108,6 +108,25 @@ TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
         EXPECT_NE(error.find("test.gltf"), std::string::npos) << c.what << ": " << error;
         EXPECT_NE(error.find(c.expect), std::string::npos) << c.what << ": " << error;
     }
+    // A required extension the loader does not implement is refused by name (compressed and
+    // quantised geometry among them); optional ones are ignored and the file loads.
+    for (const char* extension : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_mesh_quantization"}) {
+        nlohmann::json d = good;
+        d["extensionsUsed"] = {extension};
+        d["extensionsRequired"] = {extension};
+        const std::string refused = load_error(d);
+        EXPECT_NE(refused.find(extension), std::string::npos) << refused;
+        EXPECT_NE(refused.find("test.gltf"), std::string::npos) << refused;
+        EXPECT_NE(refused.find("requires"), std::string::npos) << refused;
+    }
+    {
+        nlohmann::json d = good;
+        d["extensionsUsed"] = {"KHR_materials_emissive_strength"};
+        scene::Scene optional;
+        std::string why;
+        EXPECT_TRUE(load(d, &optional, &why)) << why;
+        EXPECT_FALSE(optional.meshes.empty());
+    }
     // Not JSON at all, truncated, a .glb header with nothing behind it, a missing file.
     scene::Scene s;
     std::string error;
