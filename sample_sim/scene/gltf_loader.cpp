@@ -63,6 +63,9 @@ class Loader {
         }
         for (int root : roots)
             if (!visit(root, glm::dmat4(1.0), 0)) return false;
+        if (skipped_primitives_)
+            std::fprintf(stderr, "%s: skipped %zu point or line primitive(s): only triangles are drawn\n",
+                         name_.c_str(), skipped_primitives_);
         if (out_.meshes.empty()) return fail("no triangles to draw");
         return true;
     }
@@ -173,8 +176,15 @@ class Loader {
     }
 
     bool add_primitive(const tinygltf::Primitive& p, const glm::dmat4& world) {
-        if (p.mode != -1 && p.mode != TINYGLTF_MODE_TRIANGLES)
-            return fail("a primitive of mode " + std::to_string(p.mode) + " (only triangles are drawn)");
+        const int mode = p.mode == -1 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+        if (mode == TINYGLTF_MODE_POINTS || mode == TINYGLTF_MODE_LINE || mode == TINYGLTF_MODE_LINE_LOOP ||
+            mode == TINYGLTF_MODE_LINE_STRIP) {
+            skipped_primitives_ += 1; // a note at the end; the file's triangles are drawn
+            return true;
+        }
+        if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            mode != TINYGLTF_MODE_TRIANGLE_FAN)
+            return fail("a primitive of mode " + std::to_string(p.mode) + ", which glTF does not define");
         const auto position = p.attributes.find("POSITION");
         if (position == p.attributes.end()) return fail("a primitive has no POSITION");
         const uint8_t* pos = nullptr;
@@ -232,6 +242,7 @@ class Loader {
             mesh.indices.resize(vertices);
             for (size_t i = 0; i < vertices; ++i) mesh.indices[i] = uint32_t(i);
         }
+        if (mode != TINYGLTF_MODE_TRIANGLES) mesh.indices = triangle_list(mesh.indices, mode);
         mesh.indices.resize(mesh.indices.size() / 3 * 3);
         if (mesh.indices.empty()) return true; // nothing to draw
 
@@ -292,11 +303,26 @@ class Loader {
         return true;
     }
 
+    // A strip's or fan's vertex order as a triangle list, keeping every triangle's winding
+    // (a strip's odd triangles swap their first two vertices).
+    static std::vector<uint32_t> triangle_list(const std::vector<uint32_t>& order, int mode) {
+        std::vector<uint32_t> list;
+        if (order.size() < 3) return list;
+        list.reserve((order.size() - 2) * 3);
+        for (size_t i = 0; i + 2 < order.size(); ++i) {
+            if (mode == TINYGLTF_MODE_TRIANGLE_FAN) list.insert(list.end(), {order[0], order[i + 1], order[i + 2]});
+            else if (i % 2 == 0) list.insert(list.end(), {order[i], order[i + 1], order[i + 2]});
+            else list.insert(list.end(), {order[i + 1], order[i], order[i + 2]});
+        }
+        return list;
+    }
+
     const tinygltf::Model& m_;
     std::string name_;
     Scene& out_;
     std::string* error_ = nullptr;
     size_t total_vertices_ = 0, total_indices_ = 0;
+    size_t skipped_primitives_ = 0;
 };
 
 // The document's JSON: the whole text of a .gltf, the first chunk of a .glb ("" when the

@@ -94,7 +94,10 @@ TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
                          d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 3}};
                      }),
                      "texture"});
-    cases.push_back({"lines", with([](nlohmann::json& d) { d["meshes"][0]["primitives"][0]["mode"] = 1; }), "mode"});
+    cases.push_back({"lines only", with([](nlohmann::json& d) { d["meshes"][0]["primitives"][0]["mode"] = 1; }),
+                     "no triangles"});
+    cases.push_back({"an undefined mode", with([](nlohmann::json& d) { d["meshes"][0]["primitives"][0]["mode"] = 9; }),
+                     "mode"});
     cases.push_back({"positions as integers", with([](nlohmann::json& d) { d["accessors"][0]["componentType"] = 5123; }),
                      "POSITION"});
     cases.push_back({"non-finite transform", with([](nlohmann::json& d) {
@@ -107,6 +110,35 @@ TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
         std::printf("%s: %s\n", c.what, error.c_str());
         EXPECT_NE(error.find("test.gltf"), std::string::npos) << c.what << ": " << error;
         EXPECT_NE(error.find(c.expect), std::string::npos) << c.what << ": " << error;
+    }
+    // Strips and fans become the same two triangles as the list (the quad 0 1 2 3), windings
+    // kept; a points primitive beside them is skipped, not fatal.
+    for (const auto& [mode, order] : {std::pair<int, std::vector<uint16_t>>{5, {1, 2, 0, 3}},
+                                      std::pair<int, std::vector<uint16_t>>{6, {0, 1, 2, 3}}}) {
+        const nlohmann::json list = testgltf::quad_document(-1.0, 1.0, 0.0, 2.0, 0.0);
+        nlohmann::json d = testgltf::mesh_document(
+            {-1.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f, 1.0f, 2.0f, 0.0f, -1.0f, 2.0f, 0.0f}, order);
+        d["meshes"][0]["primitives"][0]["mode"] = mode;
+        nlohmann::json points = d["meshes"][0]["primitives"][0];
+        points["mode"] = 0;
+        d["meshes"][0]["primitives"].push_back(points);
+        scene::Scene strip, reference;
+        std::string why;
+        ASSERT_TRUE(load(d, &strip, &why)) << why;
+        ASSERT_TRUE(load(list, &reference, &why)) << why;
+        ASSERT_EQ(strip.meshes.size(), 1u) << "the points are skipped";
+        ASSERT_EQ(strip.meshes[0].indices.size(), 6u);
+        // Same triangles (as sets of vertex positions) and the same facing (normal sign).
+        auto area_z = [](const scene::Mesh& m, size_t t) {
+            const float* p = m.positions.data();
+            const uint32_t a = m.indices[t * 3], b = m.indices[t * 3 + 1], c = m.indices[t * 3 + 2];
+            const float ux = p[b * 3] - p[a * 3], uy = p[b * 3 + 1] - p[a * 3 + 1];
+            const float vx = p[c * 3] - p[a * 3], vy = p[c * 3 + 1] - p[a * 3 + 1];
+            return ux * vy - uy * vx;
+        };
+        for (size_t t = 0; t < 2; ++t)
+            EXPECT_GT(area_z(strip.meshes[0], t) * area_z(reference.meshes[0], 0), 0.0f)
+                << "mode " << mode << " triangle " << t;
     }
     // A required extension the loader does not implement is refused by name (compressed and
     // quantised geometry among them); optional ones are ignored and the file loads.
