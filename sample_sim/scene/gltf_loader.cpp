@@ -25,7 +25,8 @@ constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
 
 class Loader {
   public:
-    Loader(const tinygltf::Model& model, const std::string& name, Scene* out) : m_(model), name_(name), out_(*out) {}
+    Loader(const tinygltf::Model& model, const std::string& name, const std::string& base_dir, Scene* out)
+        : m_(model), name_(name), base_dir_(base_dir), out_(*out) {}
 
     bool run(std::string* error) {
         error_ = error;
@@ -77,6 +78,14 @@ class Loader {
     }
 
     bool load_image(const tinygltf::Image& image, int* index) {
+        // tinygltf leaves an image it could not read empty: say whether its file is missing.
+        if (image.image.empty()) {
+            const std::string what = image.uri.empty() ? "'" + image.name + "'" : "'" + image.uri.substr(0, 200) + "'";
+            const bool external = !image.uri.empty() && image.uri.compare(0, 5, "data:") != 0;
+            if (external && !std::ifstream(base_dir_ + "/" + image.uri))
+                return fail("image file " + what + " is missing");
+            return fail("image " + what + " could not be decoded (PNG and JPEG images are read)");
+        }
         if (image.bits != 8 || image.component < 1 || image.component > 4)
             return fail("image '" + image.name + "' is not 8-bit with 1-4 channels");
         if (image.width <= 0 || image.height <= 0 || uint32_t(image.width) > kMaxTextureSize ||
@@ -319,6 +328,7 @@ class Loader {
 
     const tinygltf::Model& m_;
     std::string name_;
+    std::string base_dir_; // where external images and buffers are looked for
     Scene& out_;
     std::string* error_ = nullptr;
     size_t total_vertices_ = 0, total_indices_ = 0;
@@ -402,7 +412,7 @@ bool load_gltf_from_memory(const uint8_t* data, size_t size, bool binary, const 
     tinygltf::TinyGLTF gltf;
     tinygltf::Model model;
     if (!parse(gltf, &model, data, size, binary, base_dir, name, error)) return false;
-    return Loader(model, name, out).run(error);
+    return Loader(model, name, base_dir, out).run(error);
 }
 
 bool load_gltf(const std::string& path, Scene* out, std::string* error) {

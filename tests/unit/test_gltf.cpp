@@ -89,6 +89,12 @@ TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
     cases.push_back({"missing external buffer", with([](nlohmann::json& d) { d["buffers"][0]["uri"] = "absent.bin"; }),
                      "absent.bin"});
     cases.push_back({"missing mesh", with([](nlohmann::json& d) { d["nodes"][0]["mesh"] = 7; }), "mesh"});
+    cases.push_back({"missing image file", with([](nlohmann::json& d) {
+                         d["images"] = {{{"uri", "absent.png"}}};
+                         d["textures"] = {{{"source", 0}}};
+                         d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+                     }),
+                     "image file 'absent.png' is missing"});
     cases.push_back({"node cycle", with([](nlohmann::json& d) { d["nodes"][0]["children"] = {0}; }), "deeper"});
     cases.push_back({"texture without image", with([](nlohmann::json& d) {
                          d["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 3}};
