@@ -212,6 +212,19 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
                 return bad("--scene " + scene + ": give a path ending in .gltf or .glb, default or none");
             o->scene = scene;
             ++i;
+        } else if (arg == "--scene-offset") {
+            if (!need_value() || !parse_triple(value, &o->scene_offset) ||
+                std::fabs(o->scene_offset[0]) > 1e8 || std::fabs(o->scene_offset[1]) > 1e8 ||
+                std::fabs(o->scene_offset[2]) > 1e8)
+                return bad("--scene-offset needs X,Y,Z: three finite numbers of metres, each within 1e8");
+            ++i;
+        } else if (arg == "--scene-scale") {
+            if (!need_value() || !parse_number(value, &o->scene_scale) || !(o->scene_scale > 0.0) ||
+                o->scene_scale > 1e6)
+                return bad("--scene-scale needs a number above 0, at most 1e6");
+            ++i;
+        } else if (arg == "--scene-ground") {
+            o->scene_on_ground = true;
         } else if (arg == "--view") {
             if (!need_value()) return bad("--view needs cockpit, chase or free");
             const std::string view = value;
@@ -312,6 +325,9 @@ std::string usage_text() {
            "  --device TEXT               pick the Vulkan device whose name contains TEXT\n"
            "  --scene PATH|default|none   glTF 2.0 scene (.gltf, .glb) drawn under the clouds; default: the\n"
            "                              embedded terrain, mountain, runway and aircraft; none: sky only\n"
+           "  --scene-scale S             scale the scene by S about the world origin (a model in cm: 0.01)\n"
+           "  --scene-ground              move the scene up or down so that its lowest point is on the ground\n"
+           "  --scene-offset X,Y,Z        then move it by X,Y,Z metres (Y up)\n"
            "  --flight PATH.json|default  scripted flight: timed camera keyframes (position, yaw, pitch, roll),\n"
            "                              interpolated; without --frames the whole flight at --fps\n"
            "  --out-sequence DIR          write every frame as DIR/frame_NNNNN.png (videos)\n"

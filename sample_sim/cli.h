@@ -43,6 +43,12 @@ struct Options {
     std::string device_filter;
     // --scene: "default" (the embedded scene), "none" (sky and clouds only), or a .gltf/.glb.
     std::string scene = "default";
+    // Where the scene is placed (scene::place_scene): --scene-scale S (uniform, about the
+    // world origin), --scene-ground (its lowest point on the ground, y = 0), then
+    // --scene-offset X,Y,Z (metres).
+    double scene_scale = 1.0;
+    bool scene_on_ground = false;
+    std::array<double, 3> scene_offset{0.0, 0.0, 0.0};
     // --weather: "default" (the seed's weather), or a .png/.exr weather image (R coverage, B
     // type), resampled to the map.
     std::string weather = "default";

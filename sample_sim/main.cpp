@@ -526,6 +526,7 @@ int main(int argc, char** argv) {
             return kExitBadArguments;
         }
     }
+    scene::place_scene(&scene, options.scene_scale, options.scene_on_ground, options.scene_offset);
 
 
     // Windowed: the window first (no display is bad input: exit status 2), then a device that

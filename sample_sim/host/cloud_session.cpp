@@ -460,10 +460,14 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
                     result->depth[i] = float(-z / cosine);
                 }
         }
-        if (result->depth.size() == ground.size())
-            for (size_t i = 0; i < ground.size(); ++i) result->depth[i] = std::min(result->depth[i], ground[i]);
-        else
+        // The scene's distance where it has geometry (what is drawn there, also below the
+        // ground: cloudsky draws its ground only where the depth holds none), else the ground's.
+        if (result->depth.size() == ground.size()) {
+            for (size_t i = 0; i < ground.size(); ++i)
+                if (!std::isfinite(result->depth[i])) result->depth[i] = ground[i];
+        } else {
             result->depth = std::move(ground);
+        }
     }
     return CSK_SUCCESS;
 }

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -413,6 +414,24 @@ bool load_gltf_from_memory(const uint8_t* data, size_t size, bool binary, const 
     tinygltf::Model model;
     if (!parse(gltf, &model, data, size, binary, base_dir, name, error)) return false;
     return Loader(model, name, base_dir, out).run(error);
+}
+
+void place_scene(Scene* scene, double scale, bool on_ground, const std::array<double, 3>& offset) {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (Mesh& mesh : scene->meshes) {
+        if (mesh.vehicle) continue;
+        for (double& o : mesh.origin) o *= scale;
+        for (float& p : mesh.positions) p = float(double(p) * scale);
+        for (size_t i = 1; i < mesh.positions.size(); i += 3)
+            lowest = std::min(lowest, mesh.origin[1] + double(mesh.positions[i]));
+    }
+    const double lift = on_ground && std::isfinite(lowest) ? -lowest : 0.0;
+    for (Mesh& mesh : scene->meshes) {
+        if (mesh.vehicle) continue;
+        mesh.origin[0] += offset[0];
+        mesh.origin[1] += offset[1] + lift;
+        mesh.origin[2] += offset[2];
+    }
 }
 
 bool load_gltf(const std::string& path, Scene* out, std::string* error) {

@@ -56,6 +56,12 @@ bool load_gltf(const std::string& path, Scene* out, std::string* error);
 bool load_gltf_from_memory(const uint8_t* data, size_t size, bool binary, const std::string& base_dir,
                            const std::string& name, Scene* out, std::string* error);
 
+// Places a loaded scene: scales it by `scale` about the world origin, then (`on_ground`) moves
+// it so that its lowest vertex is at y = 0 (a model centred on its origin is otherwise half
+// under the ground), then moves it by `offset`. The aircraft's own meshes (Mesh::vehicle)
+// are left where they are.
+void place_scene(Scene* scene, double scale, bool on_ground, const std::array<double, 3>& offset);
+
 // The embedded default scene: terrain around the origin with a mountain whose summit
 // (3000 m) reaches into the default cloud layer (1500-4000 m), a runway, and a small
 // low-poly aircraft parked at its end.

@@ -42,6 +42,18 @@ TEST(Cli, DefaultsAndTheContractFlags) {
     EXPECT_DOUBLE_EQ(o.request.time_s, 12.5);
     ASSERT_EQ(o.outputs.size(), 2u);
     EXPECT_EQ(o.stats_path, "s.json");
+    EXPECT_EQ(o.scene_scale, 1.0);
+    EXPECT_FALSE(o.scene_on_ground);
+
+    sim::Options placed;
+    ASSERT_EQ(parse({"--headless", "--scene-scale", "0.01", "--scene-ground", "--scene-offset", "100,-5,2.5"}, &placed,
+                    &error),
+              sim::ParseStatus::Ok)
+        << error;
+    EXPECT_DOUBLE_EQ(placed.scene_scale, 0.01);
+    EXPECT_TRUE(placed.scene_on_ground);
+    EXPECT_DOUBLE_EQ(placed.scene_offset[0], 100.0);
+    EXPECT_DOUBLE_EQ(placed.scene_offset[1], -5.0);
 }
 
 TEST(Cli, BadArgumentsNameTheArgument) {
@@ -65,6 +77,10 @@ TEST(Cli, BadArgumentsNameTheArgument) {
         {{"--out", "picture.jpg"}, "--out"},
         {{"--stats", "stats.txt"}, "--stats"},
         {{"--width"}, "--width"},
+        {{"--scene-offset", "1,2"}, "--scene-offset"},
+        {{"--scene-offset", "1,2,1e9"}, "--scene-offset"},
+        {{"--scene-scale", "0"}, "--scene-scale"},
+        {{"--scene-scale", "nan"}, "--scene-scale"},
         {{"--bogus"}, "--bogus"},
     };
     for (const auto& [args, expected] : cases) {

@@ -59,6 +59,26 @@ TEST(Gltf, TheDefaultSceneHasTerrainAMountainInTheLayerARunwayAndAnAircraft) {
     for (const auto& m : s.meshes) EXPECT_LT(m.material, s.materials.size());
 }
 
+// A model centred on its origin (a unit cube from y = -1 to 1) placed by the host: scaled,
+// its lowest point on the ground, moved.
+TEST(Gltf, APlacedSceneSitsWhereTheHostPutIt) {
+    nlohmann::json doc = testgltf::quad_document(-1.0, 1.0, -1.0, 1.0, 0.0); // y from -1 to 1
+    scene::Scene s;
+    std::string error;
+    ASSERT_TRUE(load(doc, &s, &error)) << error;
+    scene::place_scene(&s, 10.0, true, {100.0, 5.0, -20.0});
+    double lo = 1e30, hi = -1e30, x_lo = 1e30;
+    for (const scene::Mesh& m : s.meshes)
+        for (size_t i = 0; i < m.positions.size(); i += 3) {
+            lo = std::min(lo, m.origin[1] + m.positions[i + 1]);
+            hi = std::max(hi, m.origin[1] + m.positions[i + 1]);
+            x_lo = std::min(x_lo, m.origin[0] + m.positions[i]);
+        }
+    EXPECT_NEAR(lo, 5.0, 1e-4) << "on the ground (0), then 5 m up";
+    EXPECT_NEAR(hi, 25.0, 1e-4) << "20 m tall after scaling by 10";
+    EXPECT_NEAR(x_lo, 90.0, 1e-4);
+}
+
 TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
     const nlohmann::json good = testgltf::quad_document(-1.0, 1.0, 0.0, 2.0, 0.0);
     struct Case {
