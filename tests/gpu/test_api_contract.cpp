@@ -225,6 +225,52 @@ bool has(const std::vector<std::string>& names, const char* name) {
     return std::find(names.begin(), names.end(), name) != names.end();
 }
 
+// Frames in flight as an engine keeps them: a command buffer and a fence per slot, the
+// slot's fence waited for before the slot is recorded again.
+class FrameRing {
+  public:
+    FrameRing(RawHost& host, uint32_t slots) : vk_(gpu::vulkan()), host_(host), slots_(slots) {
+        for (uint32_t s = 0; s < slots_; ++s) {
+            VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+            info.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+            vkCreateFence(vk_.device(), &info, nullptr, &fences_[s]);
+        }
+    }
+    ~FrameRing() {
+        vkQueueWaitIdle(vk_.queue());
+        for (uint32_t s = 0; s < slots_; ++s) {
+            if (cmds_[s]) vkFreeCommandBuffers(vk_.device(), vk_.command_pool(), 1, &cmds_[s]);
+            vkDestroyFence(vk_.device(), fences_[s], nullptr);
+        }
+    }
+    FrameRing(const FrameRing&) = delete;
+    FrameRing& operator=(const FrameRing&) = delete;
+
+    // Waits until the GPU has finished the frame that last used frame n's slot; then a new
+    // command buffer, recording, for frame n.
+    VkCommandBuffer begin(uint64_t n) {
+        const uint32_t s = uint32_t(n % slots_);
+        vkWaitForFences(vk_.device(), 1, &fences_[s], VK_TRUE, UINT64_MAX);
+        if (cmds_[s]) vkFreeCommandBuffers(vk_.device(), vk_.command_pool(), 1, &cmds_[s]);
+        cmds_[s] = host_.begin();
+        return cmds_[s];
+    }
+    // Submits frame n's command buffer with its slot's fence; `wait`: and waits for it.
+    void submit(uint64_t n, bool wait = false) {
+        const uint32_t s = uint32_t(n % slots_);
+        vkResetFences(vk_.device(), 1, &fences_[s]);
+        host_.submit(cmds_[s], fences_[s]);
+        if (wait) vkWaitForFences(vk_.device(), 1, &fences_[s], VK_TRUE, UINT64_MAX);
+    }
+
+  private:
+    host::HeadlessVulkan& vk_;
+    RawHost& host_;
+    uint32_t slots_;
+    VkFence fences_[8] = {};
+    VkCommandBuffer cmds_[8] = {};
+};
+
 // The same frame rendered by a host that did nothing unusual: frame 0, then frame 1.
 std::vector<float> clean_frame_1() {
     RawHost clean({});
@@ -492,20 +538,11 @@ TEST(Timings, EveryFrameIsReadableWithThreeInFlight) {
     gpu::ValidationCheck validation;
     auto& vk = gpu::vulkan();
     RawHost host({48, 27, 3});
-    // Frames in flight with fences, as an engine keeps them.
-    VkFence fences[3];
-    VkCommandBuffer cmds[3] = {};
-    for (VkFence& f : fences) {
-        VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-        info.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-        vkCreateFence(vk.device(), &info, nullptr, &f);
-    }
+    FrameRing ring(host, 3);
     std::set<uint64_t> read;
     const uint64_t frames = 12;
     for (uint64_t n = 0; n < frames; ++n) {
-        const uint32_t slot = uint32_t(n % 3);
-        vkWaitForFences(vk.device(), 1, &fences[slot], VK_TRUE, UINT64_MAX);
-        if (cmds[slot]) vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[slot]);
+        VkCommandBuffer cmd = ring.begin(n);
         if (n >= 3) { // the frame that used this slot has finished: its timings are there
             csk_timings t{};
             ASSERT_EQ(csk_view_get_frame_timings(host.view(), n - 3, &t), CSK_SUCCESS) << "frame " << n - 3;
@@ -513,12 +550,10 @@ TEST(Timings, EveryFrameIsReadableWithThreeInFlight) {
             EXPECT_GT(t.total_gpu_ms, 0.0);
             read.insert(t.frame_index);
         }
-        cmds[slot] = host.begin();
-        ASSERT_EQ(host.record(cmds[slot], n), CSK_SUCCESS);
+        ASSERT_EQ(host.record(cmd, n), CSK_SUCCESS);
         csk_timings early{};
         EXPECT_EQ(csk_view_get_frame_timings(host.view(), n, &early), CSK_NOT_READY) << "recorded, not submitted";
-        vkResetFences(vk.device(), 1, &fences[slot]);
-        host.submit(cmds[slot], fences[slot]);
+        ring.submit(n);
     }
     vkQueueWaitIdle(vk.queue());
     for (uint64_t n = frames - 3; n < frames; ++n) {
@@ -535,10 +570,6 @@ TEST(Timings, EveryFrameIsReadableWithThreeInFlight) {
     EXPECT_TRUE(host.log().empty()) << "reading timings logs nothing";
     EXPECT_EQ(csk_view_get_timings(host.view(), &t), CSK_SUCCESS);
     EXPECT_EQ(t.frame_index, frames - 1) << "the newest finished frame";
-    for (int i = 0; i < 3; ++i) {
-        vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[i]);
-        vkDestroyFence(vk.device(), fences[i], nullptr);
-    }
 }
 
 // A reader thread polls every frame's timings while the host records with 3 in flight: it
@@ -569,21 +600,12 @@ TEST(Timings, AReaderThreadGetsEveryFrameOfItsWindow) {
             }
         }
     });
-    VkFence fences[kInFlight];
-    VkCommandBuffer cmds[kInFlight] = {};
-    for (VkFence& f : fences) {
-        VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-        info.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-        vkCreateFence(vk.device(), &info, nullptr, &f);
-    }
-    for (uint64_t n = 0; n < kFrames; ++n) {
-        const uint32_t slot = uint32_t(n % kInFlight);
-        vkWaitForFences(vk.device(), 1, &fences[slot], VK_TRUE, UINT64_MAX);
-        if (cmds[slot]) vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[slot]);
-        cmds[slot] = host.begin();
-        ASSERT_EQ(host.record(cmds[slot], n, false), CSK_SUCCESS);
-        vkResetFences(vk.device(), 1, &fences[slot]);
-        host.submit(cmds[slot], fences[slot]);
+    {
+        FrameRing ring(host, kInFlight);
+        for (uint64_t n = 0; n < kFrames; ++n) {
+            ASSERT_EQ(host.record(ring.begin(n), n, false), CSK_SUCCESS);
+            ring.submit(n);
+        }
     }
     reader.join();
     vkQueueWaitIdle(vk.queue());
@@ -609,10 +631,6 @@ TEST(Timings, AReaderThreadGetsEveryFrameOfItsWindow) {
     EXPECT_EQ(csk_view_get_frame_timings(host.view(), kFrames, &t), CSK_NOT_AVAILABLE) << "its queries were reused";
     EXPECT_EQ(csk_view_get_frame_timings(host.view(), kFrames + 2, &t), CSK_SUCCESS);
     EXPECT_TRUE(host.log().empty()) << "reading timings logs nothing";
-    for (uint32_t i = 0; i < kInFlight; ++i) {
-        vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[i]);
-        vkDestroyFence(vk.device(), fences[i], nullptr);
-    }
 }
 
 // A frame's image is a function of the calls alone: a temporal run recorded three frames
@@ -620,7 +638,6 @@ TEST(Timings, AReaderThreadGetsEveryFrameOfItsWindow) {
 // 0.4.0 a frame recorded before the GPU had run its predecessor ignored the history).
 TEST(Determinism, TemporalFramesDoNotDependOnHowFarTheGpuHasGot) {
     gpu::ValidationCheck validation;
-    auto& vk = gpu::vulkan();
     csk_settings temporal;
     csk_settings_default(CSK_PRESET_HIGH, &temporal); // the 1/16 pattern with its history
     constexpr uint32_t kInFlight = 3;
@@ -628,28 +645,13 @@ TEST(Determinism, TemporalFramesDoNotDependOnHowFarTheGpuHasGot) {
     auto run = [&](bool wait_each_frame) {
         RawHost host({48, 27, kInFlight, &temporal});
         EXPECT_EQ(host.created(), CSK_SUCCESS);
-        VkFence fences[kInFlight];
-        VkCommandBuffer cmds[kInFlight] = {};
-        for (VkFence& f : fences) {
-            VkFenceCreateInfo info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-            info.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-            vkCreateFence(vk.device(), &info, nullptr, &f);
-        }
-        for (uint64_t n = 0; n < kFrames; ++n) {
-            const uint32_t slot = uint32_t(n % kInFlight);
-            vkWaitForFences(vk.device(), 1, &fences[slot], VK_TRUE, UINT64_MAX);
-            if (cmds[slot]) vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[slot]);
-            cmds[slot] = host.begin();
-            EXPECT_EQ(host.record(cmds[slot], n), CSK_SUCCESS);
-            vkResetFences(vk.device(), 1, &fences[slot]);
-            host.submit(cmds[slot], fences[slot]);
-            if (wait_each_frame) vkWaitForFences(vk.device(), 1, &fences[slot], VK_TRUE, UINT64_MAX);
-        }
-        vkQueueWaitIdle(vk.queue());
-        for (uint32_t i = 0; i < kInFlight; ++i) {
-            vkFreeCommandBuffers(vk.device(), vk.command_pool(), 1, &cmds[i]);
-            vkDestroyFence(vk.device(), fences[i], nullptr);
-        }
+        {
+            FrameRing ring(host, kInFlight);
+            for (uint64_t n = 0; n < kFrames; ++n) {
+                EXPECT_EQ(host.record(ring.begin(n), n), CSK_SUCCESS);
+                ring.submit(n, wait_each_frame);
+            }
+        } // waits for the GPU
         return std::make_pair(host.color(), host.cloud());
     };
     const auto waited = run(true);
