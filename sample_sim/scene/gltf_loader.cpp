@@ -353,8 +353,7 @@ std::string json_text(const uint8_t* data, size_t size, bool binary) {
 // fail with a message about its accessors that never names the cause, and other required
 // extensions would render wrong. Extensions used but not required are ignored, with one
 // line on stderr naming them.
-bool check_extensions(const uint8_t* data, size_t size, bool binary, const std::string& name, std::string* error) {
-    const nlohmann::json doc = nlohmann::json::parse(json_text(data, size, binary), nullptr, false);
+bool check_extensions(const nlohmann::json& doc, const std::string& name, std::string* error) {
     if (!doc.is_object()) return true; // not JSON: tinygltf's message says so
     auto names = [&](const char* key) {
         std::vector<std::string> out;
@@ -379,13 +378,59 @@ bool check_extensions(const uint8_t* data, size_t size, bool binary, const std::
     return true;
 }
 
+// Which images the drawn materials use: their base colour textures' sources (the `source` a
+// texture falls back to when it names an extension's image too). Only those are decoded, so
+// that an image the loader cannot read (a KTX2 normal map, a WebP with a PNG fallback) does
+// not refuse a file it can draw.
+std::vector<bool> drawn_images(const nlohmann::json& doc) {
+    std::vector<bool> used;
+    if (!doc.is_object()) return used;
+    const auto images = doc.find("images"), textures = doc.find("textures"), materials = doc.find("materials");
+    if (images == doc.end() || !images->is_array() || textures == doc.end() || !textures->is_array() ||
+        materials == doc.end() || !materials->is_array())
+        return used;
+    // An index, or -1 where the member is missing or not a non-negative integer (tinygltf
+    // reports malformed files; nothing here may throw).
+    auto index = [](const nlohmann::json& object, const char* key) -> int64_t {
+        if (!object.is_object()) return -1;
+        const auto it = object.find(key);
+        if (it == object.end() || !it->is_number_unsigned()) return -1;
+        return int64_t(std::min<uint64_t>(it->get<uint64_t>(), uint64_t(1) << 30));
+    };
+    used.assign(images->size(), false);
+    for (const auto& material : *materials) {
+        if (!material.is_object()) continue;
+        const auto pbr = material.find("pbrMetallicRoughness");
+        if (pbr == material.end() || !pbr->is_object()) continue;
+        const auto base = pbr->find("baseColorTexture");
+        if (base == pbr->end()) continue;
+        const int64_t texture = index(*base, "index");
+        if (texture < 0 || size_t(texture) >= textures->size()) continue;
+        const int64_t source = index((*textures)[size_t(texture)], "source");
+        if (source >= 0 && size_t(source) < used.size()) used[size_t(source)] = true;
+    }
+    return used;
+}
+
+// tinygltf's image callback: the stb decoder for the drawn images, nothing for the others
+// (left empty: never read).
+bool load_drawn_image(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int width,
+                      int height, const unsigned char* bytes, int size, void* user) {
+    const auto& used = *static_cast<const std::vector<bool>*>(user);
+    if (index < 0 || size_t(index) >= used.size() || !used[size_t(index)]) return true;
+    return tinygltf::LoadImageData(image, index, err, warn, width, height, bytes, size, nullptr);
+}
+
 bool parse(tinygltf::TinyGLTF& gltf, tinygltf::Model* model, const uint8_t* data, size_t size, bool binary,
            const std::string& base_dir, const std::string& name, std::string* error) {
     if (size > (size_t(1) << 31)) {
         *error = name + ": larger than 2 GiB";
         return false;
     }
-    if (!check_extensions(data, size, binary, name, error)) return false;
+    const nlohmann::json doc = nlohmann::json::parse(json_text(data, size, binary), nullptr, false);
+    if (!check_extensions(doc, name, error)) return false;
+    std::vector<bool> used = drawn_images(doc);
+    gltf.SetImageLoader(&load_drawn_image, &used);
     std::string err, warn;
     bool ok = false;
     // tinygltf reports most problems in `err`, but some malformed files make it throw (found

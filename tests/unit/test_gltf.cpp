@@ -109,6 +109,17 @@ TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
     cases.push_back({"missing external buffer", with([](nlohmann::json& d) { d["buffers"][0]["uri"] = "absent.bin"; }),
                      "absent.bin"});
     cases.push_back({"missing mesh", with([](nlohmann::json& d) { d["nodes"][0]["mesh"] = 7; }), "mesh"});
+    {
+        // An image no drawn material uses (a normal map the decoder cannot read: bytes that are
+        // no PNG) is never decoded: the file loads.
+        nlohmann::json d = good;
+        d["images"] = {{{"uri", "data:image/png;base64," + testgltf::base64(std::vector<uint8_t>(64, 0x5A))}}};
+        d["textures"] = {{{"source", 0}}};
+        d["materials"][0]["normalTexture"] = {{"index", 0}};
+        scene::Scene unused;
+        std::string why;
+        EXPECT_TRUE(load(d, &unused, &why)) << why;
+    }
     cases.push_back({"missing image file", with([](nlohmann::json& d) {
                          d["images"] = {{{"uri", "absent.png"}}};
                          d["textures"] = {{{"source", 0}}};
