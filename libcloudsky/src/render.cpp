@@ -256,14 +256,11 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         // them came first); the history being read only needs its layout until proven.
         const uint32_t write = 1 - t.history_read;
         for (const vk::Image* image : {&t.march_color, &t.march_depth, &t.history[write], &t.samples[write]})
-            in[in_count++] = image_barrier(image->image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                                           VK_IMAGE_LAYOUT_UNDEFINED,
-                                           VK_IMAGE_LAYOUT_GENERAL);
+            in[in_count++] = barrier_to_rewrite(image->image);
         if (plan.history_layouts)
             for (const vk::Image* image : {&t.history[t.history_read], &t.samples[t.history_read]})
                 in[in_count++] = image_barrier(image->image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
-                                               VK_IMAGE_LAYOUT_UNDEFINED,
-                                               VK_IMAGE_LAYOUT_GENERAL);
+                                               VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
         before |= VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     }
     fn.vkCmdPipelineBarrier(cmd, before ? before : VkPipelineStageFlags(VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT),

@@ -181,15 +181,9 @@ void AtmospherePass::record_tables(const PassEnvironment& env, VkCommandBuffer c
     const vk::Functions& fn = env.device.fn;
     const VkPipelineStageFlags compute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     timing.begin_pass(kTablesTimingName);
-    // Rewritten whole: earlier reads need only an execution dependency, earlier writes (a
-    // generation recorded before in the same command buffer: a prepare, then a frame) their
-    // availability before the layout transition, which writes too.
-    VkImageMemoryBarrier into[2] = {
-        image_barrier(transmittance_.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                      VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL),
-        image_barrier(multiscattering_.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                      VK_IMAGE_LAYOUT_UNDEFINED,
-                      VK_IMAGE_LAYOUT_GENERAL)};
+    // Rewritten whole (passes/pass.h: barrier_to_rewrite).
+    VkImageMemoryBarrier into[2] = {barrier_to_rewrite(transmittance_.image),
+                                    barrier_to_rewrite(multiscattering_.image)};
     fn.vkCmdPipelineBarrier(cmd, compute, compute, 0, 0, nullptr, 0, nullptr, 2, into);
     const gpu::AtmospherePush push{};
     fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &tables_set_, 0, nullptr);
@@ -225,9 +219,7 @@ void AtmospherePass::record_view(const PassEnvironment& env, VkCommandBuffer cmd
         uint32_t count = 0;
         for (const auto& [stale, image] : {std::pair{sky_view_stale, &view.sky_view}, std::pair{aerial_stale, &view.aerial}}) {
             if (!stale) continue;
-            into[count] = image_barrier(image->image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                                        VK_IMAGE_LAYOUT_UNDEFINED,
-                                        VK_IMAGE_LAYOUT_GENERAL);
+            into[count] = barrier_to_rewrite(image->image);
             written[count++] = image_barrier(image->image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
                                              VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL);
         }

@@ -183,9 +183,7 @@ void CloudPass::record_initialisation(const PassEnvironment& env, VkCommandBuffe
     // The stand-in cloud image is never written (CSK_FLAG_CLOUD_OUTPUT off), but it has to be
     // in the layout its descriptor names, and validation counts the shader's (compiled-out)
     // store as a write.
-    VkImageMemoryBarrier b = image_barrier(unused_cloud_target_.image, VK_ACCESS_SHADER_WRITE_BIT,
-                                           VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                                           VK_IMAGE_LAYOUT_GENERAL);
+    VkImageMemoryBarrier b = barrier_to_rewrite(unused_cloud_target_.image);
     env.device.fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
                                        0, 0, nullptr, 0, nullptr, 1, &b);
 }

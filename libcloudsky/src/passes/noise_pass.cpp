@@ -43,10 +43,8 @@ void NoisePass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
     // Earlier frames may still sample the volumes (earlier in submission order): wait for
     // their reads before overwriting.
     VkImageMemoryBarrier to_write[2] = {
-        image_barrier(base_.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                      VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL),
-        image_barrier(detail_.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                      VK_IMAGE_LAYOUT_GENERAL),
+        barrier_to_rewrite(base_.image),
+        barrier_to_rewrite(detail_.image),
     };
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,
                             nullptr, 0, nullptr, 2, to_write);

@@ -64,4 +64,12 @@ inline VkImageMemoryBarrier image_barrier(VkImage image, VkAccessFlags src_acces
     return b;
 }
 
+// An image a compute pass rewrites whole, into GENERAL: its old contents are discarded
+// (UNDEFINED), and the layout transition, which writes too, waits for earlier compute writes
+// of it, also those earlier in the same command buffer (a prepare then a frame, two frames).
+inline VkImageMemoryBarrier barrier_to_rewrite(VkImage image) {
+    return image_barrier(image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                         VK_IMAGE_LAYOUT_GENERAL);
+}
+
 } // namespace csk

@@ -107,9 +107,7 @@ void WeatherPass::record_generation(const PassEnvironment& env, VkCommandBuffer 
     // Earlier frames may still sample the maps (earlier in submission order): wait for them.
     VkImageMemoryBarrier b[2];
     for (int i = 0; i < 2; ++i)
-        b[i] = image_barrier(maps_[i].image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                             VK_IMAGE_LAYOUT_UNDEFINED,
-                             VK_IMAGE_LAYOUT_GENERAL);
+        b[i] = barrier_to_rewrite(maps_[i].image);
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,
                             nullptr, 0, nullptr, 2, b);
     timing.begin_pass(kTimingName);
