@@ -27,6 +27,7 @@ add_executable(csk_unit_tests
   unit/test_model.cpp
   unit/test_frame_setup.cpp
   unit/test_metar.cpp
+  unit/test_metar_corpus.cpp
   unit/test_lighting.cpp
   ${PROJECT_SOURCE_DIR}/sample_sim/host/camera.cpp)
 target_link_libraries(csk_unit_tests PRIVATE cloudsky_internal GTest::gtest_main csk_warnings)

@@ -397,6 +397,19 @@ TEST(Metar, GroupsTheSkyDoesNotDependOnAreSkippedWithAWarning) {
         {"KJFK 151251Z 24012KT 10SM FEW025SC BKN250 12/08 A2992", "FEW025SC", 2, 0},
         {"EGLL 151250Z 24012KT CAVOK FEW030 12/08 Q1012", "CAVOK", 1, 0},
         {"EGLL 151250Z 24012KT 9999 FEW030 NCD 12/08 Q1012", "NCD", 1, 0},
+        // Found by the corpus and issue 27: contradicting sky words name themselves whichever
+        // comes first; a malformed RVR is skipped naming it; ////10 is no cloud group.
+        {"EGLL 151250Z 24012KT 9999 FEW030 CAVOK 12/08 Q1012", "CAVOK after cloud groups", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 NCD FEW030 12/08 Q1012", "'FEW030' after NCD", 1, 0},
+        {"EGLL 151250Z 24012KT 9999 SKC FEW030 12/08 Q1012", "'FEW030' after SKC", 1, 0},
+        {"EGLL 151250Z 24012KT CAVOK BKN030 12/08 Q1012", "'BKN030' after CAVOK", 1, 0},
+        {"EGLL 151250Z 24012KT R27L/ABCD 9999 SCT025", "R27L/ABCD", 1, 0},
+        {"EGLL 151250Z 24012KT R27/1200X 9999 SCT025", "R27/1200X", 1, 0},
+        {"EGLL 151250Z 24012KT R27/12 9999 SCT025", "R27/12", 1, 0},
+        {"EGLL 151250Z 24012KT R27/CCCC 9999 SCT025", "R27/CCCC", 1, 0},
+        {"EGLL 151250Z 24012KT R27/1200V 9999 SCT025", "R27/1200V", 1, 0},
+        {"EGLL 151250Z 24012KT R27LL/1200 9999 SCT025", "R27LL/1200", 1, 0},
+        {"KJFK 121151Z 24016G28KT 10SM ////10 Q1012", "////10", 0, 0},
         {long_but_spaces, "ZZZZZ", 0, 0},
     };
     for (const Lenient& l : lenient) {
@@ -427,11 +440,67 @@ TEST(Metar, GroupsTheSkyDoesNotDependOnAreSkippedWithAWarning) {
     EXPECT_EQ(w.layers[0].convection, CSK_METAR_CONVECTION_CB);
     EXPECT_EQ(w.cloud_type, 1.0f) << "a CB makes the layer cumulus";
     EXPECT_STREQ(message, "");
+    // ///TCU and ///CB (French automatic stations: convection, amount and base not observed)
+    // are FEW layers like //////CB.
+    ASSERT_EQ(csk_metar_parse("LFBA 020100Z AUTO 26009KT 9999 ///TCU 17/14 Q1013", &w, &message), CSK_SUCCESS);
+    ASSERT_EQ(w.layer_count, 1u);
+    EXPECT_EQ(w.layers[0].cover, CSK_METAR_COVER_FEW);
+    EXPECT_EQ(w.layers[0].base_m, -1.0f);
+    EXPECT_EQ(w.layers[0].convection, CSK_METAR_CONVECTION_TCU);
+    EXPECT_STREQ(message, "");
+    // The forms of runway visual range (and the runway state groups found before the pressure)
+    // pass without warnings.
+    ASSERT_EQ(csk_metar_parse("EGLL 151250Z 24012KT 0600 R27L/1200V1800FT/U R33///// R24/P1500N R09R/M0050 "
+                              "R16/CLRD70 R14R/590335 R01L/29//95 R27////N FG VV002 12/12 Q1012",
+                              &w, &message),
+              CSK_SUCCESS);
+    EXPECT_STREQ(message, "");
     // A clean report has no warnings.
     ASSERT_EQ(csk_metar_parse("EGLL 151250Z 24012KT 9999 FEW012 SCT025 BKN040 12/08 Q1012", &w, &message),
               CSK_SUCCESS);
     EXPECT_STREQ(message, "");
     EXPECT_FALSE(w.flags & CSK_METAR_FLAG_WARNINGS);
+}
+
+// A CB or TCU whose base was not observed (FEW///TCU, //////CB: automatic stations) towers
+// from the rendered layer's bottom as deep as one with a base (issue 27: BKN009 FEW///TCU was a
+// 645 m cumulus layer, the BKN's 500 m spread over the cumulus profile).
+TEST(Metar, ConvectionWithAnUnknownBaseKeepsItsDepth) {
+    struct Deep {
+        const char* report;
+        float bottom_m, cloud_depth_m;
+    };
+    const Deep deep[] = {
+        {"EDDK 240850Z AUTO 24008KT 9000 SHRA BKN009 FEW///TCU 18/17 Q1008", 9 * kFt100, 3000.0f},
+        {"EGGD 061920Z AUTO 14007KT 9999 SCT035/// //////CB 07/06 Q0997", 35 * kFt100, 7000.0f},
+        {"EGXX 061920Z AUTO 14007KT 9999 FEW010 SCT///TCU BKN200 07/06 Q0997", 10 * kFt100, 200 * kFt100 + 500.0f - 10 * kFt100},
+        {"EGXX 061920Z AUTO 14007KT 9999 FEW010 BKN///CB 07/06 Q0997", 10 * kFt100, 7000.0f},
+    };
+    for (const Deep& d : deep) {
+        SCOPED_TRACE(d.report);
+        csk_metar_weather w{};
+        const char* message = nullptr;
+        ASSERT_EQ(csk_metar_parse(d.report, &w, &message), CSK_SUCCESS) << message;
+        ASSERT_TRUE(w.flags & CSK_METAR_FLAG_LAYER_ALTITUDES);
+        EXPECT_EQ(w.cloud_type, 1.0f);
+        EXPECT_NEAR(w.layer_bottom_m, d.bottom_m, 0.01f);
+        // The cumulus profile fills 0.775 of the layer: the top holds the convective depth.
+        EXPECT_NEAR(w.layer_top_m - w.layer_bottom_m, d.cloud_depth_m / 0.775f, 1.0f);
+    }
+    // Alone (no base known) the altitudes stay the host's, and the coverage is a TCU's or CB's
+    // at its usual depth: as for the same layer with a base.
+    auto coverage = [](const char* report) {
+        csk_metar_weather w{};
+        EXPECT_EQ(csk_metar_parse(report, &w, nullptr), CSK_SUCCESS) << report;
+        EXPECT_EQ(w.cloud_type, 1.0f) << report;
+        return w;
+    };
+    const csk_metar_weather tcu = coverage("EGXX 061920Z AUTO 14007KT 9999 FEW///TCU 07/06 Q0997");
+    const csk_metar_weather cb = coverage("EGXX 061920Z AUTO 14007KT 9999 //////CB 07/06 Q0997");
+    EXPECT_FALSE(tcu.flags & CSK_METAR_FLAG_LAYER_ALTITUDES);
+    EXPECT_FALSE(cb.flags & CSK_METAR_FLAG_LAYER_ALTITUDES);
+    EXPECT_NEAR(tcu.coverage, coverage("EGXX 061920Z AUTO 14007KT 9999 FEW030TCU 07/06 Q0997").coverage, 1e-5f);
+    EXPECT_NEAR(cb.coverage, coverage("EGXX 061920Z AUTO 14007KT 9999 FEW030CB 07/06 Q0997").coverage, 1e-5f);
 }
 
 TEST(Metar, ApplyRefusesBadArgumentsAndWritesNothing) {

@@ -193,6 +193,7 @@ private:
     Problem& problem_;
     csk_metar_weather w_{};
     char warnings_[sizeof(Problem::message)] = "";
+    char clear_word_[8] = ""; // the CAVOK, SKC, CLR, NSC or NCD that set CSK_METAR_FLAG_SKY_CLEAR
     size_t warnings_length_ = 0;
 };
 
@@ -277,6 +278,17 @@ bool Parser::parse_header(Groups& groups) {
     return true;
 }
 
+// A cloud group whose amount was not observed: ///nnn or ////// (then CB, TCU or /// may
+// follow), or ///CB, ///TCU (an automatic station's convection alone). Other groups that
+// start with /// are not cloud groups (////10: a temperature not observed).
+bool is_unknown_amount_cloud(Text g) {
+    if (g.is("///CB") || g.is("///TCU")) return true;
+    if (g.n < 6) return false;
+    const Text base = g.sub(3, 3), suffix = g.sub(6, g.n);
+    return (all_digits(base) || all_slashes(base)) &&
+           (suffix.n == 0 || suffix.is("CB") || suffix.is("TCU") || suffix.is("///"));
+}
+
 bool is_stop_word(Text g) {
     return g.is("RMK") || g.is("NOSIG") || g.is("BECMG") || g.is("TEMPO") || g.is("INTER") || g.is("PROB30") ||
            g.is("PROB40");
@@ -303,7 +315,7 @@ bool Parser::parse_body(Groups& groups) {
         // The sky's groups: a malformed one refuses the report (the sky would be a guess).
         const bool wind_unit = g.ends("KT") || g.ends("MPS") || g.ends("KMH");
         if (g.starts("FEW") || g.starts("SCT") || g.starts("BKN") || g.starts("OVC") || g.starts("VV") ||
-            (g.starts("///") && !wind_unit && g.n >= 6 && (is_digit(g.p[3]) || g.p[3] == '/'))) {
+            (g.starts("///") && !wind_unit && is_unknown_amount_cloud(g))) {
             if (!cloud(g)) return false;
             continue;
         }
@@ -314,14 +326,20 @@ bool Parser::parse_body(Groups& groups) {
                 w_.flags &= ~CSK_METAR_FLAG_VISIBILITY;
             }
             set_visibility(10000.0f, g);
-            w_.flags |= CSK_METAR_FLAG_CAVOK | (w_.layer_count ? 0u : CSK_METAR_FLAG_SKY_CLEAR);
+            w_.flags |= CSK_METAR_FLAG_CAVOK;
+            if (!w_.layer_count && !(w_.flags & CSK_METAR_FLAG_SKY_CLEAR)) {
+                w_.flags |= CSK_METAR_FLAG_SKY_CLEAR;
+                std::snprintf(clear_word_, sizeof clear_word_, "CAVOK");
+            }
             continue;
         }
         if (g.is("SKC") || g.is("CLR") || g.is("NSC") || g.is("NCD")) {
             if (w_.layer_count)
                 warn("%.*s alongside cloud groups: the cloud groups are kept", int(g.n), g.p);
-            else
+            else if (!(w_.flags & CSK_METAR_FLAG_SKY_CLEAR)) {
                 w_.flags |= CSK_METAR_FLAG_SKY_CLEAR;
+                std::snprintf(clear_word_, sizeof clear_word_, "%.*s", int(g.n), g.p);
+            }
             continue;
         }
         // Everything else: a malformed group is skipped with a warning.
@@ -487,27 +505,50 @@ bool Parser::visibility_miles(Text g, uint32_t whole, bool has_whole) {
     return set_visibility(float(miles * double(kMetresPerStatuteMile)), g);
 }
 
-// Rnn[LCR]/...: checked for form, not kept.
+// Rnn[L|C|R]/...: checked for form, not kept. The forms: a runway visual range
+// [P|M]nnnn[V[P|M]nnnn][FT][/][U|D|N] (WMO FM 15 and FMH-1), one not observed (////, with
+// its tendency ////N), and the runway state groups some reports carry there (CLRDnn,
+// six digits or /, SNOCLO).
 bool Parser::runway_visual_range(Text g) {
+    const char* kind = "runway visual range";
     size_t i = 1;
     while (i < g.n && i < 3 && is_digit(g.p[i])) ++i;
-    if (i != 3) return fail_group("runway visual range", g, "expected Rnn[L|C|R]/...");
-    while (i < g.n && (g.p[i] == 'L' || g.p[i] == 'C' || g.p[i] == 'R') && i < 5) ++i;
-    if (g.at(i) != '/' || i + 1 >= g.n) return fail_group("runway visual range", g, "expected Rnn[L|C|R]/...");
-    for (size_t k = i + 1; k < g.n; ++k) {
-        const char c = g.p[k];
-        if (!(is_digit(c) || c == '/' || c == 'M' || c == 'P' || c == 'V' || c == 'U' || c == 'D' || c == 'N' ||
-              c == 'F' || c == 'T' || c == 'C' || c == 'L' || c == 'R'))
-            return fail_group("runway visual range", g, "unexpected character in the range");
+    if (i != 3) return fail_group(kind, g, "expected Rnn[L|C|R]/...");
+    if (g.at(i) == 'L' || g.at(i) == 'C' || g.at(i) == 'R') ++i;
+    if (g.at(i) != '/' || i + 1 >= g.n) return fail_group(kind, g, "expected Rnn[L|C|R]/...");
+    const Text v = g.sub(i + 1, g.n);
+    if (all_slashes(v) || (v.n >= 2 && all_slashes(v.drop_back(1)) && (v.ends("U") || v.ends("D") || v.ends("N"))))
+        return true; // not observed
+    if ((v.n == 6 && [&] {
+            for (size_t k = 0; k < v.n; ++k)
+                if (!is_digit(v.p[k]) && v.p[k] != '/') return false;
+            return true;
+        }()) ||
+        (v.n == 6 && v.starts("CLRD") && all_digits(v.sub(4, 2))) || v.is("SNOCLO"))
+        return true; // runway state
+    size_t k = 0;
+    auto range = [&] {
+        if (v.at(k) == 'P' || v.at(k) == 'M') ++k;
+        if (k + 4 > v.n || !all_digits(v.sub(k, 4))) return false;
+        k += 4;
+        return true;
+    };
+    if (!range()) return fail_group(kind, g, "the range must be four digits after an optional P or M");
+    if (v.at(k) == 'V') {
+        ++k;
+        if (!range()) return fail_group(kind, g, "the variation must be V and four digits after an optional P or M");
     }
+    if (v.sub(k, 2).is("FT")) k += 2;
+    if (v.at(k) == '/' && k + 1 < v.n) ++k;
+    if (v.at(k) == 'U' || v.at(k) == 'D' || v.at(k) == 'N') ++k;
+    if (k != v.n) return fail_group(kind, g, "unexpected characters after the range ([FT][U|D|N] may follow)");
     return true;
 }
 
 bool Parser::add_layer(csk_metar_cover cover, float base_m, csk_metar_convection convection, Text g) {
     if (w_.layer_count >= CSK_METAR_MAX_LAYERS) return fail_group("cloud", g, "more than 8 cloud groups");
     if (w_.flags & CSK_METAR_FLAG_SKY_CLEAR) { // CAVOK, SKC, CLR, NSC or NCD came first
-        warn("cloud group '%.*s' after CAVOK, SKC, CLR, NSC or NCD: the cloud groups are kept", int(g.n > 32 ? 32 : g.n),
-             g.p);
+        warn("cloud group '%.*s' after %s: the cloud groups are kept", int(g.n > 32 ? 32 : g.n), g.p, clear_word_);
         w_.flags &= ~CSK_METAR_FLAG_SKY_CLEAR;
     }
     csk_metar_layer& layer = w_.layers[w_.layer_count++];
@@ -527,6 +568,9 @@ bool Parser::cloud(Text g) {
         const float base_m = all_digits(height) ? float(value_of(height)) * kMetresPerHundredFeet : -1.0f;
         return add_layer(CSK_METAR_COVER_VV, base_m, CSK_METAR_CONVECTION_NONE, g);
     }
+    if (g.is("///CB") || g.is("///TCU")) // convection seen, amount and base not: a FEW layer
+        return add_layer(CSK_METAR_COVER_FEW, -1.0f, g.is("///CB") ? CSK_METAR_CONVECTION_CB : CSK_METAR_CONVECTION_TCU,
+                         g);
     if (g.n < 6) return fail_group(kind, g, "the base must be three digits (hundreds of feet) or ///");
     const Text base = g.sub(3, 3);
     if (!all_digits(base) && !all_slashes(base))
@@ -686,6 +730,7 @@ csk_result Parser::parse(const char* report, csk_metar_weather* out) {
     w_ = csk_metar_weather{};
     warnings_[0] = '\0';
     warnings_length_ = 0;
+    clear_word_[0] = '\0';
     Groups groups(text, n);
     if (!parse_header(groups) || !parse_body(groups)) return kMalformed;
     map_report(w_);
@@ -805,6 +850,9 @@ void map_report(csk_metar_weather& w) {
     bool convective = false;
     bool any_base = false, any_significant = false;
     float lowest = 0.0f, lowest_significant = 0.0f, highest_top = 0.0f;
+    // A CB or TCU whose base was not observed (FEW///TCU, //////CB): it still towers as deep as
+    // a CB or TCU does, from the lowest known base.
+    float unknown_base_convection_m = 0.0f;
     for (uint32_t i = 0; i < w.layer_count && i < CSK_METAR_MAX_LAYERS; ++i) {
         const csk_metar_layer& layer = w.layers[i];
         const uint32_t cover = raw_enum(layer.cover);
@@ -820,7 +868,11 @@ void map_report(csk_metar_weather& w) {
         const bool tcu = convection == uint32_t(CSK_METAR_CONVECTION_TCU);
         convective = convective || cb || tcu;
         const bool known = layer.base_m >= 0.0f && std::isfinite(layer.base_m);
-        if (!known && !vv) continue; // unknown base: counts for the cover only
+        if (!known && !vv) { // unknown base: the cover, and a convective cloud's depth
+            if (cb || tcu)
+                unknown_base_convection_m = std::fmax(unknown_base_convection_m, cb ? kCbThicknessM : kTcuThicknessM);
+            continue;
+        }
         // A vertical visibility (VV/// counts as 0): the obscuration reaches the ground.
         const float base = vv ? 0.0f : layer.base_m;
         const float thickness = cb    ? kCbThicknessM
@@ -838,7 +890,13 @@ void map_report(csk_metar_weather& w) {
     if (!any_base) {
         w.cloud_type = convective ? 1.0f : 0.5f;
     } else {
+        // A convective cloud of unknown base is significant, and starts with the lowest cloud.
+        if (unknown_base_convection_m > 0.0f) {
+            lowest_significant = lowest;
+            any_significant = true;
+        }
         const float bottom = std::fmin(any_significant ? lowest_significant : lowest, kMaxAltitudeM - 1.0f);
+        highest_top = std::fmax(highest_top, bottom + unknown_base_convection_m);
         const float depth = std::fmax(highest_top - bottom, 1.0f);
         w.cloud_type = convective || depth > kStratocumulusDepthM ? 1.0f : depth > kStratusDepthM ? 0.5f : 0.0f;
         const float top = std::fmin(bottom + depth / profile_fill(w.cloud_type), kMaxAltitudeM);
@@ -846,9 +904,13 @@ void map_report(csk_metar_weather& w) {
         w.layer_top_m = std::fmax(top, bottom + 1.0f);
         w.flags |= CSK_METAR_FLAG_LAYER_ALTITUDES;
     }
+    // Without altitudes the depth is a typical one: a CB's or TCU's rendered layer (as if
+    // its base were known), else the cumulus row's.
+    const float unknown_depth =
+        unknown_base_convection_m > 0.0f ? unknown_base_convection_m / profile_fill(1.0f) : kCumulusDepthM;
     w.coverage = coverage_for(w.sky_cover, w.cloud_type,
                               (w.flags & CSK_METAR_FLAG_LAYER_ALTITUDES) ? w.layer_top_m - w.layer_bottom_m
-                                                                         : kCumulusDepthM);
+                                                                         : unknown_depth);
 }
 
 csk_result parse(const char* report, csk_metar_weather* out, Problem& problem) {
