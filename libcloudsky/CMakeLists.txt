@@ -26,6 +26,7 @@ set(csk_library_sources
   src/passes/cloud_pass.cpp
   src/passes/temporal_pass.cpp
   src/passes/atmosphere_pass.cpp
+  src/passes/shadow_pass.cpp
   src/model/atmosphere.cpp
   src/context.cpp
   src/host_images.cpp
@@ -98,7 +99,7 @@ if(CSK_INSTALL)
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT Development
     RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT Runtime)
   install(DIRECTORY include/cloudsky DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT Development
-    FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp")
+    FILES_MATCHING PATTERN "*.h" PATTERN "*.hpp" PATTERN "*.glsl")
 endif()
 
 # White-box tests (unit tests of internal functions, fuzz_frame) link the same objects

@@ -22,9 +22,11 @@ foreach(stage vert frag)
   string(TOUPPER ${stage} upper)
   set(header ${scene_spirv_dir}/scene_${stage}.h)
   add_custom_command(OUTPUT ${header}
-    COMMAND ${CSK_SAMPLE_GLSLANG} -V --target-env vulkan1.1 --vn kScene${stage}_spv -o ${header}
+    COMMAND ${CSK_SAMPLE_GLSLANG} -V --target-env vulkan1.1 --vn kScene${stage}_spv
+            -I${PROJECT_SOURCE_DIR}/libcloudsky/include -o ${header}
             ${CMAKE_CURRENT_SOURCE_DIR}/shaders/scene.${stage}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/scene.${stage}
+            ${PROJECT_SOURCE_DIR}/libcloudsky/include/cloudsky/cloudsky_shadow.glsl
     COMMENT "SPIR-V sample scene.${stage}" VERBATIM)
   list(APPEND scene_spirv_headers ${header})
 endforeach()

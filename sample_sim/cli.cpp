@@ -225,6 +225,11 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
             ++i;
         } else if (arg == "--scene-ground") {
             o->scene_on_ground = true;
+        } else if (arg == "--cloud-shadows") {
+            if (!need_value() || (std::string(value) != "on" && std::string(value) != "off"))
+                return bad("--cloud-shadows needs on or off");
+            o->cloud_shadows = std::string(value) == "on";
+            ++i;
         } else if (arg == "--view") {
             if (!need_value()) return bad("--view needs cockpit, chase or free");
             const std::string view = value;
@@ -328,6 +333,8 @@ std::string usage_text() {
            "  --scene-scale S             scale the scene by S about the world origin (a model in cm: 0.01)\n"
            "  --scene-ground              move the scene up or down so that its lowest point is on the ground\n"
            "  --scene-offset X,Y,Z        then move it by X,Y,Z metres (Y up)\n"
+           "  --cloud-shadows on|off      clouds shadow the scene and the ground (cloudsky's cloud shadow map;\n"
+           "                              default on)\n"
            "  --flight PATH.json|default  scripted flight: timed camera keyframes (position, yaw, pitch, roll),\n"
            "                              interpolated; without --frames the whole flight at --fps\n"
            "  --out-sequence DIR          write every frame as DIR/frame_NNNNN.png (videos)\n"

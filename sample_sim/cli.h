@@ -48,6 +48,9 @@ struct Options {
     // --scene-offset X,Y,Z (metres).
     double scene_scale = 1.0;
     bool scene_on_ground = false;
+    // --cloud-shadows on|off: cloudsky's cloud shadow map (csk_vk_cloud_shadow) lights the
+    // scene and the planet ground (on by default).
+    bool cloud_shadows = true;
     std::array<double, 3> scene_offset{0.0, 0.0, 0.0};
     // --weather: "default" (the seed's weather), or a .png/.exr weather image (R coverage, B
     // type), resampled to the map.

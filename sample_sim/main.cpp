@@ -558,6 +558,7 @@ int main(int argc, char** argv) {
         scene::SceneRenderer renderer;
         // The pilot's aircraft in the windowed sample (run_window sets it; headless: static).
         VehicleView vehicle;
+        host::CloudSession* shadow_session = nullptr; // set below when the scene is lit through cloud shadows
         if (options.scene != "none") {
             if (!renderer.init(vulkan, scene, options.request.color_format, VK_FORMAT_D32_SFLOAT, &error))
                 return fail("scene renderer: " + error);
@@ -565,7 +566,7 @@ int main(int argc, char** argv) {
             options.request.reversed_z = true;
             const host::FrameRequest& request = options.request;
             const csk_settings& settings = options.settings;
-            options.request.draw_scene = [&renderer, &request, &settings, &vehicle](VkCommandBuffer cmd,
+            options.request.draw_scene = [&renderer, &request, &settings, &vehicle, &shadow_session](VkCommandBuffer cmd,
                                                                           const host::HostImage& color,
                                                                           const host::HostImage& depth,
                                                                           const std::array<double, 3>& camera,
@@ -582,10 +583,21 @@ int main(int argc, char** argv) {
                 c.vehicle = vehicle.draw;
                 c.vehicle_position = vehicle.position;
                 c.vehicle_rotation = vehicle.rotation;
+                // The map cloudsky's last frame left, for this camera (ready from the second frame).
+                csk_vk_cloud_shadow shadow{};
+                if (shadow_session && csk_vk_view_get_cloud_shadow(shadow_session->view(), camera.data(), &shadow) ==
+                                          CSK_SUCCESS)
+                    c.cloud_shadow = &shadow;
                 return renderer.record(cmd, color, depth, c, draw_error);
             };
         }
         host::CloudSession session(vulkan);
+        if (options.cloud_shadows) {
+            csk_vk_cloud_shadow_create_info shadow{};
+            shadow.type = CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW_CREATE_INFO;
+            session.enable_cloud_shadow(shadow); // the defaults: 3 cascades of 512^2 to 160 km
+            shadow_session = &session;
+        }
         if (session.init(options.settings, options.frames_in_flight, &error) != CSK_SUCCESS) return fail(error);
         if (!weather_texels.empty()) {
             csk_weather_update update{};

@@ -16,6 +16,7 @@ function(csk_add_shader name source)
   add_custom_command(
     OUTPUT ${header}
     COMMAND ${CSK_GLSLANG} -V --target-env vulkan1.1 -I${CMAKE_CURRENT_SOURCE_DIR}/include
+            -I${PROJECT_SOURCE_DIR}/libcloudsky/include
             ${defines} --vn ${name} --depfile ${header}.d -o ${header}
             ${CMAKE_CURRENT_SOURCE_DIR}/${source}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${source}
@@ -33,6 +34,8 @@ csk_add_shader(csk_spv_atmosphere_transmittance atmosphere_transmittance.comp)
 csk_add_shader(csk_spv_atmosphere_multiscattering atmosphere_multiscattering.comp)
 csk_add_shader(csk_spv_atmosphere_sky_view atmosphere_sky_view.comp)
 csk_add_shader(csk_spv_atmosphere_aerial atmosphere_aerial.comp)
+csk_add_shader(csk_spv_cloud_shadow_ubo cloud_shadow.comp)
+csk_add_shader(csk_spv_cloud_shadow_ssbo cloud_shadow.comp CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
 # The cloud and temporal passes, one variant per (colour format, cloud image format, frame
 # parameter block: uniform buffer for GPUs, storage buffer for CPU implementations).
 foreach(color rgba16f rgba32f rgba8)

@@ -163,6 +163,7 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
     if (r == CSK_SUCCESS) r = c->atmosphere.create(env);
     if (r == CSK_SUCCESS) r = c->clouds.create(env);
     if (r == CSK_SUCCESS) r = c->temporal.create(env);
+    if (r == CSK_SUCCESS) r = c->shadow.create(env);
     if (r == CSK_SUCCESS) r = c->init.prepare_timeline.create(d, c->host, 1, true, "prepare completion marker");
     if (r != CSK_SUCCESS) {
         destroy_context(c);
@@ -181,6 +182,7 @@ void destroy_context(Context* c) {
     const vk::Device& d = c->device;
     if (d.device && d.fn.vkDestroyPipeline) {
         const PassEnvironment env = c->env();
+        c->shadow.destroy(env);
         c->temporal.destroy(env);
         c->clouds.destroy(env);
         c->atmosphere.destroy(env);
@@ -193,7 +195,8 @@ void destroy_context(Context* c) {
     host.destroy(c);
 }
 
-csk_result create_view(Context& c, const csk_view_create_info& info, uint32_t frames_kept, View** out) {
+csk_result create_view(Context& c, const csk_view_create_info& info, uint32_t frames_kept,
+                       const ShadowConfig* shadow, View** out) {
     View* v = c.host.create<View>();
     if (!v) return c.logger.fail(CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_LOG_ID_OUT_OF_HOST_MEMORY, "out of host memory");
     v->context = &c;
@@ -202,6 +205,7 @@ csk_result create_view(Context& c, const csk_view_create_info& info, uint32_t fr
     csk_result r = c.atmosphere.create_view(c.env(), &v->atmosphere);
     if (r == CSK_SUCCESS) r = c.clouds.create_view(c.env(), &v->clouds);
     if (r == CSK_SUCCESS) r = c.temporal.create_view(c.env(), &v->temporal);
+    if (r == CSK_SUCCESS && shadow) r = c.shadow.create_view(c.env(), *shadow, &v->shadow);
     if (r == CSK_SUCCESS) r = v->timeline.create(c.device, c.host, c.frames_in_flight, true, "view completion marker",
                                                      frames_kept);
     if (r == CSK_SUCCESS) r = create_temporal_images(c, *v);
@@ -253,6 +257,7 @@ void destroy_view(View* v) {
         c.weather.forget_consumer(&v->timeline);
     }
     v->timeline.destroy(c.device, c.host);
+    c.shadow.destroy_view(c.env(), v->shadow);
     c.temporal.destroy_view(c.env(), v->temporal);
     c.clouds.destroy_view(c.env(), v->clouds);
     c.atmosphere.destroy_view(c.env(), v->atmosphere);
@@ -284,6 +289,7 @@ void record_initialisation(Context& c, VkCommandBuffer cmd, vk::Recording& timin
     if (c.weather.default_weather()) c.weather.record_generation(env, cmd, timing, seed);
     c.atmosphere.record_tables(env, cmd, timing);
     c.clouds.record_initialisation(env, cmd);
+    c.shadow.record_initialisation(env, cmd);
 }
 
 } // namespace csk

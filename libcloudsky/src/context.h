@@ -15,6 +15,7 @@
 #include "passes/cloud_pass.h"
 #include "frame_setup.h"
 #include "passes/noise_pass.h"
+#include "passes/shadow_pass.h"
 #include "passes/temporal_pass.h"
 #include "passes/weather_pass.h"
 #include "vk/timeline.h"
@@ -95,6 +96,7 @@ struct Context {
     AtmospherePass atmosphere;
     CloudPass clouds;
     TemporalPass temporal;
+    ShadowPass shadow;
     Initialisation init;
     View* views = nullptr; // intrusive list of live views
 };
@@ -107,6 +109,7 @@ struct View {
     CloudViewState clouds;
     TemporalViewState temporal;
     TemporalHistory temporal_history; // the last temporal frame's camera (CPU)
+    ShadowViewState shadow;           // its cloud shadow map, when asked for (enabled)
     vk::Timeline timeline;
     uint32_t init_first_serial = 0; // guarded by the context's mutex: see Initialisation
     bool has_rendered = false;
@@ -119,8 +122,10 @@ struct View {
 
 csk_result create_context(const csk_vk_context_create_info& info, const WeatherMapConfig& weather, Context** out);
 void destroy_context(Context* context);
-// `frames_kept`: frames whose timings the view keeps (csk_view_timings_create_info).
-csk_result create_view(Context& context, const csk_view_create_info& info, uint32_t frames_kept, View** out);
+// `frames_kept`: frames whose timings the view keeps (csk_view_timings_create_info);
+// `shadow`: its cloud shadow map's configuration (csk_vk_cloud_shadow_create_info), or none.
+csk_result create_view(Context& context, const csk_view_create_info& info, uint32_t frames_kept,
+                       const ShadowConfig* shadow, View** out);
 void destroy_view(View* view);
 // The view's temporal images, made with the view and on a resize (never while recording) when
 // the settings use a temporal pattern; a frame makes them only if a pattern was set later.

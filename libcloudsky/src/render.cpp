@@ -4,6 +4,7 @@
 //                              (context.cpp: Initialisation)
 //   [when staged] weather updates: uploads, a transition's start  (passes/weather_pass.h)
 //   sky: the view's sky-view LUT and aerial volume, when their inputs changed (passes/atmosphere_pass.h)
+//   [a view with a cloud shadow map] cloud_shadow: this frame's cascades (passes/shadow_pass.h)
 //   barrier: host images (and the view's temporal images) -> GENERAL, one batched barrier
 //   without a temporal pattern:
 //     clouds: march + sky + composite into frame->color (and frame->cloud)
@@ -29,6 +30,7 @@ struct FramePlan {
     OutputFormat color_format = OutputFormat::Rgba16f, cloud_format = OutputFormat::Rgba16f;
     VkPipeline cloud_pipeline = VK_NULL_HANDLE;
     VkPipeline temporal_pipeline = VK_NULL_HANDLE; // set: march a pattern, then the temporal pass
+    VkPipeline shadow_pipeline = VK_NULL_HANDLE;   // set: the view's cloud shadow map is updated
     bool initialise = false;      // record the shared content's generation first
     uint32_t seed = 0;            // of that content
     bool history_layouts = false; // transition the history image that is read, too
@@ -185,6 +187,7 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
             r = c.clouds.pipeline(env, plan->color_format, plan->cloud_format, plan->setup.flags,
                                   &plan->cloud_pipeline);
         }
+        if (r == CSK_SUCCESS && v.shadow.enabled) r = c.shadow.pipeline(env, plan->setup.flags, &plan->shadow_pipeline);
         if (r != CSK_SUCCESS) return r;
         // Decided by the calls alone, never by how far the GPU has got (checked above).
         const bool after_prepare = (frame.flags & CSK_FRAME_AFTER_PREPARE) != 0;
@@ -273,10 +276,28 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     sky_push.aerial = glm::vec4(u.atmosphere.y, 0.0f, 0.0f, 0.0f);
     sky_push.world_from_clip = u.world_from_clip;
     c.atmosphere.record_view(env, cmd, timing, v.timeline, v.atmosphere, sky_push);
+
+    // The view's cloud shadow map: this frame's cascades, before the ground that reads them.
+    if (plan.shadow_pipeline) {
+        const glm::dvec3 camera(frame.camera_position[0], frame.camera_position[1], frame.camera_position[2]);
+        const bool reset = (frame.flags & CSK_FRAME_RESET_HISTORY) != 0;
+        if (ShadowPass::due(v.shadow, reset)) {
+            const glm::dvec3 sun = glm::normalize(
+                glm::dvec3(frame.sun_direction[0], frame.sun_direction[1], frame.sun_direction[2]));
+            c.shadow.record(env, cmd, timing, v.shadow, v.timeline, slot, v.clouds.uniforms.buffer,
+                            slot * v.clouds.uniform_stride, plan.shadow_pipeline,
+                            {c.noise.base_view(), c.noise.detail_view(), weather, weather_target}, camera, sun,
+                            reset, frame.frame_index, &plan.setup.uniforms);
+        } else {
+            ShadowPass::fill_lookup(v.shadow, camera, &plan.setup.uniforms);
+        }
+    }
+
     const VkSampler sky_sampler = c.atmosphere.sampler();
     const SkyTableDescriptors sky{{sky_sampler, c.atmosphere.transmittance_view(), VK_IMAGE_LAYOUT_GENERAL},
                                   {sky_sampler, v.atmosphere.sky_view.view, VK_IMAGE_LAYOUT_GENERAL},
-                                  {sky_sampler, v.atmosphere.aerial.view, VK_IMAGE_LAYOUT_GENERAL}};
+                                  {sky_sampler, v.atmosphere.aerial.view, VK_IMAGE_LAYOUT_GENERAL},
+                                  c.shadow.lookup_descriptor(v.shadow)};
 
     if (!temporal) {
         const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), weather,

@@ -1,9 +1,9 @@
 // The one rule for `next` chains, applied by every call that takes a struct: each chained
 // struct must be of a type this library version defines as an extension of the struct it
 // hangs from; anything else is refused (CSK_LOG_ID_UNKNOWN_STRUCTURE). This version
-// defines three extension structs (check_chain_with): csk_vk_scene of csk_frame,
-// csk_vk_weather_map_create_info of csk_vk_context_create_info, and
-// csk_view_timings_create_info of csk_view_create_info.
+// defines four extension structs: csk_vk_scene of csk_frame, csk_vk_weather_map_create_info
+// of csk_vk_context_create_info (check_chain_with), and csk_view_timings_create_info and
+// csk_vk_cloud_shadow_create_info of csk_view_create_info (check_chain_of).
 #pragma once
 
 #include "core/log.h"
@@ -37,6 +37,26 @@ inline csk_result check_chain_with(const Logger& log, const void* next, const ch
                         "%s->next is a %s whose own next is not NULL (nothing extends it in cloudsky %u.%u.%u)", owner,
                         allowed_name, CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH);
     *found = next;
+    return CSK_SUCCESS;
+}
+
+// The same rule for a struct that takes several extensions: a chain of structs of the
+// `count` types in `allowed` (names in `allowed_names`), each at most once, in any order;
+// found[i] gets the struct of allowed[i] or NULL.
+inline csk_result check_chain_of(const Logger& log, const void* next, const char* owner, const char* owner_type,
+                                 const csk_structure_type* allowed, const char* const* allowed_names, uint32_t count,
+                                 const void** found) {
+    for (uint32_t i = 0; i < count; ++i) found[i] = nullptr;
+    for (const void* link = next; link; link = static_cast<const csk_chain_header*>(link)->next) {
+        const auto* header = static_cast<const csk_chain_header*>(link);
+        uint32_t i = 0;
+        while (i < count && header->type != allowed[i]) ++i;
+        if (i == count) return check_chain(log, link, owner, owner_type);
+        if (found[i])
+            return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_UNKNOWN_STRUCTURE,
+                            "%s->next chains a %s twice", owner, allowed_names[i]);
+        found[i] = link;
+    }
     return CSK_SUCCESS;
 }
 

@@ -9,6 +9,16 @@
 namespace host {
 namespace {
 
+// An IEEE half float's value (the cloud shadow map's texels).
+float half_to_float(uint16_t h) {
+    const uint32_t sign = (h >> 15) & 1u, exponent = (h >> 10) & 0x1Fu, mantissa = h & 0x3FFu;
+    float value;
+    if (exponent == 0) value = std::ldexp(float(mantissa), -24);
+    else if (exponent == 31) value = mantissa ? NAN : INFINITY;
+    else value = std::ldexp(float(mantissa | 0x400u), int(exponent) - 25);
+    return sign ? -value : value;
+}
+
 // IEEE half from float, rounded to nearest (the scene's colours: finite, modest).
 uint16_t half_from_float(float f) {
     uint32_t x;
@@ -112,6 +122,10 @@ bool CloudSession::ensure_targets(uint32_t width, uint32_t height, VkFormat colo
         csk_view_create_info info{};
         info.width = width;
         info.height = height;
+        csk_vk_cloud_shadow_create_info shadow = cloud_shadow_;
+        shadow.type = CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW_CREATE_INFO;
+        shadow.next = nullptr;
+        if (want_cloud_shadow_) info.next = &shadow;
         r = csk_view_create(context_, &info, &view_);
     } else {
         r = csk_view_resize(view_, width, height);
@@ -470,6 +484,59 @@ csk_result CloudSession::render(const FrameRequest& request, FrameResult* result
         }
     }
     return CSK_SUCCESS;
+}
+
+bool CloudSession::read_cloud_shadow(const std::array<double, 3>& camera, csk_vk_cloud_shadow* info,
+                                     std::vector<float>* texels, std::string* error) {
+    csk_vk_cloud_shadow shadow{};
+    csk_result r = view_ ? csk_vk_view_get_cloud_shadow(view_, camera.data(), &shadow) : CSK_ERROR_INVALID_STATE;
+    if (r != CSK_SUCCESS) {
+        *error = std::string("csk_vk_view_get_cloud_shadow: ") + csk_result_to_string(r);
+        return false;
+    }
+    *info = shadow;
+    if (!shadow.ready) {
+        *error = "the cloud shadow map has not been recorded yet";
+        return false;
+    }
+    vkDeviceWaitIdle(vulkan_.device());
+    const uint32_t n = shadow.resolution, layers = shadow.cascade_count;
+    const VkDeviceSize bytes = VkDeviceSize(n) * n * layers * 8; // RGBA16F
+    HostBuffer staging;
+    if (!vulkan_.create_host_buffer(bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, &staging, error)) return false;
+    const bool ok = vulkan_.run_commands(
+        [&](VkCommandBuffer cmd) {
+            // Into TRANSFER_SRC_OPTIMAL for the copy, and back to GENERAL, as cloudsky's next
+            // frame expects it (csk_vk_cloud_shadow).
+            VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+            b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+            b.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+            b.oldLayout = VK_IMAGE_LAYOUT_GENERAL;
+            b.newLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+            b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+            b.image = shadow.image;
+            b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, layers};
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 0,
+                                 nullptr, 0, nullptr, 1, &b);
+            VkBufferImageCopy copy{};
+            copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, layers};
+            copy.imageExtent = {n, n, 1};
+            vkCmdCopyImageToBuffer(cmd, shadow.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.buffer, 1, &copy);
+            b.srcAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
+            b.dstAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT;
+            b.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+            b.newLayout = VK_IMAGE_LAYOUT_GENERAL;
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,
+                                 nullptr, 0, nullptr, 1, &b);
+        },
+        error);
+    if (ok) {
+        const auto* halves = static_cast<const uint16_t*>(staging.mapped);
+        texels->resize(size_t(n) * n * layers * 4);
+        for (size_t i = 0; i < texels->size(); ++i) (*texels)[i] = half_to_float(halves[i]);
+    }
+    vulkan_.destroy_buffer(staging);
+    return ok;
 }
 
 csk_vk_context_create_info context_create_info(const HeadlessVulkan& vulkan) {

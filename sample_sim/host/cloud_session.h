@@ -116,6 +116,18 @@ class CloudSession {
     void wait_for_next_slot();
     uint32_t next_slot() const { return uint32_t(next_frame_index_ % frames_in_flight_); }
 
+    // The view's cloud shadow map (csk_vk_cloud_shadow_create_info), from the next view made:
+    // call before the first render(). Without a call the view has none.
+    void enable_cloud_shadow(const csk_vk_cloud_shadow_create_info& info) {
+        cloud_shadow_ = info;
+        want_cloud_shadow_ = true;
+    }
+    // Waits for the device and reads the map back: `info` as csk_vk_view_get_cloud_shadow gives
+    // it for `camera`, `texels` every cascade's RGBA as floats (cascade after cascade, rows of
+    // resolution texels).
+    bool read_cloud_shadow(const std::array<double, 3>& camera, csk_vk_cloud_shadow* info, std::vector<float>* texels,
+                           std::string* error);
+
     csk_context* context() const { return context_; }
     csk_view* view() const { return view_; }
     const std::vector<std::pair<csk_log_id, std::string>>& log_messages() const { return log_; }
@@ -128,6 +140,8 @@ class CloudSession {
     void collect_scene_timing(uint32_t slot, FrameResult* result);
 
     HeadlessVulkan& vulkan_;
+    csk_vk_cloud_shadow_create_info cloud_shadow_{};
+    bool want_cloud_shadow_ = false;
     csk_context* context_ = nullptr;
     csk_view* view_ = nullptr;
     uint32_t frames_in_flight_ = 2;

@@ -31,6 +31,14 @@ struct Push {
     float light[4];
 };
 
+// The fragment shader's cloud shadow lookup (set 1, binding 0; scene.frag's ShadowUniforms).
+struct ShadowUniforms {
+    float world_from_clip[16]; // clip -> camera-relative position (the scene's projection and view)
+    float shadow_from_camera[4][16];
+    float shadow[4];   // x cascades (0: no map), y margin
+    float viewport[4]; // xy size, zw 1 / size
+};
+
 glm::dmat4 to_dmat4(const std::array<float, 16>& m) {
     glm::dmat4 r;
     for (int c = 0; c < 4; ++c)
@@ -104,10 +112,12 @@ bool SceneRenderer::init(host::HeadlessVulkan& vulkan, const Scene& scene, VkFor
     set_info.pBindings = &binding;
     r = vkCreateDescriptorSetLayout(device, &set_info, nullptr, &set_layout_);
     if (r != VK_SUCCESS) return *error = vk_failure("vkCreateDescriptorSetLayout", r), false;
+    if (!create_shadow_lookup(error)) return false;
     const VkPushConstantRange push{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(Push)};
     VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-    layout_info.setLayoutCount = 1;
-    layout_info.pSetLayouts = &set_layout_;
+    const VkDescriptorSetLayout set_layouts[2] = {set_layout_, shadow_set_layout_};
+    layout_info.setLayoutCount = 2;
+    layout_info.pSetLayouts = set_layouts;
     layout_info.pushConstantRangeCount = 1;
     layout_info.pPushConstantRanges = &push;
     r = vkCreatePipelineLayout(device, &layout_info, nullptr, &layout_);
@@ -300,10 +310,117 @@ VkFramebuffer SceneRenderer::framebuffer(const host::HostImage& color, const hos
     return fb;
 }
 
+bool SceneRenderer::create_shadow_lookup(std::string* error) {
+    VkDevice device = vulkan_->device();
+    const VkDescriptorSetLayoutBinding bindings[2] = {
+        {0, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr},
+        {1, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr}};
+    VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    set_info.bindingCount = 2;
+    set_info.pBindings = bindings;
+    VkResult r = vkCreateDescriptorSetLayout(device, &set_info, nullptr, &shadow_set_layout_);
+    if (r != VK_SUCCESS) return *error = vk_failure("vkCreateDescriptorSetLayout", r), false;
+    const VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, kShadowSlots},
+                                           {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, kShadowSlots}};
+    VkDescriptorPoolCreateInfo pool{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pool.maxSets = kShadowSlots;
+    pool.poolSizeCount = 2;
+    pool.pPoolSizes = sizes;
+    r = vkCreateDescriptorPool(device, &pool, nullptr, &shadow_pool_);
+    if (r != VK_SUCCESS) return *error = vk_failure("vkCreateDescriptorPool", r), false;
+    std::array<VkDescriptorSetLayout, kShadowSlots> layouts;
+    layouts.fill(shadow_set_layout_);
+    VkDescriptorSetAllocateInfo alloc{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    alloc.descriptorPool = shadow_pool_;
+    alloc.descriptorSetCount = kShadowSlots;
+    alloc.pSetLayouts = layouts.data();
+    r = vkAllocateDescriptorSets(device, &alloc, shadow_sets_.data());
+    if (r != VK_SUCCESS) return *error = vk_failure("vkAllocateDescriptorSets", r), false;
+    VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+    sampler.magFilter = sampler.minFilter = VK_FILTER_LINEAR;
+    sampler.addressModeU = sampler.addressModeV = sampler.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+    r = vkCreateSampler(device, &sampler, nullptr, &shadow_sampler_);
+    if (r != VK_SUCCESS) return *error = vk_failure("vkCreateSampler", r), false;
+    if (!vulkan_->create_host_buffer(VkDeviceSize(kShadowSlots) * 1024, VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                                     &shadow_uniforms_, error))
+        return false;
+    // The stand-in: a 1x1 array image the shader never reads (no map: shadow.x = 0).
+    VkImageCreateInfo image{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
+    image.imageType = VK_IMAGE_TYPE_2D;
+    image.format = VK_FORMAT_R16G16B16A16_SFLOAT;
+    image.extent = {1, 1, 1};
+    image.mipLevels = image.arrayLayers = 1;
+    image.samples = VK_SAMPLE_COUNT_1_BIT;
+    image.usage = VK_IMAGE_USAGE_SAMPLED_BIT;
+    r = vkCreateImage(device, &image, nullptr, &shadow_stand_in_.image);
+    if (r != VK_SUCCESS) return *error = vk_failure("vkCreateImage", r), false;
+    VkMemoryRequirements req;
+    vkGetImageMemoryRequirements(device, shadow_stand_in_.image, &req);
+    VkMemoryAllocateInfo mem{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    mem.allocationSize = req.size;
+    mem.memoryTypeIndex = vulkan_->find_memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    r = vkAllocateMemory(device, &mem, nullptr, &shadow_stand_in_.memory);
+    if (r == VK_SUCCESS) r = vkBindImageMemory(device, shadow_stand_in_.image, shadow_stand_in_.memory, 0);
+    if (r != VK_SUCCESS) return *error = vk_failure("vkAllocateMemory", r), false;
+    VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+    view.image = shadow_stand_in_.image;
+    view.viewType = VK_IMAGE_VIEW_TYPE_2D_ARRAY;
+    view.format = image.format;
+    view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    r = vkCreateImageView(device, &view, nullptr, &shadow_stand_in_.view);
+    if (r != VK_SUCCESS) return *error = vk_failure("vkCreateImageView", r), false;
+    return vulkan_->run_commands(
+        [&](VkCommandBuffer cmd) {
+            VkImageMemoryBarrier b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+            b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+            b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+            b.newLayout = VK_IMAGE_LAYOUT_GENERAL;
+            b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+            b.image = shadow_stand_in_.image;
+            b.subresourceRange = view.subresourceRange;
+            vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT, 0, 0,
+                                 nullptr, 0, nullptr, 1, &b);
+        },
+        error);
+}
+
 bool SceneRenderer::record(VkCommandBuffer cmd, const host::HostImage& color, const host::HostImage& depth,
                            const DrawCamera& camera, std::string* error) {
     VkFramebuffer fb = framebuffer(color, depth, error);
     if (!fb) return false;
+    // This recording's cloud shadow lookup: the map cloudsky left after its last frame, with
+    // matrices for this camera, and the clip-to-camera-relative transform of this projection.
+    const uint32_t slot = next_shadow_slot_;
+    next_shadow_slot_ = (next_shadow_slot_ + 1) % kShadowSlots;
+    const bool shadowed = camera.cloud_shadow && camera.cloud_shadow->ready;
+    ShadowUniforms uniforms{};
+    const glm::mat4 world_from_clip(glm::inverse(to_dmat4(camera.projection) * to_dmat4(camera.view)));
+    std::memcpy(uniforms.world_from_clip, &world_from_clip[0][0], sizeof uniforms.world_from_clip);
+    if (shadowed) {
+        std::memcpy(uniforms.shadow_from_camera, camera.cloud_shadow->shadow_from_camera,
+                    sizeof uniforms.shadow_from_camera);
+        uniforms.shadow[0] = float(camera.cloud_shadow->cascade_count);
+        uniforms.shadow[1] = camera.cloud_shadow->margin;
+    }
+    uniforms.viewport[0] = float(color.width);
+    uniforms.viewport[1] = float(color.height);
+    uniforms.viewport[2] = 1.0f / float(color.width);
+    uniforms.viewport[3] = 1.0f / float(color.height);
+    std::memcpy(static_cast<char*>(shadow_uniforms_.mapped) + slot * 1024, &uniforms, sizeof uniforms);
+    const VkDescriptorBufferInfo buffer{shadow_uniforms_.buffer, VkDeviceSize(slot) * 1024, sizeof uniforms};
+    const VkDescriptorImageInfo map{shadow_sampler_, shadowed ? camera.cloud_shadow->view : shadow_stand_in_.view,
+                                    VK_IMAGE_LAYOUT_GENERAL};
+    VkWriteDescriptorSet writes[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+    writes[0].dstSet = writes[1].dstSet = shadow_sets_[slot];
+    writes[0].dstBinding = 0;
+    writes[0].descriptorCount = 1;
+    writes[0].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+    writes[0].pBufferInfo = &buffer;
+    writes[1].dstBinding = 1;
+    writes[1].descriptorCount = 1;
+    writes[1].descriptorType = VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+    writes[1].pImageInfo = &map;
+    vkUpdateDescriptorSets(vulkan_->device(), 2, writes, 0, nullptr);
     VkClearValue clears[2] = {};
     clears[1].depthStencil = {0.0f, 0}; // reversed Z: 0 is the infinite far plane
     VkRenderPassBeginInfo begin{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
@@ -318,6 +435,7 @@ bool SceneRenderer::record(VkCommandBuffer cmd, const host::HostImage& color, co
     const VkRect2D scissor{{0, 0}, {color.width, color.height}};
     vkCmdSetViewport(cmd, 0, 1, &viewport);
     vkCmdSetScissor(cmd, 0, 1, &scissor);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 1, 1, &shadow_sets_[slot], 0, nullptr);
     const glm::dmat4 clip_from_view_rotation = to_dmat4(camera.projection) * to_dmat4(camera.view);
     for (const GpuMesh& g : meshes_) {
         const bool posed = g.vehicle && camera.vehicle == DrawCamera::Vehicle::Posed;
@@ -372,6 +490,18 @@ void SceneRenderer::destroy() {
     material_colors_.clear();
     material_textures_.clear();
     if (pool_) vkDestroyDescriptorPool(device, pool_, nullptr);
+    if (shadow_pool_) vkDestroyDescriptorPool(device, shadow_pool_, nullptr);
+    if (shadow_set_layout_) vkDestroyDescriptorSetLayout(device, shadow_set_layout_, nullptr);
+    if (shadow_sampler_) vkDestroySampler(device, shadow_sampler_, nullptr);
+    vulkan_->destroy_buffer(shadow_uniforms_);
+    if (shadow_stand_in_.view) vkDestroyImageView(device, shadow_stand_in_.view, nullptr);
+    if (shadow_stand_in_.image) vkDestroyImage(device, shadow_stand_in_.image, nullptr);
+    if (shadow_stand_in_.memory) vkFreeMemory(device, shadow_stand_in_.memory, nullptr);
+    shadow_stand_in_ = host::HostImage{};
+    shadow_pool_ = VK_NULL_HANDLE;
+    shadow_set_layout_ = VK_NULL_HANDLE;
+    shadow_sampler_ = VK_NULL_HANDLE;
+    next_shadow_slot_ = 0;
     if (pipeline_) vkDestroyPipeline(device, pipeline_, nullptr);
     if (layout_) vkDestroyPipelineLayout(device, layout_, nullptr);
     if (set_layout_) vkDestroyDescriptorSetLayout(device, set_layout_, nullptr);

@@ -6,6 +6,8 @@
 
 #include "host/headless_vulkan.h"
 
+#include <cloudsky/cloudsky_vulkan.h>
+
 #include <array>
 #include <map>
 #include <string>
@@ -27,6 +29,9 @@ struct DrawCamera {
     enum class Vehicle { Static, Posed, Hidden } vehicle = Vehicle::Static;
     std::array<double, 3> vehicle_position{0.0, 0.0, 0.0};
     std::array<double, 9> vehicle_rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
+    // cloudsky's cloud shadow map for the sun's light (csk_vk_view_get_cloud_shadow for
+    // `position`), or none (NULL, or not ready): the scene in full sun.
+    const csk_vk_cloud_shadow* cloud_shadow = nullptr;
 };
 
 class SceneRenderer {
@@ -63,6 +68,7 @@ class SceneRenderer {
     bool upload(const Scene& scene, std::string* error);
     bool upload_texture(const Texture& texture, std::string* error);
     VkFramebuffer framebuffer(const host::HostImage& color, const host::HostImage& depth, std::string* error);
+    bool create_shadow_lookup(std::string* error);
 
     host::HeadlessVulkan* vulkan_ = nullptr;
     VkRenderPass render_pass_ = VK_NULL_HANDLE;
@@ -77,6 +83,16 @@ class SceneRenderer {
     std::vector<int> material_textures_;          // index into textures_
     std::vector<GpuMesh> meshes_;
     std::map<std::pair<VkImageView, VkImageView>, VkFramebuffer> framebuffers_;
+    // The cloud shadow lookup (set 1): per recording a slot of kShadowSlots in turn, each a
+    // uniform block (ShadowUniforms) and a set naming it and the map (or a 1x1 stand-in).
+    static constexpr uint32_t kShadowSlots = 8; // at least the frames in flight
+    VkDescriptorSetLayout shadow_set_layout_ = VK_NULL_HANDLE;
+    VkDescriptorPool shadow_pool_ = VK_NULL_HANDLE;
+    std::array<VkDescriptorSet, kShadowSlots> shadow_sets_{};
+    host::HostBuffer shadow_uniforms_;
+    host::HostImage shadow_stand_in_; // in GENERAL
+    VkSampler shadow_sampler_ = VK_NULL_HANDLE;
+    uint32_t next_shadow_slot_ = 0;
 };
 
 // Metres from the camera to the depth image's surface along each pixel ray (+inf where the

@@ -91,6 +91,58 @@ int csk_layer_segments(real dir_y, real rh, real delta_bottom, real delta_top, r
     return count;
 }
 
+// The two distances (s_near <= s_far) at which the line o + s d (d a unit vector, o
+// camera-relative, s of any sign) crosses the sphere of altitude h + delta, where rh = R + h.
+// Returns false when the line misses it. With f = o - centre: s^2 + 2 b s + c = 0, b = f.d,
+// c = |f|^2 - (rh + delta)^2 written as |o|^2 + 2 rh (o.y - delta) - delta^2 (no rh^2 terms);
+// the root nearer zero comes from the product of the roots, free of cancellation.
+bool csk_line_sphere_crossings(vec3 o, vec3 d, real rh, real delta, CSK_INOUT(real) s_near,
+                               CSK_INOUT(real) s_far) {
+    real b = dot(o, d) + rh * d.y;
+    real c = dot(o, o) + 2.0 * rh * (o.y - delta) - delta * delta;
+    real disc = b * b - c;
+    if (disc < 0.0) return false;
+    real q = sqrt(disc);
+    real big = b >= 0.0 ? -(b + q) : q - b; // the root of larger magnitude
+    real small = abs(big) > 0.0 ? c / big : 0.0;
+    s_near = min(big, small);
+    s_far = max(big, small);
+    return true;
+}
+
+// The (up to two) intervals of the line o + s d, s >= 0, inside the cloud shell between
+// altitudes h + delta_bottom and h + delta_top (csk_layer_segments for a line that does not
+// start at the camera: the cloud shadow's sun lines). Returns how many; seg0 is nearer o.
+int csk_line_layer_segments(vec3 o, vec3 d, real rh, real delta_bottom, real delta_top,
+                            CSK_INOUT(vec2) seg0, CSK_INOUT(vec2) seg1) {
+    real top0 = 0.0;
+    real top1 = 0.0;
+    if (!csk_line_sphere_crossings(o, d, rh, delta_top, top0, top1)) return 0;
+    top0 = max(top0, 0.0);
+    if (top1 <= top0) return 0;
+    real bottom0 = 0.0;
+    real bottom1 = 0.0;
+    if (!csk_line_sphere_crossings(o, d, rh, delta_bottom, bottom0, bottom1) || bottom1 <= top0 ||
+        bottom0 >= top1) {
+        seg0 = vec2(top0, top1);
+        return 1;
+    }
+    int count = 0;
+    if (bottom0 > top0) {
+        seg0 = vec2(top0, bottom0);
+        count = 1;
+    }
+    if (top1 > bottom1) {
+        if (count == 0) {
+            seg0 = vec2(max(bottom1, top0), top1);
+        } else {
+            seg1 = vec2(max(bottom1, top0), top1);
+        }
+        count += 1;
+    }
+    return count;
+}
+
 // Altitude of the camera-relative point p above the camera's altitude, on the sphere:
 // |p - centre| - rh, written so that it stays exact for tiny |p| and huge rh.
 real csk_relative_altitude(vec3 p, real rh) {

@@ -46,6 +46,15 @@ CSK_CONST CSK_BINDING_TEMPORAL_SCENE_DEPTH = 9; // sampler2D: the host's depth, 
 CSK_CONST CSK_BINDING_SKY_TRANSMITTANCE = 10;
 CSK_CONST CSK_BINDING_SKY_VIEW = 11;
 CSK_CONST CSK_BINDING_SKY_AERIAL = 12;
+// The view's cloud shadow map (sampler2DArray, GENERAL; a stand-in without one), read by the
+// cloud and temporal passes for the ground's sunlight (FrameUniforms shadow_from_camera).
+CSK_CONST CSK_BINDING_CLOUD_SHADOW = 13;
+
+// The cloud shadow pass (shaders/cloud_shadow.comp): set 0 holds the frame parameters and the
+// noise and weather bindings as in the cloud pass, and the map it writes (storage
+// image2DArray rgba16f); a push-constant block (ShadowPush) says which cascade.
+CSK_CONST CSK_BINDING_SHADOW_MAP = 4;
+CSK_CONST CSK_MAX_SHADOW_CASCADES = 4;
 
 // The atmosphere pass (shaders/atmosphere_*.comp): set 0, storage images rgba16f, and a
 // push-constant block (AtmospherePush).
@@ -118,6 +127,15 @@ struct AtmospherePush {
 };
 static_assert(sizeof(AtmospherePush) == 96, "AtmospherePush must fit the guaranteed 128 push-constant bytes");
 
+// One cascade of the cloud shadow map (cloud_shadow.comp): each texel (i, j) is the line
+// through plane.xyz + (((i, j) + 0.5) / n - 0.5) * plane.w along x and z, parallel to sun.xyz.
+struct ShadowPush {
+    vec4 plane;   // xyz: the cascade's centre on the ground plane, camera-relative; w: its side (m)
+    vec4 sun;     // xyz: unit vector toward the sun (elevation at least CSK_SHADOW_MIN_SUN_Y); w: steps
+    uvec4 cascade; // x: the layer written; y: texels per side n; zw: unused
+};
+static_assert(sizeof(ShadowPush) == 48, "ShadowPush must fit the guaranteed 128 push-constant bytes");
+
 struct FrameUniforms {
 #elif defined(CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
 // CPU Vulkan implementations constant-fold uniform-buffer values that steer branches into
@@ -183,9 +201,15 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // The speed settings (0.4): x the far field's inverse distance (1/m: a long step at distance
     // t is max(1, t x) times its length, csk_settings.far_step_distance_m); yzw unused.
     vec4 speed;
+    // The view's cloud shadow map (CSK_BINDING_CLOUD_SHADOW), for the sun on the ground: per
+    // cascade, camera-relative point -> (u, v, distance along the sun line, 1) as
+    // csk_vk_cloud_shadow.shadow_from_camera; shadow x: the cascades (0: no map, no shadow),
+    // y: the margin in texture coordinates; zw unused.
+    mat4 shadow_from_camera[CSK_MAX_SHADOW_CASCADES];
+    vec4 shadow;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 2 * 64 + 20 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 6 * 64 + 21 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

@@ -8,6 +8,16 @@
 layout(set = 0, binding = CSK_BINDING_SKY_TRANSMITTANCE) uniform sampler2D sky_transmittance;
 layout(set = 0, binding = CSK_BINDING_SKY_VIEW) uniform sampler2D sky_view;
 layout(set = 0, binding = CSK_BINDING_SKY_AERIAL) uniform sampler3D sky_aerial;
+layout(set = 0, binding = CSK_BINDING_CLOUD_SHADOW) uniform sampler2DArray cloud_shadow;
+
+#include "cloudsky/cloudsky_shadow.glsl"
+
+// The sun's transmittance through the clouds at camera-relative point p, from the view's
+// cloud shadow map (1 without one: u.shadow.x = 0, a uniform branch).
+float cloud_shadow_at(vec3 p) {
+    if (u.shadow.x < 0.5) return 1.0;
+    return csk_cloud_shadow_transmittance(cloud_shadow, u.shadow_from_camera, int(u.shadow.x), u.shadow.y, p);
+}
 
 // A table of n texels at uv (0 and 1 at the first and last texels' centres), clamped:
 // through the sampler, or with CSK_FLAG_EXACT_FILTER at float precision (as the CPU
@@ -47,10 +57,11 @@ vec4 aerial_at(vec2 uv, float distance) {
 }
 
 // What is behind the clouds where no host geometry is: the ground `t_ground` metres away
-// (< 0: none) through the aerial perspective, or the sky with the sun's disc.
+// (< 0: none), in the clouds' shadow, through the aerial perspective, or the sky with the
+// sun's disc.
 vec3 sky_background(vec3 dir, vec3 sun, float t_ground, vec2 uv) {
     if (t_ground >= 0.0) {
-        vec3 ground = csk_ground_lit(sun, u.sun_ground.xyz, u.atmosphere.w);
+        vec3 ground = csk_ground_lit(sun, u.sun_ground.xyz * cloud_shadow_at(dir * t_ground), u.atmosphere.w);
         return csk_apply_aerial(ground, 1.0, aerial_at(uv, t_ground), u.sun.w);
     }
     float r = u.atmosphere.x;

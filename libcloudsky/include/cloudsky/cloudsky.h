@@ -93,10 +93,13 @@ extern "C" {
  * in one command buffer refused, unknown frame flags refused, CSK_SETTINGS_INIT and
  * CSK_PRESET_VALUE, log IDs 41-46, csk_vk_memory_request's allocator fields (appended),
  * temporal images made at view creation and resize, the weather staging by the first
- * update, host geometry honoured to 16,000 km. */
+ * update, host geometry honoured to 16,000 km.
+ * 0.4.2 extends 0.4.1 (no struct changed): the cloud shadow map (csk_vk_cloud_shadow_create_info
+ * chained to csk_view_create_info, csk_vk_view_get_cloud_shadow, cloudsky_shadow.glsl, the
+ * "cloud_shadow" timing, CSK_LOG_ID_NO_CLOUD_SHADOW), csk_reference_sun_transmittance. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 4
-#define CSK_HEADER_VERSION_PATCH 1
+#define CSK_HEADER_VERSION_PATCH 2
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -159,6 +162,9 @@ typedef enum csk_structure_type {
     /* csk_vk_weather_map_create_info, chained to csk_vk_context_create_info.next */
     CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO = 103,
     CSK_STRUCTURE_TYPE_VK_WEATHER_IMAGE_UPDATE = 104,
+    /* csk_vk_cloud_shadow_create_info, chained to csk_view_create_info.next (0.4.2) */
+    CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW_CREATE_INFO = 105,
+    CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW = 106, /* csk_vk_cloud_shadow (0.4.2) */
     CSK_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } csk_structure_type;
 
@@ -233,6 +239,8 @@ typedef enum csk_log_id {
     CSK_LOG_ID_SETTINGS_LOOK_PARTIAL = 45,
     /* 0.4.1: CSK_FRAME_AFTER_PREPARE on a frame whose command buffer is not the last prepare's */
     CSK_LOG_ID_NOT_AFTER_PREPARE = 46,
+    /* csk_vk_view_get_cloud_shadow on a view made without a csk_vk_cloud_shadow_create_info (0.4.2) */
+    CSK_LOG_ID_NO_CLOUD_SHADOW = 47,
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 
@@ -567,7 +575,9 @@ typedef struct csk_view csk_view;
 
 typedef struct csk_view_create_info {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO or 0 */
-    const void* next;        /* NULL, or a csk_view_timings_create_info */
+    /* NULL, or a chain of a csk_view_timings_create_info and a csk_vk_cloud_shadow_create_info
+     * (cloudsky_vulkan.h, 0.4.2), each at most once, in either order */
+    const void* next;
     uint32_t width, height;  /* output size in pixels, 1..16384 each */
 } csk_view_create_info;
 
@@ -585,9 +595,10 @@ typedef struct csk_view_timings_create_info {
 } csk_view_timings_create_info;
 
 /* CSK_SUCCESS; CSK_ERROR_INVALID_ARGUMENT (NULL pointers, wrong type, a `next` chain other
- * than one csk_view_timings_create_info, a memory callback that broke its contract:
+ * than the two structs above, one struct twice, a memory callback that broke its contract:
  * CSK_LOG_ID_HOST_MEMORY_CALLBACK); CSK_ERROR_OUT_OF_RANGE: frames_kept above
- * CSK_MAX_FRAMES_KEPT; CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384
+ * CSK_MAX_FRAMES_KEPT, a csk_vk_cloud_shadow_create_info field outside its range
+ * (CSK_LOG_ID_SETTING_OUT_OF_RANGE); CSK_ERROR_SIZE_MISMATCH: width or height outside 1..16384
  * (CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE); CSK_ERROR_UNSUPPORTED_DEVICE: no memory type for one of
  * the view's resources; CSK_ERROR_OUT_OF_HOST_MEMORY, CSK_ERROR_OUT_OF_DEVICE_MEMORY,
  * CSK_ERROR_VULKAN. Errors are logged, except a NULL context. *out_view is NULL on error. */

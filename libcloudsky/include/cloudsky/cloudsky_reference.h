@@ -85,8 +85,23 @@ CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, co
                                                 const csk_reference_options* options, uint64_t count,
                                                 const double* points, float* out_density);
 
-/* The message of the last failure of csk_reference_render or csk_reference_sample_density on
- * this thread ("" if none). */
+/*
+ * The sun's transmittance through the clouds at `count` world-space points (x, y, z in
+ * metres, Y up: 3 * count doubles), the truth for the cloud shadow map
+ * (csk_vk_cloud_shadow, cloudsky_vulkan.h): the whole line from each point toward the sun
+ * through the cloud shell, marched in steps of options->light_step_m over the density
+ * csk_reference_sample_density gives, exp(-absorption x its integral); 0 where the planet
+ * stands between the point and the sun. Unlike the map it takes the sun as it is at any
+ * elevation (the map raises it to CSK_CLOUD_SHADOW_MIN_SUN_Y). The frame as for
+ * csk_reference_sample_density. CSK_SUCCESS; the errors of csk_reference_sample_density.
+ * (0.4.2) Thread-safe; blocks until done.
+ */
+CSK_API csk_result csk_reference_sun_transmittance(const csk_settings* settings, const csk_frame* frame,
+                                                   const csk_reference_options* options, uint64_t count,
+                                                   const double* points, float* out_transmittance);
+
+/* The message of the last failure of csk_reference_render, csk_reference_sample_density or
+ * csk_reference_sun_transmittance on this thread ("" if none). */
 CSK_API const char* csk_reference_last_error(void);
 
 #ifdef __cplusplus

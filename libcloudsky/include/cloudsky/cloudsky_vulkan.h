@@ -346,6 +346,97 @@ CSK_API csk_result csk_get_prepare_timings(const csk_context* context, csk_timin
 CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer command_buffer,
                                      const csk_frame* frame);
 
+/* ---- cloud shadows (0.4.2) -------------------------------------------------
+ * A view can keep a cloud shadow map: the sun's transmittance through the clouds around its
+ * camera, for the host's own lighting (terrain, buildings, the aircraft) and cloudsky's
+ * ground. Ask for it with a csk_vk_cloud_shadow_create_info chained to
+ * csk_view_create_info.next. Every update_interval_frames-th csk_vk_cmd_render of that view
+ * then records, before the clouds, the update of cascades_per_frame of the map's cascades
+ * (in turn, nearest first); every frame records all of them while no frame of the view that
+ * updated them all is known to have run (the first frames), and so do frames with
+ * CSK_FRAME_RESET_HISTORY; the frame's planet ground is then lit through it. Its time is the "cloud_shadow" entry of csk_timings.
+ *
+ * The map is cloudsky's image: VK_FORMAT_R16G16B16A16_SFLOAT, a 2D array of `cascades`
+ * layers of resolution x resolution texels, usage SAMPLED | STORAGE | TRANSFER_SRC (a host
+ * may copy it out, in GENERAL), exclusive to the
+ * context's queue family, in VK_IMAGE_LAYOUT_GENERAL once a frame has been recorded (a host
+ * that transitions it for its own use, a copy, returns it to GENERAL before the view's next
+ * csk_vk_cmd_render). Cascade c is a square of side extent_m[c] on the ground
+ * plane (altitude 0, flat), range_m / 4^(cascades - 1 - c): with the defaults 10, 40 and
+ * 160 km, texels of 39, 156 and 625 m. Each texel is the line parallel to the sun through a
+ * point of that plane; s is the distance along it from the plane toward the sun (m):
+ *   R: the s at which the sun's light enters the cloud along the line (its far end);
+ *   G: the mean extinction (1/m) of the cloud along the line below R;
+ *   B: the optical depth of the whole cloud along the line;
+ *   A: exp(-B), the transmittance below all cloud (at the ground).
+ * A point p (camera-relative, m) with m = shadow_from_camera[c] * (p, 1) lies on the line
+ * at texture coordinates (m.x, m.y) of cascade c, at s = m.z; its optical depth toward the
+ * sun is clamp((R - m.z) G, 0, B), its transmittance the exponential of minus that. Take the
+ * first cascade whose [margin, 1 - margin]^2 holds (m.x, m.y); beyond them all it is 1.
+ * `cloudsky/cloudsky_shadow.glsl` (installed with this header) does this lookup; sample with
+ * linear filtering and clamp-to-edge. Points inside or above the cloud get the linear
+ * optical depth of the line's cloud (an approximation); below it they get the exact line.
+ * A sun lower than CSK_CLOUD_SHADOW_MIN_SUN_Y (0.57 degrees) casts its shadows as from that
+ * elevation; the sun's light there is nearly none.
+ */
+#define CSK_MAX_CLOUD_SHADOW_CASCADES 4u
+#define CSK_CLOUD_SHADOW_MIN_SUN_Y 0.01f
+
+typedef struct csk_vk_cloud_shadow_create_info {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW_CREATE_INFO (required) */
+    const void* next;        /* NULL */
+    uint32_t resolution;     /* texels per side of each cascade, 16..4096; 0 = 256 */
+    uint32_t cascades;       /* 1..CSK_MAX_CLOUD_SHADOW_CASCADES; 0 = 3 */
+    float range_m;           /* side of the farthest cascade, 1,000..2,000,000 m; 0 = 160,000 */
+    uint32_t cascades_per_frame; /* cascades an updating frame updates, 1..cascades; 0 = 1 */
+    uint32_t steps;          /* samples of each texel's line through the cloud layer, 4..1024; 0 = 32 */
+    /* Frames between two updating frames, 1..64; 0 = 2: with the defaults each cascade is
+     * made anew every 6 frames (0.1 s at 60 fps; the wind moves a cloud about a metre). */
+    uint32_t update_interval_frames;
+} csk_vk_cloud_shadow_create_info;
+
+/* The view's map as the commands recorded after its last csk_vk_cmd_render will find it. */
+typedef struct csk_vk_cloud_shadow {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW or 0 */
+    const void* next;        /* NULL */
+    VkImage image;
+    VkImageView view;        /* VK_IMAGE_VIEW_TYPE_2D_ARRAY of every cascade */
+    VkFormat format;         /* VK_FORMAT_R16G16B16A16_SFLOAT */
+    VkImageLayout layout;    /* VK_IMAGE_LAYOUT_GENERAL */
+    uint32_t cascade_count;  /* as created */
+    uint32_t resolution;
+    /* 1 once a recorded frame has written every cascade; until then (0) the map must not be
+     * sampled: its layout is undefined. Treat the transmittance as 1. */
+    uint32_t ready;
+    float margin;            /* 1.5 texels, in texture coordinates */
+    float extent_m[CSK_MAX_CLOUD_SHADOW_CASCADES];
+    /* Per cascade, column-major: a point relative to `camera_position` (the argument of
+     * csk_vk_view_get_cloud_shadow), in metres -> (u, v, s, 1). Zero for unused cascades. */
+    float shadow_from_camera[CSK_MAX_CLOUD_SHADOW_CASCADES][16];
+    uint64_t frame_index;    /* the last recorded frame that updated a cascade */
+} csk_vk_cloud_shadow;
+
+/*
+ * Describes `view`'s cloud shadow map for a host shader, with matrices relative to
+ * `camera_position` (world, m, as csk_frame.camera_position; the subtraction is made in
+ * double). The content is that of the view's last recorded csk_vk_cmd_render: commands that
+ * the host submits after that frame on the same queue find it, so a scene pass recorded
+ * before the next frame's csk_vk_cmd_render (the usual order: scene, then cloudsky over it)
+ * lights its scene with the map one frame old; the matrices say where each cascade was made.
+ * Between frames the map is read-only: the host's reads need no barrier of their own, since
+ * each frame's update waits for all earlier commands (VK_PIPELINE_STAGE_ALL_COMMANDS_BIT) and
+ * makes its writes available to all later ones. Threads: as csk_vk_cmd_render (the thread
+ * recording the view, not during its calls).
+ *
+ * CSK_SUCCESS; on error *out_shadow is unchanged and the error is logged (a NULL view
+ * excepted): CSK_ERROR_INVALID_ARGUMENT: NULL pointers (CSK_LOG_ID_NULL_POINTER), out_shadow's
+ * wrong type or a `next` chain; CSK_ERROR_OUT_OF_RANGE: a camera_position that is not finite
+ * (CSK_LOG_ID_FRAME_NOT_FINITE); CSK_ERROR_INVALID_STATE: the view has no cloud shadow map
+ * (CSK_LOG_ID_NO_CLOUD_SHADOW).
+ */
+CSK_API csk_result csk_vk_view_get_cloud_shadow(const csk_view* view, const double camera_position[3],
+                                                csk_vk_cloud_shadow* out_shadow);
+
 /*
  * A weather update from the host's GPU: copies the whole of `source` into the weather map
  * at texel (x, y), recorded now into `command_buffer` (a GPU weather system, or a map the

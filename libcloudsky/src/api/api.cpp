@@ -6,6 +6,8 @@
 
 #include <cloudsky/cloudsky_vulkan.h>
 
+#include <cmath>
+
 namespace {
 
 // Before 1.0 layouts may change between minor versions: only our own major.minor. From 1.0
@@ -136,27 +138,81 @@ CSK_API csk_result csk_view_create(csk_context* context, const csk_view_create_i
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                              "info->type is %u, expected CSK_STRUCTURE_TYPE_VIEW_CREATE_INFO or 0",
                              csk::raw_enum(info->type));
-    const void* extension = nullptr;
-    csk_result r = csk::check_chain_with(c.logger, info->next, "info", "csk_view_create_info",
-                                         CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO, "csk_view_timings_create_info",
-                                         &extension);
+    const csk_structure_type extension_types[2] = {CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO,
+                                                   CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW_CREATE_INFO};
+    const char* const extension_names[2] = {"csk_view_timings_create_info", "csk_vk_cloud_shadow_create_info"};
+    const void* extensions[2] = {};
+    csk_result r = csk::check_chain_of(c.logger, info->next, "info", "csk_view_create_info", extension_types,
+                                       extension_names, 2, extensions);
     if (r != CSK_SUCCESS) return r;
     uint32_t frames_kept = CSK_DEFAULT_FRAMES_KEPT;
-    if (const auto* timings = static_cast<const csk_view_timings_create_info*>(extension)) {
+    if (const auto* timings = static_cast<const csk_view_timings_create_info*>(extensions[0])) {
         if (timings->frames_kept > CSK_MAX_FRAMES_KEPT)
             return c.logger.fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_OUT_OF_RANGE,
                                  "csk_view_timings_create_info.frames_kept is %u; valid range is 0..%u (0 = %u)",
                                  timings->frames_kept, CSK_MAX_FRAMES_KEPT, CSK_DEFAULT_FRAMES_KEPT);
         if (timings->frames_kept) frames_kept = timings->frames_kept;
     }
+    csk::ShadowConfig shadow;
+    const auto* shadow_info = static_cast<const csk_vk_cloud_shadow_create_info*>(extensions[1]);
+    if (shadow_info) {
+        csk::Problem problem;
+        if (!csk::shadow_config_from(*shadow_info, &shadow, &problem))
+            return c.logger.fail(CSK_ERROR_OUT_OF_RANGE, problem.id, "%s", problem.message);
+    }
     if (info->width == 0 || info->height == 0 || info->width > csk::kMaxViewSize || info->height > csk::kMaxViewSize)
         return c.logger.fail(CSK_ERROR_SIZE_MISMATCH, CSK_LOG_ID_VIEW_SIZE_OUT_OF_RANGE,
                              "view size %ux%u is outside 1..%u per side", info->width, info->height,
                              csk::kMaxViewSize);
     csk::View* view = nullptr;
-    r = csk::create_view(c, *info, frames_kept, &view);
+    r = csk::create_view(c, *info, frames_kept, shadow_info ? &shadow : nullptr, &view);
     if (r == CSK_SUCCESS) *out_view = reinterpret_cast<csk_view*>(view);
     return r;
+}
+
+CSK_API csk_result csk_vk_view_get_cloud_shadow(const csk_view* view, const double camera_position[3],
+                                                csk_vk_cloud_shadow* out_shadow) {
+    if (!view) return CSK_ERROR_INVALID_ARGUMENT;
+    const auto& v = *reinterpret_cast<const csk::View*>(view);
+    const csk::Logger& log = v.context->logger;
+    if (!camera_position || !out_shadow)
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_NULL_POINTER,
+                        "csk_vk_view_get_cloud_shadow: camera_position and out_shadow must not be NULL");
+    if (!csk::has_type(*out_shadow, CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW))
+        return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
+                        "out_shadow->type is %u, expected CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW or 0",
+                        csk::raw_enum(out_shadow->type));
+    csk_result r = csk::check_chain(log, out_shadow->next, "out_shadow", "csk_vk_cloud_shadow");
+    if (r != CSK_SUCCESS) return r;
+    for (int i = 0; i < 3; ++i)
+        if (!std::isfinite(camera_position[i]))
+            return log.fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_FRAME_NOT_FINITE,
+                            "csk_vk_view_get_cloud_shadow: camera_position[%d] is not finite", i);
+    const csk::ShadowViewState& s = v.shadow;
+    if (!s.enabled)
+        return log.fail(CSK_ERROR_INVALID_STATE, CSK_LOG_ID_NO_CLOUD_SHADOW,
+                        "csk_vk_view_get_cloud_shadow: the view was created without a csk_vk_cloud_shadow_create_info");
+    csk_vk_cloud_shadow out{};
+    out.type = CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW;
+    out.image = s.map.image;
+    out.view = s.map.view;
+    out.format = VK_FORMAT_R16G16B16A16_SFLOAT;
+    out.layout = VK_IMAGE_LAYOUT_GENERAL;
+    out.cascade_count = s.config.cascades;
+    out.resolution = s.config.resolution;
+    out.ready = s.recorded ? 1u : 0u;
+    out.margin = 1.5f / float(s.config.resolution);
+    const glm::dvec3 camera(camera_position[0], camera_position[1], camera_position[2]);
+    for (uint32_t c = 0; c < s.config.cascades; ++c) {
+        out.extent_m[c] = float(csk::cascade_extent(s.config, c));
+        if (!s.recorded || !s.cascades[c].written) continue;
+        const glm::mat4 m(csk::shadow_from_camera(s.cascades[c], camera));
+        for (int col = 0; col < 4; ++col)
+            for (int row = 0; row < 4; ++row) out.shadow_from_camera[c][col * 4 + row] = m[col][row];
+    }
+    out.frame_index = s.frame_index;
+    *out_shadow = out;
+    return CSK_SUCCESS;
 }
 
 CSK_API csk_result csk_view_resize(csk_view* view, uint32_t width, uint32_t height) {
@@ -300,7 +356,7 @@ CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_u
     out_usage->gpu_view_bytes = 0;
     for (const csk::View* v = c.views; v; v = v->next_view)
         out_usage->gpu_view_bytes += v->atmosphere.gpu_bytes() + v->clouds.gpu_bytes() + v->temporal.gpu_bytes() +
-                                     v->timeline.gpu_bytes();
+                                     v->shadow.gpu_bytes() + v->timeline.gpu_bytes();
     out_usage->gpu_bytes = c.device.allocated_bytes.load();
     out_usage->gpu_allocation_count = c.device.allocation_count.load();
     out_usage->host_bytes = c.host.bytes_in_use();

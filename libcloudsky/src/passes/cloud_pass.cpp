@@ -126,6 +126,7 @@ csk_result CloudPass::create(const PassEnvironment& env) {
         {CSK_BINDING_SKY_TRANSMITTANCE, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_SKY_VIEW, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_SKY_AERIAL, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_CLOUD_SHADOW, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
     };
     csk_result result = create_pass_layouts(env, bindings, uint32_t(sizeof bindings / sizeof bindings[0]), "cloud pass", &set_layout_, &layout_);
     if (result == CSK_SUCCESS)
@@ -162,7 +163,7 @@ csk_result CloudPass::create_view(const PassEnvironment& env, CloudViewState* ou
                                             "view frame parameters", &out->uniforms);
     if (r != CSK_SUCCESS) return r;
 
-    return create_frame_sets(env, set_layout_, 8, 2, "view", &out->pool, out->sets);
+    return create_frame_sets(env, set_layout_, 9, 2, "view", &out->pool, out->sets);
 }
 
 void CloudPass::destroy_view(const PassEnvironment& env, CloudViewState& view) const {
@@ -195,7 +196,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
     // The host has waited for the frame that used this slot last, so it is free to overwrite.
     std::memcpy(static_cast<char*>(view.uniforms.mapped()) + slot * view.uniform_stride, &uniforms, sizeof uniforms);
     VkDescriptorBufferInfo frame_params{view.uniforms.buffer, 0, sizeof(gpu::FrameUniforms)};
-    const VkDescriptorImageInfo image_infos[10] = {
+    const VkDescriptorImageInfo image_infos[11] = {
         {sampler_, images.base_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler_, images.detail_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler_, images.weather, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
@@ -206,12 +207,14 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
         images.sky.transmittance,
         images.sky.sky_view,
         images.sky.aerial,
+        images.sky.cloud_shadow,
     };
-    VkWriteDescriptorSet writes[11];
-    for (uint32_t i = 0; i < 11; ++i) {
+    VkWriteDescriptorSet writes[12];
+    for (uint32_t i = 0; i < 12; ++i) {
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstSet = view.sets[slot];
-        // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_WEATHER_TARGET (0..7), then the sky's (10..12)
+        // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_WEATHER_TARGET (0..7), then the sky's and
+        // the cloud shadow (10..13)
         writes[i].dstBinding = i < 8 ? i : i + 2;
         writes[i].descriptorCount = 1;
         writes[i].descriptorType = i == 0                    ? env.frame_params_type()
@@ -220,7 +223,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
         if (i == 0) writes[i].pBufferInfo = &frame_params;
         else writes[i].pImageInfo = &image_infos[i - 1];
     }
-    fn.vkUpdateDescriptorSets(env.device.device, 11, writes, 0, nullptr);
+    fn.vkUpdateDescriptorSets(env.device.device, 12, writes, 0, nullptr);
 
     timing.begin_pass(kTimingName);
     const uint32_t dynamic_offset = uint32_t(slot * view.uniform_stride);

@@ -72,9 +72,10 @@ struct CloudViewState {
     VkDeviceSize gpu_bytes() const { return uniforms.bytes(); }
 };
 
-// The sky's tables as the cloud and temporal passes bind them (AtmospherePass).
+// The sky's tables as the cloud and temporal passes bind them (AtmospherePass), and the
+// view's cloud shadow map for the ground's sunlight (ShadowPass::lookup_descriptor).
 struct SkyTableDescriptors {
-    VkDescriptorImageInfo transmittance, sky_view, aerial; // GENERAL
+    VkDescriptorImageInfo transmittance, sky_view, aerial, cloud_shadow; // GENERAL
 };
 
 // What one dispatch reads and writes. `cloud` VK_NULL_HANDLE: no cloud image wanted;

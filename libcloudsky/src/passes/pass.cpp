@@ -4,7 +4,7 @@ namespace csk {
 
 csk_result create_pass_layouts(const PassEnvironment& env, const VkDescriptorSetLayoutBinding* bindings,
                                uint32_t binding_count, const char* what, VkDescriptorSetLayout* set_layout,
-                               VkPipelineLayout* layout) {
+                               VkPipelineLayout* layout, uint32_t push_constant_bytes) {
     const vk::Device& d = env.device;
     VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     set_info.bindingCount = binding_count;
@@ -14,6 +14,11 @@ csk_result create_pass_layouts(const PassEnvironment& env, const VkDescriptorSet
     VkPipelineLayoutCreateInfo layout_info{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     layout_info.setLayoutCount = 1;
     layout_info.pSetLayouts = set_layout;
+    const VkPushConstantRange push{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_constant_bytes};
+    if (push_constant_bytes) {
+        layout_info.pushConstantRangeCount = 1;
+        layout_info.pPushConstantRanges = &push;
+    }
     vr = d.fn.vkCreatePipelineLayout(d.device, &layout_info, d.allocator, layout);
     return vr == VK_SUCCESS ? CSK_SUCCESS : vk::vulkan_failure(d, vr, "vkCreatePipelineLayout", what);
 }

@@ -37,11 +37,11 @@ struct PassEnvironment {
     }
 };
 
-// A pass's descriptor set layout of `bindings` and its pipeline layout (one set, no push
-// constants).
+// A pass's descriptor set layout of `bindings` and its pipeline layout (one set, and
+// `push_constant_bytes` of compute push constants: none by default).
 csk_result create_pass_layouts(const PassEnvironment& env, const VkDescriptorSetLayoutBinding* bindings,
                                uint32_t binding_count, const char* what, VkDescriptorSetLayout* set_layout,
-                               VkPipelineLayout* layout);
+                               VkPipelineLayout* layout, uint32_t push_constant_bytes = 0);
 
 // A view's descriptor sets of a pass: one per frame in flight, of `layout` (the frame
 // parameters, then `samplers` combined image samplers and `storage_images` storage images),

@@ -255,6 +255,31 @@ struct Renderer {
         return double(s.absorption) * optical_depth * ds;
     }
 
+    // The sun's transmittance through the whole cloud shell from camera-relative point p
+    // (csk_reference_sun_transmittance): every light step of the line through the layer.
+    double sun_transmittance(dvec3 p) const {
+        const double rel_alt = m::csk_relative_altitude(p, g.rh);
+        const double mu = glm::dot(m::csk_local_up(p, g.rh), g.sun);
+        double t0 = 0.0, t1 = 0.0;
+        if (mu < 0.0 && m::csk_sphere_crossings(mu, g.rh + rel_alt, g.delta_ground - rel_alt, t0, t1) && t0 > 0.0)
+            return 0.0;
+        dvec2 segments[2];
+        const int count = m::csk_line_layer_segments(p, g.sun, g.rh, g.delta_bottom, g.delta_top, segments[0],
+                                                     segments[1]);
+        double optical_depth = 0.0;
+        for (int k = 0; k < count; ++k) {
+            const double length = segments[k].y - segments[k].x;
+            const int steps = std::max(1, int(std::ceil(length / light_step_m)));
+            const double ds = length / steps;
+            for (int i = 0; i < steps; ++i) {
+                const dvec3 q = p + g.sun * (segments[k].x + (i + 0.5) * ds);
+                const double q_alt = m::csk_relative_altitude(q, g.rh);
+                optical_depth += density(q, q_alt, height_fraction(q_alt)) * ds;
+            }
+        }
+        return std::exp(-double(s.absorption) * optical_depth);
+    }
+
     void pixel(uint32_t x, uint32_t y, uint32_t width, uint32_t height, float* color, float* cloud) const {
         const dvec4 ndc((x + 0.5) / width * 2.0 - 1.0, (y + 0.5) / height * 2.0 - 1.0, 0.5, 1.0);
         const dvec4 on_ray = g.world_from_clip * ndc;
@@ -419,13 +444,19 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
     return CSK_SUCCESS;
 }
 
-CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, const csk_frame* frame,
-                                                const csk_reference_options* options, uint64_t count,
-                                                const double* points, float* out_density) {
-    using namespace csk::reference;
+} // extern "C"
+
+namespace csk::reference {
+namespace {
+
+// What csk_reference_sample_density and csk_reference_sun_transmittance share: the checks,
+// then `value(renderer, camera-relative point)` at every point, in parallel.
+template <typename Value>
+csk_result evaluate_points(const csk_settings* settings, const csk_frame* frame, const csk_reference_options* options,
+                           uint64_t count, const double* points, float* out, Value value) {
     g_last_error.clear();
-    if (!settings || !frame || (count > 0 && (!points || !out_density)))
-        return fail(CSK_ERROR_INVALID_ARGUMENT, "settings, frame, points and out_density must not be NULL");
+    if (!settings || !frame || (count > 0 && (!points || !out)))
+        return fail(CSK_ERROR_INVALID_ARGUMENT, "settings, frame, points and the output must not be NULL");
     if (count > (uint64_t(1) << 32))
         return fail(CSK_ERROR_SIZE_MISMATCH, "count " + std::to_string(count) + " is above 2^32 points");
     for (uint64_t i = 0; i < 3 * count; ++i)
@@ -437,25 +468,48 @@ CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, co
     if (r != CSK_SUCCESS) return r;
     const auto tables = tables_for(p.settings.seed, p.options.threads);
     const WeatherTable host_table = p.host ? host_weather(*p.host) : WeatherTable{};
-    // Density only: no light, no sky.
+    // The cloud field only: no light, no sky.
     const csk::FrameLight light{};
     const csk::ViewSkyTables sky{};
     const Renderer renderer{p.settings, p.geometry, *tables, p.host ? host_table : tables->weather,
                             double(p.options.step_m), double(p.options.light_step_m), light, csk::atmosphere_tables(),
                             sky, dvec4(0.0), dvec4(0.0), 0.0};
     const dvec3 camera(frame->camera_position[0], frame->camera_position[1], frame->camera_position[2]);
-    const int64_t chunk = 4096;
+    const int64_t chunk = 256;
     parallel_for((int64_t(count) + chunk - 1) / chunk, p.options.threads, [&](int64_t c) {
         const uint64_t end = std::min<uint64_t>(count, uint64_t(c + 1) * chunk);
         for (uint64_t i = uint64_t(c) * chunk; i < end; ++i) {
             // Camera-relative, as the renderer works; the subtraction is exact enough in
             // double for any world position.
             const dvec3 q = dvec3(points[3 * i], points[3 * i + 1], points[3 * i + 2]) - camera;
-            const double rel_alt = m::csk_relative_altitude(q, p.geometry.rh);
-            out_density[i] = float(renderer.density(q, rel_alt, renderer.height_fraction(rel_alt)));
+            out[i] = float(value(renderer, q));
         }
     });
     return CSK_SUCCESS;
+}
+
+} // namespace
+} // namespace csk::reference
+
+extern "C" {
+
+CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, const csk_frame* frame,
+                                                const csk_reference_options* options, uint64_t count,
+                                                const double* points, float* out_density) {
+    return csk::reference::evaluate_points(settings, frame, options, count, points, out_density,
+                                           [](const csk::reference::Renderer& renderer, csk::reference::dvec3 q) {
+                                               const double rel_alt = csk::model::csk_relative_altitude(q, renderer.g.rh);
+                                               return renderer.density(q, rel_alt, renderer.height_fraction(rel_alt));
+                                           });
+}
+
+CSK_API csk_result csk_reference_sun_transmittance(const csk_settings* settings, const csk_frame* frame,
+                                                   const csk_reference_options* options, uint64_t count,
+                                                   const double* points, float* out_transmittance) {
+    return csk::reference::evaluate_points(settings, frame, options, count, points, out_transmittance,
+                                           [](const csk::reference::Renderer& renderer, csk::reference::dvec3 q) {
+                                               return renderer.sun_transmittance(q);
+                                           });
 }
 
 CSK_API const char* csk_reference_last_error(void) {

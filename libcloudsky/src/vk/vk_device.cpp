@@ -1,5 +1,7 @@
 #include "vk_device.h"
 
+#include <algorithm>
+
 namespace csk::vk {
 namespace {
 
@@ -122,7 +124,8 @@ csk_result vulkan_failure(const Device& d, VkResult result, const char* call, co
 }
 
 csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkExtent3D extent,
-                        VkImageUsageFlags usage, const char* what, Image* out, VkFormat storage_format) {
+                        VkImageUsageFlags usage, const char* what, Image* out, VkFormat storage_format,
+                        uint32_t array_layers) {
     Image image;
     image.format = format;
     image.extent = extent;
@@ -132,7 +135,7 @@ csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkEx
     info.format = format;
     info.extent = extent;
     info.mipLevels = 1;
-    info.arrayLayers = 1;
+    info.arrayLayers = std::max(array_layers, 1u);
     info.samples = VK_SAMPLE_COUNT_1_BIT;
     info.tiling = VK_IMAGE_TILING_OPTIMAL;
     info.usage = usage;
@@ -156,9 +159,11 @@ csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkEx
 
     VkImageViewCreateInfo view_info{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
     view_info.image = image.image;
-    view_info.viewType = type == VK_IMAGE_TYPE_3D ? VK_IMAGE_VIEW_TYPE_3D : VK_IMAGE_VIEW_TYPE_2D;
+    view_info.viewType = type == VK_IMAGE_TYPE_3D ? VK_IMAGE_VIEW_TYPE_3D
+                         : array_layers   ? VK_IMAGE_VIEW_TYPE_2D_ARRAY
+                                          : VK_IMAGE_VIEW_TYPE_2D;
     view_info.format = format;
-    view_info.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    view_info.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, std::max(array_layers, 1u)};
     r = d.fn.vkCreateImageView(d.device, &view_info, d.allocator, &image.view);
     if (r == VK_SUCCESS && storage_format != VK_FORMAT_UNDEFINED) {
         view_info.format = storage_format;

@@ -63,10 +63,11 @@ struct Buffer {
 // A device-local image with one mip level and one layer, and a view of it. `what` names it
 // in log messages and in the host's memory callback. With a `storage_format` other than
 // VK_FORMAT_UNDEFINED (of the same size class as `format`), the image is created
-// mutable-format and gets a second view in that format, `storage_view`.
+// mutable-format and gets a second view in that format, `storage_view`. With `array_layers`
+// above 0 (2D only) it has that many layers and its view is a 2D array of them all.
 csk_result create_image(const Device& d, VkImageType type, VkFormat format, VkExtent3D extent,
                         VkImageUsageFlags usage, const char* what, Image* out,
-                        VkFormat storage_format = VK_FORMAT_UNDEFINED);
+                        VkFormat storage_format = VK_FORMAT_UNDEFINED, uint32_t array_layers = 0);
 void destroy_image(const Device& d, Image& image);
 
 // A host-visible, coherent, persistently mapped buffer.

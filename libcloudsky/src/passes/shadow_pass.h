@@ -1,0 +1,123 @@
+// The cloud shadow pass: a view's cloud shadow map (shaders/cloud_shadow.comp), the sun's
+// transmittance through the clouds on lines parallel to the sun through the ground plane, in
+// cascades around the camera (csk_vk_cloud_shadow in cloudsky_vulkan.h). Recorded by the
+// view's frames before the clouds, a few cascades a frame; read by the cloud and temporal
+// passes for the ground's sunlight, and by the host.
+//
+// Shared: the pipeline per flags, the samplers, and a 1x1 stand-in bound in the cloud and
+// temporal passes of views without a map. Per view: the map, its descriptor sets and where
+// each cascade was made (the CPU side of the lookup matrices).
+#pragma once
+
+#include "pass.h"
+
+#include "../api/settings.h"
+#include "../vk/vk_pipeline.h"
+
+#include <cloudsky/cloudsky_vulkan.h>
+
+#include <glm/glm.hpp>
+
+namespace csk {
+
+struct ShadowConfig {
+    uint32_t resolution = 256;
+    uint32_t cascades = 3;
+    double range_m = 160000.0;
+    uint32_t cascades_per_frame = 1;
+    uint32_t steps = 32;
+    uint32_t update_interval = 2; // frames between updating frames
+};
+
+// The effective configuration of a create info (its zeros replaced by the defaults), or
+// false with the field that is out of range in `problem`.
+bool shadow_config_from(const csk_vk_cloud_shadow_create_info& info, ShadowConfig* out, Problem* problem);
+
+// Side of cascade c (m): range_m / 4^(cascades - 1 - c).
+double cascade_extent(const ShadowConfig& config, uint32_t c);
+// The direction of the shadow lines for a sun toward `sun` (unit): the sun, raised to the
+// elevation of CSK_CLOUD_SHADOW_MIN_SUN_Y where it is lower.
+glm::dvec3 shadow_sun(glm::dvec3 sun);
+
+// Where one cascade was last made: the world x, z of its centre on the ground plane (snapped
+// to its texels, so that a moving camera does not make the shadows crawl) and its sun line.
+struct ShadowCascade {
+    bool written = false;
+    glm::dvec2 centre{0.0};
+    glm::dvec3 sun{0.0, 1.0, 0.0};
+    double extent = 0.0;
+};
+ShadowCascade place_cascade(const ShadowConfig& config, uint32_t c, glm::dvec3 camera, glm::dvec3 sun);
+// A point relative to `camera` (world, m) -> (u, v, s, 1) of the cascade, in double.
+glm::dmat4 shadow_from_camera(const ShadowCascade& cascade, glm::dvec3 camera);
+
+struct ShadowViewState {
+    bool enabled = false;
+    ShadowConfig config;
+    vk::Image map; // rgba16f, config.cascades layers, GENERAL once a frame has been recorded
+    VkDescriptorPool pool = VK_NULL_HANDLE;
+    VkDescriptorSet sets[kMaxFramesInFlight] = {};
+    ShadowCascade cascades[CSK_MAX_SHADOW_CASCADES];
+    uint32_t next_cascade = 0; // the next one a frame updates in turn
+    uint32_t frames_to_update = 0; // frames before the next updating one
+    // Until a recording that wrote every cascade (and gave the map its layout) is known to
+    // have run, every frame writes them all: `full_serial` is the first such recording's.
+    uint32_t full_serial = 0;
+    bool proven = false;
+    bool recorded = false;  // a frame updating every cascade has been recorded
+    uint64_t frame_index = 0;
+    VkDeviceSize gpu_bytes() const { return map.bytes(); }
+};
+
+class ShadowPass {
+  public:
+    static constexpr const char* kTimingName = "cloud_shadow";
+
+    csk_result create(const PassEnvironment& env);
+    void destroy(const PassEnvironment& env);
+    csk_result create_view(const PassEnvironment& env, const ShadowConfig& config, ShadowViewState* out) const;
+    void destroy_view(const PassEnvironment& env, ShadowViewState& view) const;
+
+    // The pipeline of `flags` (CSK_FLAG_CLOUDS, CSK_FLAG_EXACT_FILTER), created on first use.
+    // Not thread-safe: the context calls it under its lock.
+    csk_result pipeline(const PassEnvironment& env, uint32_t flags, VkPipeline* out);
+
+    // The stand-in's layout; part of the context's initialisation.
+    void record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const;
+
+    // Whether this frame updates the view's map (every update_interval-th frame, and always
+    // when `all` or while unproven); counts the frame.
+    static bool due(ShadowViewState& view, bool all);
+    // Records this frame's cascades of the view's map: all of them when `all` (or while
+    // unproven), else the next cascades_per_frame in turn. `uniforms` at `offset` are the
+    // frame's parameters (camera-relative to `camera`, world m); fills their shadow fields for
+    // the frame's own lookups.
+    struct Fields {
+        VkImageView base_noise, detail_noise, weather, weather_target; // SHADER_READ_ONLY_OPTIMAL
+    };
+    void record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, ShadowViewState& view,
+                const vk::Timeline& timeline, uint32_t slot, VkBuffer uniforms, VkDeviceSize offset,
+                VkPipeline pipeline, const Fields& fields, glm::dvec3 camera, glm::dvec3 sun, bool all,
+                uint64_t frame_index, gpu::FrameUniforms* frame_uniforms) const;
+
+    // The descriptor the cloud and temporal passes bind at CSK_BINDING_CLOUD_SHADOW: the view's
+    // map once a frame wrote it whole, else the stand-in (and frame parameters say "none").
+    VkDescriptorImageInfo lookup_descriptor(const ShadowViewState& view) const {
+        return {lookup_sampler_, view.recorded ? view.map.view : stand_in_.view, VK_IMAGE_LAYOUT_GENERAL};
+    }
+    // The shadow fields of frame parameters for the view's map as its cascades stand.
+    static void fill_lookup(const ShadowViewState& view, glm::dvec3 camera, gpu::FrameUniforms* frame_uniforms);
+
+    VkDeviceSize gpu_bytes() const { return stand_in_.bytes(); }
+
+  private:
+    VkSampler field_sampler_ = VK_NULL_HANDLE;  // trilinear, repeat: noise and weather
+    VkSampler lookup_sampler_ = VK_NULL_HANDLE; // linear, clamp to edge: the map
+    vk::Image stand_in_;                         // 1x1, one layer
+    VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    VkShaderModule module_ = VK_NULL_HANDLE;
+    vk::FlagPipelines pipelines_;
+};
+
+} // namespace csk

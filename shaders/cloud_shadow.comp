@@ -1,0 +1,86 @@
+#version 450
+// The cloud shadow pass: one cascade of a view's cloud shadow map (csk_vk_cloud_shadow in
+// cloudsky_vulkan.h). Each texel is a line parallel to the sun through a point of the ground
+// plane; the pass marches its stretch through the cloud shell and stores where the sun's
+// light enters the cloud along it, the mean extinction below that, the whole optical depth
+// and the transmittance under the cloud, for any point on the line to look up
+// (cloudsky_shadow.glsl). The same density as the cloud pass's march (csk_cloud_fields.glsl).
+#extension GL_GOOGLE_include_directive : require
+#include "csk_glsl_prelude.glsl"
+#include "csk_shader_interface.h"
+#include "csk_geometry.glsl"
+#include "csk_cloud_model.glsl"
+
+layout(local_size_x = CSK_IMAGE_GROUP, local_size_y = CSK_IMAGE_GROUP) in;
+// CSK_FLAG_CLOUDS (0: no cloud anywhere, the map is cleared) and CSK_FLAG_EXACT_FILTER.
+layout(constant_id = 0) const uint CSK_SPEC_FLAGS = 0u;
+
+bool has_flag(uint flag) {
+    return (CSK_SPEC_FLAGS & flag) != 0u;
+}
+
+#include "csk_cloud_fields.glsl"
+
+layout(set = 0, binding = CSK_BINDING_SHADOW_MAP, rgba16f) uniform writeonly image2DArray shadow_map;
+
+layout(push_constant) uniform ShadowPushBlock {
+    vec4 plane;
+    vec4 sun;
+    uvec4 cascade;
+} push;
+
+// The detailed density at camera-relative point p, each read only where the one before
+// allows cloud (the work-efficient order: most of a map's lines cross little cloud).
+float density_at(vec3 p) {
+    float rel_alt = csk_relative_altitude(p, u.geometry.x);
+    float h = height_fraction(rel_alt);
+    if (h <= 0.0 || h >= 1.0) return 0.0;
+    vec4 weather = weather_at(weather_uv(p));
+    if (weather.x * u.weather.w <= 0.0) return 0.0;
+    float base = base_density_from(weather, sample_3d(base_noise, base_uvw(p, rel_alt)), h);
+    if (base <= 0.0) return 0.0;
+    return csk_detailed_density(base, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
+}
+
+void main() {
+    uint n = push.cascade.y;
+    uvec2 texel = gl_GlobalInvocationID.xy;
+    if (texel.x >= n || texel.y >= n) return;
+    vec2 f = (vec2(texel) + 0.5) / float(n) - 0.5;
+    vec3 origin = push.plane.xyz + vec3(f.x, 0.0, f.y) * push.plane.w;
+    vec3 sun = push.sun.xyz;
+
+    float optical_depth = 0.0;
+    float s_low = 3.0e38;  // where the cloud along the line starts (toward the sun)
+    float s_high = 0.0;    // and where it ends: the light enters there
+    vec2 seg0 = vec2(0.0);
+    vec2 seg1 = vec2(0.0);
+    int count = has_flag(CSK_FLAG_CLOUDS)
+                    ? csk_line_layer_segments(origin, sun, u.geometry.x, u.geometry.y, u.geometry.z, seg0, seg1)
+                    : 0;
+    if (count > 0) {
+        // The line's steps spread over its one or two intervals by their lengths, midpoint rule.
+        float steps = push.sun.w;
+        float total = (seg0.y - seg0.x) + (count > 1 ? seg1.y - seg1.x : 0.0);
+        for (int k = 0; k < count; ++k) {
+            vec2 seg = k == 0 ? seg0 : seg1;
+            float length_k = seg.y - seg.x;
+            uint steps_k = uint(max(ceil(steps * length_k / max(total, 1e-6)), 1.0));
+            float ds = length_k / float(steps_k);
+            for (uint i = 0u; i < steps_k; ++i) {
+                float s = seg.x + (float(i) + 0.5) * ds;
+                float density = density_at(origin + sun * s);
+                if (density > 0.0) {
+                    optical_depth += density * ds;
+                    s_low = min(s_low, s - 0.5 * ds);
+                    s_high = max(s_high, s + 0.5 * ds);
+                }
+            }
+        }
+        optical_depth *= u.medium.y;
+    }
+    vec4 result = vec4(0.0, 0.0, 0.0, 1.0); // no cloud on this line
+    if (optical_depth > 0.0)
+        result = vec4(s_high, optical_depth / max(s_high - s_low, 1e-3), optical_depth, exp(-optical_depth));
+    imageStore(shadow_map, ivec3(texel, push.cascade.x), result);
+}

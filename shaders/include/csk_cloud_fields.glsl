@@ -1,0 +1,74 @@
+// The cloud field as the passes sample it: the noise volumes and the weather map (bindings
+// as in the cloud pass), their texture coordinates at a camera-relative point, and the cheap
+// density from a weather and a base-noise texel. Shared by the cloud pass (clouds.comp) and
+// the cloud shadow pass (cloud_shadow.comp). The including shader has the frame parameters
+// `u` and has_flag() (CSK_FLAG_EXACT_FILTER).
+#ifndef CSK_CLOUD_FIELDS_GLSL
+#define CSK_CLOUD_FIELDS_GLSL
+
+layout(set = 0, binding = CSK_BINDING_BASE_NOISE) uniform sampler3D base_noise;
+layout(set = 0, binding = CSK_BINDING_DETAIL_NOISE) uniform sampler3D detail_noise;
+layout(set = 0, binding = CSK_BINDING_WEATHER) uniform sampler2D weather_map;
+layout(set = 0, binding = CSK_BINDING_WEATHER_TARGET) uniform sampler2D weather_target;
+
+// Trilinear REPEAT filtering at float precision. Hardware samplers interpolate with 8-bit
+// weights (1/256 of a texel), and the weather map's coverage threshold turns that into
+// an opacity bias of thin, distant cloud of up to 0.015 (docs/validation.md). The volumes'
+// sizes are powers of two, so `& (n - 1)` wraps indices, negative ones included.
+vec4 sample_3d(sampler3D tex, vec3 uvw) {
+    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(tex, uvw, 0.0);
+    int n = textureSize(tex, 0).x;
+    vec3 texel = fract(uvw) * float(n) - 0.5;
+    vec3 base = floor(texel);
+    vec3 f = texel - base;
+    ivec3 i0 = ivec3(base) & (n - 1);
+    ivec3 i1 = (i0 + 1) & (n - 1);
+    vec4 c00 = mix(texelFetch(tex, ivec3(i0.x, i0.y, i0.z), 0), texelFetch(tex, ivec3(i1.x, i0.y, i0.z), 0), f.x);
+    vec4 c10 = mix(texelFetch(tex, ivec3(i0.x, i1.y, i0.z), 0), texelFetch(tex, ivec3(i1.x, i1.y, i0.z), 0), f.x);
+    vec4 c01 = mix(texelFetch(tex, ivec3(i0.x, i0.y, i1.z), 0), texelFetch(tex, ivec3(i1.x, i0.y, i1.z), 0), f.x);
+    vec4 c11 = mix(texelFetch(tex, ivec3(i0.x, i1.y, i1.z), 0), texelFetch(tex, ivec3(i1.x, i1.y, i1.z), 0), f.x);
+    return mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z);
+}
+
+vec4 sample_2d(sampler2D tex, vec2 uv) {
+    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(tex, uv, 0.0);
+    int n = textureSize(tex, 0).x;
+    vec2 texel = fract(uv) * float(n) - 0.5;
+    vec2 base = floor(texel);
+    vec2 f = texel - base;
+    ivec2 i0 = ivec2(base) & (n - 1);
+    ivec2 i1 = (i0 + 1) & (n - 1);
+    return mix(mix(texelFetch(tex, i0, 0), texelFetch(tex, ivec2(i1.x, i0.y), 0), f.x),
+               mix(texelFetch(tex, ivec2(i0.x, i1.y), 0), texelFetch(tex, i1, 0), f.x), f.y);
+}
+
+// The weather at uv: the map, blended toward a running transition's target (a branch on
+// a frame parameter, so every invocation takes the same path).
+vec4 weather_at(vec2 uv) {
+    vec4 w = sample_2d(weather_map, uv);
+    if (u.light.z > 0.0) w = mix(w, sample_2d(weather_target, uv), u.light.z);
+    return w;
+}
+
+// Height fraction within the layer of a point at relative altitude `rel_alt`.
+float height_fraction(float rel_alt) {
+    return (rel_alt - u.geometry.y) / (u.geometry.z - u.geometry.y);
+}
+
+// Texture coordinates of camera-relative point p (relative altitude `rel_alt`).
+vec2 weather_uv(vec3 p) {
+    return (vec2(p.x, p.z) + u.weather.xy) * u.weather.z;
+}
+vec3 base_uvw(vec3 p, float rel_alt) {
+    return (vec3(p.x, rel_alt, p.z) + u.base_noise.xyz) * u.base_noise.w;
+}
+vec3 detail_uvw(vec3 p, float rel_alt) {
+    return (vec3(p.x, rel_alt, p.z) + u.detail_noise.xyz) * u.detail_noise.w;
+}
+
+// The cheap density from the weather texel and the base noise texel of a point.
+float base_density_from(vec4 weather, vec4 base, float h) {
+    return csk_base_density(base, weather.x * u.weather.w, weather.z, h);
+}
+
+#endif // CSK_CLOUD_FIELDS_GLSL
