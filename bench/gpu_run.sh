@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -153,6 +153,16 @@ for step in "${steps[@]}"; do
         --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/speed_light8.json" 2> "$OUT/speed_light8.log" || status=1
       tail -1 "$OUT/speed_light8.log" ;;
+    shadow)  # the cloud shadow map (0.4.2): the sim's pass times at 2560x1440 `high` over the
+             # default scene with the map (its defaults) and without, and its tests on this card
+      for cfg in "on" "off"; do
+        $B/cloudsky-sim --headless --width 2560 --height 1440 --flight default --frames 60 \
+          --cloud-shadows $cfg --out "$OUT/shadow_$cfg.png" --stats "$OUT/shadow_$cfg.json" \
+          > "$OUT/shadow_$cfg.log" 2>&1 || status=1
+        echo "cloud shadows $cfg:"; grep -E "cloud_shadow|clouds |temporal|scene |total" "$OUT/shadow_$cfg.log"
+      done
+      $B/csk_gpu_tests --gtest_filter='CloudShadow.*' > "$OUT/shadow_tests.log" 2>&1 || status=1
+      grep -E "sun |ground pixels|OK \]|FAILED  \]" "$OUT/shadow_tests.log" ;;
     late)  # the temporal pass with its samples staged in shared memory and without (0.4's GPU
            # default against reading them per pixel), and the mountain-edge test per GPU option
       for st in on off; do

@@ -284,7 +284,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         if (ShadowPass::due(v.shadow, reset)) {
             const glm::dvec3 sun = glm::normalize(
                 glm::dvec3(frame.sun_direction[0], frame.sun_direction[1], frame.sun_direction[2]));
-            c.shadow.record(env, cmd, timing, v.shadow, v.timeline, slot, v.clouds.uniforms.buffer,
+            c.shadow.record(env, cmd, timing, v.shadow, slot, v.clouds.uniforms.buffer,
                             slot * v.clouds.uniform_stride, plan.shadow_pipeline,
                             {c.noise.base_view(), c.noise.detail_view(), weather, weather_target}, camera, sun,
                             reset, frame.frame_index, &plan.setup.uniforms);

@@ -1,5 +1,6 @@
 // Soak (CTest label `stress`): thousands of frames at a tiny resolution with a random walk
-// of the camera, the sun and the settings (every field; a few change every frame). No NaN,
+// of the camera, the sun and the settings (every field; a few change every frame), with a
+// cloud shadow map. No NaN,
 // no growth of the library's host or GPU memory, no validation message, and no more growth
 // of the process than the driver shows on its own.
 // CSK_SOAK_FRAMES overrides the frame count (the CI run uses the default).
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -116,6 +118,12 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     csk_settings settings{};
     csk_settings_default(CSK_PRESET_LOW, &settings);
     std::string error;
+    // The cloud shadow map rides along (16 texels a side, an update every second frame): its
+    // cascades and matrices through every camera, sun and setting of the walk.
+    csk_vk_cloud_shadow_create_info shadow_info{};
+    shadow_info.type = CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW_CREATE_INFO;
+    shadow_info.resolution = 16;
+    session.enable_cloud_shadow(shadow_info);
     ASSERT_EQ(session.init(settings, 3, &error), CSK_SUCCESS) << error;
 
     std::mt19937 rng(20261213);
@@ -206,6 +214,12 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     csk_memory_usage memory{};
     csk_get_memory_usage(session.context(), &memory);
     const long rss = resident_kib();
+    csk_vk_cloud_shadow shadow{};
+    std::vector<float> shadow_texels;
+    ASSERT_TRUE(session.read_cloud_shadow(request.camera, &shadow, &shadow_texels, &error)) << error;
+    size_t bad_shadow = 0;
+    for (float v : shadow_texels) bad_shadow += !std::isfinite(v) || v < 0.0f;
+    EXPECT_EQ(bad_shadow, 0u) << "the cloud shadow map after the walk";
     const double soak_rate = double(rss - rss_after_warmup) / double(frames - 20);
     // The baseline's recorded frame must hold the cloud march only: same seed (no noise
     // regeneration in it), and one frame rendered first.

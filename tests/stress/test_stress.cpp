@@ -134,6 +134,73 @@ TEST(Stress, Matrix) {
     std::printf("stress matrix: %zu cases\n", kCases.size());
 }
 
+// The cloud shadow map through the matrix's numerically hardest cases (and a sun below the
+// map's lowest line elevation): every texel finite and in its range (R, G, B >= 0, A = e^-B in
+// 0..1), the frame's output finite and non-negative.
+TEST(Stress, CloudShadowMatrix) {
+    const std::vector<std::string> names = {
+        "straight down from above", "grazing the layer top", "inside the layer", "1e8 m up",
+        "1e8 m out horizontally", "1e13 m out horizontally", "sun at the zenith", "sun at the horizon",
+        "sun below the horizon", "absorption 1e4", "coverage 4", "layer 1 m thick", "layer at the ground",
+        "huge time with fast wind", "flat planet", "tiny planet", "camera below the ground"};
+    std::vector<Case> cases;
+    for (const Case& c : kCases)
+        for (const std::string& n : names)
+            if (n == c.name) cases.push_back(c);
+    ASSERT_EQ(cases.size(), names.size());
+    Case grazing_sun = cases.front();
+    grazing_sun.name = "sun 0.3 degrees up (below the map's lowest line)";
+    grazing_sun.sun_elevation = 0.3;
+    cases.push_back(grazing_sun);
+
+    gpu::ValidationCheck validation;
+    host::CloudSession session(gpu::vulkan());
+    csk_vk_cloud_shadow_create_info shadow_info{};
+    shadow_info.type = CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW_CREATE_INFO;
+    shadow_info.resolution = 32;
+    session.enable_cloud_shadow(shadow_info);
+    csk_settings base{};
+    csk_settings_default(CSK_PRESET_HIGH, &base);
+    std::string error;
+    ASSERT_EQ(session.init(base, 2, &error), CSK_SUCCESS) << error;
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        csk_settings given = base;
+        for (const auto& [field, value] : c.settings) {
+            uint32_t index;
+            ASSERT_EQ(csk_param_find(field, &index), CSK_SUCCESS) << field;
+            ASSERT_EQ(csk_param_set(&given, index, value), CSK_SUCCESS) << field;
+        }
+        ASSERT_EQ(csk_set_settings(session.context(), &given), CSK_SUCCESS);
+        host::FrameRequest request = gpu::small_request(c.width, c.height);
+        request.camera = c.camera;
+        request.pose.yaw_deg = c.yaw;
+        request.pose.pitch_deg = c.pitch;
+        request.sun_azimuth_deg = c.sun_azimuth;
+        request.sun_elevation_deg = c.sun_elevation;
+        request.time_s = c.time_s;
+        host::FrameResult r;
+        ASSERT_EQ(session.render(request, &r, &error), CSK_SUCCESS) << error;
+        csk_vk_cloud_shadow shadow{};
+        std::vector<float> texels;
+        ASSERT_TRUE(session.read_cloud_shadow(request.camera, &shadow, &texels, &error)) << error;
+        size_t bad_texels = 0, bad_pixels = 0;
+        for (size_t i = 0; i < texels.size(); i += 4) {
+            const float* t = &texels[i];
+            bool ok = true;
+            for (int k = 0; k < 4; ++k) ok = ok && std::isfinite(t[k]) && t[k] >= 0.0f;
+            ok = ok && t[3] <= 1.0f && std::abs(t[3] - std::exp(-t[2])) <= 2e-3f + 2e-3f * t[3];
+            bad_texels += !ok;
+        }
+        for (float v : r.color) bad_pixels += !std::isfinite(v) || v < 0.0f;
+        EXPECT_EQ(bad_texels, 0u) << "shadow texels out of range";
+        EXPECT_EQ(bad_pixels, 0u) << "NaN, infinite or negative output";
+        for (uint32_t k = 0; k < shadow.cascade_count; ++k)
+            for (float m : shadow.shadow_from_camera[k]) EXPECT_TRUE(std::isfinite(m)) << "cascade " << k;
+    }
+    std::printf("cloud shadow stress: %zu cases\n", cases.size());
+}
+
 // Host misuse that must be refused, not crash: view sizes, and sizes vs images.
 TEST(Stress, ExtremeViewSizesAreRefusedOrRendered) {
     gpu::ValidationCheck validation;

@@ -352,9 +352,11 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
  * ground. Ask for it with a csk_vk_cloud_shadow_create_info chained to
  * csk_view_create_info.next. Every update_interval_frames-th csk_vk_cmd_render of that view
  * then records, before the clouds, the update of cascades_per_frame of the map's cascades
- * (in turn, nearest first); every frame records all of them while no frame of the view that
- * updated them all is known to have run (the first frames), and so do frames with
- * CSK_FRAME_RESET_HISTORY; the frame's planet ground is then lit through it. Its time is the "cloud_shadow" entry of csk_timings.
+ * (in turn, nearest first); the view's first frame and every frame with
+ * CSK_FRAME_RESET_HISTORY record all of them, discarding the map's old content (a host that
+ * dropped a recorded frame sets that flag on the next, as for the temporal history: the map's
+ * layout is given again). What a frame records depends on the calls alone, never on how far
+ * the GPU has got. The frame's planet ground is then lit through the map. Its time is the "cloud_shadow" entry of csk_timings.
  *
  * The map is cloudsky's image: VK_FORMAT_R16G16B16A16_SFLOAT, a 2D array of `cascades`
  * layers of resolution x resolution texels, usage SAMPLED | STORAGE | TRANSFER_SRC (a host

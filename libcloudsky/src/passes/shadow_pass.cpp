@@ -166,20 +166,21 @@ void ShadowPass::fill_lookup(const ShadowViewState& view, glm::dvec3 camera, gpu
 }
 
 bool ShadowPass::due(ShadowViewState& view, bool all) {
-    const bool update = all || !view.proven || view.frames_to_update == 0;
+    const bool update = all || !view.recorded || view.frames_to_update == 0;
     view.frames_to_update = update ? view.config.update_interval - 1 : view.frames_to_update - 1;
     return update;
 }
 
 void ShadowPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, ShadowViewState& view,
-                        const vk::Timeline& timeline, uint32_t slot, VkBuffer uniforms, VkDeviceSize offset,
+                        uint32_t slot, VkBuffer uniforms, VkDeviceSize offset,
                         VkPipeline pipeline, const Fields& fields, glm::dvec3 camera, glm::dvec3 sun, bool all,
                         uint64_t frame_index, gpu::FrameUniforms* frame_uniforms) const {
     const vk::Functions& fn = env.device.fn;
     const ShadowConfig& config = view.config;
-    if (!view.proven && view.full_serial && timeline.has_completed(view.full_serial)) view.proven = true;
-    const bool full = all || !view.proven;
-    if (!view.proven && view.full_serial == 0) view.full_serial = timing.serial();
+    // Decided by the calls alone, never by how far the GPU has got (a view's frames are
+    // deterministic): the view's first frame and every CSK_FRAME_RESET_HISTORY frame (which
+    // the host sets after a dropped frame) give the map its layout again and write it whole.
+    const bool full = all || !view.recorded;
 
     VkDescriptorBufferInfo frame_params{uniforms, 0, sizeof(gpu::FrameUniforms)};
     const VkDescriptorImageInfo images[5] = {
@@ -211,9 +212,9 @@ void ShadowPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Rec
     fn.vkUpdateDescriptorSets(env.device.device, 6, writes, 0, nullptr);
 
     // Earlier commands may read the map (the host's lighting, the last frame's ground): wait
-    // for them all. Until the map's layout is proven it is given it again, its content void.
+    // for them all. A whole update discards the old content (and layout).
     VkImageMemoryBarrier before = image_barrier(view.map.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_WRITE_BIT,
-                                                view.proven ? VK_IMAGE_LAYOUT_GENERAL : VK_IMAGE_LAYOUT_UNDEFINED,
+                                                full ? VK_IMAGE_LAYOUT_UNDEFINED : VK_IMAGE_LAYOUT_GENERAL,
                                                 VK_IMAGE_LAYOUT_GENERAL);
     before.subresourceRange.layerCount = config.cascades;
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,

@@ -60,10 +60,6 @@ struct ShadowViewState {
     ShadowCascade cascades[CSK_MAX_SHADOW_CASCADES];
     uint32_t next_cascade = 0; // the next one a frame updates in turn
     uint32_t frames_to_update = 0; // frames before the next updating one
-    // Until a recording that wrote every cascade (and gave the map its layout) is known to
-    // have run, every frame writes them all: `full_serial` is the first such recording's.
-    uint32_t full_serial = 0;
-    bool proven = false;
     bool recorded = false;  // a frame updating every cascade has been recorded
     uint64_t frame_index = 0;
     VkDeviceSize gpu_bytes() const { return map.bytes(); }
@@ -86,17 +82,18 @@ class ShadowPass {
     void record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const;
 
     // Whether this frame updates the view's map (every update_interval-th frame, and always
-    // when `all` or while unproven); counts the frame.
+    // when `all` or before its first whole update); counts the frame.
     static bool due(ShadowViewState& view, bool all);
-    // Records this frame's cascades of the view's map: all of them when `all` (or while
-    // unproven), else the next cascades_per_frame in turn. `uniforms` at `offset` are the
+    // Records this frame's cascades of the view's map: all of them, discarding the old content,
+    // when `all` (CSK_FRAME_RESET_HISTORY) or on the view's first frame; else the next
+    // cascades_per_frame in turn. `uniforms` at `offset` are the
     // frame's parameters (camera-relative to `camera`, world m); fills their shadow fields for
     // the frame's own lookups.
     struct Fields {
         VkImageView base_noise, detail_noise, weather, weather_target; // SHADER_READ_ONLY_OPTIMAL
     };
     void record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, ShadowViewState& view,
-                const vk::Timeline& timeline, uint32_t slot, VkBuffer uniforms, VkDeviceSize offset,
+                uint32_t slot, VkBuffer uniforms, VkDeviceSize offset,
                 VkPipeline pipeline, const Fields& fields, glm::dvec3 camera, glm::dvec3 sun, bool all,
                 uint64_t frame_index, gpu::FrameUniforms* frame_uniforms) const;
 
