@@ -11,6 +11,8 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -33,6 +35,9 @@ class Loader {
         error_ = error;
         out_ = Scene{};
         out_.materials.push_back(Material{}); // 0: glTF's default material
+        uv_sources_.assign(1, UvSource{});
+        for (const std::string& e : m_.extensionsUsed) quantization_ |= e == "KHR_mesh_quantization";
+        for (const std::string& e : m_.extensionsRequired) quantization_ |= e == "KHR_mesh_quantization";
         for (const tinygltf::Material& material : m_.materials) {
             Material mat;
             const auto& factor = material.pbrMetallicRoughness.baseColorFactor;
@@ -41,7 +46,9 @@ class Loader {
             for (float c : mat.base_color)
                 if (!std::isfinite(c)) return fail("a material's baseColorFactor is not finite");
             const int texture = material.pbrMetallicRoughness.baseColorTexture.index;
+            UvSource uv;
             if (texture >= 0) {
+                if (!uv_source(material.pbrMetallicRoughness.baseColorTexture, &uv)) return false;
                 int image = -1;
                 if (size_t(texture) >= m_.textures.size() || (image = m_.textures[size_t(texture)].source) < 0 ||
                     size_t(image) >= m_.images.size())
@@ -49,6 +56,7 @@ class Loader {
                 if (!load_image(m_.images[size_t(image)], &mat.texture)) return false;
             }
             out_.materials.push_back(mat);
+            uv_sources_.push_back(uv);
         }
         std::vector<int> roots;
         if (!m_.scenes.empty()) {
@@ -150,39 +158,234 @@ class Loader {
         return true;
     }
 
-    // The bytes of accessor `index`, checked: `type`/`component` as required, inside its
-    // buffer view and buffer. Element i is at data + i * stride.
-    bool accessor(int index, int type, const std::vector<int>& components, const char* what, const uint8_t** data,
-                  size_t* stride, size_t* count, int* component) {
-        if (index < 0 || size_t(index) >= m_.accessors.size()) return fail(std::string(what) + " accessor is missing");
-        const tinygltf::Accessor& a = m_.accessors[size_t(index)];
-        if (a.sparse.isSparse) return fail(std::string(what) + " accessor is sparse (not supported)");
-        if (a.type != type) return fail(std::string(what) + " accessor has the wrong type");
-        bool known = false;
-        for (int c : components) known |= a.componentType == c;
-        if (!known) return fail(std::string(what) + " accessor has an unsupported component type");
-        if (a.bufferView < 0 || size_t(a.bufferView) >= m_.bufferViews.size())
-            return fail(std::string(what) + " accessor has no buffer view");
-        const tinygltf::BufferView& view = m_.bufferViews[size_t(a.bufferView)];
-        if (view.buffer < 0 || size_t(view.buffer) >= m_.buffers.size())
-            return fail(std::string(what) + " accessor's buffer is missing");
-        const std::vector<unsigned char>& buffer = m_.buffers[size_t(view.buffer)].data;
-        const size_t element = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType))) *
-                               size_t(tinygltf::GetNumComponentsInType(uint32_t(a.type)));
-        const size_t step = view.byteStride ? view.byteStride : element;
-        if (step < element) return fail(std::string(what) + " accessor's stride is smaller than its element");
-        if (a.count == 0) return fail(std::string(what) + " accessor is empty");
-        const size_t start = size_t(view.byteOffset) + size_t(a.byteOffset);
-        const size_t view_end = size_t(view.byteOffset) + size_t(view.byteLength);
-        // Overflow-safe: count and stride are bounded by the buffer before they are multiplied.
-        if (view_end > buffer.size() || start > view_end || a.count > (view_end - start) / step + 1 ||
-            start + (a.count - 1) * step + element > view_end)
-            return fail(std::string(what) + " accessor reaches past its buffer");
-        *data = buffer.data() + start;
-        *stride = step;
-        *count = a.count;
-        *component = a.componentType;
+    // Where a primitive's uvs come from: the TEXCOORD set the base colour texture names (its
+    // textureInfo.texCoord, or KHR_texture_transform's texCoord override) and that texture's
+    // KHR_texture_transform as an affine map, u' = m[0] u + m[1] v + m[2], v' = m[3] u + m[4] v
+    // + m[5]. The loader keeps one uv set per vertex, so the transform is baked into the uvs
+    // of every mesh primitive drawn with the material (exact: a primitive has one material).
+    struct UvSource {
+        int set = 0;
+        std::array<double, 6> m{1.0, 0.0, 0.0, 0.0, 1.0, 0.0};
+    };
+
+    bool uv_source(const tinygltf::TextureInfo& info, UvSource* out) {
+        if (info.texCoord < 0) return fail("a base colour texture's texCoord is negative");
+        out->set = info.texCoord;
+        const auto ext = info.extensions.find("KHR_texture_transform");
+        if (ext == info.extensions.end()) return true;
+        const tinygltf::Value& t = ext->second;
+        if (!t.IsObject()) return fail("a KHR_texture_transform is not an object");
+        double offset[2] = {0.0, 0.0}, scale[2] = {1.0, 1.0}, rotation = 0.0;
+        auto pair = [&](const char* key, double* v) {
+            if (!t.Has(key)) return true;
+            const tinygltf::Value& a = t.Get(key);
+            if (!a.IsArray() || a.ArrayLen() != 2 || !a.Get(0).IsNumber() || !a.Get(1).IsNumber()) return false;
+            v[0] = a.Get(0).GetNumberAsDouble();
+            v[1] = a.Get(1).GetNumberAsDouble();
+            return true;
+        };
+        if (!pair("offset", offset)) return fail("KHR_texture_transform's offset is not two numbers");
+        if (!pair("scale", scale)) return fail("KHR_texture_transform's scale is not two numbers");
+        if (t.Has("rotation")) {
+            if (!t.Get("rotation").IsNumber()) return fail("KHR_texture_transform's rotation is not a number");
+            rotation = t.Get("rotation").GetNumberAsDouble();
+        }
+        if (t.Has("texCoord")) {
+            const tinygltf::Value& c = t.Get("texCoord");
+            if (!c.IsInt() || c.GetNumberAsInt() < 0)
+                return fail("KHR_texture_transform's texCoord is not a non-negative integer");
+            out->set = c.GetNumberAsInt();
+        }
+        for (double v : {offset[0], offset[1], scale[0], scale[1], rotation})
+            if (!std::isfinite(v)) return fail("a KHR_texture_transform value is not finite");
+        // translation * rotation * scale, the rotation as the extension's reference
+        // implementations apply it (u' = u cos + v sin, v' = -u sin + v cos: its example maps
+        // the unit square to the lower left quadrant, rotated).
+        const double c = std::cos(rotation), s = std::sin(rotation);
+        out->m = {c * scale[0], s * scale[1], offset[0], -s * scale[0], c * scale[1], offset[1]};
         return true;
+    }
+
+    static const char* component_name(int component) {
+        switch (component) {
+        case TINYGLTF_COMPONENT_TYPE_BYTE: return "BYTE";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "UNSIGNED_BYTE";
+        case TINYGLTF_COMPONENT_TYPE_SHORT: return "SHORT";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "UNSIGNED_SHORT";
+        case TINYGLTF_COMPONENT_TYPE_INT: return "INT";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "UNSIGNED_INT";
+        case kFloat: return "FLOAT";
+        case TINYGLTF_COMPONENT_TYPE_DOUBLE: return "DOUBLE";
+        default: return "unknown";
+        }
+    }
+
+    // Whether an attribute accessor of `name` may have these types: core glTF 2.0 (3.7.2.1),
+    // widened by KHR_mesh_quantization (8- and 16-bit POSITION and TEXCOORD_n, normalized or
+    // not, signed or not; normalized BYTE or SHORT NORMAL) when the file declares it. ""
+    // when allowed, else the reason.
+    std::string attribute_format(const std::string& name, const tinygltf::Accessor& a) const {
+        const int c = a.componentType;
+        const bool n = a.normalized;
+        const bool byte_or_short = c == TINYGLTF_COMPONENT_TYPE_BYTE || c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                   c == TINYGLTF_COMPONENT_TYPE_SHORT || c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+        const bool unsigned_normalized =
+            n && (c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+        bool core = false, quantized = false;
+        if (name == "POSITION") {
+            if (a.type != TINYGLTF_TYPE_VEC3) return "is not VEC3";
+            core = c == kFloat && !n;
+            quantized = byte_or_short;
+        } else if (name == "NORMAL") {
+            if (a.type != TINYGLTF_TYPE_VEC3) return "is not VEC3";
+            core = c == kFloat && !n;
+            quantized = n && (c == TINYGLTF_COMPONENT_TYPE_BYTE || c == TINYGLTF_COMPONENT_TYPE_SHORT);
+        } else if (name.compare(0, 9, "TEXCOORD_") == 0) {
+            if (a.type != TINYGLTF_TYPE_VEC2) return "is not VEC2";
+            core = (c == kFloat && !n) || unsigned_normalized;
+            quantized = byte_or_short;
+        } else { // COLOR_0
+            if (a.type != TINYGLTF_TYPE_VEC3 && a.type != TINYGLTF_TYPE_VEC4) return "is not VEC3 or VEC4";
+            core = (c == kFloat && !n) || unsigned_normalized;
+        }
+        if (core || (quantized && quantization_)) return "";
+        const std::string format = std::string(n ? "normalized " : "") + component_name(c);
+        if (quantized) return "is " + format + ", which needs KHR_mesh_quantization (the file does not declare it)";
+        return "has an unsupported component type (" + format + ")";
+    }
+
+    // One component as a number: a normalized integer mapped as glTF 2.0 (3.11) says
+    // (max(c / 127, -1), c / 255, max(c / 32767, -1), c / 65535), other integers as their value.
+    static double component_value(const uint8_t* p, int component, bool normalized) {
+        switch (component) {
+        case TINYGLTF_COMPONENT_TYPE_BYTE: {
+            int8_t v;
+            std::memcpy(&v, p, 1);
+            return normalized ? std::max(v / 127.0, -1.0) : double(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : double(p[0]);
+        case TINYGLTF_COMPONENT_TYPE_SHORT: {
+            int16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? std::max(v / 32767.0, -1.0) : double(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? v / 65535.0 : double(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+            uint32_t v;
+            std::memcpy(&v, p, 4);
+            return double(v);
+        }
+        default: { // FLOAT (the callers allow no other type)
+            float v;
+            std::memcpy(&v, p, 4);
+            return double(v);
+        }
+        }
+    }
+
+    // `count` elements of `element` bytes, `stride` apart, from `offset` in buffer view `index`:
+    // their first byte, or nullptr after fail() when they do not fit in the view and its
+    // buffer. Overflow-safe: nothing is added or multiplied before it is bounded.
+    const uint8_t* view_bytes(int index, size_t offset, size_t count, size_t stride, size_t element,
+                              const std::string& what) {
+        if (index < 0 || size_t(index) >= m_.bufferViews.size()) {
+            fail(what + " names a missing buffer view");
+            return nullptr;
+        }
+        const tinygltf::BufferView& view = m_.bufferViews[size_t(index)];
+        if (view.buffer < 0 || size_t(view.buffer) >= m_.buffers.size()) {
+            fail(what + "'s buffer is missing");
+            return nullptr;
+        }
+        const std::vector<unsigned char>& buffer = m_.buffers[size_t(view.buffer)].data;
+        const size_t length = view.byteLength;
+        if (view.byteOffset > buffer.size() || length > buffer.size() - view.byteOffset || offset > length ||
+            element > length - offset || (count > 0 && count - 1 > (length - offset - element) / stride)) {
+            fail(what + " reaches past its buffer");
+            return nullptr;
+        }
+        return buffer.data() + view.byteOffset + offset;
+    }
+
+    // Accessor `index` as `count` elements of `components` numbers (out: count * components),
+    // read through component_value, checked to be inside its buffer view and buffer, with the
+    // accessor's sparse substitution applied on top of the view's values (or of zeros, when it
+    // has no view, as glTF 2.0 3.6.2.3 says). `max_count` bounds the count before anything is
+    // allocated. The caller has checked the type and component type.
+    template <typename T>
+    bool read_accessor(int index, const std::string& what, size_t max_count, std::vector<T>* out) {
+        const tinygltf::Accessor& a = m_.accessors[size_t(index)];
+        const int csize = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
+        const int ncomp = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+        if (csize <= 0 || ncomp <= 0) return fail(what + " accessor has an unknown type");
+        const size_t components = size_t(ncomp), element = size_t(csize) * components;
+        if (a.count == 0) return fail(what + " accessor is empty");
+        if (a.count > max_count)
+            return fail(what + " accessor has " + std::to_string(a.count) + " elements, more than the " +
+                        std::to_string(max_count) + " the loader still accepts for this file");
+        out->assign(a.count * components, T(0));
+        if (a.bufferView >= 0) {
+            size_t stride = element;
+            if (size_t(a.bufferView) < m_.bufferViews.size() && m_.bufferViews[size_t(a.bufferView)].byteStride)
+                stride = m_.bufferViews[size_t(a.bufferView)].byteStride;
+            if (stride < element) return fail(what + " accessor's stride is smaller than its element");
+            const uint8_t* data = view_bytes(a.bufferView, a.byteOffset, a.count, stride, element, what + " accessor");
+            if (!data) return false;
+            for (size_t i = 0; i < a.count; ++i)
+                for (size_t c = 0; c < components; ++c)
+                    (*out)[i * components + c] =
+                        T(component_value(data + i * stride + c * size_t(csize), a.componentType, a.normalized));
+        }
+        if (!a.sparse.isSparse) return true;
+        const auto& sparse = a.sparse;
+        if (sparse.count <= 0 || size_t(sparse.count) > a.count)
+            return fail(what + " accessor's sparse count (" + std::to_string(sparse.count) + ") is not 1 to its count");
+        const int icomp = sparse.indices.componentType;
+        if (icomp != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && icomp != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            icomp != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            return fail(what + " accessor's sparse indices are not unsigned integers");
+        if (sparse.indices.byteOffset < 0 || sparse.values.byteOffset < 0)
+            return fail(what + " accessor's sparse byteOffset is negative");
+        const size_t n = size_t(sparse.count), isize = size_t(tinygltf::GetComponentSizeInBytes(uint32_t(icomp)));
+        // Both are tightly packed (glTF 2.0 3.6.2.3).
+        const uint8_t* indices = view_bytes(sparse.indices.bufferView, size_t(sparse.indices.byteOffset), n, isize,
+                                            isize, what + " accessor's sparse indices");
+        if (!indices) return false;
+        const uint8_t* values = view_bytes(sparse.values.bufferView, size_t(sparse.values.byteOffset), n, element,
+                                           element, what + " accessor's sparse values");
+        if (!values) return false;
+        for (size_t k = 0; k < n; ++k) {
+            const double target = component_value(indices + k * isize, icomp, false);
+            if (!(target < double(a.count)))
+                return fail(what + " accessor's sparse index " + std::to_string(uint64_t(target)) +
+                            " is past its count");
+            for (size_t c = 0; c < components; ++c)
+                (*out)[size_t(target) * components + c] =
+                    T(component_value(values + k * element + c * size_t(csize), a.componentType, a.normalized));
+        }
+        return true;
+    }
+
+    // Attribute `name` of `p` as floats (out: count * components). false after fail(); true
+    // with *found false when the primitive has no such attribute. `count`: the vertices it must
+    // have (0: any, up to `max_count`).
+    bool attribute(const tinygltf::Primitive& p, const std::string& name, size_t count, size_t max_count,
+                   std::vector<float>* out, size_t* components, bool* found) {
+        *found = false;
+        const auto it = p.attributes.find(name);
+        if (it == p.attributes.end()) return true;
+        *found = true;
+        if (it->second < 0 || size_t(it->second) >= m_.accessors.size()) return fail(name + " accessor is missing");
+        const tinygltf::Accessor& a = m_.accessors[size_t(it->second)];
+        const std::string format = attribute_format(name, a);
+        if (!format.empty()) return fail(name + " accessor " + format);
+        if (count && a.count != count) return fail(name + " and POSITION counts differ");
+        *components = size_t(tinygltf::GetNumComponentsInType(uint32_t(a.type)));
+        return read_accessor(it->second, name, count ? count : max_count, out);
     }
 
     bool add_primitive(const tinygltf::Primitive& p, const glm::dmat4& world) {
@@ -195,16 +398,13 @@ class Loader {
         if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
             mode != TINYGLTF_MODE_TRIANGLE_FAN)
             return fail("a primitive of mode " + std::to_string(p.mode) + ", which glTF does not define");
-        const auto position = p.attributes.find("POSITION");
-        if (position == p.attributes.end()) return fail("a primitive has no POSITION");
-        const uint8_t* pos = nullptr;
-        size_t pos_stride = 0, vertices = 0;
-        int component = 0;
-        if (!accessor(position->second, TINYGLTF_TYPE_VEC3, {kFloat}, "POSITION", &pos, &pos_stride, &vertices,
-                      &component))
-            return false;
+        std::vector<float> values;
+        size_t components = 0;
+        bool found = false;
+        if (!attribute(p, "POSITION", 0, kMaxVertices - total_vertices_, &values, &components, &found)) return false;
+        if (!found) return fail("a primitive has no POSITION");
+        const size_t vertices = values.size() / 3;
         total_vertices_ += vertices;
-        if (total_vertices_ > kMaxVertices) return fail("more than " + std::to_string(kMaxVertices) + " vertices");
 
         Mesh mesh;
         mesh.material = p.material >= 0 ? uint32_t(p.material) + 1 : 0;
@@ -213,9 +413,9 @@ class Loader {
         mesh.origin = {origin.x, origin.y, origin.z};
         const glm::dmat3 normal_matrix = glm::transpose(glm::inverse(glm::dmat3(world)));
         mesh.positions.resize(vertices * 3);
+        // Quantized positions (KHR_mesh_quantization) are dequantized by the node transform.
         for (size_t i = 0; i < vertices; ++i) {
-            float v[3];
-            std::memcpy(v, pos + i * pos_stride, sizeof v);
+            const float* v = &values[i * 3];
             const glm::dvec3 w = glm::dvec3(world * glm::dvec4(v[0], v[1], v[2], 1.0)) - origin;
             if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z))
                 return fail("a POSITION is not finite");
@@ -225,29 +425,19 @@ class Loader {
         }
 
         if (p.indices >= 0) {
-            const uint8_t* idx = nullptr;
-            size_t idx_stride = 0, count = 0;
-            if (!accessor(p.indices, TINYGLTF_TYPE_SCALAR,
-                          {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                           TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
-                          "indices", &idx, &idx_stride, &count, &component))
-                return false;
-            total_indices_ += count;
-            if (total_indices_ > kMaxIndices) return fail("more than " + std::to_string(kMaxIndices) + " indices");
-            mesh.indices.resize(count);
-            for (size_t i = 0; i < count; ++i) {
-                uint32_t v = 0;
-                if (component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) v = idx[i * idx_stride];
-                else if (component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
-                    uint16_t s;
-                    std::memcpy(&s, idx + i * idx_stride, 2);
-                    v = s;
-                } else {
-                    std::memcpy(&v, idx + i * idx_stride, 4);
-                }
+            if (size_t(p.indices) >= m_.accessors.size()) return fail("indices accessor is missing");
+            const tinygltf::Accessor& a = m_.accessors[size_t(p.indices)];
+            if (a.type != TINYGLTF_TYPE_SCALAR) return fail("indices accessor has the wrong type");
+            if (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+                return fail(std::string("indices accessor has an unsupported component type (") +
+                            component_name(a.componentType) + ")");
+            if (a.normalized) return fail("indices accessor is normalized");
+            if (!read_accessor(p.indices, "indices", kMaxIndices - total_indices_, &mesh.indices)) return false;
+            total_indices_ += mesh.indices.size();
+            for (uint32_t v : mesh.indices)
                 if (v >= vertices) return fail("an index (" + std::to_string(v) + ") is past the vertices");
-                mesh.indices[i] = v;
-            }
         } else {
             mesh.indices.resize(vertices);
             for (size_t i = 0; i < vertices; ++i) mesh.indices[i] = uint32_t(i);
@@ -257,16 +447,10 @@ class Loader {
         if (mesh.indices.empty()) return true; // nothing to draw
 
         mesh.normals.assign(vertices * 3, 0.0f);
-        const auto normal = p.attributes.find("NORMAL");
-        if (normal != p.attributes.end()) {
-            const uint8_t* n = nullptr;
-            size_t n_stride = 0, n_count = 0;
-            if (!accessor(normal->second, TINYGLTF_TYPE_VEC3, {kFloat}, "NORMAL", &n, &n_stride, &n_count, &component))
-                return false;
-            if (n_count != vertices) return fail("NORMAL and POSITION counts differ");
+        if (!attribute(p, "NORMAL", vertices, vertices, &values, &components, &found)) return false;
+        if (found) {
             for (size_t i = 0; i < vertices; ++i) {
-                float v[3];
-                std::memcpy(v, n + i * n_stride, sizeof v);
+                const float* v = &values[i * 3];
                 const glm::dvec3 w = normal_matrix * glm::dvec3(v[0], v[1], v[2]);
                 const double len = glm::length(w);
                 if (!(len > 0.0) || !std::isfinite(len)) continue; // left 0: computed below
@@ -294,20 +478,32 @@ class Loader {
             for (int k = 0; k < 3; ++k) n[k] = float(u[k]);
         }
 
+        // One uv set: the one the base colour texture reads, through its KHR_texture_transform
+        // (baked here, per primitive); TEXCOORD_0 as it is for an untextured material.
+        const UvSource& uv = uv_sources_[mesh.material];
         mesh.uvs.assign(vertices * 2, 0.0f);
-        const auto uv = p.attributes.find("TEXCOORD_0");
-        if (uv != p.attributes.end()) {
-            const uint8_t* t = nullptr;
-            size_t t_stride = 0, t_count = 0;
-            if (!accessor(uv->second, TINYGLTF_TYPE_VEC2, {kFloat}, "TEXCOORD_0", &t, &t_stride, &t_count, &component))
-                return false;
-            if (t_count != vertices) return fail("TEXCOORD_0 and POSITION counts differ");
+        if (!attribute(p, "TEXCOORD_" + std::to_string(uv.set), vertices, vertices, &values, &components, &found))
+            return false;
+        if (found) {
+            const auto& m = uv.m;
             for (size_t i = 0; i < vertices; ++i) {
-                float v[2];
-                std::memcpy(v, t + i * t_stride, sizeof v);
-                mesh.uvs[i * 2] = std::isfinite(v[0]) ? v[0] : 0.0f;
-                mesh.uvs[i * 2 + 1] = std::isfinite(v[1]) ? v[1] : 0.0f;
+                const double u0 = values[i * 2], v0 = values[i * 2 + 1];
+                const double u = m[0] * u0 + m[1] * v0 + m[2], v = m[3] * u0 + m[4] * v0 + m[5];
+                mesh.uvs[i * 2] = std::isfinite(float(u)) ? float(u) : 0.0f;
+                mesh.uvs[i * 2 + 1] = std::isfinite(float(v)) ? float(v) : 0.0f;
             }
+        }
+
+        // COLOR_0 multiplies the base colour (linear RGB or RGBA; alpha 1 for RGB).
+        if (!attribute(p, "COLOR_0", vertices, vertices, &values, &components, &found)) return false;
+        if (found) {
+            mesh.colors.assign(vertices * 4, 1.0f);
+            for (size_t i = 0; i < vertices; ++i)
+                for (size_t k = 0; k < components; ++k) {
+                    const float c = values[i * components + k];
+                    if (!std::isfinite(c)) return fail("a COLOR_0 is not finite");
+                    mesh.colors[i * 4 + k] = c;
+                }
         }
         out_.meshes.push_back(std::move(mesh));
         return true;
@@ -334,6 +530,8 @@ class Loader {
     std::string* error_ = nullptr;
     size_t total_vertices_ = 0, total_indices_ = 0;
     size_t skipped_primitives_ = 0;
+    bool quantization_ = false;         // the file declares KHR_mesh_quantization
+    std::vector<UvSource> uv_sources_;  // per Scene material (0: the default material)
 };
 
 // The document's JSON: the whole text of a .gltf, the first chunk of a .glb ("" when the
@@ -348,11 +546,16 @@ std::string json_text(const uint8_t* data, size_t size, bool binary) {
     return std::string(reinterpret_cast<const char*>(data) + 20, length);
 }
 
-// The loader implements no glTF extension (core glTF 2.0). A file that requires one is
-// refused by name before tinygltf reads it: compressed or quantised geometry would otherwise
-// fail with a message about its accessors that never names the cause, and other required
-// extensions would render wrong. Extensions used but not required are ignored, with one
-// line on stderr naming them.
+// The glTF extensions the loader implements: KHR_mesh_quantization (8- and 16-bit
+// attributes) and KHR_texture_transform (on the base colour texture). A file that requires
+// any other is refused by name before tinygltf reads it: compressed geometry (Draco, meshopt)
+// would otherwise fail with a message about its accessors that never names the cause, and
+// other required extensions would render wrong. Other extensions used but not required are
+// ignored, with one line on stderr naming them.
+bool implemented(const std::string& extension) {
+    return extension == "KHR_mesh_quantization" || extension == "KHR_texture_transform";
+}
+
 bool check_extensions(const nlohmann::json& doc, const std::string& name, std::string* error) {
     if (!doc.is_object()) return true; // not JSON: tinygltf's message says so
     auto names = [&](const char* key) {
@@ -365,15 +568,17 @@ bool check_extensions(const nlohmann::json& doc, const std::string& name, std::s
     };
     const std::vector<std::string> required = names("extensionsRequired");
     std::string missing;
-    for (const std::string& e : required) missing += (missing.empty() ? "" : ", ") + e;
+    for (const std::string& e : required)
+        if (!implemented(e)) missing += (missing.empty() ? "" : ", ") + e;
     if (!missing.empty()) {
         *error = name + ": requires the glTF extension(s) " + missing +
-                 ", which this loader does not implement (it reads core glTF 2.0: uncompressed float "
-                 "geometry, PNG and JPEG images)";
+                 ", which this loader does not implement (it reads core glTF 2.0 with KHR_mesh_quantization "
+                 "and KHR_texture_transform: uncompressed geometry, PNG and JPEG images)";
         return false;
     }
     std::string ignored;
-    for (const std::string& e : names("extensionsUsed")) ignored += (ignored.empty() ? "" : ", ") + e;
+    for (const std::string& e : names("extensionsUsed"))
+        if (!implemented(e)) ignored += (ignored.empty() ? "" : ", ") + e;
     if (!ignored.empty()) std::fprintf(stderr, "%s: ignoring optional glTF extension(s) %s\n", name.c_str(), ignored.c_str());
     return true;
 }

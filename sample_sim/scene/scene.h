@@ -26,6 +26,8 @@ struct Mesh {
     std::vector<float> positions;                // xyz per vertex, relative to origin
     std::vector<float> normals;                  // xyz per vertex, unit length, world space
     std::vector<float> uvs;                      // uv per vertex (zeros without a texture)
+    std::vector<float> colors;                   // linear rgba per vertex multiplying the base
+                                                 // colour (glTF COLOR_0), or empty: white
     std::vector<uint32_t> indices;               // triangles
     uint32_t material = 0;                       // index into Scene::materials
     // Part of the pilot's aircraft (the default scene's): drawn where DrawCamera puts the
@@ -47,8 +49,10 @@ constexpr uint32_t kMaxTextureSize = 8192;  // texels per side
 constexpr int kMaxNodeDepth = 64;
 
 // Loads a .gltf (with its external or embedded buffers and images) or a .glb. Meshes
-// (triangles; node transforms applied), base colour factor and texture, normals (computed
-// flat where the file has none). false with `error` naming the file and the problem.
+// (triangles; node transforms applied), base colour factor and texture (its TEXCOORD set and
+// KHR_texture_transform baked into the uvs), vertex colours (COLOR_0), normals (computed
+// flat where the file has none); KHR_mesh_quantization and sparse accessors. false with
+// `error` naming the file and the problem.
 bool load_gltf(const std::string& path, Scene* out, std::string* error);
 
 // The same from bytes in memory (`binary`: a .glb; otherwise .gltf JSON, whose external
