@@ -2,7 +2,8 @@
 // tinygltf). The first byte picks the container (odd: .glb, even: .gltf JSON), the rest is
 // the file. Invariants (abort on violation): a refusal comes with a message naming the file;
 // an accepted scene is drawable: every mesh's arrays agree in length, every index is inside
-// its vertices, every material and texture reference exists, every value is finite.
+// its vertices, every material and texture reference exists, every value (positions, normals,
+// uvs, vertex colours) is finite.
 #include "scene/scene.h"
 
 #include <cmath>
@@ -35,6 +36,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         const size_t vertices = m.positions.size() / 3;
         if (m.positions.size() % 3 || m.normals.size() != m.positions.size() || m.uvs.size() != vertices * 2)
             violated("vertex arrays disagree");
+        if (!m.colors.empty() && m.colors.size() != vertices * 4) violated("vertex colours disagree");
+        for (float v : m.colors)
+            if (!std::isfinite(v)) violated("a non-finite vertex colour");
+        for (float v : m.uvs)
+            if (!std::isfinite(v)) violated("a non-finite uv");
         if (m.indices.size() % 3) violated("indices not in triangles");
         for (uint32_t i : m.indices)
             if (i >= vertices) violated("an index past the vertices");
