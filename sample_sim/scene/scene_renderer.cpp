@@ -11,6 +11,9 @@
 namespace scene {
 namespace {
 
+// Floats per interleaved vertex: position 3, normal 3, uv 2, colour 4 (scene.vert's inputs).
+constexpr uint32_t kVertexFloats = 12;
+
 std::string vk_failure(const char* what, VkResult r) {
     return std::string(what) + " failed (VkResult " + std::to_string(int(r)) + ")";
 }
@@ -133,14 +136,16 @@ bool SceneRenderer::init(host::HeadlessVulkan& vulkan, const Scene& scene, VkFor
     stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
     stages[1].module = frag;
     stages[1].pName = "main";
-    const VkVertexInputBindingDescription vbinding{0, 8 * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX};
-    const VkVertexInputAttributeDescription attributes[3] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
+    // position, normal, uv, colour (linear rgba multiplying the base colour; white by default)
+    const VkVertexInputBindingDescription vbinding{0, kVertexFloats * sizeof(float), VK_VERTEX_INPUT_RATE_VERTEX};
+    const VkVertexInputAttributeDescription attributes[4] = {{0, 0, VK_FORMAT_R32G32B32_SFLOAT, 0},
                                                              {1, 0, VK_FORMAT_R32G32B32_SFLOAT, 3 * sizeof(float)},
-                                                             {2, 0, VK_FORMAT_R32G32_SFLOAT, 6 * sizeof(float)}};
+                                                             {2, 0, VK_FORMAT_R32G32_SFLOAT, 6 * sizeof(float)},
+                                                             {3, 0, VK_FORMAT_R32G32B32A32_SFLOAT, 8 * sizeof(float)}};
     VkPipelineVertexInputStateCreateInfo vertex_input{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
     vertex_input.vertexBindingDescriptionCount = 1;
     vertex_input.pVertexBindingDescriptions = &vbinding;
-    vertex_input.vertexAttributeDescriptionCount = 3;
+    vertex_input.vertexAttributeDescriptionCount = 4;
     vertex_input.pVertexAttributeDescriptions = attributes;
     VkPipelineInputAssemblyStateCreateInfo assembly{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
     assembly.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
@@ -240,11 +245,14 @@ bool SceneRenderer::upload(const Scene& scene, std::string* error) {
     for (const Mesh& mesh : scene.meshes) {
         if (mesh.indices.empty()) continue;
         const size_t vertices = mesh.positions.size() / 3;
-        std::vector<float> interleaved(vertices * 8);
+        std::vector<float> interleaved(vertices * kVertexFloats);
+        const bool colored = mesh.colors.size() == vertices * 4;
         for (size_t i = 0; i < vertices; ++i) {
-            for (int k = 0; k < 3; ++k) interleaved[i * 8 + size_t(k)] = mesh.positions[i * 3 + size_t(k)];
-            for (int k = 0; k < 3; ++k) interleaved[i * 8 + 3 + size_t(k)] = mesh.normals[i * 3 + size_t(k)];
-            for (int k = 0; k < 2; ++k) interleaved[i * 8 + 6 + size_t(k)] = mesh.uvs[i * 2 + size_t(k)];
+            float* v = &interleaved[i * kVertexFloats];
+            for (int k = 0; k < 3; ++k) v[k] = mesh.positions[i * 3 + size_t(k)];
+            for (int k = 0; k < 3; ++k) v[3 + k] = mesh.normals[i * 3 + size_t(k)];
+            for (int k = 0; k < 2; ++k) v[6 + k] = mesh.uvs[i * 2 + size_t(k)];
+            for (int k = 0; k < 4; ++k) v[8 + k] = colored ? mesh.colors[i * 4 + size_t(k)] : 1.0f;
         }
         GpuMesh g;
         g.index_count = uint32_t(mesh.indices.size());

@@ -7,6 +7,7 @@
 
 layout(location = 0) in vec3 v_normal;
 layout(location = 1) in vec2 v_uv;
+layout(location = 2) in vec4 v_color; // the vertex colour (glTF COLOR_0), white without one
 
 layout(push_constant) uniform Draw {
     mat4 clip_from_object;
@@ -28,7 +29,7 @@ layout(set = 1, binding = 1) uniform sampler2DArray cloud_shadow;
 layout(location = 0) out vec4 color;
 
 void main() {
-    vec4 albedo = draw.base_color * texture(base_texture, v_uv);
+    vec4 albedo = draw.base_color * v_color * texture(base_texture, v_uv);
     float cos_sun = max(dot(normalize(v_normal), draw.sun.xyz), 0.0);
     float shadow = 1.0;
     if (shadows.shadow.x > 0.5 && cos_sun > 0.0) {
