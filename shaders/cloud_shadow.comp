@@ -36,7 +36,7 @@ float density_at(vec3 p) {
     float h = height_fraction(rel_alt);
     if (h <= 0.0 || h >= 1.0) return 0.0;
     vec4 weather = weather_at(weather_uv(p));
-    if (weather.x * u.weather.w <= 0.0) return 0.0;
+    if (layer_coverage(weather) <= 0.0) return 0.0;
     float base = base_density_from(weather, sample_3d(base_noise, base_uvw(p, rel_alt)), h);
     if (base <= 0.0) return 0.0;
     return csk_detailed_density(base, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
@@ -53,17 +53,26 @@ void main() {
     float optical_depth = 0.0;
     float s_low = 3.0e38;  // where the cloud along the line starts (toward the sun)
     float s_high = 0.0;    // and where it ends: the light enters there
-    vec2 seg0 = vec2(0.0);
-    vec2 seg1 = vec2(0.0);
-    int count = has_flag(CSK_FLAG_CLOUDS)
-                    ? csk_line_layer_segments(origin, sun, u.geometry.x, u.geometry.y, u.geometry.z, seg0, seg1)
-                    : 0;
-    if (count > 0) {
-        // The line's steps spread over its one or two intervals by their lengths, midpoint rule.
+    // Every layer's stretches of the line (up to two each).
+    vec3 stretches[2 * CSK_MAX_LAYERS]; // (from, to, layer)
+    uint count = 0u;
+    float total = 0.0;
+    if (has_flag(CSK_FLAG_CLOUDS))
+        for (uint k = 0u; k < u.layer_count.x; ++k) {
+            vec2 s0 = vec2(0.0);
+            vec2 s1 = vec2(0.0);
+            int n = csk_line_layer_segments(origin, sun, u.geometry.x, u.layers[k].x, u.layers[k].y, s0, s1);
+            if (n > 0) stretches[count++] = vec3(s0, float(k));
+            if (n > 1) stretches[count++] = vec3(s1, float(k));
+            if (n > 0) total += s0.y - s0.x;
+            if (n > 1) total += s1.y - s1.x;
+        }
+    if (count > 0u) {
+        // The line's steps spread over its stretches by their lengths, midpoint rule.
         float steps = push.sun.w;
-        float total = (seg0.y - seg0.x) + (count > 1 ? seg1.y - seg1.x : 0.0);
-        for (int k = 0; k < count; ++k) {
-            vec2 seg = k == 0 ? seg0 : seg1;
+        for (uint k = 0u; k < count; ++k) {
+            vec2 seg = stretches[k].xy;
+            select_layer(uint(stretches[k].z));
             float length_k = seg.y - seg.x;
             uint steps_k = uint(max(ceil(steps * length_k / max(total, 1e-6)), 1.0));
             float ds = length_k / float(steps_k);

@@ -86,7 +86,7 @@ float base_density_at(vec3 p, float rel_alt, float h, out float coverage) {
     coverage = 0.0;
     if (h <= 0.0 || h >= 1.0) return 0.0;
     vec4 weather = weather_at(weather_uv(p));
-    coverage = weather.x * u.weather.w;
+    coverage = layer_coverage(weather);
     count_fetches(coverage > 0.0 ? weather_reads() + reads_3d() : weather_reads());
     count_rounds(coverage > 0.0 ? 2u : 1u); // the base noise is read once the weather is known
     if (coverage <= 0.0) return 0.0;
@@ -220,7 +220,7 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             count_fetches(weather_reads() + reads_3d() + (short_mode ? reads_3d() : 0u));
             count_rounds(1u);
             density = base_density_from(weather, base, h);
-            coverage = weather.x * u.weather.w;
+            coverage = layer_coverage(weather);
         } else {
             density = base_density_at(p, rel_alt, h, coverage);
         }
@@ -382,9 +382,25 @@ void shade(uvec2 target) {
     float depth_sum = 0.0;
     float layer_middle = -1.0; // where the ray crosses the layer, for rays that find no cloud
     if (has_flag(CSK_FLAG_CLOUDS)) {
-        vec2 seg0 = vec2(0.0);
-        vec2 seg1 = vec2(0.0);
-        int segments = csk_layer_segments(dir.y, u.geometry.x, u.geometry.y, u.geometry.z, t_end, seg0, seg1);
+        // Every layer's stretches of the ray (up to two each), nearest first.
+        vec3 stretches[2 * CSK_MAX_LAYERS]; // (from, to, layer)
+        uint count = 0u;
+        for (uint k = 0u; k < u.layer_count.x; ++k) {
+            vec2 s0 = vec2(0.0);
+            vec2 s1 = vec2(0.0);
+            int n = csk_layer_segments(dir.y, u.geometry.x, u.layers[k].x, u.layers[k].y, t_end, s0, s1);
+            if (n > 0) stretches[count++] = vec3(s0, float(k));
+            if (n > 1) stretches[count++] = vec3(s1, float(k));
+        }
+        for (uint i = 1u; i < count; ++i) // insertion sort of a handful
+            for (uint j = i; j > 0u && stretches[j].x < stretches[j - 1u].x; --j) {
+                vec3 swap = stretches[j];
+                stretches[j] = stretches[j - 1u];
+                stretches[j - 1u] = swap;
+            }
+        int segments = int(count);
+        vec2 seg0 = count > 0u ? stretches[0].xy : vec2(0.0);
+        vec2 seg1 = count > 1u ? stretches[1].xy : vec2(0.0);
         if (segments > 0) {
             layer_middle = 0.5 * (seg0.x + seg0.y);
             float step_scale = mix(1.0, u.march.w, abs(dir.y));
@@ -409,11 +425,22 @@ void shade(uvec2 target) {
             float cos_sun = dot(dir, sun);
             uint steps = 0u;
             bool part_of_ray = parts > 1u;
-            march_segment(dir, seg0.x, seg0.y, step_scale, first_fraction.x, cos_sun, part_of_ray, radiance, later,
-                          transmittance, steps, depth_sum);
-            if (segments > 1)
-                march_segment(dir, seg1.x, seg1.y, step_scale, first_fraction.y, cos_sun, part_of_ray, radiance,
+            if (part_of_ray) {
+                // One layer only (the context marches whole rays with several): its one or two
+                // stretches, cut into parts.
+                select_layer(0u);
+                march_segment(dir, seg0.x, seg0.y, step_scale, first_fraction.x, cos_sun, part_of_ray, radiance,
                               later, transmittance, steps, depth_sum);
+                if (segments > 1)
+                    march_segment(dir, seg1.x, seg1.y, step_scale, first_fraction.y, cos_sun, part_of_ray, radiance,
+                                  later, transmittance, steps, depth_sum);
+            } else {
+                for (uint i = 0u; i < count; ++i) {
+                    select_layer(uint(stretches[i].z));
+                    march_segment(dir, stretches[i].x, stretches[i].y, step_scale, jitter, cos_sun, false, radiance,
+                                  later, transmittance, steps, depth_sum);
+                }
+            }
             // The first part has nothing in front of it: its light is complete (x = 1).
             if (part_of_ray && gl_GlobalInvocationID.z == 0u) {
                 radiance += u.sun_color.xyz * (later.x + later.y);

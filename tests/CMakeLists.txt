@@ -65,7 +65,8 @@ add_executable(csk_gpu_tests
   gpu/test_reference_match.cpp
   gpu/test_tone_map.cpp
   gpu/test_speed.cpp
-  gpu/test_cloud_shadow.cpp)
+  gpu/test_cloud_shadow.cpp
+  gpu/test_layers.cpp)
 target_link_libraries(csk_gpu_tests PRIVATE cloudsky cloudsky_model_cpu csk_host csk_tone_map csk_sim_core GTest::gtest
                       csk_warnings)
 add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=-ReferenceMatch.*)

@@ -155,13 +155,32 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s,
     const double drift_z = wrap_period(-std::cos(wind_angle) * s.wind_speed_mps * weather_drift * frame.time_s, period);
     g.weather_offset = glm::dvec2(wrap_period(cam_x - drift_x, period), wrap_period(cam_z - drift_z, period));
     g.weather_frequency = 1.0 / period;
+    // Each layer at its own place in the weather map (in double, wrapped: the first layer's
+    // offset is exactly weather_offset).
+    CloudLayer layers[CSK_MAX_CLOUD_LAYERS];
+    g.layer_count = cloud_layers(s, layers);
+    for (uint32_t k = 0; k < g.layer_count; ++k) {
+        FrameGeometry::Layer& l = g.layers[k];
+        l.delta_bottom = layers[k].bottom_m - altitude;
+        l.delta_top = layers[k].top_m - altitude;
+        l.coverage = layers[k].coverage;
+        l.type = layers[k].type;
+        l.weather_offset = layers[k].weather_shift_x == 0.0 && layers[k].weather_shift_z == 0.0
+                               ? g.weather_offset
+                               : glm::dvec2(wrap_period(g.weather_offset.x + layers[k].weather_shift_x * period, period),
+                                            wrap_period(g.weather_offset.y + layers[k].weather_shift_z * period, period));
+    }
     return CSK_SUCCESS;
 }
 
 FrameLight frame_light(const FrameGeometry& g, const csk_settings& s) {
     FrameLight f;
     const double camera_altitude = -g.delta_ground;
-    const double layer_middle = camera_altitude + 0.5 * (g.delta_bottom + g.delta_top);
+    // The light of every layer is the first existing one's (the settings' first layer when
+    // none exists): the sun's colour and the sky's irradiance change little between decks.
+    const double delta_bottom = g.layer_count > 0 ? g.layers[0].delta_bottom : g.delta_bottom;
+    const double delta_top = g.layer_count > 0 ? g.layers[0].delta_top : g.delta_top;
+    const double layer_middle = camera_altitude + 0.5 * (delta_bottom + delta_top);
     f.sky = sky_light(g.sun, double(s.sun_intensity), layer_middle);
     f.sky_model = s.ambient_model == CSK_AMBIENT_MODEL_SKY;
     if (f.sky_model)
@@ -185,7 +204,17 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     u.world_from_clip = glm::mat4(g.world_from_clip);
     out->clip_from_world = glm::inverse(g.world_from_clip);
     u.pattern = glm::uvec4(1, 0, 0, 0);
-    u.geometry = glm::vec4(float(g.rh), float(g.delta_bottom), float(g.delta_top), float(g.delta_ground));
+    // The layers, and their envelope (the first layer's settings when none exists).
+    double envelope_bottom = g.delta_bottom, envelope_top = g.delta_top;
+    for (uint32_t k = 0; k < g.layer_count; ++k) {
+        const FrameGeometry::Layer& l = g.layers[k];
+        envelope_bottom = k == 0 ? l.delta_bottom : std::min(envelope_bottom, l.delta_bottom);
+        envelope_top = k == 0 ? l.delta_top : std::max(envelope_top, l.delta_top);
+        u.layers[k] = glm::vec4(float(l.delta_bottom), float(l.delta_top), float(l.coverage), float(l.type));
+        u.layer_weather[k] = glm::vec4(float(l.weather_offset.x), float(l.weather_offset.y), 0.0f, 0.0f);
+    }
+    u.layer_count = glm::uvec4(g.layer_count, 0, 0, 0);
+    u.geometry = glm::vec4(float(g.rh), float(envelope_bottom), float(envelope_top), float(g.delta_ground));
     u.sun = glm::vec4(glm::vec3(g.sun), s.sun_intensity);
     u.medium = glm::vec4(s.max_distance_m, s.absorption, s.ambient, s.phase_g);
     u.base_noise = glm::vec4(glm::vec3(g.base_offset), float(g.base_frequency));
@@ -225,7 +254,7 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         }
 
     uint32_t flags = 0;
-    if (s.coverage > 0.0f) flags |= CSK_FLAG_CLOUDS;
+    if (g.layer_count > 0) flags |= CSK_FLAG_CLOUDS;
     if (s.long_short_steps == CSK_TOGGLE_ON) flags |= CSK_FLAG_LONG_SHORT;
     if (s.cheap_sample_first == CSK_TOGGLE_ON) flags |= CSK_FLAG_CHEAP_FIRST;
     if (s.light_detail == CSK_TOGGLE_ON) flags |= CSK_FLAG_LIGHT_DETAIL;

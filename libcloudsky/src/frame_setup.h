@@ -25,6 +25,16 @@ struct FrameGeometry {
     double base_frequency = 0.0, detail_frequency = 0.0; // 1 / tile size
     glm::dvec2 weather_offset{0.0};                      // added to (x, z)
     double weather_frequency = 0.0;                      // 1 / world period
+    // The volumetric layers that exist (csk_settings' first, layer2..layer4), camera-relative:
+    // altitudes - camera altitude, coverage multiplier, type (< 0: the map's), weather offset
+    // (the first layer's is weather_offset). delta_bottom / delta_top above are the first
+    // layer's settings (the light of the frame is evaluated there).
+    struct Layer {
+        double delta_bottom = 0.0, delta_top = 0.0, coverage = 0.0, type = -1.0;
+        glm::dvec2 weather_offset{0.0};
+    };
+    uint32_t layer_count = 0;
+    Layer layers[CSK_MAX_LAYERS];
 };
 
 // The farthest the aerial-perspective volume reaches (m): the horizon from 10 km up.

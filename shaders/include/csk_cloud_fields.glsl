@@ -1,8 +1,8 @@
 // The cloud field as the passes sample it: the noise volumes and the weather map (bindings
 // as in the cloud pass), their texture coordinates at a camera-relative point, and the cheap
-// density from a weather and a base-noise texel. Shared by the cloud pass (clouds.comp) and
-// the cloud shadow pass (cloud_shadow.comp). The including shader has the frame parameters
-// `u` and has_flag() (CSK_FLAG_EXACT_FILTER).
+// density from a weather and a base-noise texel, in the layer select_layer() chose. Shared by
+// the cloud pass (clouds.comp) and the cloud shadow pass (cloud_shadow.comp). The including
+// shader has the frame parameters `u` and has_flag() (CSK_FLAG_EXACT_FILTER).
 #ifndef CSK_CLOUD_FIELDS_GLSL
 #define CSK_CLOUD_FIELDS_GLSL
 
@@ -50,14 +50,30 @@ vec4 weather_at(vec2 uv) {
     return w;
 }
 
+// The layer the samples being taken belong to (select_layer): its altitudes relative to the
+// camera, coverage multiplier, cloud type (< 0: the map's) and weather offset.
+float g_layer_bottom = 0.0;
+float g_layer_top = 1.0;
+float g_layer_coverage = 0.0;
+float g_layer_type = -1.0;
+vec2 g_layer_weather = vec2(0.0);
+void select_layer(uint k) {
+    vec4 layer = u.layers[k];
+    g_layer_bottom = layer.x;
+    g_layer_top = layer.y;
+    g_layer_coverage = layer.z;
+    g_layer_type = layer.w;
+    g_layer_weather = u.layer_weather[k].xy;
+}
+
 // Height fraction within the layer of a point at relative altitude `rel_alt`.
 float height_fraction(float rel_alt) {
-    return (rel_alt - u.geometry.y) / (u.geometry.z - u.geometry.y);
+    return (rel_alt - g_layer_bottom) / (g_layer_top - g_layer_bottom);
 }
 
 // Texture coordinates of camera-relative point p (relative altitude `rel_alt`).
 vec2 weather_uv(vec3 p) {
-    return (vec2(p.x, p.z) + u.weather.xy) * u.weather.z;
+    return (vec2(p.x, p.z) + g_layer_weather) * u.weather.z;
 }
 vec3 base_uvw(vec3 p, float rel_alt) {
     return (vec3(p.x, rel_alt, p.z) + u.base_noise.xyz) * u.base_noise.w;
@@ -66,9 +82,17 @@ vec3 detail_uvw(vec3 p, float rel_alt) {
     return (vec3(p.x, rel_alt, p.z) + u.detail_noise.xyz) * u.detail_noise.w;
 }
 
+// The weather's coverage at a point of the layer, and its cloud type.
+float layer_coverage(vec4 weather) {
+    return weather.x * g_layer_coverage;
+}
+float layer_type(vec4 weather) {
+    return g_layer_type < 0.0 ? weather.z : g_layer_type;
+}
+
 // The cheap density from the weather texel and the base noise texel of a point.
 float base_density_from(vec4 weather, vec4 base, float h) {
-    return csk_base_density(base, weather.x * u.weather.w, weather.z, h);
+    return csk_base_density(base, layer_coverage(weather), layer_type(weather), h);
 }
 
 #endif // CSK_CLOUD_FIELDS_GLSL

@@ -55,6 +55,8 @@ CSK_CONST CSK_BINDING_CLOUD_SHADOW = 13;
 // image2DArray rgba16f); a push-constant block (ShadowPush) says which cascade.
 CSK_CONST CSK_BINDING_SHADOW_MAP = 4;
 CSK_CONST CSK_MAX_SHADOW_CASCADES = 4;
+// Volumetric cloud layers a frame marches at most (csk_settings: the first, layer2..layer4).
+CSK_CONST CSK_MAX_LAYERS = 4;
 
 // The atmosphere pass (shaders/atmosphere_*.comp): set 0, storage images rgba16f, and a
 // push-constant block (AtmospherePush).
@@ -147,8 +149,9 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
 #endif
     // Maps (ndc.x, ndc.y, 0.5, 1) to a point on the view ray, camera-relative world space.
     mat4 world_from_clip;
-    // x: planet radius + camera altitude (m); y: layer bottom - camera altitude;
-    // z: layer top - camera altitude; w: ground (altitude 0) - camera altitude.
+    // x: planet radius + camera altitude (m); y: the lowest layer bottom - camera altitude;
+    // z: the highest layer top - camera altitude (the layers' envelope; `layers` has each);
+    // w: ground (altitude 0) - camera altitude.
     vec4 geometry;
     // xyz: unit vector toward the sun; w: sun radiance.
     vec4 sun;
@@ -207,9 +210,16 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // y: the margin in texture coordinates; zw unused.
     mat4 shadow_from_camera[CSK_MAX_SHADOW_CASCADES];
     vec4 shadow;
+    // The volumetric layers (0.5), layer_count.x of them (0 with no cloud): per layer x its
+    // bottom - camera altitude, y its top - camera altitude, z its coverage multiplier, w its
+    // cloud type (< 0: the weather map's); layer_weather xy its weather offset (m, added to
+    // (x, z) like `weather.xy`, which is the first layer's).
+    vec4 layers[CSK_MAX_LAYERS];
+    vec4 layer_weather[CSK_MAX_LAYERS];
+    uvec4 layer_count;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 6 * 64 + 21 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 6 * 64 + 30 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

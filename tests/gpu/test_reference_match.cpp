@@ -180,6 +180,55 @@ TEST(ReferenceMatch, HostWeatherMatchesOnGpuAndCpu) {
     EXPECT_EQ(csk_reference_render(&settings, &frame, 1, 1, &options, c.data(), a.data()), CSK_ERROR_INVALID_ARGUMENT);
 }
 
+// Three layers (0.5): a stratocumulus deck under the first layer's cumulus and a thin
+// stratus deck above, the default weather map (each layer at its own offset in it), on both
+// sides, from between the decks looking up and from above looking down.
+TEST(ReferenceMatch, ThreeLayersMatchOnGpuAndCpu) {
+    gpu::ValidationCheck validation;
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &settings);
+    settings.layer_bottom_m = 1500.0f;
+    settings.layer_top_m = 3000.0f;
+    settings.layer2_bottom_m = 600.0f;
+    settings.layer2_top_m = 1200.0f;
+    settings.layer2_coverage = 1.3f;
+    settings.layer2_type = 0.5f;
+    settings.layer3_bottom_m = 6000.0f;
+    settings.layer3_top_m = 6400.0f;
+    settings.layer3_coverage = 1.5f;
+    settings.layer3_type = 0.0f;
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    ASSERT_EQ(session.init(settings, 1, &error), CSK_SUCCESS) << error;
+    const View views[] = {{"between decks, looking up", {kCloudX, 1300.0, kCloudZ}, 60.0, 50.0},
+                          {"above, looking down", {0.0, 8000.0, 0.0}, 0.0, -50.0}};
+    for (const View& view : views) {
+        auto request = gpu::small_request(64, 36);
+        request.camera = view.camera;
+        request.pose.yaw_deg = view.yaw;
+        request.pose.pitch_deg = view.pitch;
+        host::FrameResult gpu_result;
+        ASSERT_EQ(session.render(request, &gpu_result, &error), CSK_SUCCESS) << error;
+        std::array<double, 3> camera{};
+        const csk_frame frame = host::describe_frame(request, 0, &camera);
+        std::vector<float> color(gpu_result.color.size()), cloud(gpu_result.cloud.size());
+        ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, nullptr, color.data(),
+                                       cloud.data()),
+                  CSK_SUCCESS)
+            << csk_reference_last_error();
+        const Errors e = compare(gpu_result.color, gpu_result.cloud, color, cloud);
+        double mean_opacity = 0.0;
+        for (size_t i = 3; i < cloud.size(); i += 4) mean_opacity += cloud[i] / double(cloud.size() / 4);
+        std::printf("3 layers, %-26s rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f mean %.5f (mean opacity "
+                    "%.3f)\n",
+                    view.name, e.rel_rmse, e.cloud_rel_rmse, e.opacity_max, e.opacity_mean, mean_opacity);
+        EXPECT_GT(mean_opacity, 0.05) << view.name << ": the view shows cloud";
+        EXPECT_LT(e.rel_rmse, 0.01) << view.name;
+        EXPECT_LT(e.cloud_rel_rmse, 0.01) << view.name;
+        EXPECT_LT(e.opacity_max, 0.01) << view.name;
+    }
+}
+
 TEST(ReferenceMatch, CpuReferenceIsConverged) {
     csk_settings settings{};
     csk_settings_default(CSK_PRESET_HIGH, &settings);

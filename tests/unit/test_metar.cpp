@@ -245,8 +245,14 @@ TEST(Metar, AppliesReportsToSettings) {
         const char* message = nullptr;
         ASSERT_EQ(csk_metar_apply(&w, 7, &s, nullptr, 0, 0, &message), CSK_SUCCESS) << message;
         EXPECT_STREQ(message, "");
-        EXPECT_EQ(s.coverage, c.coverage > 0.0f ? 1.0f : 0.0f);
-        if (c.flags & CSK_METAR_FLAG_LAYER_ALTITUDES) {
+        // Reports of two decks or more fill the further layers (Metar.SeveralLayersBecomeDecks).
+        const bool layered = s.layer2_coverage > 0.0f;
+        if (!layered) {
+            EXPECT_EQ(s.coverage, c.coverage > 0.0f ? 1.0f : 0.0f);
+        }
+        if (layered) {
+            EXPECT_GT(s.coverage, 0.0f);
+        } else if (c.flags & CSK_METAR_FLAG_LAYER_ALTITUDES) {
             EXPECT_NEAR(s.layer_bottom_m, c.layer_bottom_m, 0.01);
             EXPECT_NEAR(s.layer_top_m, c.layer_top_m, 0.05);
         } else {
@@ -263,9 +269,72 @@ TEST(Metar, AppliesReportsToSettings) {
         expected.layer_top_m = s.layer_top_m;
         expected.wind_speed_mps = s.wind_speed_mps;
         expected.wind_direction_deg = s.wind_direction_deg;
+        if (layered) {
+            std::memcpy(&expected.layer2_bottom_m, &s.layer2_bottom_m,
+                        sizeof(float) * 12); // layer2_bottom_m .. layer4_type
+        }
         EXPECT_EQ(std::memcmp(&expected, &s, sizeof s), 0) << "only the documented fields change";
         EXPECT_EQ(csk_settings_validate(&s, nullptr, &message), CSK_SUCCESS) << message;
     }
+}
+
+// Reports of several cloud groups (0.5): each deck its layer, with the bases the report gives,
+// the types and the order of amounts; one-deck reports keep the single layer.
+TEST(Metar, SeveralLayersBecomeDecks) {
+    struct Expected {
+        const char* report;
+        uint32_t layers;           // 1: the single layer (layer2 empty)
+        float bottoms[4];          // m above the station
+        float types[4];            // layer 2.. (the first layer's is the map's)
+        bool tower;                // the lowest deck is a CB or TCU tower (its top above 3000 m)
+    };
+    const Expected table[] = {
+        {"EGLL 151250Z 24012KT 9999 FEW012 SCT025 BKN080 12/08 Q1012", 3, {365.76f, 762.0f, 2438.4f}, {0, 1.0f, 0.5f}},
+        {"KJFK 121651Z 31015KT 10SM FEW050 SCT120 BKN250 05/M08 A3012", 3, {1524.0f, 3657.6f, 7620.0f}, {0, 1.0f, 0.5f}},
+        {"LFPG 081200Z 20010KT 6000 BKN015 OVC030 08/06 Q1003", 2, {457.2f, 914.4f}, {0, 0.0f}},
+        {"KMIA 021753Z 09012KT 10SM SCT020CB BKN100 30/22 A2998", 1, {609.6f}, {0}, true},
+        {"EDDF 101020Z 25008KT 9999 FEW020 SCT020 BKN040 OVC060 OVC080 OVC100 10/05 Q1015", 4,
+         {609.6f, 1219.2f, 1828.8f, 2438.4f}, {0, 0.5f, 0.0f, 0.0f}},
+        {"EGCC 011250Z 24005KT 0200 FG VV001 08/08 Q1020", 1, {0.0f}, {0}},
+        {"KSFO 011756Z 29012KT 10SM FEW200 15/08 A3002", 1, {6096.0f}, {0}},
+    };
+    for (const Expected& e : table) {
+        SCOPED_TRACE(e.report);
+        const csk_metar_weather w = parse_ok(e.report);
+        csk_settings s = high();
+        const char* message = nullptr;
+        ASSERT_EQ(csk_metar_apply(&w, 7, &s, nullptr, 0, 0, &message), CSK_SUCCESS) << message;
+        const float bottoms[4] = {s.layer_bottom_m, s.layer2_bottom_m, s.layer3_bottom_m, s.layer4_bottom_m};
+        const float tops[4] = {s.layer_top_m, s.layer2_top_m, s.layer3_top_m, s.layer4_top_m};
+        const float coverages[4] = {s.coverage, s.layer2_coverage, s.layer3_coverage, s.layer4_coverage};
+        const float types[4] = {0.0f, s.layer2_type, s.layer3_type, s.layer4_type};
+        uint32_t layers = 0;
+        for (float c : coverages) layers += c > 0.0f;
+        EXPECT_EQ(layers, e.layers);
+        for (uint32_t k = 0; k < e.layers; ++k) {
+            EXPECT_NEAR(bottoms[k], e.bottoms[k], 0.05) << "layer " << k + 1;
+            EXPECT_GT(tops[k], bottoms[k]) << "layer " << k + 1;
+            if (k > 0) {
+                EXPECT_FLOAT_EQ(types[k], e.types[k]) << "layer " << k + 1;
+                EXPECT_LE(tops[k - 1], bottoms[k]) << "layers " << k << " and " << k + 1 << " overlap";
+            }
+        }
+        if (e.tower) {
+            EXPECT_GT(tops[0] - bottoms[0], 3000.0f) << "the CB's tower reaches through BKN100";
+        }
+        EXPECT_EQ(csk_settings_validate(&s, nullptr, &message), CSK_SUCCESS) << message;
+    }
+    // Amounts order the decks' coverage: FEW below SCT below BKN (EGLL's three decks).
+    csk_settings s = high();
+    const csk_metar_weather egll = parse_ok("EGLL 151250Z 24012KT 9999 FEW012 SCT025 BKN080 12/08 Q1012");
+    ASSERT_EQ(csk_metar_apply(&egll, 7, &s, nullptr, 0, 0, nullptr), CSK_SUCCESS);
+    EXPECT_LT(s.coverage, s.layer2_coverage);
+    EXPECT_LT(s.layer2_coverage, s.layer3_coverage * 1.2f); // SCT cumulus vs BKN stratocumulus
+    // A one-deck report after a layered one clears the further layers.
+    const csk_metar_weather one = parse_ok("KSFO 011756Z 29012KT 10SM SCT030 15/08 A3002");
+    ASSERT_EQ(csk_metar_apply(&one, 7, &s, nullptr, 0, 0, nullptr), CSK_SUCCESS);
+    EXPECT_EQ(s.layer2_coverage, 0.0f);
+    EXPECT_EQ(s.layer3_coverage, 0.0f);
 }
 
 TEST(Metar, WindDirectionIsWhereItBlowsToward) {

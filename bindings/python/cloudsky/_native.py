@@ -122,6 +122,10 @@ class csk_settings(Structure):
         # speed (0.4)
         ("far_step_distance_m", c_float),
         ("march_segments", c_uint32),
+        # more cloud layers (0.5)
+        ("layer2_bottom_m", c_float), ("layer2_top_m", c_float), ("layer2_coverage", c_float), ("layer2_type", c_float),
+        ("layer3_bottom_m", c_float), ("layer3_top_m", c_float), ("layer3_coverage", c_float), ("layer3_type", c_float),
+        ("layer4_bottom_m", c_float), ("layer4_top_m", c_float), ("layer4_coverage", c_float), ("layer4_type", c_float),
     ]
 
 

@@ -96,10 +96,13 @@ extern "C" {
  * update, host geometry honoured to 16,000 km.
  * 0.4.2 extends 0.4.1 (no struct changed): the cloud shadow map (csk_vk_cloud_shadow_create_info
  * chained to csk_view_create_info, csk_vk_view_get_cloud_shadow, cloudsky_shadow.glsl, the
- * "cloud_shadow" timing, CSK_LOG_ID_NO_CLOUD_SHADOW), csk_reference_sun_transmittance. */
+ * "cloud_shadow" timing, CSK_LOG_ID_NO_CLOUD_SHADOW), csk_reference_sun_transmittance.
+ * 0.5.0 appends the further cloud layers to csk_settings (layer2_bottom_m ... layer4_type,
+ * CSK_MAX_CLOUD_LAYERS) and has csk_metar_apply fill them from reports of several decks;
+ * nothing is renamed or removed, but csk_settings grew, so 0.4 hosts must be rebuilt. */
 #define CSK_HEADER_VERSION_MAJOR 0
-#define CSK_HEADER_VERSION_MINOR 4
-#define CSK_HEADER_VERSION_PATCH 2
+#define CSK_HEADER_VERSION_MINOR 5
+#define CSK_HEADER_VERSION_PATCH 0
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -463,7 +466,27 @@ typedef struct csk_settings {
      * one invocation per ray. CPU implementations (VK_PHYSICAL_DEVICE_TYPE_CPU), which run
      * invocations one after another and gain nothing from the parts, march whole rays. */
     uint32_t march_segments;
+
+    /* --- more cloud layers [look] (0.5.0) ------------------------------------
+     * Up to three volumetric layers besides the one above (layer_bottom_m .. layer_top_m,
+     * `coverage`, the weather map's type), marched in the same pass: layer N (2..4) exists
+     * when layerN_coverage > 0, between layerN_bottom_m and layerN_top_m (at least 1 m
+     * apart), with coverage multiplier layerN_coverage (0..4) on the weather map's coverage
+     * and cloud type layerN_type (0 stratus, 0.5 stratocumulus, 1 cumulus) in place of the
+     * map's. Every layer reads the one weather map, each at its own offset (layer N shifted by
+     * (0.31, 0.57) x (N - 1) world periods), so that decks do not repeat one another's cells.
+     * Layers that exist must not overlap (CSK_LOG_ID_SETTING_INCONSISTENT); one of coverage 0
+     * costs nothing. The light march of a sample sees its own layer only (a deck above does
+     * not shadow one below in the clouds' own light; the cloud shadow map does on the ground).
+     * Zero everywhere (the default of every preset): the single layer. With more than one
+     * layer the sparse march marches whole rays (march_segments counts as 1). */
+    float layer2_bottom_m, layer2_top_m, layer2_coverage, layer2_type;
+    float layer3_bottom_m, layer3_top_m, layer3_coverage, layer3_type;
+    float layer4_bottom_m, layer4_top_m, layer4_coverage, layer4_type;
 } csk_settings;
+
+/* The volumetric layers csk_settings can describe (the first and layer2..layer4). */
+#define CSK_MAX_CLOUD_LAYERS 4u
 
 /* In a [look] float field: "the preset's value" (0.4.1). Outside every field's range, so a
  * 0.4.0 library refuses it (CSK_ERROR_OUT_OF_RANGE) rather than misreading it. */
@@ -486,7 +509,10 @@ typedef struct csk_settings {
             CSK_TOGGLE_DEFAULT, 0u, 0.0f, CSK_TOGGLE_DEFAULT, 0.0f, 0u, 0u, CSK_TOGGLE_DEFAULT,      \
             CSK_TOGGLE_DEFAULT, CSK_TOGGLE_DEFAULT, CSK_DEBUG_OUTPUT_DEFAULT,                       \
             CSK_TEMPORAL_PATTERN_DEFAULT, 0.0f, /* lighting */ 0u, 0.0f, 0.0f, 0.0f,                \
-            CSK_AMBIENT_MODEL_DEFAULT, 0.0f, CSK_TOGGLE_DEFAULT, /* speed */ 0.0f, 0u               \
+            CSK_AMBIENT_MODEL_DEFAULT, 0.0f, CSK_TOGGLE_DEFAULT, /* speed */ 0.0f, 0u,              \
+            /* layers 2..4 */ CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE,  \
+            CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE,  \
+            CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE                                    \
     }
 
 /* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH).

@@ -203,6 +203,17 @@ CSK_API csk_result csk_metar_parse(const char* report, csk_metar_weather* out_we
  *   coverage           1 when weather->coverage > 0 (the map carries the coverage as is),
  *                      else 0 (no cloud, whatever weather map is used);
  *   layer_bottom_m, layer_top_m   weather's, when CSK_METAR_FLAG_LAYER_ALTITUDES is set;
+ *   layer2_* .. layer4_* (0.5)    0, unless CSK_METAR_FLAG_LAYER_ALTITUDES is set and two
+ *                      or more cloud groups of known base (or VV) make two or more decks: then each deck is a layer, lowest first, in
+ *                      the first layer (layer_bottom_m, layer_top_m, and `coverage` as its
+ *                      multiplier: its own amount's coverage value over weather->coverage)
+ *                      and layer2..layer4 (bottom, top, coverage multiplier, type). A deck:
+ *                      FEW/SCT cumulus 1000 m deep, BKN stratocumulus 800 m, OVC stratus
+ *                      500 m, CB/TCU cumulus 7000/3000 m, VV stratus from the ground, its
+ *                      layer reaching that depth over the type's profile; its top stops at
+ *                      the next deck's base, except a CB's or TCU's, which takes in the decks
+ *                      whose bases it reaches; groups of one base are one deck; a fifth deck
+ *                      and beyond fold into the fourth (docs/weather-metar.md);
  *   wind_speed_mps     weather's, when CSK_METAR_FLAG_WIND is set;
  *   wind_direction_deg the direction the wind blows toward, (wind_from_deg + 180) mod 360,
  *                      0..360, when CSK_METAR_FLAG_WIND is set, the wind is not VRB and its
@@ -216,7 +227,8 @@ CSK_API csk_result csk_metar_parse(const char* report, csk_metar_weather* out_we
  * of the library's own map (R coverage, G 0, B cloud type, A 255). R is weather->coverage
  * plus a gentle low-frequency variation that keeps its mean: a smooth tileable value noise
  * of 4 x 4 cells across the map, chosen by `seed`, of amplitude min(0.02, coverage,
- * 1 - coverage) (so 0 and 1 stay uniform); B is cloud_type. Values are rounded to the
+ * 1 - coverage) (so 0 and 1 stay uniform); B is cloud_type (with decks: the first deck's
+ * type). Values are rounded to the
  * nearest of 255 steps. A 1024 x 1024 map takes a few milliseconds.
  *
  * `message`, when not NULL, receives "" on success, else what is wrong; the string stays

@@ -143,10 +143,44 @@ csk_result validate_settings(const csk_settings* in, csk_settings* effective, Pr
                     "settings.layer_top_m (%g m) must be at least 1 m above layer_bottom_m (%g m)",
                     double(result.layer_top_m), double(result.layer_bottom_m));
 
+    // The further layers: each that exists 1 m thick at least, and no two layers overlapping.
+    const float extra[3][4] = {
+        {result.layer2_bottom_m, result.layer2_top_m, result.layer2_coverage, result.layer2_type},
+        {result.layer3_bottom_m, result.layer3_top_m, result.layer3_coverage, result.layer3_type},
+        {result.layer4_bottom_m, result.layer4_top_m, result.layer4_coverage, result.layer4_type}};
+    for (int n = 0; n < 3; ++n)
+        if (extra[n][2] > 0.0f && double(extra[n][1]) - double(extra[n][0]) < 1.0)
+            return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_INCONSISTENT,
+                        "settings.layer%d_top_m (%g m) must be at least 1 m above layer%d_bottom_m (%g m)", n + 2,
+                        double(extra[n][1]), n + 2, double(extra[n][0]));
+    const double spans[4][2] = {{result.layer_bottom_m, result.layer_top_m},
+                                {extra[0][0], extra[0][1]},
+                                {extra[1][0], extra[1][1]},
+                                {extra[2][0], extra[2][1]}};
+    const bool exists[4] = {result.coverage > 0.0f, extra[0][2] > 0.0f, extra[1][2] > 0.0f, extra[2][2] > 0.0f};
+    for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b)
+            if (exists[a] && exists[b] && spans[a][0] < spans[b][1] && spans[b][0] < spans[a][1])
+                return fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_INCONSISTENT,
+                            "cloud layer %d (%g..%g m) overlaps layer %d (%g..%g m): layers must not overlap", a + 1,
+                            spans[a][0], spans[a][1], b + 1, spans[b][0], spans[b][1]);
+
     result.type = CSK_STRUCTURE_TYPE_SETTINGS;
     result.next = nullptr;
     if (effective) *effective = result;
     return CSK_SUCCESS;
+}
+
+uint32_t cloud_layers(const csk_settings& s, CloudLayer out[CSK_MAX_CLOUD_LAYERS]) {
+    uint32_t count = 0;
+    if (s.coverage > 0.0f) out[count++] = {s.layer_bottom_m, s.layer_top_m, s.coverage, -1.0, 0.0, 0.0};
+    const float extra[3][4] = {{s.layer2_bottom_m, s.layer2_top_m, s.layer2_coverage, s.layer2_type},
+                               {s.layer3_bottom_m, s.layer3_top_m, s.layer3_coverage, s.layer3_type},
+                               {s.layer4_bottom_m, s.layer4_top_m, s.layer4_coverage, s.layer4_type}};
+    for (int n = 0; n < 3; ++n)
+        if (extra[n][2] > 0.0f)
+            out[count++] = {extra[n][0], extra[n][1], extra[n][2], extra[n][3], 0.31 * (n + 1), 0.57 * (n + 1)};
+    return count;
 }
 
 } // namespace csk

@@ -23,4 +23,14 @@ constexpr const char* kLookPartiallyZeroed =
     "%s: sun_intensity and ambient are 0 while other [look] fields are set: the clouds and sky get no light "
     "(a zeroed csk_settings filled in part? CSK_SETTINGS_INIT(preset) keeps the preset's look)";
 
+// One volumetric cloud layer of effective settings (the first, then layer2..layer4 that
+// exist): altitudes (m), the coverage multiplier, the cloud type replacing the map's (< 0:
+// the map's, the first layer), and the offset of its weather, in world periods.
+struct CloudLayer {
+    double bottom_m = 0.0, top_m = 0.0, coverage = 0.0, type = -1.0;
+    double weather_shift_x = 0.0, weather_shift_z = 0.0;
+};
+// The layers of `effective` that exist (coverage > 0), the first layer first; their count.
+uint32_t cloud_layers(const csk_settings& effective, CloudLayer out[CSK_MAX_CLOUD_LAYERS]);
+
 } // namespace csk

@@ -188,36 +188,56 @@ struct Renderer {
         return m::csk_aerial_value(sky.aerial.trilinear_texture(m::csk_aerial_coords(uv, distance, range)), distance, range);
     }
 
-    double height_fraction(double rel_alt) const { return (rel_alt - g.delta_bottom) / (g.delta_top - g.delta_bottom); }
+    using Layer = csk::FrameGeometry::Layer;
+
+    // Height fraction within `layer` of a point at relative altitude `rel_alt`.
+    static double height_fraction(const Layer& layer, double rel_alt) {
+        return (rel_alt - layer.delta_bottom) / (layer.delta_top - layer.delta_bottom);
+    }
+    // The layer a point at relative altitude `rel_alt` lies in (layers do not overlap), or
+    // nullptr.
+    const Layer* layer_at(double rel_alt) const {
+        for (uint32_t k = 0; k < g.layer_count; ++k)
+            if (rel_alt > g.layers[k].delta_bottom && rel_alt < g.layers[k].delta_top) return &g.layers[k];
+        return nullptr;
+    }
 
     // `coverage`, when given, gets the weather's coverage at p (0 outside the layer).
-    double base_density(dvec3 p, double rel_alt, double h, double* coverage = nullptr) const {
+    double base_density(const Layer& layer, dvec3 p, double rel_alt, double h, double* coverage = nullptr) const {
         if (coverage) *coverage = 0.0;
         if (h <= 0.0 || h >= 1.0) return 0.0;
-        const dvec4 w = weather.map.sample(dvec3((dvec2(p.x, p.z) + g.weather_offset) * g.weather_frequency, 0.0));
-        const double c = w.x * double(s.coverage);
+        const dvec4 w =
+            weather.map.sample(dvec3((dvec2(p.x, p.z) + layer.weather_offset) * g.weather_frequency, 0.0));
+        const double c = w.x * layer.coverage;
         if (coverage) *coverage = c;
         if (c <= 0.0) return 0.0;
         const dvec4 b = tables.base.sample((dvec3(p.x, rel_alt, p.z) + g.base_offset) * g.base_frequency);
-        return m::csk_base_density(b, c, w.z, h);
+        return m::csk_base_density(b, c, layer.type < 0.0 ? w.z : layer.type, h);
     }
 
-    double density(dvec3 p, double rel_alt, double h, double* coverage = nullptr) const {
-        const double base = base_density(p, rel_alt, h, coverage);
+    double density(const Layer& layer, dvec3 p, double rel_alt, double h, double* coverage = nullptr) const {
+        const double base = base_density(layer, p, rel_alt, h, coverage);
         if (base <= 0.0) return 0.0;
         const dvec4 d = tables.detail.sample((dvec3(p.x, rel_alt, p.z) + g.detail_offset) * g.detail_frequency);
         return m::csk_detailed_density(base, d, h, double(s.erosion));
     }
 
-    // Weather-texel coordinates of camera-relative horizontal position (x, z).
-    dvec2 weather_texel(double x, double z) const {
-        return (dvec2(x, z) + g.weather_offset) * (g.weather_frequency * double(weather.size())) - dvec2(0.5);
+    // Weather-texel coordinates of camera-relative horizontal position (x, z) in `layer`.
+    dvec2 weather_texel(const Layer& layer, double x, double z) const {
+        return (dvec2(x, z) + layer.weather_offset) * (g.weather_frequency * double(weather.size())) - dvec2(0.5);
+    }
+
+    // The density at camera-relative point p in whichever layer holds it (0 outside them all).
+    double density_anywhere(dvec3 p) const {
+        const double rel_alt = m::csk_relative_altitude(p, g.rh);
+        const Layer* layer = layer_at(rel_alt);
+        return layer ? density(*layer, p, rel_alt, height_fraction(*layer, rel_alt)) : 0.0;
     }
 
     // If the weather cell at ray distance t is cloudless, the distance where the ray leaves
     // it; otherwise t.
-    double skip_empty(dvec3 dir, double t) const {
-        const dvec2 wt = weather_texel(dir.x * t, dir.z * t);
+    double skip_empty(const Layer& layer, dvec3 dir, double t) const {
+        const dvec2 wt = weather_texel(layer, dir.x * t, dir.z * t);
         const double ix = std::floor(wt.x), iz = std::floor(wt.y);
         const int64_t n = weather.size();
         if (!weather.empty_cell[size_t(wrap_index(int64_t(iz), n) * n + wrap_index(int64_t(ix), n))]) return t;
@@ -235,8 +255,8 @@ struct Renderer {
         return std::max(exit + 1e-6, t + 1e-3);
     }
 
-    // Optical depth toward the sun (as clouds.comp's light_optical_depth).
-    double light_optical_depth(dvec3 p, double rel_alt) const {
+    // Optical depth toward the sun within `layer` (as clouds.comp's light_optical_depth).
+    double light_optical_depth(const Layer& layer, dvec3 p, double rel_alt) const {
         const double mu = glm::dot(m::csk_local_up(p, g.rh), g.sun);
         double t0 = 0.0, t1 = 0.0;
         if (mu < 0.0 && m::csk_sphere_crossings(mu, g.rh + rel_alt, g.delta_ground - rel_alt, t0, t1) && t0 > 0.0)
@@ -248,9 +268,9 @@ struct Renderer {
         for (int i = 0; i < steps; ++i) {
             const dvec3 q = p + g.sun * ((i + 0.5) * ds);
             const double q_alt = m::csk_relative_altitude(q, g.rh);
-            const double h = height_fraction(q_alt);
+            const double h = height_fraction(layer, q_alt);
             if (h <= 0.0 || h >= 1.0) break; // the light ray left the layer
-            optical_depth += density(q, q_alt, h);
+            optical_depth += density(layer, q, q_alt, h);
         }
         return double(s.absorption) * optical_depth * ds;
     }
@@ -263,18 +283,21 @@ struct Renderer {
         double t0 = 0.0, t1 = 0.0;
         if (mu < 0.0 && m::csk_sphere_crossings(mu, g.rh + rel_alt, g.delta_ground - rel_alt, t0, t1) && t0 > 0.0)
             return 0.0;
-        dvec2 segments[2];
-        const int count = m::csk_line_layer_segments(p, g.sun, g.rh, g.delta_bottom, g.delta_top, segments[0],
-                                                     segments[1]);
         double optical_depth = 0.0;
-        for (int k = 0; k < count; ++k) {
-            const double length = segments[k].y - segments[k].x;
-            const int steps = std::max(1, int(std::ceil(length / light_step_m)));
-            const double ds = length / steps;
-            for (int i = 0; i < steps; ++i) {
-                const dvec3 q = p + g.sun * (segments[k].x + (i + 0.5) * ds);
-                const double q_alt = m::csk_relative_altitude(q, g.rh);
-                optical_depth += density(q, q_alt, height_fraction(q_alt)) * ds;
+        for (uint32_t l = 0; l < g.layer_count; ++l) {
+            const Layer& layer = g.layers[l];
+            dvec2 segments[2];
+            const int count = m::csk_line_layer_segments(p, g.sun, g.rh, layer.delta_bottom, layer.delta_top,
+                                                         segments[0], segments[1]);
+            for (int k = 0; k < count; ++k) {
+                const double length = segments[k].y - segments[k].x;
+                const int steps = std::max(1, int(std::ceil(length / light_step_m)));
+                const double ds = length / steps;
+                for (int i = 0; i < steps; ++i) {
+                    const dvec3 q = p + g.sun * (segments[k].x + (i + 0.5) * ds);
+                    const double q_alt = m::csk_relative_altitude(q, g.rh);
+                    optical_depth += density(layer, q, q_alt, height_fraction(layer, q_alt)) * ds;
+                }
             }
         }
         return std::exp(-double(s.absorption) * optical_depth);
@@ -303,18 +326,32 @@ struct Renderer {
         dvec3 radiance(0.0);
         double transmittance = 1.0;
         double depth_sum = 0.0; // the opacity-weighted distance, as clouds.comp's
-        if (s.coverage > 0.0f) {
-            dvec2 segments[2];
-            const int count = m::csk_layer_segments(dir.y, g.rh, g.delta_bottom, g.delta_top, t_end, segments[0],
-                                                    segments[1]);
+        if (g.layer_count > 0) {
+            // Every layer's stretches of the ray, nearest first.
+            struct Stretch {
+                dvec2 span;
+                const Layer* layer;
+            };
+            Stretch stretches[2 * CSK_MAX_CLOUD_LAYERS];
+            int count = 0;
+            for (uint32_t l = 0; l < g.layer_count; ++l) {
+                dvec2 segments[2];
+                const int n = m::csk_layer_segments(dir.y, g.rh, g.layers[l].delta_bottom, g.layers[l].delta_top,
+                                                    t_end, segments[0], segments[1]);
+                for (int k = 0; k < n; ++k) stretches[count++] = {segments[k], &g.layers[l]};
+            }
+            for (int i = 1; i < count; ++i) // insertion sort of a handful, as clouds.comp's
+                for (int j = i; j > 0 && stretches[j].span.x < stretches[j - 1].span.x; --j)
+                    std::swap(stretches[j], stretches[j - 1]);
             const double cos_sun = glm::dot(dir, g.sun);
             const dvec4 octaves(s.octave_attenuation, s.octave_extinction, s.octave_eccentricity,
                                 double(s.scattering_octaves));
             for (int k = 0; k < count && transmittance > 1e-7; ++k) {
-                double t = segments[k].x;
-                const double stop = segments[k].y;
+                const Layer& layer = *stretches[k].layer;
+                double t = stretches[k].span.x;
+                const double stop = stretches[k].span.y;
                 while (t < stop && transmittance > 1e-7) {
-                    const double after_skip = skip_empty(dir, t);
+                    const double after_skip = skip_empty(layer, dir, t);
                     if (after_skip > t) {
                         t = after_skip;
                         continue;
@@ -322,15 +359,15 @@ struct Renderer {
                     const double dt = std::min(step_m, stop - t);
                     const dvec3 p = dir * (t + 0.5 * dt);
                     const double rel_alt = m::csk_relative_altitude(p, g.rh);
-                    const double h = height_fraction(rel_alt);
+                    const double h = height_fraction(layer, rel_alt);
                     double coverage = 0.0;
-                    const double rho = density(p, rel_alt, h, &coverage);
+                    const double rho = density(layer, p, rel_alt, h, &coverage);
                     if (rho > 0.0) {
                         const double extinction = double(s.absorption) * rho;
                         const double buildup =
                             m::csk_octave_buildup(transmittance, transmittance * std::exp(-extinction * dt), coverage);
                         const double sun_scattering =
-                            m::csk_sun_scattering(light_optical_depth(p, rel_alt), cos_sun, double(s.phase_g), octaves, buildup);
+                            m::csk_sun_scattering(light_optical_depth(layer, p, rel_alt), cos_sun, double(s.phase_g), octaves, buildup);
                         const dvec3 ambient_light =
                             m::csk_ambient_radiance(rho, h, ambient_top, ambient_bottom, double(s.ambient));
                         const dvec3 source = m::csk_source_radiance(sun_scattering, light.sky.sun_at_layer, ambient_light);
@@ -498,8 +535,7 @@ CSK_API csk_result csk_reference_sample_density(const csk_settings* settings, co
                                                 const double* points, float* out_density) {
     return csk::reference::evaluate_points(settings, frame, options, count, points, out_density,
                                            [](const csk::reference::Renderer& renderer, csk::reference::dvec3 q) {
-                                               const double rel_alt = csk::model::csk_relative_altitude(q, renderer.g.rh);
-                                               return renderer.density(q, rel_alt, renderer.height_fraction(rel_alt));
+                                               return renderer.density_anywhere(q);
                                            });
 }
 

@@ -918,6 +918,77 @@ csk_result parse(const char* report, csk_metar_weather* out, Problem& problem) {
     return parser.parse(report, out);
 }
 
+// ---- several layers (0.5): each reported layer of known base a deck of its own -----------
+//
+// A deck's cloud: FEW and SCT cumulus 1000 m deep, BKN stratocumulus 800 m, OVC stratus
+// 500 m, a CB or TCU cumulus of its tower's depth (7000, 3000 m), VV stratus from the ground
+// to 300 m above the vertical visibility; its layer reaches that depth over the type's
+// profile fill (as the single layer's top), its coverage value is coverage_for() its own
+// amount. Decks go by base; a deck's top stops at the next one's base, unless the lower is
+// a CB or TCU, whose tower takes in the decks whose bases it reaches (they are not drawn
+// apart). Beyond CSK_MAX_CLOUD_LAYERS decks the highest are folded into the last.
+struct Deck {
+    float bottom = 0.0f, top = 0.0f, type = 0.0f, coverage = 0.0f;
+    bool convective = false;
+};
+constexpr float kFewSctDepthM = 1000.0f, kBknDepthM = 800.0f, kOvcDepthM = 500.0f;
+
+uint32_t decks_of(const csk_metar_weather& w, Deck out[CSK_MAX_CLOUD_LAYERS]) {
+    Deck decks[CSK_METAR_MAX_LAYERS];
+    uint32_t n = 0;
+    for (uint32_t i = 0; i < w.layer_count && i < CSK_METAR_MAX_LAYERS; ++i) {
+        const csk_metar_layer& layer = w.layers[i];
+        const uint32_t cover = raw_enum(layer.cover);
+        const bool vv = cover == uint32_t(CSK_METAR_COVER_VV);
+        const bool known = layer.base_m >= 0.0f && std::isfinite(layer.base_m);
+        if (!known && !vv) continue;
+        const bool cb = raw_enum(layer.convection) == uint32_t(CSK_METAR_CONVECTION_CB);
+        const bool tcu = raw_enum(layer.convection) == uint32_t(CSK_METAR_CONVECTION_TCU);
+        const float octas = cover == CSK_METAR_COVER_FEW   ? 1.5f
+                            : cover == CSK_METAR_COVER_SCT ? 3.5f
+                            : cover == CSK_METAR_COVER_BKN ? 6.0f
+                                                           : 8.0f; // OVC, VV
+        Deck d;
+        d.convective = cb || tcu;
+        d.type = d.convective || cover <= uint32_t(CSK_METAR_COVER_SCT) ? 1.0f
+                 : cover == CSK_METAR_COVER_BKN                         ? 0.5f
+                                                                        : 0.0f;
+        const float depth = cb ? kCbThicknessM
+                            : tcu ? kTcuThicknessM
+                            : vv ? (known ? layer.base_m : 0.0f) + kObscurationAboveVvM
+                            : cover <= uint32_t(CSK_METAR_COVER_SCT) ? kFewSctDepthM
+                            : cover == CSK_METAR_COVER_BKN ? kBknDepthM
+                                                           : kOvcDepthM;
+        d.bottom = std::fmin(vv ? 0.0f : layer.base_m, kMaxAltitudeM - 1.0f);
+        d.top = std::fmin(d.bottom + depth / profile_fill(d.type), kMaxAltitudeM);
+        d.coverage = coverage_for(octas / 8.0f, d.type, d.top - d.bottom);
+        decks[n++] = d;
+    }
+    for (uint32_t i = 1; i < n; ++i) // by base
+        for (uint32_t j = i; j > 0 && decks[j].bottom < decks[j - 1].bottom; --j) std::swap(decks[j], decks[j - 1]);
+    uint32_t count = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+        Deck d = decks[i];
+        if (count > 0) {
+            Deck& below = out[count - 1];
+            if (d.bottom < below.bottom + 1.0f || (below.convective && d.bottom < below.top)) {
+                // The same base, or inside a tower: one deck, with the larger cover.
+                below.coverage = std::fmax(below.coverage, d.coverage);
+                below.top = std::fmax(below.top, d.top);
+                continue;
+            }
+            below.top = std::fmin(below.top, d.bottom);
+            if (count == CSK_MAX_CLOUD_LAYERS) { // fold into the last deck
+                below.top = std::fmax(below.top, d.top);
+                below.coverage = std::fmax(below.coverage, d.coverage);
+                continue;
+            }
+        }
+        out[count++] = d;
+    }
+    return count;
+}
+
 csk_result apply(const csk_metar_weather* w, uint32_t seed, csk_settings* s, uint8_t* texels, size_t texel_bytes,
                  uint32_t map_size, Problem& problem) {
     auto fail = [&](csk_result r, const char* fmt, auto... args) {
@@ -975,11 +1046,33 @@ csk_result apply(const csk_metar_weather* w, uint32_t seed, csk_settings* s, uin
                         map_size, map_size, needed);
     }
 
+    // Two decks or more (0.5): the first in the settings' first layer (the map's type is its
+    // type), the others in layer2..layer4; each layer's coverage multiplier scales the map's
+    // coverage (w->coverage, the largest amount) to its own.
+    Deck decks[CSK_MAX_CLOUD_LAYERS];
+    const uint32_t deck_count = w->coverage > 0.0f && altitudes ? decks_of(*w, decks) : 0u;
+    const bool layered = deck_count >= 2;
     if (s) {
         s->coverage = w->coverage > 0.0f ? 1.0f : 0.0f;
         if (altitudes) {
             s->layer_bottom_m = w->layer_bottom_m;
             s->layer_top_m = w->layer_top_m;
+        }
+        float* extra[3][4] = {{&s->layer2_bottom_m, &s->layer2_top_m, &s->layer2_coverage, &s->layer2_type},
+                              {&s->layer3_bottom_m, &s->layer3_top_m, &s->layer3_coverage, &s->layer3_type},
+                              {&s->layer4_bottom_m, &s->layer4_top_m, &s->layer4_coverage, &s->layer4_type}};
+        for (auto& layer : extra)
+            for (float* field : layer) *field = 0.0f;
+        if (layered) {
+            s->layer_bottom_m = decks[0].bottom;
+            s->layer_top_m = std::fmax(decks[0].top, decks[0].bottom + 1.0f);
+            s->coverage = std::fmin(decks[0].coverage / w->coverage, 4.0f);
+            for (uint32_t k = 1; k < deck_count; ++k) {
+                *extra[k - 1][0] = decks[k].bottom;
+                *extra[k - 1][1] = std::fmax(decks[k].top, decks[k].bottom + 1.0f);
+                *extra[k - 1][2] = std::fmin(decks[k].coverage / w->coverage, 4.0f);
+                *extra[k - 1][3] = decks[k].type;
+            }
         }
         if (wind) {
             s->wind_speed_mps = w->wind_speed_mps;
@@ -990,7 +1083,11 @@ csk_result apply(const csk_metar_weather* w, uint32_t seed, csk_settings* s, uin
             }
         }
     }
-    if (texels) fill_map(*w, seed, texels, map_size);
+    if (texels) {
+        csk_metar_weather mapped = *w;
+        if (layered) mapped.cloud_type = decks[0].type; // the first layer's type is the map's
+        fill_map(mapped, seed, texels, map_size);
+    }
     problem.message[0] = '\0';
     return CSK_SUCCESS;
 }

@@ -5,7 +5,7 @@
 cmake_minimum_required(VERSION 3.20)
 project(cloudsky_consumer LANGUAGES C)
 
-find_package(cloudsky 0.4 REQUIRED)
+find_package(cloudsky 0.5 REQUIRED)
 find_package(Vulkan REQUIRED) # the loader, for the consumer's own Vulkan calls
 message(STATUS "cloudsky ${cloudsky_VERSION} from ${cloudsky_DIR}")
 
