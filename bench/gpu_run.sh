@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late|shadow ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -163,6 +163,15 @@ for step in "${steps[@]}"; do
       done
       $B/csk_gpu_tests --gtest_filter='CloudShadow.*' > "$OUT/shadow_tests.log" 2>&1 || status=1
       grep -E "sun |ground pixels|OK \]|FAILED  \]" "$OUT/shadow_tests.log" ;;
+    layers)  # several layers (0.5): three decks (the METAR FEW012 SCT025 BKN080's altitudes)
+             # against the single layer, and a single layer with two empty ones configured
+      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      LE="layer2_bottom_m=6000,layer2_top_m=7000,layer3_bottom_m=8000,layer3_top_m=9000"
+      $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
+        --variant "high_empty_layers=high,$LE" --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 \
+        --warmup-ms 100 --json "$OUT/layers.json" 2> "$OUT/layers.log" || status=1
+      tail -4 "$OUT/layers.log" ;;
     late)  # the temporal pass with its samples staged in shared memory and without (0.4's GPU
            # default against reading them per pixel), and the mountain-edge test per GPU option
       for st in on off; do

@@ -270,6 +270,34 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
     }
 }
 
+// ---- The thin high layer (csk_cirrus_*): one read where the ray crosses its altitude ----
+
+// The distance at which the ray meets the thin high layer in front of the camera and before
+// t_end, or -1 (none, or no such layer).
+float cirrus_crossing(vec3 dir, float t_end) {
+    if (u.cirrus.y <= 0.0) return -1.0;
+    float near = 0.0;
+    float far = 0.0;
+    if (!csk_sphere_crossings(dir.y, u.geometry.x, u.cirrus.x, near, far)) return -1.0;
+    float t = near > 0.0 ? near : far; // from below the sheet the far crossing, from above the near one
+    return t > 0.0 && t < t_end ? t : -1.0;
+}
+
+// Composites the sheet at distance t over what the ray has gathered in front of it.
+void cross_cirrus(vec3 dir, float t, float cos_sun, inout vec3 radiance, inout float transmittance,
+                  inout float depth_sum) {
+    vec3 p = dir * t;
+    vec4 noise = sample_3d(base_noise, csk_cirrus_uvw(p.x, p.z, u.base_noise.xyz, u.base_noise.w));
+    count_fetches(reads_3d());
+    count_rounds(1u);
+    float opacity = csk_cirrus_opacity(noise, u.cirrus.y);
+    if (opacity <= 0.0) return;
+    vec3 source = csk_cirrus_source(cos_sun, u.sun_color.xyz, u.ambient_top, u.ambient_bottom, u.medium.z);
+    radiance += transmittance * opacity * source;
+    depth_sum += transmittance * opacity * t;
+    transmittance *= 1.0 - opacity;
+}
+
 // ---- The sparse march's parts: CSK_MARCH_PARTS invocations per ray, each marching a part ----
 
 const uint CSK_MARCH_PARTS = ((CSK_SPEC_FLAGS & CSK_FLAG_MARCH_PARTS_MASK) >> CSK_FLAG_MARCH_PARTS_SHIFT) + 1u;
@@ -383,7 +411,8 @@ void shade(uvec2 target) {
     float layer_middle = -1.0; // where the ray crosses the layer, for rays that find no cloud
     if (has_flag(CSK_FLAG_CLOUDS)) {
         // Every layer's stretches of the ray (up to two each), nearest first.
-        vec3 stretches[2 * CSK_MAX_LAYERS]; // (from, to, layer)
+        // The thin high layer is a stretch of no length, "layer" CSK_MAX_LAYERS.
+        vec3 stretches[2 * CSK_MAX_LAYERS + 1]; // (from, to, layer)
         uint count = 0u;
         for (uint k = 0u; k < u.layer_count.x; ++k) {
             vec2 s0 = vec2(0.0);
@@ -392,6 +421,8 @@ void shade(uvec2 target) {
             if (n > 0) stretches[count++] = vec3(s0, float(k));
             if (n > 1) stretches[count++] = vec3(s1, float(k));
         }
+        float t_cirrus = cirrus_crossing(dir, t_end);
+        if (t_cirrus >= 0.0) stretches[count++] = vec3(t_cirrus, t_cirrus, float(CSK_MAX_LAYERS));
         for (uint i = 1u; i < count; ++i) // insertion sort of a handful
             for (uint j = i; j > 0u && stretches[j].x < stretches[j - 1u].x; --j) {
                 vec3 swap = stretches[j];
@@ -436,7 +467,12 @@ void shade(uvec2 target) {
                                   later, transmittance, steps, depth_sum);
             } else {
                 for (uint i = 0u; i < count; ++i) {
-                    select_layer(uint(stretches[i].z));
+                    uint layer = uint(stretches[i].z);
+                    if (layer == CSK_MAX_LAYERS) {
+                        cross_cirrus(dir, stretches[i].x, cos_sun, radiance, transmittance, depth_sum);
+                        continue;
+                    }
+                    select_layer(layer);
                     march_segment(dir, stretches[i].x, stretches[i].y, step_scale, jitter, cos_sun, false, radiance,
                                   later, transmittance, steps, depth_sum);
                 }

@@ -460,6 +460,11 @@ void main() {
     vec3 supply = csk_source_bound(dot(dir, sun), u.medium.w, u.octaves, u.sun_color.xyz, u.ambient_top,
                                    u.ambient_bottom, u.medium.z) +
                   aerial_at(screen_uv, u.atmosphere.y).xyz * u.sun.w;
+    // The thin high layer's ice scatters forward more strongly than the clouds' phase.
+    if (u.cirrus.y > 0.0)
+        supply = max(supply, csk_cirrus_source(dot(dir, sun), u.sun_color.xyz, u.ambient_top, u.ambient_bottom,
+                                               u.medium.z) +
+                                 aerial_at(screen_uv, u.atmosphere.y).xyz * u.sun.w);
     result.rgb = min(max(result.rgb, vec3(0.0)), supply * result.a);
 
     imageStore(history_out, pixel, result);

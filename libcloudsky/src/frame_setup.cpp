@@ -12,6 +12,9 @@
 #include <cstdio>
 
 namespace csk {
+
+// csk_settings.cirrus_altitude_m of 0.
+constexpr double kDefaultCirrusAltitude = 9000.0;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -170,6 +173,8 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s,
                                : glm::dvec2(wrap_period(g.weather_offset.x + layers[k].weather_shift_x * period, period),
                                             wrap_period(g.weather_offset.y + layers[k].weather_shift_z * period, period));
     }
+    g.cirrus_coverage = s.cirrus_coverage;
+    g.cirrus_delta = double(s.cirrus_altitude_m > 0.0f ? s.cirrus_altitude_m : kDefaultCirrusAltitude) - altitude;
     return CSK_SUCCESS;
 }
 
@@ -214,6 +219,11 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         u.layer_weather[k] = glm::vec4(float(l.weather_offset.x), float(l.weather_offset.y), 0.0f, 0.0f);
     }
     u.layer_count = glm::uvec4(g.layer_count, 0, 0, 0);
+    u.cirrus = glm::vec4(float(g.cirrus_delta), float(g.cirrus_coverage), 0.0f, 0.0f);
+    if (g.cirrus_coverage > 0.0) { // the temporal pass's envelope takes the sheet in
+        envelope_bottom = g.layer_count > 0 ? std::min(envelope_bottom, g.cirrus_delta - 1.0) : g.cirrus_delta - 1.0;
+        envelope_top = g.layer_count > 0 ? std::max(envelope_top, g.cirrus_delta + 1.0) : g.cirrus_delta + 1.0;
+    }
     u.geometry = glm::vec4(float(g.rh), float(envelope_bottom), float(envelope_top), float(g.delta_ground));
     u.sun = glm::vec4(glm::vec3(g.sun), s.sun_intensity);
     u.medium = glm::vec4(s.max_distance_m, s.absorption, s.ambient, s.phase_g);
@@ -254,7 +264,7 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         }
 
     uint32_t flags = 0;
-    if (g.layer_count > 0) flags |= CSK_FLAG_CLOUDS;
+    if (g.layer_count > 0 || g.cirrus_coverage > 0.0) flags |= CSK_FLAG_CLOUDS;
     if (s.long_short_steps == CSK_TOGGLE_ON) flags |= CSK_FLAG_LONG_SHORT;
     if (s.cheap_sample_first == CSK_TOGGLE_ON) flags |= CSK_FLAG_CHEAP_FIRST;
     if (s.light_detail == CSK_TOGGLE_ON) flags |= CSK_FLAG_LIGHT_DETAIL;

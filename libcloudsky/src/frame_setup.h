@@ -35,6 +35,8 @@ struct FrameGeometry {
     };
     uint32_t layer_count = 0;
     Layer layers[CSK_MAX_LAYERS];
+    // The thin high layer: its altitude - camera altitude, its coverage (0: none).
+    double cirrus_delta = 0.0, cirrus_coverage = 0.0;
 };
 
 // The farthest the aerial-perspective volume reaches (m): the horizon from 10 km up.

@@ -159,8 +159,10 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         // Parts per ray: the 4x4 patterns only (a fast turn's 2x2 marches whole rays), where
         // the device gains from them (Context::march_parts; the cost diagnostic counts them as a
         // GPU would run them).
-        // With several layers whole rays (the parts' cuts follow one layer's stretches).
-        plan->parts = block == 4 && (c.march_parts || march_cost) && plan->setup.uniforms.layer_count.x <= 1
+        // With several layers or the thin high layer whole rays (the parts' cuts follow one
+        // layer's stretches).
+        plan->parts = block == 4 && (c.march_parts || march_cost) && plan->setup.uniforms.layer_count.x <= 1 &&
+                              plan->setup.uniforms.cirrus.y <= 0.0f
                           ? settings.march_segments
                           : 1u;
         plan->setup.flags |= march_parts_flag(plan->parts);

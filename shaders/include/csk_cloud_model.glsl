@@ -205,4 +205,27 @@ void csk_integrate_step(CSK_INOUT(vec3) radiance, CSK_INOUT(real) transmittance,
     }
 }
 
+// The thin high layer (cirrus, csk_settings.cirrus_*): a sheet at one altitude, crossed at a
+// single point by a view ray. Its pattern is the base noise's Worley fBm (the G, B, A octaves)
+// on the plane of the volume's height CSK_CIRRUS_NOISE_V, at the base noise's own frequency
+// (a whole number of tiles per world period, like every field); `coverage` (0..1) of it is
+// cloud, thickening as the square of how far above the threshold, to CSK_CIRRUS_MAX_OPACITY.
+const real CSK_CIRRUS_MAX_OPACITY = 0.5;
+const real CSK_CIRRUS_NOISE_V = 0.37;
+const real CSK_CIRRUS_PHASE_G = 0.7; // ice crystals scatter forward
+vec3 csk_cirrus_uvw(real x, real z, vec3 offset, real frequency) {
+    return vec3((x + offset.x) * frequency, CSK_CIRRUS_NOISE_V, (z + offset.z) * frequency);
+}
+real csk_cirrus_opacity(vec4 noise, real coverage) {
+    real fbm = dot(vec3(noise.y, noise.z, noise.w), vec3(0.625, 0.25, 0.125));
+    real d = csk_saturate((fbm - (1.0 - coverage)) / max(coverage, 1e-3));
+    return CSK_CIRRUS_MAX_OPACITY * d * d;
+}
+// The sheet's source radiance (its light per unit opacity): the sun through the ice's phase
+// function, and the ambient of the layers' top (csk_ambient_radiance at h = 1).
+vec3 csk_cirrus_source(real cos_sun, vec3 sun_color, vec4 top, vec4 bottom, real paper_ambient) {
+    return csk_source_radiance(csk_phase_hg(cos_sun, CSK_CIRRUS_PHASE_G), sun_color,
+                               csk_ambient_radiance(1.0, 1.0, top, bottom, paper_ambient));
+}
+
 #endif // CSK_CLOUD_MODEL_GLSL

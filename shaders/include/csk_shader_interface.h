@@ -217,9 +217,12 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     vec4 layers[CSK_MAX_LAYERS];
     vec4 layer_weather[CSK_MAX_LAYERS];
     uvec4 layer_count;
+    // The thin high layer (0.5): x its altitude - camera altitude, y its coverage (0: none);
+    // zw unused (its pattern uses base_noise's offset and frequency).
+    vec4 cirrus;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 6 * 64 + 30 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 6 * 64 + 31 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

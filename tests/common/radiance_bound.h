@@ -37,6 +37,10 @@ inline double radiance_bound_per_opacity(const csk_settings& s, double sun_y, do
         const m::vec3 v = m::csk_source_bound(cos_theta, s.phase_g, octaves, m::vec3(s.sun_intensity), top, bottom,
                                               s.ambient);
         bound = std::max({bound, v.x, v.y, v.z});
+        if (s.cirrus_coverage > 0.0f) { // the thin high layer's ice phase
+            const m::vec3 c = m::csk_cirrus_source(cos_theta, m::vec3(s.sun_intensity), top, bottom, s.ambient);
+            bound = std::max({bound, c.x, c.y, c.z});
+        }
     }
     if (s.aerial_perspective == CSK_TOGGLE_ON) {
         const double c = std::sqrt(std::max(1.0 - sun_y * sun_y, 0.0));

@@ -131,6 +131,48 @@ TEST(Layers, ACameraBetweenTwoDecksSeesTheLowerBelowAndTheUpperAbove) {
     EXPECT_LT(seen(lower_only, up).opacity, 1e-4);
 }
 
+// The thin high layer alone: seen where the ray crosses 9000 m (its cloud's distance there),
+// thin (opacity at most 0.5), and with coverage 0 nothing at all (the empty sky bit for bit).
+TEST(Layers, TheThinHighLayerIsDrawnWhereTheRayCrossesIt) {
+    gpu::ValidationCheck validation;
+    csk_settings sheet = high();
+    sheet.coverage = 0.0f; // no volumetric layer
+    sheet.cirrus_coverage = 0.7f;
+    host::FrameRequest up = gpu::small_request(32, 18);
+    up.camera = {0.0, 100.0, 0.0};
+    up.pose = {0.0, 60.0, 30.0};
+    sheet.debug_output = CSK_DEBUG_OUTPUT_CLOUD_DISTANCE;
+    const host::FrameResult r = render(sheet, up);
+    double opacity = 0.0, most = 0.0, seen_pixels = 0.0, distance_error = 0.0;
+    for (uint32_t y = 0; y < up.height; ++y)
+        for (uint32_t x = 0; x < up.width; ++x) {
+            const size_t i = (size_t(y) * up.width + x) * 4;
+            const double a = r.cloud[i + 1];
+            opacity += a;
+            most = std::max(most, a);
+            // (Below 1e-3 the distance is the quotient of two tiny numbers.)
+            if (a <= 1e-3) continue;
+            seen_pixels += 1.0;
+            const std::array<double, 3> dir = host::pixel_ray(up, x, y);
+            const double expected = (9000.0 - 100.0) / dir[1]; // flat enough at these angles
+            distance_error = std::max(distance_error, std::abs(r.cloud[i] - expected) / expected);
+        }
+    opacity /= double(up.width * up.height);
+    std::printf("thin high layer: mean opacity %.3f, most %.3f, %0.f pixels, distance off by %.2f%% at most\n",
+                opacity, most, seen_pixels, 100.0 * distance_error);
+    EXPECT_GT(opacity, 0.02);
+    EXPECT_LE(most, 0.5 + 1e-4);
+    EXPECT_LT(distance_error, 0.01);
+    csk_settings none = sheet, off = sheet;
+    none.cirrus_coverage = 0.0f;
+    none.debug_output = off.debug_output = CSK_DEBUG_OUTPUT_NONE;
+    off.cirrus_coverage = 0.0f;
+    off.cirrus_altitude_m = 12000.0f;
+    const host::FrameResult a = render(none, up), b = render(off, up);
+    EXPECT_EQ(a.color, b.color);
+    for (size_t i = 3; i < a.cloud.size(); i += 4) EXPECT_EQ(a.cloud[i], 0.0f);
+}
+
 TEST(Layers, OverlappingOrThinLayersAreRefused) {
     csk_settings s = high();
     s.layer2_bottom_m = 3000.0f; // inside the first layer (1500..4000)

@@ -180,9 +180,10 @@ TEST(ReferenceMatch, HostWeatherMatchesOnGpuAndCpu) {
     EXPECT_EQ(csk_reference_render(&settings, &frame, 1, 1, &options, c.data(), a.data()), CSK_ERROR_INVALID_ARGUMENT);
 }
 
-// Three layers (0.5): a stratocumulus deck under the first layer's cumulus and a thin
-// stratus deck above, the default weather map (each layer at its own offset in it), on both
-// sides, from between the decks looking up and from above looking down.
+// Three layers and the thin high layer (0.5): a stratocumulus deck under the first layer's
+// cumulus, a thin stratus deck above and cirrus at 9000 m, the default weather map (each layer
+// at its own offset in it), on both sides, from between the decks looking up and from above
+// them all looking down.
 TEST(ReferenceMatch, ThreeLayersMatchOnGpuAndCpu) {
     gpu::ValidationCheck validation;
     csk_settings settings{};
@@ -197,11 +198,12 @@ TEST(ReferenceMatch, ThreeLayersMatchOnGpuAndCpu) {
     settings.layer3_top_m = 6400.0f;
     settings.layer3_coverage = 1.5f;
     settings.layer3_type = 0.0f;
+    settings.cirrus_coverage = 0.6f; // and the thin high layer at 9000 m
     host::CloudSession session(gpu::vulkan());
     std::string error;
     ASSERT_EQ(session.init(settings, 1, &error), CSK_SUCCESS) << error;
     const View views[] = {{"between decks, looking up", {kCloudX, 1300.0, kCloudZ}, 60.0, 50.0},
-                          {"above, looking down", {0.0, 8000.0, 0.0}, 0.0, -50.0}};
+                          {"above all, looking down", {0.0, 10000.0, 0.0}, 0.0, -50.0}};
     for (const View& view : views) {
         auto request = gpu::small_request(64, 36);
         request.camera = view.camera;

@@ -45,7 +45,7 @@ pc=$(find "$prefix" -name cloudsky.pc -print -quit)
 [[ -n "$config" ]] || fail "no cloudskyConfig.cmake installed"
 [[ -n "$pc" ]] || fail "no cloudsky.pc installed"
 libdir=$(dirname "$(dirname "$pc")")
-for header in cloudsky.h cloudsky.hpp cloudsky_vulkan.h cloudsky_metar.h cloudsky_reference.h; do
+for header in cloudsky.h cloudsky.hpp cloudsky_vulkan.h cloudsky_metar.h cloudsky_reference.h cloudsky_shadow.glsl; do
   [[ -f "$prefix/include/cloudsky/$header" ]] || fail "include/cloudsky/$header not installed"
 done
 for f in "$(dirname "$config")"/cloudskyConfigVersion.cmake "$(dirname "$config")"/cloudskyTargets.cmake; do
@@ -53,7 +53,7 @@ for f in "$(dirname "$config")"/cloudskyConfigVersion.cmake "$(dirname "$config"
 done
 [[ -e "$libdir/libcloudsky.so" || -e "$libdir/libcloudsky.a" ]] || fail "no libcloudsky in $libdir"
 unexpected=$(cd "$prefix" && find . \( -type f -o -type l \) |
-  grep -Ev '^\./(include/cloudsky/[^/]+\.hp?p?|lib[^/]*(/[^/]+-linux-[^/]+)?/(libcloudsky\.(so[.0-9]*|a)|cmake/cloudsky/[^/]+\.cmake|pkgconfig/cloudsky\.pc))$' || true)
+  grep -Ev '^\./(include/cloudsky/([^/]+\.hp?p?|cloudsky_shadow\.glsl)|lib[^/]*(/[^/]+-linux-[^/]+)?/(libcloudsky\.(so[.0-9]*|a)|cmake/cloudsky/[^/]+\.cmake|pkgconfig/cloudsky\.pc))$' || true)
 [[ -z "$unexpected" ]] || fail "unexpected files installed: $unexpected"
 # The package must not name the build or source tree, nor build-only targets.
 if grep -rlF -e "$build" -e "$source_root" "$prefix" --include='*.cmake' --include='*.pc'; then

@@ -126,6 +126,7 @@ class csk_settings(Structure):
         ("layer2_bottom_m", c_float), ("layer2_top_m", c_float), ("layer2_coverage", c_float), ("layer2_type", c_float),
         ("layer3_bottom_m", c_float), ("layer3_top_m", c_float), ("layer3_coverage", c_float), ("layer3_type", c_float),
         ("layer4_bottom_m", c_float), ("layer4_top_m", c_float), ("layer4_coverage", c_float), ("layer4_type", c_float),
+        ("cirrus_coverage", c_float), ("cirrus_altitude_m", c_float),
     ]
 
 

@@ -98,7 +98,8 @@ extern "C" {
  * chained to csk_view_create_info, csk_vk_view_get_cloud_shadow, cloudsky_shadow.glsl, the
  * "cloud_shadow" timing, CSK_LOG_ID_NO_CLOUD_SHADOW), csk_reference_sun_transmittance.
  * 0.5.0 appends the further cloud layers to csk_settings (layer2_bottom_m ... layer4_type,
- * CSK_MAX_CLOUD_LAYERS) and has csk_metar_apply fill them from reports of several decks;
+ * CSK_MAX_CLOUD_LAYERS) and the thin high layer (cirrus_coverage, cirrus_altitude_m), and has
+ * csk_metar_apply fill the layers from reports of several decks;
  * nothing is renamed or removed, but csk_settings grew, so 0.4 hosts must be rebuilt. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
@@ -483,6 +484,15 @@ typedef struct csk_settings {
     float layer2_bottom_m, layer2_top_m, layer2_coverage, layer2_type;
     float layer3_bottom_m, layer3_top_m, layer3_coverage, layer3_type;
     float layer4_bottom_m, layer4_top_m, layer4_coverage, layer4_type;
+    /* A thin high layer (cirrus, cirrostratus) [look] (0.5.0): a lit sheet of fibrous ice
+     * cloud at cirrus_altitude_m (0..30000 m; 0 = 9000 m), drawn where a view ray crosses that
+     * altitude: its opacity from a streaked 2D pattern of the base noise, at most 0.5, over
+     * cirrus_coverage of the sky (0..1; 0: none, and no cost), lit by the sun (forward-
+     * scattering ice, Henyey-Greenstein g 0.7) and the ambient of the layers' top. One texture
+     * read per pixel that crosses it. It casts no shadow in the cloud shadow map, and with it
+     * the sparse march marches whole rays (march_segments counts as 1). */
+    float cirrus_coverage;
+    float cirrus_altitude_m;
 } csk_settings;
 
 /* The volumetric layers csk_settings can describe (the first and layer2..layer4). */
@@ -512,7 +522,8 @@ typedef struct csk_settings {
             CSK_AMBIENT_MODEL_DEFAULT, 0.0f, CSK_TOGGLE_DEFAULT, /* speed */ 0.0f, 0u,              \
             /* layers 2..4 */ CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE,  \
             CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE,  \
-            CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE                                    \
+            CSK_PRESET_VALUE, CSK_PRESET_VALUE, CSK_PRESET_VALUE, /* cirrus */ CSK_PRESET_VALUE,     \
+            CSK_PRESET_VALUE                                                                       \
     }
 
 /* The complete parameter set of `preset` (CSK_PRESET_DEFAULT = CSK_PRESET_HIGH).

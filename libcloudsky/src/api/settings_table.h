@@ -77,3 +77,5 @@ CSK_FLOAT_PARAM(layer4_bottom_m, "m", 0.0, 1e5, 0, "cloud layer 4's bottom altit
 CSK_FLOAT_PARAM(layer4_top_m, "m", 0.0, 1e5, 0, "cloud layer 4's top altitude, at least 1 m above its bottom")
 CSK_FLOAT_PARAM(layer4_coverage, "", 0.0, 4.0, 0, "multiplier on the weather map's coverage in layer 4; 0: no layer 4")
 CSK_FLOAT_PARAM(layer4_type, "", 0.0, 1.0, 0, "cloud type of layer 4: 0 stratus, 0.5 stratocumulus, 1 cumulus")
+CSK_FLOAT_PARAM(cirrus_coverage, "", 0.0, 1.0, 0, "fraction of the sky the thin high (cirrus) layer covers; 0: none")
+CSK_FLOAT_PARAM(cirrus_altitude_m, "m", 0.0, 30000.0, 0, "altitude of the thin high layer; 0 = 9000 m")

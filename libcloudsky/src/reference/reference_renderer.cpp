@@ -326,19 +326,25 @@ struct Renderer {
         dvec3 radiance(0.0);
         double transmittance = 1.0;
         double depth_sum = 0.0; // the opacity-weighted distance, as clouds.comp's
-        if (g.layer_count > 0) {
-            // Every layer's stretches of the ray, nearest first.
+        if (g.layer_count > 0 || g.cirrus_coverage > 0.0) {
+            // Every layer's stretches of the ray, nearest first; the thin high layer is a
+            // stretch of no length without a layer (clouds.comp's cirrus_crossing).
             struct Stretch {
                 dvec2 span;
                 const Layer* layer;
             };
-            Stretch stretches[2 * CSK_MAX_CLOUD_LAYERS];
+            Stretch stretches[2 * CSK_MAX_CLOUD_LAYERS + 1];
             int count = 0;
             for (uint32_t l = 0; l < g.layer_count; ++l) {
                 dvec2 segments[2];
                 const int n = m::csk_layer_segments(dir.y, g.rh, g.layers[l].delta_bottom, g.layers[l].delta_top,
                                                     t_end, segments[0], segments[1]);
                 for (int k = 0; k < n; ++k) stretches[count++] = {segments[k], &g.layers[l]};
+            }
+            double near = 0.0, far = 0.0;
+            if (g.cirrus_coverage > 0.0 && m::csk_sphere_crossings(dir.y, g.rh, g.cirrus_delta, near, far)) {
+                const double t = near > 0.0 ? near : far;
+                if (t > 0.0 && t < t_end) stretches[count++] = {dvec2(t, t), nullptr};
             }
             for (int i = 1; i < count; ++i) // insertion sort of a handful, as clouds.comp's
                 for (int j = i; j > 0 && stretches[j].span.x < stretches[j - 1].span.x; --j)
@@ -347,6 +353,20 @@ struct Renderer {
             const dvec4 octaves(s.octave_attenuation, s.octave_extinction, s.octave_eccentricity,
                                 double(s.scattering_octaves));
             for (int k = 0; k < count && transmittance > 1e-7; ++k) {
+                if (!stretches[k].layer) { // the thin high layer
+                    const double t = stretches[k].span.x;
+                    const dvec3 p = dir * t;
+                    const double opacity = m::csk_cirrus_opacity(
+                        tables.base.sample(m::csk_cirrus_uvw(p.x, p.z, g.base_offset, g.base_frequency)),
+                        g.cirrus_coverage);
+                    if (opacity <= 0.0) continue;
+                    const dvec3 source = m::csk_cirrus_source(cos_sun, light.sky.sun_at_layer, ambient_top,
+                                                              ambient_bottom, double(s.ambient));
+                    radiance += transmittance * opacity * source;
+                    depth_sum += transmittance * opacity * t;
+                    transmittance *= 1.0 - opacity;
+                    continue;
+                }
                 const Layer& layer = *stretches[k].layer;
                 double t = stretches[k].span.x;
                 const double stop = stretches[k].span.y;
