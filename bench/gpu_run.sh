@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -172,6 +172,19 @@ for step in "${steps[@]}"; do
         --variant "high_empty_layers=high,$LE" --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 \
         --warmup-ms 100 --json "$OUT/layers.json" 2> "$OUT/layers.log" || status=1
       tail -4 "$OUT/layers.log" ;;
+    cirrus)  # the thin high layer (0.5): its cost over the empty sky and over `high`'s clouds, and
+             # three decks' error against their own reference (1280x720, `high`)
+      C="cirrus_coverage=0.6"
+      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      $B/cloudsky-bench --time-only --presets high --variant "high_cirrus=high,$C" --resolutions 2560x1440 \
+        --scenarios empty_sky,cumulus_ground,sunset_above,cruise --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/cirrus.json" 2> "$OUT/cirrus.log" || status=1
+      tail -9 "$OUT/cirrus.log"
+      $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
+        --json "$OUT/layers_error.json" 2> "$OUT/layers_error.log" || status=1
+      tail -9 "$OUT/layers_error.log" ;;
     late)  # the temporal pass with its samples staged in shared memory and without (0.4's GPU
            # default against reading them per pixel), and the mountain-edge test per GPU option
       for st in on off; do

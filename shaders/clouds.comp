@@ -483,6 +483,11 @@ void shade(uvec2 target) {
                 later = vec2(0.0);
             }
         }
+    } else {
+        // No volumetric layer: the sky pipeline, every pixel every frame (no temporal pattern),
+        // draws the thin high layer alone, one read where the ray crosses it.
+        float t_cirrus = cirrus_crossing(dir, t_end);
+        if (t_cirrus >= 0.0) cross_cirrus(dir, t_cirrus, dot(dir, sun), radiance, transmittance, depth_sum);
     }
 
     // The clouds fade into the haze at their representative distance (the opacity-weighted

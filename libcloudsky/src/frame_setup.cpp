@@ -264,7 +264,8 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         }
 
     uint32_t flags = 0;
-    if (g.layer_count > 0 || g.cirrus_coverage > 0.0) flags |= CSK_FLAG_CLOUDS;
+    // The thin high layer alone needs no march: the sky pipeline draws it (clouds.comp).
+    if (g.layer_count > 0) flags |= CSK_FLAG_CLOUDS;
     if (s.long_short_steps == CSK_TOGGLE_ON) flags |= CSK_FLAG_LONG_SHORT;
     if (s.cheap_sample_first == CSK_TOGGLE_ON) flags |= CSK_FLAG_CHEAP_FIRST;
     if (s.light_detail == CSK_TOGGLE_ON) flags |= CSK_FLAG_LIGHT_DETAIL;

@@ -231,6 +231,39 @@ TEST(ReferenceMatch, ThreeLayersMatchOnGpuAndCpu) {
     }
 }
 
+// The thin high layer alone, which the sky pipeline draws (no march): GPU against CPU.
+TEST(ReferenceMatch, TheThinHighLayerAloneMatchesOnGpuAndCpu) {
+    gpu::ValidationCheck validation;
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &settings);
+    settings.coverage = 0.0f;
+    settings.cirrus_coverage = 0.7f;
+    settings.cirrus_altitude_m = 8000.0f;
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    ASSERT_EQ(session.init(settings, 1, &error), CSK_SUCCESS) << error;
+    auto request = gpu::small_request(64, 36);
+    request.pose.pitch_deg = 35.0;
+    host::FrameResult gpu_result;
+    ASSERT_EQ(session.render(request, &gpu_result, &error), CSK_SUCCESS) << error;
+    std::array<double, 3> camera{};
+    const csk_frame frame = host::describe_frame(request, 0, &camera);
+    std::vector<float> color(gpu_result.color.size()), cloud(gpu_result.cloud.size());
+    ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, nullptr, color.data(),
+                                   cloud.data()),
+              CSK_SUCCESS)
+        << csk_reference_last_error();
+    const Errors e = compare(gpu_result.color, gpu_result.cloud, color, cloud);
+    double mean_opacity = 0.0;
+    for (size_t i = 3; i < cloud.size(); i += 4) mean_opacity += cloud[i] / double(cloud.size() / 4);
+    std::printf("thin high layer alone: rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f (mean opacity %.3f)\n",
+                e.rel_rmse, e.cloud_rel_rmse, e.opacity_max, mean_opacity);
+    EXPECT_GT(mean_opacity, 0.01);
+    EXPECT_LT(e.rel_rmse, 0.01);
+    EXPECT_LT(e.cloud_rel_rmse, 0.01);
+    EXPECT_LT(e.opacity_max, 0.01);
+}
+
 TEST(ReferenceMatch, CpuReferenceIsConverged) {
     csk_settings settings{};
     csk_settings_default(CSK_PRESET_HIGH, &settings);

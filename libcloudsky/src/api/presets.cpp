@@ -98,9 +98,11 @@ bool preset_values(csk_preset preset, csk_settings* out) {
         // horizon views' critical path 29-32% shorter for at most +0.2% of cloud error (from
         // 30 km: 37-46% shorter for up to +1.5%); docs/cost-model.md.
         s.far_step_distance_m = 50000.0f;
-        // Four invocations a ray: the cost model's makespan at 2560x1440 is 20-30% shorter on
-        // every scenario it was run on, for 0.07% more cloud error (docs/cost-model.md).
-        s.march_segments = 4;
+        // Whole rays (0.5): on an H200 at 2560x1440 the march of 0.5 takes 0.61-1.05 ms with
+        // whole rays against 1.00-1.48 ms with four parts a ray (7.5 ms on paper_view_level),
+        // at the same error (1920x1080: within 0.04%); bench/results/h200/whole_rays_*. 0.4's
+        // four parts were faster on an H100 with 0.4's shader (docs/benchmarks.md).
+        s.march_segments = 1;
         break;
     case CSK_PRESET_MEDIUM:
         fill_quality(s, {90.0f, 320.0f, 4, 3.0f, 0.02f, 256, 5, on, on, on});
