@@ -68,6 +68,16 @@ ValidationCheck::~ValidationCheck() {
     for (size_t i = before_; i < messages.size(); ++i) ADD_FAILURE() << "validation: " << messages[i];
 }
 
+void upload_weather(host::CloudSession& session, const std::vector<uint8_t>& texels, uint32_t size) {
+    csk_weather_update update{};
+    update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
+    update.width = update.height = size;
+    update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
+    update.texels = texels.data();
+    update.data_bytes = texels.size();
+    EXPECT_EQ(csk_update_weather(session.context(), &update), CSK_SUCCESS);
+}
+
 host::FrameRequest small_request(uint32_t width, uint32_t height) {
     host::FrameRequest r;
     r.width = width;

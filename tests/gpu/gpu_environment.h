@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <vector>
 
 namespace gpu {
 
@@ -42,6 +43,9 @@ class ValidationCheck {
   private:
     size_t before_;
 };
+
+// Gives the session's context a whole weather map of `size`² RGBA8 texels (csk_update_weather).
+void upload_weather(host::CloudSession& session, const std::vector<uint8_t>& texels, uint32_t size);
 
 // A small default frame request (the sim's default view at a test resolution).
 host::FrameRequest small_request(uint32_t width = 96, uint32_t height = 54);

@@ -72,14 +72,7 @@ std::vector<uint8_t> broken_weather_texels() {
 }
 
 void give_broken_weather(host::CloudSession& session) {
-    static const std::vector<uint8_t> texels = broken_weather_texels();
-    csk_weather_update update{};
-    update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
-    update.width = update.height = kMapSize;
-    update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
-    update.texels = texels.data();
-    update.data_bytes = texels.size();
-    EXPECT_EQ(csk_update_weather(session.context(), &update), CSK_SUCCESS);
+    gpu::upload_weather(session, broken_weather_texels(), kMapSize);
 }
 
 struct Comparison {

@@ -23,13 +23,7 @@ void give_uniform_weather(host::CloudSession& session, uint8_t coverage) {
         texels[i + 2] = 255;
         texels[i + 3] = 255;
     }
-    csk_weather_update update{};
-    update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
-    update.width = update.height = kMapSize;
-    update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
-    update.texels = texels.data();
-    update.data_bytes = texels.size();
-    ASSERT_EQ(csk_update_weather(session.context(), &update), CSK_SUCCESS);
+    gpu::upload_weather(session, texels, kMapSize);
 }
 
 host::FrameResult render(const csk_settings& settings, const host::FrameRequest& request, uint8_t coverage = 120) {

@@ -60,6 +60,28 @@ Errors compare(const std::vector<float>& color, const std::vector<float>& cloud,
     return e;
 }
 
+// Renders `request` with the session's settings on the GPU and with `settings` on the CPU
+// (`options`: the reference's, or NULL) and compares the two; `mean_opacity` gets the CPU
+// image's mean cloud opacity when given.
+Errors gpu_against_cpu(host::CloudSession& session, const csk_settings& settings, const host::FrameRequest& request,
+                       const csk_reference_options* options = nullptr, double* mean_opacity = nullptr) {
+    std::string error;
+    host::FrameResult gpu_result;
+    EXPECT_EQ(session.render(request, &gpu_result, &error), CSK_SUCCESS) << error;
+    std::array<double, 3> camera{};
+    const csk_frame frame = host::describe_frame(request, 0, &camera);
+    std::vector<float> color(gpu_result.color.size()), cloud(gpu_result.cloud.size());
+    EXPECT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, options, color.data(),
+                                   cloud.data()),
+              CSK_SUCCESS)
+        << csk_reference_last_error();
+    if (mean_opacity) {
+        *mean_opacity = 0.0;
+        for (size_t i = 3; i < cloud.size(); i += 4) *mean_opacity += cloud[i] / double(cloud.size() / 4);
+    }
+    return compare(gpu_result.color, gpu_result.cloud, color, cloud);
+}
+
 TEST(ReferenceMatch, GpuReferencePresetMatchesTheCpuReference) {
     gpu::ValidationCheck validation;
     csk_settings settings{};
@@ -73,17 +95,7 @@ TEST(ReferenceMatch, GpuReferencePresetMatchesTheCpuReference) {
         request.camera = view.camera;
         request.pose.yaw_deg = view.yaw;
         request.pose.pitch_deg = view.pitch;
-        host::FrameResult gpu_result;
-        ASSERT_EQ(session.render(request, &gpu_result, &error), CSK_SUCCESS) << error;
-
-        std::array<double, 3> camera{};
-        const csk_frame frame = host::describe_frame(request, 0, &camera);
-        std::vector<float> color(gpu_result.color.size()), cloud(gpu_result.cloud.size());
-        ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, nullptr, color.data(),
-                                       cloud.data()),
-                  CSK_SUCCESS)
-            << csk_reference_last_error();
-        const Errors e = compare(gpu_result.color, gpu_result.cloud, color, cloud);
+        const Errors e = gpu_against_cpu(session, settings, request);
         std::printf("%-26s rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f mean %.5f\n", view.name, e.rel_rmse,
                     e.cloud_rel_rmse, e.opacity_max, e.opacity_mean);
         // The accuracy issue's bounds: 1% relative RMSE of linear radiance, 0.01 opacity.
@@ -209,18 +221,8 @@ TEST(ReferenceMatch, ThreeLayersMatchOnGpuAndCpu) {
         request.camera = view.camera;
         request.pose.yaw_deg = view.yaw;
         request.pose.pitch_deg = view.pitch;
-        host::FrameResult gpu_result;
-        ASSERT_EQ(session.render(request, &gpu_result, &error), CSK_SUCCESS) << error;
-        std::array<double, 3> camera{};
-        const csk_frame frame = host::describe_frame(request, 0, &camera);
-        std::vector<float> color(gpu_result.color.size()), cloud(gpu_result.cloud.size());
-        ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, nullptr, color.data(),
-                                       cloud.data()),
-                  CSK_SUCCESS)
-            << csk_reference_last_error();
-        const Errors e = compare(gpu_result.color, gpu_result.cloud, color, cloud);
         double mean_opacity = 0.0;
-        for (size_t i = 3; i < cloud.size(); i += 4) mean_opacity += cloud[i] / double(cloud.size() / 4);
+        const Errors e = gpu_against_cpu(session, settings, request, nullptr, &mean_opacity);
         std::printf("3 layers, %-26s rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f mean %.5f (mean opacity "
                     "%.3f)\n",
                     view.name, e.rel_rmse, e.cloud_rel_rmse, e.opacity_max, e.opacity_mean, mean_opacity);
@@ -244,18 +246,8 @@ TEST(ReferenceMatch, TheThinHighLayerAloneMatchesOnGpuAndCpu) {
     ASSERT_EQ(session.init(settings, 1, &error), CSK_SUCCESS) << error;
     auto request = gpu::small_request(64, 36);
     request.pose.pitch_deg = 35.0;
-    host::FrameResult gpu_result;
-    ASSERT_EQ(session.render(request, &gpu_result, &error), CSK_SUCCESS) << error;
-    std::array<double, 3> camera{};
-    const csk_frame frame = host::describe_frame(request, 0, &camera);
-    std::vector<float> color(gpu_result.color.size()), cloud(gpu_result.cloud.size());
-    ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, nullptr, color.data(),
-                                   cloud.data()),
-              CSK_SUCCESS)
-        << csk_reference_last_error();
-    const Errors e = compare(gpu_result.color, gpu_result.cloud, color, cloud);
     double mean_opacity = 0.0;
-    for (size_t i = 3; i < cloud.size(); i += 4) mean_opacity += cloud[i] / double(cloud.size() / 4);
+    const Errors e = gpu_against_cpu(session, settings, request, nullptr, &mean_opacity);
     std::printf("thin high layer alone: rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f (mean opacity %.3f)\n",
                 e.rel_rmse, e.cloud_rel_rmse, e.opacity_max, mean_opacity);
     EXPECT_GT(mean_opacity, 0.01);

@@ -92,29 +92,39 @@ const std::vector<Case> kCases = {
     {"2 tall, 1 wide", {0, 350, 0}, 0, 15, 35, 25, {}, 1, 2},
 };
 
+// `base` with the case's fields set on top, and the case's frame.
+csk_settings settings_of(const Case& c, csk_settings base) {
+    for (const auto& [field, value] : c.settings) {
+        uint32_t index = 0;
+        EXPECT_EQ(csk_param_find(field, &index), CSK_SUCCESS) << field;
+        EXPECT_EQ(csk_param_set(&base, index, value), CSK_SUCCESS) << field;
+    }
+    return base;
+}
+host::FrameRequest request_of(const Case& c) {
+    host::FrameRequest request = gpu::small_request(c.width, c.height);
+    request.camera = c.camera;
+    request.pose.yaw_deg = c.yaw;
+    request.pose.pitch_deg = c.pitch;
+    request.sun_azimuth_deg = c.sun_azimuth;
+    request.sun_elevation_deg = c.sun_elevation;
+    request.time_s = c.time_s;
+    return request;
+}
+
 TEST(Stress, Matrix) {
     auto& session = gpu::shared_session();
     for (const Case& c : kCases) {
         SCOPED_TRACE(c.name);
         gpu::ValidationCheck validation;
         gpu::SettingsGuard guard(session);
-        csk_settings given{};
-        csk_settings_default(CSK_PRESET_HIGH, &given);
-        for (const auto& [field, value] : c.settings) {
-            uint32_t index;
-            ASSERT_EQ(csk_param_find(field, &index), CSK_SUCCESS) << field;
-            ASSERT_EQ(csk_param_set(&given, index, value), CSK_SUCCESS) << field;
-        }
+        csk_settings high{};
+        csk_settings_default(CSK_PRESET_HIGH, &high);
+        const csk_settings given = settings_of(c, high);
         ASSERT_EQ(csk_set_settings(session.context(), &given), CSK_SUCCESS);
         csk_settings s{}; // effective: what the bound is computed from
         ASSERT_EQ(csk_settings_validate(&given, &s, nullptr), CSK_SUCCESS);
-        host::FrameRequest request = gpu::small_request(c.width, c.height);
-        request.camera = c.camera;
-        request.pose.yaw_deg = c.yaw;
-        request.pose.pitch_deg = c.pitch;
-        request.sun_azimuth_deg = c.sun_azimuth;
-        request.sun_elevation_deg = c.sun_elevation;
-        request.time_s = c.time_s;
+        const host::FrameRequest request = request_of(c);
         host::FrameResult r;
         std::string error;
         ASSERT_EQ(session.render(request, &r, &error), CSK_SUCCESS) << error;
@@ -175,20 +185,9 @@ TEST(Stress, CloudShadowMatrix) {
     ASSERT_EQ(session.init(base, 2, &error), CSK_SUCCESS) << error;
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
-        csk_settings given = base;
-        for (const auto& [field, value] : c.settings) {
-            uint32_t index;
-            ASSERT_EQ(csk_param_find(field, &index), CSK_SUCCESS) << field;
-            ASSERT_EQ(csk_param_set(&given, index, value), CSK_SUCCESS) << field;
-        }
+        const csk_settings given = settings_of(c, base);
         ASSERT_EQ(csk_set_settings(session.context(), &given), CSK_SUCCESS);
-        host::FrameRequest request = gpu::small_request(c.width, c.height);
-        request.camera = c.camera;
-        request.pose.yaw_deg = c.yaw;
-        request.pose.pitch_deg = c.pitch;
-        request.sun_azimuth_deg = c.sun_azimuth;
-        request.sun_elevation_deg = c.sun_elevation;
-        request.time_s = c.time_s;
+        const host::FrameRequest request = request_of(c);
         host::FrameResult r;
         ASSERT_EQ(session.render(request, &r, &error), CSK_SUCCESS) << error;
         csk_vk_cloud_shadow shadow{};
