@@ -43,8 +43,11 @@ double random_value(const csk_param_info& info, std::mt19937& rng) {
     if (name == "short_step_m" || name == "long_step_m") lo = 10.0;
     if (name == "max_steps") hi = 300.0;
     if (name == "light_steps") hi = 16.0;
-    if (name == "layer_bottom_m") hi = 8000.0;
-    if (name == "layer_top_m") {
+    // Every layer's altitudes (layer_*, layer2_* .. layer4_*) as the first layer's.
+    const bool bottom = name.size() > 9 && name.compare(name.size() - 9, 9, "_bottom_m") == 0;
+    const bool top = name.size() > 6 && name.compare(name.size() - 6, 6, "_top_m") == 0;
+    if (name.rfind("layer", 0) == 0 && bottom) hi = 8000.0;
+    if (name.rfind("layer", 0) == 0 && top) {
         lo = 1.0;
         hi = 12000.0;
     }
