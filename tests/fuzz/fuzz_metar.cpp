@@ -117,17 +117,30 @@ void check_applied(const csk_metar_weather& w, uint32_t seed, uint32_t size) {
     const float amplitude = std::fmin(0.02f, std::fmin(w.coverage, 1.0f - w.coverage));
     const int lo = int(std::floor((w.coverage - amplitude) * 255.0f)) - 1;
     const int hi = int(std::ceil((w.coverage + amplitude) * 255.0f)) + 1;
-    const uint8_t type = uint8_t(w.cloud_type * 255.0f + 0.5f);
+    // With several decks (0.5) the map's type is the first deck's (0, 0.5 or 1), else the
+    // report's.
+    const bool layered = s.layer2_coverage > 0.0f;
+    const uint8_t type = layered ? map[2] : uint8_t(w.cloud_type * 255.0f + 0.5f);
+    if (layered && !(type == 0 || type == 128 || type == 255)) violated("the first deck's type not 0, 0.5 or 1");
+    if (layered && !(w.flags & CSK_METAR_FLAG_LAYER_ALTITUDES)) violated("decks without layer altitudes");
     for (size_t i = 0; i + 4 <= map.size() - 4; i += 4) {
         if (map[i] < lo || map[i] > hi) violated("map coverage outside coverage +- the variation");
         if (map[i + 1] != 0 || map[i + 2] != type || map[i + 3] != 255) violated("map G, B or A");
     }
-    // Only the documented fields changed, to valid values.
+    // Only the documented fields changed, to valid values (the layers, with decks: their
+    // order is checked by csk_settings_validate below, which refuses overlaps).
     csk_settings expected = before;
     expected.coverage = w.coverage > 0 ? 1.0f : 0.0f;
     if (w.flags & CSK_METAR_FLAG_LAYER_ALTITUDES) {
         expected.layer_bottom_m = w.layer_bottom_m;
         expected.layer_top_m = w.layer_top_m;
+    }
+    if (layered) {
+        if (!(s.coverage > 0.0f && s.coverage <= 4.0f)) violated("the first deck's coverage multiplier");
+        expected.coverage = s.coverage;
+        expected.layer_bottom_m = s.layer_bottom_m;
+        expected.layer_top_m = s.layer_top_m;
+        std::memcpy(&expected.layer2_bottom_m, &s.layer2_bottom_m, 12 * sizeof(float)); // layer2_* .. layer4_*
     }
     if (w.flags & CSK_METAR_FLAG_WIND) {
         expected.wind_speed_mps = w.wind_speed_mps;
