@@ -78,6 +78,13 @@ const FieldOffset kOffsets[] = {
     PYHOST_FIELD(csk_settings, ambient_model) PYHOST_FIELD(csk_settings, ground_albedo)
     PYHOST_FIELD(csk_settings, aerial_perspective) PYHOST_FIELD(csk_settings, far_step_distance_m)
     PYHOST_FIELD(csk_settings, march_segments)
+    PYHOST_FIELD(csk_settings, layer2_bottom_m) PYHOST_FIELD(csk_settings, layer2_top_m)
+    PYHOST_FIELD(csk_settings, layer2_coverage) PYHOST_FIELD(csk_settings, layer2_type)
+    PYHOST_FIELD(csk_settings, layer3_bottom_m) PYHOST_FIELD(csk_settings, layer3_top_m)
+    PYHOST_FIELD(csk_settings, layer3_coverage) PYHOST_FIELD(csk_settings, layer3_type)
+    PYHOST_FIELD(csk_settings, layer4_bottom_m) PYHOST_FIELD(csk_settings, layer4_top_m)
+    PYHOST_FIELD(csk_settings, layer4_coverage) PYHOST_FIELD(csk_settings, layer4_type)
+    PYHOST_FIELD(csk_settings, cirrus_coverage) PYHOST_FIELD(csk_settings, cirrus_altitude_m)
 
     PYHOST_FIELD(csk_param_info, name) PYHOST_FIELD(csk_param_info, unit) PYHOST_FIELD(csk_param_info, description)
     PYHOST_FIELD(csk_param_info, kind) PYHOST_FIELD(csk_param_info, min_value)
