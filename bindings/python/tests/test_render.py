@@ -74,7 +74,9 @@ def test_equals_cloudsky_sim_exr(view, sim, tmp_path):
     cli_args, renderer_args, render_args = VIEWS[view]
     out = tmp_path / "sim.exr"
     subprocess.run(
-        [str(sim), "--headless", "--width", str(WIDTH), "--height", str(HEIGHT), "--scene", "none", "--out", str(out)]
+        # The binding's views have no cloud shadow map; the sim's have one by default.
+        [str(sim), "--headless", "--width", str(WIDTH), "--height", str(HEIGHT), "--scene", "none",
+         "--cloud-shadows", "off", "--out", str(out)]
         + cli_args,
         check=True,
         capture_output=True,
