@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -172,6 +172,22 @@ for step in "${steps[@]}"; do
         --variant "high_empty_layers=high,$LE" --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 \
         --warmup-ms 100 --json "$OUT/layers.json" 2> "$OUT/layers.log" || status=1
       tail -4 "$OUT/layers.log" ;;
+    decks)  # three decks at equal error (issue 26): 1280x720 with errors against each variant's own
+            # reference (more steps for the decks), then 2560x1440 time only; and `high`'s four
+            # parts against whole rays (0.5 made whole rays the default, measured on an H200 only)
+      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      V="--variant high_3_layers=high,$L3 --variant high_3_layers_steps768=high,$L3,max_steps=768"
+      V="$V --variant high_3_layers_short45=high,$L3,short_step_m=45 --variant high_3_layers_light8=high,$L3,light_steps=8"
+      V="$V --variant high_3_layers_empty6=high,$L3,empty_samples_to_long=6"
+      timeout 240 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
+        --json "$OUT/decks_error.json" 2> "$OUT/decks_error.log" || status=1
+      tail -30 "$OUT/decks_error.log"
+      $B/cloudsky-bench --time-only --presets high $V --variant high_parts4=high,march_segments=4 \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/decks_1440.json" 2> "$OUT/decks_1440.log" || status=1
+      tail -4 "$OUT/decks_1440.log" ;;
     cirrus)  # the thin high layer (0.5): its cost over the empty sky and over `high`'s clouds, and
              # three decks' error against their own reference (1280x720, `high`)
       C="cirrus_coverage=0.6"
