@@ -271,6 +271,22 @@ csk_get_weather_state = _declare(lib, "csk_get_weather_state", c_int32, csk_cont
 csk_view_get_timings = _declare(lib, "csk_view_get_timings", c_int32, csk_view_p, POINTER(csk_timings))
 csk_get_memory_usage = _declare(lib, "csk_get_memory_usage", c_int32, csk_context_p, POINTER(csk_memory_usage))
 
+# cloudsky_metar.h: csk_metar_weather is kept as opaque bytes of the C compiler's size
+# (pyhost_struct_size("csk_metar_weather")); only csk_metar_apply reads it.
+csk_metar_parse = _declare(lib, "csk_metar_parse", c_int32, c_char_p, c_void_p, POINTER(c_char_p))
+csk_metar_apply = _declare(
+    lib,
+    "csk_metar_apply",
+    c_int32,
+    c_void_p,  # const csk_metar_weather*
+    c_uint32,  # seed
+    POINTER(csk_settings),
+    c_void_p,  # texels (RGBA8) or NULL
+    c_size_t,  # texel_bytes
+    c_uint32,  # map_size
+    POINTER(c_char_p),
+)
+
 # the shim (src/pyhost.cpp)
 pyhost_abi_version = _declare(shim, "pyhost_abi_version", c_uint32)
 pyhost_header_version = _declare(shim, "pyhost_header_version", c_uint32)
@@ -315,6 +331,26 @@ pyhost_render = _declare(
     c_int,  # reset_history
     c_void_p,  # color (float RGBA) or NULL
     c_void_p,  # cloud (float RGBA) or NULL
+    POINTER(c_char),
+    c_size_t,
+)
+pyhost_sun_transmittance = _declare(
+    shim,
+    "pyhost_sun_transmittance",
+    c_int32,
+    POINTER(csk_settings),
+    POINTER(c_double),  # camera[3]
+    c_double,  # yaw
+    c_double,  # pitch
+    c_double,  # fov
+    c_double,  # sun azimuth
+    c_double,  # sun elevation
+    c_double,  # time
+    c_uint32,  # map_size
+    c_void_p,  # texels (RGBA8) or NULL
+    c_float,  # drift
+    c_uint32,  # threads
+    POINTER(c_float),
     POINTER(c_char),
     c_size_t,
 )

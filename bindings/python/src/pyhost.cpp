@@ -11,6 +11,8 @@
 #include "host/cloud_session.h"
 #include "host/headless_vulkan.h"
 
+#include <cloudsky/cloudsky_metar.h>
+#include <cloudsky/cloudsky_reference.h>
 #include <cloudsky/cloudsky_vulkan.h>
 
 #include <cstddef>
@@ -125,6 +127,8 @@ const StructSize kSizes[] = {
     {"csk_weather_update", sizeof(csk_weather_update)}, {"csk_weather_state", sizeof(csk_weather_state)},
     {"csk_pass_timing", sizeof(csk_pass_timing)},   {"csk_timings", sizeof(csk_timings)},
     {"csk_memory_usage", sizeof(csk_memory_usage)},
+    // Used as an opaque buffer (csk_metar_parse's output, csk_metar_apply's input).
+    {"csk_metar_weather", sizeof(csk_metar_weather)},
 };
 
 } // namespace
@@ -302,4 +306,49 @@ PYHOST_API uint32_t pyhost_validation_count(pyhost_session* s) {
 PYHOST_API const char* pyhost_validation_message(pyhost_session* s, uint32_t index) {
     if (!s || index >= s->vulkan.validation_messages().size()) return nullptr;
     return s->vulkan.validation_messages()[index].c_str();
+}
+
+// ---- labels ---------------------------------------------------------------------------
+
+// The sun's transmittance through the clouds at the camera (csk_reference_sun_transmittance,
+// the CPU reference: the whole sun line through every layer, light steps of 12 m) for the
+// view pyhost_render would render with these arguments and `settings`, under the weather map
+// `texels` (map_size^2 RGBA8, as given to csk_update_weather; NULL: the seed's default map)
+// moving at `drift` (csk_set_weather_drift). `threads`: the reference's worker threads (0:
+// all). *out: 0..1, 0 where the planet hides the sun. Returns csk_reference_sun_transmittance's
+// result; on error the message is csk_reference_last_error's.
+PYHOST_API int32_t pyhost_sun_transmittance(const csk_settings* settings, const double camera[3], double yaw_deg,
+                                            double pitch_deg, double fov_y_deg, double sun_azimuth_deg,
+                                            double sun_elevation_deg, double time_s, uint32_t map_size,
+                                            const uint8_t* texels, float drift, uint32_t threads, float* out,
+                                            char* error, size_t error_size) {
+    if (!settings || !camera || !out) {
+        put_error(error, error_size, "pyhost_sun_transmittance: a NULL pointer");
+        return CSK_ERROR_INVALID_ARGUMENT;
+    }
+    host::CameraPose pose;
+    pose.yaw_deg = yaw_deg;
+    pose.pitch_deg = pitch_deg;
+    pose.fov_y_deg = fov_y_deg;
+    const auto view = host::view_matrix(pose);
+    const auto projection = host::projection_matrix(pose, 1.0);
+    const auto sun = host::direction_from_angles(sun_azimuth_deg, sun_elevation_deg);
+    csk_frame frame{};
+    frame.type = CSK_STRUCTURE_TYPE_FRAME;
+    for (int i = 0; i < 3; ++i) frame.camera_position[i] = camera[i];
+    for (int i = 0; i < 16; ++i) frame.view_matrix[i] = view[size_t(i)];
+    for (int i = 0; i < 16; ++i) frame.projection_matrix[i] = projection[size_t(i)];
+    for (int i = 0; i < 3; ++i) frame.sun_direction[i] = float(sun[size_t(i)]);
+    frame.time_s = time_s;
+    csk_reference_weather weather{};
+    weather.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+    weather.map_size = map_size;
+    weather.texels = texels;
+    weather.drift = drift;
+    csk_reference_options options{};
+    options.threads = threads;
+    if (texels) options.next = &weather;
+    const csk_result r = csk_reference_sun_transmittance(settings, &frame, &options, 1, camera, out);
+    if (r != CSK_SUCCESS) put_error(error, error_size, std::string("csk_reference_sun_transmittance: ") + csk_reference_last_error());
+    return r;
 }
