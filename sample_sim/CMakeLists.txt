@@ -47,9 +47,30 @@ target_include_directories(csk_tone_map PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVA
 target_link_libraries(csk_tone_map PUBLIC csk_host PRIVATE csk_warnings)
 add_dependencies(csk_tone_map csk_scene_spirv)
 
-add_library(csk_scene STATIC scene/gltf_loader.cpp scene/default_scene.cpp scene/scene_renderer.cpp)
+# The glTF loader's decoders of compressed content: EXT_meshopt_compression (Debian
+# libmeshoptimizer-dev), KHR_draco_mesh_compression (libdraco-dev) and EXT_texture_webp
+# (libwebp-dev); scripts/install-deps.sh installs all three.
+find_package(meshoptimizer CONFIG QUIET)
+if(NOT meshoptimizer_FOUND)
+  message(FATAL_ERROR "meshoptimizer not found: cloudsky-sim's glTF loader decodes EXT_meshopt_compression "
+                      "with it. Install Debian's libmeshoptimizer-dev (scripts/install-deps.sh does).")
+endif()
+find_package(draco CONFIG QUIET)
+if(NOT draco_FOUND OR NOT TARGET draco::draco)
+  message(FATAL_ERROR "Draco not found: cloudsky-sim's glTF loader decodes KHR_draco_mesh_compression "
+                      "with it. Install Debian's libdraco-dev (scripts/install-deps.sh does).")
+endif()
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(WEBP QUIET IMPORTED_TARGET libwebp)
+if(NOT WEBP_FOUND)
+  message(FATAL_ERROR "libwebp not found (pkg-config libwebp): cloudsky-sim's glTF loader decodes "
+                      "EXT_texture_webp images with it. Install Debian's libwebp-dev (scripts/install-deps.sh does).")
+endif()
+add_library(csk_scene STATIC scene/gltf_loader.cpp scene/gltf_compressed.cpp scene/default_scene.cpp
+            scene/scene_renderer.cpp)
 target_include_directories(csk_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${scene_spirv_dir})
-target_link_libraries(csk_scene PUBLIC csk_host PRIVATE TinyGLTF::TinyGLTF glm::glm nlohmann_json::nlohmann_json csk_warnings)
+target_link_libraries(csk_scene PUBLIC csk_host PRIVATE TinyGLTF::TinyGLTF glm::glm nlohmann_json::nlohmann_json
+                      meshoptimizer::meshoptimizer draco::draco PkgConfig::WEBP csk_warnings)
 add_dependencies(csk_scene csk_scene_spirv)
 
 # Command line and image output, shared with the tests (which exercise the CLI contract).
@@ -64,7 +85,6 @@ if(CSK_BUILD_SAMPLE)
                         csk_warnings)
   # The tuning panel: Dear ImGui (Debian libimgui-dev: the library, and its GLFW and Vulkan
   # backends as sources under its documentation, compiled here without our warnings).
-  find_package(PkgConfig REQUIRED)
   pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
   set(imgui_backends /usr/share/doc/libimgui-dev/examples/backends)
   add_library(csk_imgui_backends STATIC ${imgui_backends}/imgui_impl_glfw.cpp ${imgui_backends}/imgui_impl_vulkan.cpp)

@@ -11,6 +11,7 @@ packages=(
   glslang-tools glslang-dev spirv-tools
   libglm-dev
   libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libmeshoptimizer-dev libdraco-dev libwebp-dev
   libopenexr-dev
   libglfw3-dev xvfb xauth libimgui-dev
   libopenvdb-dev libboost-dev

@@ -4,6 +4,8 @@
 // image sizes, and the scene's total size.
 #include "scene.h"
 
+#include "gltf_compressed.h"
+
 #include <tiny_gltf.h>
 
 #include <nlohmann/json.hpp>
@@ -11,25 +13,85 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <limits>
 #include <fstream>
-#include <sstream>
+#include <map>
 
 namespace scene {
 namespace {
 
 constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT;
 
+// Files at least this large print progress lines and a closing note (time, peak memory).
+constexpr size_t kProgressBytes = size_t(32) << 20;
+
+// The image a texture draws: its EXT_texture_webp source when it has one (the loader
+// decodes WebP), else its core source (which may be another extension's fallback). -1 when
+// it names none.
+int64_t texture_source(const nlohmann::json& texture) {
+    auto index = [](const nlohmann::json& object, const char* key) -> int64_t {
+        if (!object.is_object()) return -1;
+        const auto it = object.find(key);
+        if (it == object.end() || !it->is_number_unsigned()) return -1;
+        return int64_t(std::min<uint64_t>(it->get<uint64_t>(), uint64_t(1) << 30));
+    };
+    if (texture.is_object()) {
+        const auto ext = texture.find("extensions");
+        if (ext != texture.end() && ext->is_object()) {
+            const auto webp = ext->find("EXT_texture_webp");
+            if (webp != ext->end() && index(*webp, "source") >= 0) return index(*webp, "source");
+        }
+    }
+    return index(texture, "source");
+}
+
+int texture_source(const tinygltf::Texture& texture) {
+    const auto webp = texture.extensions.find("EXT_texture_webp");
+    if (webp != texture.extensions.end() && webp->second.IsObject() && webp->second.Has("source") &&
+        webp->second.Get("source").IsInt() && webp->second.Get("source").GetNumberAsInt() >= 0)
+        return webp->second.Get("source").GetNumberAsInt();
+    return texture.source;
+}
+
+// What the image callback did: the images it decodes (those the drawn materials use) and why
+// any of them could not be decoded.
+struct ImageLoads {
+    std::vector<bool> used;
+    std::map<int, std::string> failures;
+};
+
+// Where a big file's load stands: progress lines on stderr, and the closing note.
+struct Progress {
+    bool on = false;
+    std::string name;
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    double seconds() const {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    }
+    static double peak_mib() {
+        rusage usage{};
+        getrusage(RUSAGE_SELF, &usage);
+        return double(usage.ru_maxrss) / 1024.0; // Linux: KiB
+    }
+    void line(const std::string& what) const {
+        if (on) std::fprintf(stderr, "%s: %s (%.1f s, peak memory %.0f MiB)\n", name.c_str(), what.c_str(), seconds(), peak_mib());
+    }
+};
+
 class Loader {
   public:
-    Loader(const tinygltf::Model& model, const std::string& name, const std::string& base_dir, Scene* out)
-        : m_(model), name_(name), base_dir_(base_dir), out_(*out) {}
+    Loader(const tinygltf::Model& model, const std::string& name, const std::string& base_dir,
+           const ImageLoads& images, const Progress& progress, Scene* out)
+        : m_(model), name_(name), base_dir_(base_dir), images_(images), progress_(progress), out_(*out) {}
 
     bool run(std::string* error) {
         error_ = error;
@@ -50,10 +112,10 @@ class Loader {
             if (texture >= 0) {
                 if (!uv_source(material.pbrMetallicRoughness.baseColorTexture, &uv)) return false;
                 int image = -1;
-                if (size_t(texture) >= m_.textures.size() || (image = m_.textures[size_t(texture)].source) < 0 ||
+                if (size_t(texture) >= m_.textures.size() || (image = texture_source(m_.textures[size_t(texture)])) < 0 ||
                     size_t(image) >= m_.images.size())
                     return fail("a material names texture " + std::to_string(texture) + ", which has no image");
-                if (!load_image(m_.images[size_t(image)], &mat.texture)) return false;
+                if (!load_image(m_.images[size_t(image)], image, &mat.texture)) return false;
             }
             out_.materials.push_back(mat);
             uv_sources_.push_back(uv);
@@ -71,6 +133,7 @@ class Loader {
             for (size_t i = 0; i < m_.nodes.size(); ++i)
                 if (!is_child[i]) roots.push_back(int(i));
         }
+        for (const auto& mesh : m_.meshes) primitives_total_ += mesh.primitives.size();
         for (int root : roots)
             if (!visit(root, glm::dmat4(1.0), 0)) return false;
         if (skipped_primitives_)
@@ -86,14 +149,19 @@ class Loader {
         return false;
     }
 
-    bool load_image(const tinygltf::Image& image, int* index) {
+    bool load_image(const tinygltf::Image& image, int image_index, int* index) {
         // tinygltf leaves an image it could not read empty: say whether its file is missing.
         if (image.image.empty()) {
-            const std::string what = image.uri.empty() ? "'" + image.name + "'" : "'" + image.uri.substr(0, 200) + "'";
+            const std::string what = !image.uri.empty()    ? "'" + image.uri.substr(0, 200) + "'"
+                                     : !image.name.empty() ? "'" + image.name + "'"
+                                                           : std::to_string(image_index);
             const bool external = !image.uri.empty() && image.uri.compare(0, 5, "data:") != 0;
             if (external && !std::ifstream(base_dir_ + "/" + image.uri))
                 return fail("image file " + what + " is missing");
-            return fail("image " + what + " could not be decoded (PNG and JPEG images are read)");
+            const auto why = images_.failures.find(image_index);
+            return fail("image " + what + " could not be decoded (" +
+                        (why != images_.failures.end() ? why->second + "; " : std::string()) +
+                        "PNG, JPEG and WebP images are read)");
         }
         if (image.bits != 8 || image.component < 1 || image.component > 4)
             return fail("image '" + image.name + "' is not 8-bit with 1-4 channels");
@@ -150,8 +218,10 @@ class Loader {
                 if (!std::isfinite(world[c][r])) return fail("node " + std::to_string(index) + "'s transform is not finite");
         if (node.mesh >= 0) {
             if (size_t(node.mesh) >= m_.meshes.size()) return fail("node " + std::to_string(index) + " names a missing mesh");
-            for (const tinygltf::Primitive& p : m_.meshes[size_t(node.mesh)].primitives)
+            for (const tinygltf::Primitive& p : m_.meshes[size_t(node.mesh)].primitives) {
                 if (!add_primitive(p, world)) return false;
+                report_progress();
+            }
         }
         for (int child : node.children)
             if (!visit(child, world, depth + 1)) return false;
@@ -523,9 +593,28 @@ class Loader {
         return list;
     }
 
+    // A progress line for a big file every tenth of its primitives (or more rarely: at most
+    // one a second), counting primitives drawn; instanced meshes count each time.
+    void report_progress() {
+        primitives_done_ += 1;
+        if (!progress_.on || primitives_total_ == 0) return;
+        const double now = progress_.seconds();
+        const size_t tenth = std::min<size_t>(10, primitives_done_ * 10 / primitives_total_);
+        if (tenth <= last_tenth_ || now - last_line_s_ < 1.0) return;
+        last_tenth_ = tenth;
+        last_line_s_ = now;
+        progress_.line("meshes " + std::to_string(std::min<size_t>(100, tenth * 10)) + "% (" +
+                       std::to_string(total_vertices_) + " vertices, " + std::to_string(total_indices_ / 3) +
+                       " triangles so far)");
+    }
+
     const tinygltf::Model& m_;
     std::string name_;
     std::string base_dir_; // where external images and buffers are looked for
+    const ImageLoads& images_;
+    const Progress& progress_;
+    size_t primitives_total_ = 0, primitives_done_ = 0, last_tenth_ = 0;
+    double last_line_s_ = 0.0;
     Scene& out_;
     std::string* error_ = nullptr;
     size_t total_vertices_ = 0, total_indices_ = 0;
@@ -547,13 +636,16 @@ std::string json_text(const uint8_t* data, size_t size, bool binary) {
 }
 
 // The glTF extensions the loader implements: KHR_mesh_quantization (8- and 16-bit
-// attributes) and KHR_texture_transform (on the base colour texture). A file that requires
-// any other is refused by name before tinygltf reads it: compressed geometry (Draco, meshopt)
-// would otherwise fail with a message about its accessors that never names the cause, and
-// other required extensions would render wrong. Other extensions used but not required are
-// ignored, with one line on stderr naming them.
+// attributes), KHR_texture_transform (on the base colour texture), EXT_meshopt_compression and
+// KHR_draco_mesh_compression (decoded before the geometry is read: gltf_compressed.cpp) and
+// EXT_texture_webp. A file that requires any other is refused by name before tinygltf reads
+// it: other compressed or required content would otherwise fail with a message about its
+// accessors that never names the cause, or render wrong. Other extensions used but not
+// required are ignored, with one line on stderr naming them.
 bool implemented(const std::string& extension) {
-    return extension == "KHR_mesh_quantization" || extension == "KHR_texture_transform";
+    return extension == "KHR_mesh_quantization" || extension == "KHR_texture_transform" ||
+           extension == "EXT_meshopt_compression" || extension == "KHR_draco_mesh_compression" ||
+           extension == "EXT_texture_webp";
 }
 
 bool check_extensions(const nlohmann::json& doc, const std::string& name, std::string* error) {
@@ -572,8 +664,9 @@ bool check_extensions(const nlohmann::json& doc, const std::string& name, std::s
         if (!implemented(e)) missing += (missing.empty() ? "" : ", ") + e;
     if (!missing.empty()) {
         *error = name + ": requires the glTF extension(s) " + missing +
-                 ", which this loader does not implement (it reads core glTF 2.0 with KHR_mesh_quantization "
-                 "and KHR_texture_transform: uncompressed geometry, PNG and JPEG images)";
+                 ", which this loader does not implement (it reads core glTF 2.0 with KHR_mesh_quantization and "
+                 "KHR_texture_transform, geometry compressed by EXT_meshopt_compression or "
+                 "KHR_draco_mesh_compression, and PNG, JPEG and WebP (EXT_texture_webp) images)";
         return false;
     }
     std::string ignored;
@@ -583,10 +676,10 @@ bool check_extensions(const nlohmann::json& doc, const std::string& name, std::s
     return true;
 }
 
-// Which images the drawn materials use: their base colour textures' sources (the `source` a
-// texture falls back to when it names an extension's image too). Only those are decoded, so
-// that an image the loader cannot read (a KTX2 normal map, a WebP with a PNG fallback) does
-// not refuse a file it can draw.
+// Which images the drawn materials use: their base colour textures' sources (the texture's
+// EXT_texture_webp source, else the `source` a texture falls back to when it names another
+// extension's image). Only those are decoded, so that an image the loader cannot read (a
+// KTX2 normal map, a KTX2 with a PNG fallback) does not refuse a file it can draw.
 std::vector<bool> drawn_images(const nlohmann::json& doc) {
     std::vector<bool> used;
     if (!doc.is_object()) return used;
@@ -611,31 +704,73 @@ std::vector<bool> drawn_images(const nlohmann::json& doc) {
         if (base == pbr->end()) continue;
         const int64_t texture = index(*base, "index");
         if (texture < 0 || size_t(texture) >= textures->size()) continue;
-        const int64_t source = index((*textures)[size_t(texture)], "source");
+        const int64_t source = texture_source((*textures)[size_t(texture)]);
         if (source >= 0 && size_t(source) < used.size()) used[size_t(source)] = true;
     }
     return used;
 }
 
-// tinygltf's image callback: the stb decoder for the drawn images, nothing for the others
-// (left empty: never read).
+// tinygltf's image callback: WebP through libwebp and the others through tinygltf's stb
+// decoder, for the drawn images; nothing for the others (left empty: never read). It never
+// fails the load: an image it cannot decode is left empty with the reason, for the loader to
+// report when a material draws it.
 bool load_drawn_image(tinygltf::Image* image, const int index, std::string* err, std::string* warn, int width,
                       int height, const unsigned char* bytes, int size, void* user) {
-    const auto& used = *static_cast<const std::vector<bool>*>(user);
-    if (index < 0 || size_t(index) >= used.size() || !used[size_t(index)]) return true;
-    return tinygltf::LoadImageData(image, index, err, warn, width, height, bytes, size, nullptr);
+    auto& loads = *static_cast<ImageLoads*>(user);
+    if (index < 0 || size_t(index) >= loads.used.size() || !loads.used[size_t(index)]) return true;
+    std::string why;
+    if (gltf::is_webp(bytes, size_t(std::max(size, 0)))) {
+        if (!gltf::decode_webp(bytes, size_t(size), kMaxTextureSize, image, &why)) loads.failures[index] = why;
+        return true;
+    }
+    if (!tinygltf::LoadImageData(image, index, &why, warn, width, height, bytes, size, nullptr)) {
+        while (!why.empty() && (why.back() == '\n' || why.back() == ' ')) why.pop_back();
+        loads.failures[index] = why.substr(0, 300);
+        image->image.clear();
+    }
+    (void)err;
+    return true;
+}
+
+// The .glb container again around a new JSON chunk (the BIN chunk and what follows kept).
+std::string rebuild_glb(const uint8_t* data, size_t size, std::string json) {
+    uint32_t length = 0;
+    std::memcpy(&length, data + 12, 4);
+    while (json.size() % 4) json.push_back(' ');
+    const size_t rest = 20 + size_t(length);
+    std::string out(20, '\0');
+    std::memcpy(&out[0], data, 8); // magic, version
+    const uint32_t json_length = uint32_t(json.size()), json_type = 0x4E4F534Au;
+    std::memcpy(&out[12], &json_length, 4);
+    std::memcpy(&out[16], &json_type, 4);
+    out += json;
+    out.append(reinterpret_cast<const char*>(data) + rest, size - rest);
+    const uint32_t total = uint32_t(out.size());
+    std::memcpy(&out[8], &total, 4);
+    return out;
 }
 
 bool parse(tinygltf::TinyGLTF& gltf, tinygltf::Model* model, const uint8_t* data, size_t size, bool binary,
-           const std::string& base_dir, const std::string& name, std::string* error) {
+           const std::string& base_dir, const std::string& name, ImageLoads* images, std::string* error) {
     if (size > (size_t(1) << 31)) {
         *error = name + ": larger than 2 GiB";
         return false;
     }
-    const nlohmann::json doc = nlohmann::json::parse(json_text(data, size, binary), nullptr, false);
+    nlohmann::json doc = nlohmann::json::parse(json_text(data, size, binary), nullptr, false);
     if (!check_extensions(doc, name, error)) return false;
-    std::vector<bool> used = drawn_images(doc);
-    gltf.SetImageLoader(&load_drawn_image, &used);
+    images->used = drawn_images(doc);
+    gltf.SetImageLoader(&load_drawn_image, images);
+    // Compressed geometry: the document as tinygltf reads it (see gltf::Rewrites).
+    gltf::Rewrites rewrites;
+    gltf::prepare_compressed(&doc, &rewrites);
+    std::string rewritten;
+    if (rewrites.changed) {
+        rewritten = doc.dump();
+        if (binary) rewritten = rebuild_glb(data, size, std::move(rewritten));
+        data = reinterpret_cast<const uint8_t*>(rewritten.data());
+        size = rewritten.size();
+    }
+    doc = nlohmann::json();
     std::string err, warn;
     bool ok = false;
     // tinygltf reports most problems in `err`, but some malformed files make it throw (found
@@ -653,6 +788,36 @@ bool parse(tinygltf::TinyGLTF& gltf, tinygltf::Model* model, const uint8_t* data
         while (!error->empty() && (error->back() == '\n' || error->back() == ' ')) error->pop_back();
         return false;
     }
+    return gltf::decode_compressed(model, name, error);
+}
+
+// Loads from bytes; `owned`, when given, holds them and is released once tinygltf has copied
+// what it needs (a big file is then not held twice while its meshes are built).
+bool load(std::string* owned, const uint8_t* data, size_t size, bool binary, const std::string& base_dir,
+          const std::string& name, Scene* out, std::string* error) {
+    Progress progress;
+    progress.on = size >= kProgressBytes;
+    progress.name = name;
+    progress.line("reading " + std::to_string(size >> 20) + " MiB");
+    tinygltf::TinyGLTF gltf;
+    tinygltf::Model model;
+    ImageLoads images;
+    if (!parse(gltf, &model, data, size, binary, base_dir, name, &images, error)) return false;
+    if (owned) std::string().swap(*owned);
+    size_t primitives = 0;
+    for (const auto& mesh : model.meshes) primitives += mesh.primitives.size();
+    progress.line("parsed: " + std::to_string(model.meshes.size()) + " meshes, " + std::to_string(primitives) +
+                  " primitives, " + std::to_string(model.accessors.size()) + " accessors");
+    if (!Loader(model, name, base_dir, images, progress, out).run(error)) return false;
+    if (progress.on) {
+        size_t vertices = 0, triangles = 0;
+        for (const Mesh& m : out->meshes) {
+            vertices += m.positions.size() / 3;
+            triangles += m.indices.size() / 3;
+        }
+        progress.line("loaded " + std::to_string(size >> 20) + " MiB: " + std::to_string(out->meshes.size()) +
+                      " meshes, " + std::to_string(vertices) + " vertices, " + std::to_string(triangles) + " triangles");
+    }
     return true;
 }
 
@@ -660,10 +825,7 @@ bool parse(tinygltf::TinyGLTF& gltf, tinygltf::Model* model, const uint8_t* data
 
 bool load_gltf_from_memory(const uint8_t* data, size_t size, bool binary, const std::string& base_dir,
                            const std::string& name, Scene* out, std::string* error) {
-    tinygltf::TinyGLTF gltf;
-    tinygltf::Model model;
-    if (!parse(gltf, &model, data, size, binary, base_dir, name, error)) return false;
-    return Loader(model, name, base_dir, out).run(error);
+    return load(nullptr, data, size, binary, base_dir, name, out, error);
 }
 
 void place_scene(Scene* scene, double scale, bool on_ground, const std::array<double, 3>& offset) {
@@ -685,19 +847,28 @@ void place_scene(Scene* scene, double scale, bool on_ground, const std::array<do
 }
 
 bool load_gltf(const std::string& path, Scene* out, std::string* error) {
-    std::ifstream file(path, std::ios::binary);
+    std::ifstream file(path, std::ios::binary | std::ios::ate);
     if (!file) {
         *error = path + ": cannot be opened";
         return false;
     }
-    std::ostringstream bytes;
-    bytes << file.rdbuf();
-    const std::string content = bytes.str();
+    const std::streamoff length = file.tellg();
+    if (length < 0 || uint64_t(length) > (uint64_t(1) << 31)) {
+        *error = path + (length < 0 ? ": cannot be read" : ": larger than 2 GiB");
+        return false;
+    }
+    std::string content(size_t(length), '\0');
+    file.seekg(0);
+    if (!file.read(content.data(), length)) {
+        *error = path + ": cannot be read";
+        return false;
+    }
     const bool binary = content.size() >= 4 && content.compare(0, 4, "glTF") == 0;
     const size_t slash = path.find_last_of('/');
     const std::string base_dir = slash == std::string::npos ? "." : path.substr(0, slash);
-    return load_gltf_from_memory(reinterpret_cast<const uint8_t*>(content.data()), content.size(), binary, base_dir,
-                                 path, out, error);
+    const uint8_t* data = reinterpret_cast<const uint8_t*>(content.data());
+    const size_t size = content.size();
+    return load(&content, data, size, binary, base_dir, path, out, error);
 }
 
 } // namespace scene

@@ -51,8 +51,11 @@ constexpr int kMaxNodeDepth = 64;
 // Loads a .gltf (with its external or embedded buffers and images) or a .glb. Meshes
 // (triangles; node transforms applied), base colour factor and texture (its TEXCOORD set and
 // KHR_texture_transform baked into the uvs), vertex colours (COLOR_0), normals (computed
-// flat where the file has none); KHR_mesh_quantization and sparse accessors. false with
-// `error` naming the file and the problem.
+// flat where the file has none); KHR_mesh_quantization and sparse accessors; geometry
+// compressed by EXT_meshopt_compression or KHR_draco_mesh_compression; WebP images
+// (EXT_texture_webp). A file of 32 MiB or more prints progress lines on stderr and a closing
+// note with the time and the process's peak memory. false with `error` naming the file and
+// the problem.
 bool load_gltf(const std::string& path, Scene* out, std::string* error);
 
 // The same from bytes in memory (`binary`: a .glb; otherwise .gltf JSON, whose external

@@ -178,11 +178,11 @@ TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
             EXPECT_GT(area_z(strip.meshes[0], t) * area_z(reference.meshes[0], 0), 0.0f)
                 << "mode " << mode << " triangle " << t;
     }
-    // A required extension the loader does not implement is refused by name (compressed
-    // geometry, KTX2 and WebP images among them), even beside the two it implements; optional
-    // ones are ignored and the file loads.
-    for (const char* extension : {"KHR_draco_mesh_compression", "EXT_meshopt_compression", "KHR_texture_basisu",
-                                  "EXT_texture_webp"}) {
+    // A required extension the loader does not implement is refused by name (KTX2 images,
+    // instancing, other material models), even beside those it implements; optional ones are
+    // ignored and the file loads.
+    for (const char* extension : {"KHR_texture_basisu", "EXT_mesh_gpu_instancing",
+                                  "KHR_materials_pbrSpecularGlossiness", "KHR_meshopt_compression"}) {
         nlohmann::json d = good;
         d["extensionsUsed"] = {extension, "KHR_mesh_quantization"};
         d["extensionsRequired"] = {"KHR_mesh_quantization", extension, "KHR_texture_transform"};
@@ -194,8 +194,9 @@ TEST(Gltf, BrokenFilesAreRefusedWithTheirProblem) {
     }
     {
         nlohmann::json d = good;
-        d["extensionsUsed"] = {"KHR_mesh_quantization", "KHR_texture_transform"};
-        d["extensionsRequired"] = {"KHR_mesh_quantization", "KHR_texture_transform"};
+        d["extensionsUsed"] = {"KHR_mesh_quantization", "KHR_texture_transform", "EXT_meshopt_compression",
+                               "KHR_draco_mesh_compression", "EXT_texture_webp"};
+        d["extensionsRequired"] = d["extensionsUsed"];
         scene::Scene implemented;
         std::string why;
         EXPECT_TRUE(load(d, &implemented, &why)) << why;
