@@ -1,8 +1,9 @@
 """The dataset's files: an uncompressed OpenEXR writer, a PNG writer (zlib only), the
 tone mapping, and the checks that a file written earlier is whole.
 
-Every file is written to ``<path>.partial`` and renamed into place, so a run that is killed
-leaves either the whole file or none under its name; the checks below guard against
+Every file is written to ``<path>.<pid>.partial`` and renamed into place, so a run that is
+killed leaves either the whole file or none under its name (and perhaps a .partial file,
+safe to delete); the checks below guard against
 what renaming cannot (a copy cut short, a disk that filled up, a file edited by hand).
 """
 
@@ -33,7 +34,9 @@ def tone_map(rgb: np.ndarray, exposure: float = 1.0) -> np.ndarray:
 
 
 def _replace(path: pathlib.Path, data: bytes) -> None:
-    partial = path.with_name(path.name + ".partial")
+    # The process id keeps two writers of one sample (a killed run's worker still finishing
+    # while the next run renders it again) off each other's file.
+    partial = path.with_name(f"{path.name}.{os.getpid()}.partial")
     with open(partial, "wb") as f:
         f.write(data)
     os.replace(partial, path)

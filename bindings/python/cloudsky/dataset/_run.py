@@ -156,6 +156,10 @@ def _error_text(e: BaseException) -> str:
     return f"{type(e).__name__}: {lines[-1]}" if lines else type(e).__name__
 
 
+def _tries(n: int) -> str:
+    return "1 try" if n == 1 else f"{n} tries"
+
+
 def _claim(out: pathlib.Path, spec: Mapping[str, Any]) -> None:
     """The folder belongs to one spec: spec.json holds it; another spec is refused."""
     out.mkdir(parents=True, exist_ok=True)
@@ -179,11 +183,11 @@ def run(
     *,
     workers: Optional[int] = None,
     address: Optional[str] = None,
-    retries: int = 2,
+    retries: int = 2,  # tries after the first
     cpus_per_worker: float = 1.0,
     gpus_per_worker: float = 0.0,
     device: Optional[str] = None,
-    stream: TextIO = sys.stderr,
+    stream: Optional[TextIO] = None,
 ) -> int:
     """Renders the spec at `spec_path` into the folder `out` with Ray; returns the exit
     status: 0 when every sample is finished, 1 when some failed (after `retries` more
@@ -209,7 +213,7 @@ def run(
             todo.append(i)
         else:
             records[i] = record
-    progress = Progress(total, len(records), stream)
+    progress = Progress(total, len(records), sys.stderr if stream is None else stream)
     failures: Dict[int, Dict[str, Any]] = {}
     if todo:
         try:
@@ -246,7 +250,7 @@ def run(
         f"({len(records)} rows); devices: {'; '.join(devices) or 'none'}"
     )
     for f in sorted(failures.values(), key=lambda f: f["sample"]):
-        progress.say(f"sample {f['sample']} failed after {f['attempts']} tries: {f['error']}")
+        progress.say(f"sample {f['sample']} failed after {_tries(f['attempts'])}: {f['error']}")
     if failures:
         progress.say(f"failed samples: {', '.join(str(i) for i in sorted(failures))} (listed in {failures_path})")
     return 1 if failures else 0
@@ -265,8 +269,13 @@ class _Worker:
     def render(self, index: int) -> Dict[str, Any]:
         from ._spec import sample
 
-        p = sample(self.spec, index)
-        return self.renderer.render_to_files(p, self.out, self.spec["outputs"], self.spec["mask_threshold"])
+        # A sample's own failure comes back as text: the library's exceptions need not
+        # survive pickling, and the run reports it by index either way.
+        try:
+            p = sample(self.spec, index)
+            return self.renderer.render_to_files(p, self.out, self.spec["outputs"], self.spec["mask_threshold"])
+        except Exception as e:  # noqa: BLE001 - every failure of a sample is reported, none ends the worker
+            return {"sample": index, "error": _error_text(e)}
 
 
 def _render_all(ray, spec, out, todo, records, failures, progress, workers, retries, cpus_per_worker,
@@ -299,7 +308,7 @@ def _render_all(ray, spec, out, todo, records, failures, progress, workers, retr
         else:
             failures[index] = {"sample": index, "error": error, "attempts": attempts[index]}
             progress.failed += 1
-            progress.say(f"sample {index} failed ({attempts[index]} tries): {error}")
+            progress.say(f"sample {index} failed ({_tries(attempts[index])}): {error}")
 
     try:
         submit()
@@ -322,6 +331,9 @@ def _render_all(ray, spec, out, todo, records, failures, progress, workers, retr
                     continue
                 except ray.exceptions.RayTaskError as e:
                     fail(index, _error_text(e))
+                    continue
+                if "error" in record:
+                    fail(index, record["error"])
                     continue
                 records[index] = record
                 progress.rendered += 1
