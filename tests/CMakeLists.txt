@@ -44,10 +44,22 @@ endif()
 set_tests_properties(unit PROPERTIES LABELS unit)
 # The sample's glTF loader and default scene (no GPU).
 find_package(nlohmann_json REQUIRED)
-add_executable(csk_gltf_tests unit/test_gltf.cpp)
+add_executable(csk_gltf_tests unit/test_gltf.cpp unit/test_gltf_corpus.cpp)
 target_link_libraries(csk_gltf_tests PRIVATE csk_scene nlohmann_json::nlohmann_json GTest::gtest_main csk_warnings)
 add_test(NAME unit_gltf COMMAND csk_gltf_tests)
 set_tests_properties(unit_gltf PROPERTIES LABELS unit)
+# The glTF corpus (tests/data/gltf: public sample files and generated cases, README.md):
+# every case loads or is refused with its message (cases.tsv).
+target_compile_definitions(csk_gltf_tests PRIVATE CSK_GLTF_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/data/gltf")
+# Writes tests/data/gltf/generated/ (not built by default; its output is committed).
+# The encoders are those of the decoders' packages (sample_sim/CMakeLists.txt requires them).
+find_package(meshoptimizer CONFIG REQUIRED)
+find_package(draco CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(WEBP REQUIRED IMPORTED_TARGET libwebp)
+add_executable(csk_gltf_corpus_generator EXCLUDE_FROM_ALL data/gltf/make_generated_cases.cpp)
+target_link_libraries(csk_gltf_corpus_generator PRIVATE nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer
+                      draco::draco PkgConfig::WEBP stb)
 # The command-line parser of cloudsky-sim, over the public library.
 add_executable(csk_cli_unit_tests unit/test_cli.cpp unit/test_flight.cpp)
 target_link_libraries(csk_cli_unit_tests PRIVATE csk_sim_core GTest::gtest_main csk_warnings)
@@ -76,8 +88,10 @@ add_test(NAME gpu_reference_match COMMAND csk_gpu_tests --gtest_filter=Reference
 set_tests_properties(gpu_reference_match PROPERTIES LABELS gpu TIMEOUT 1200)
 
 add_executable(csk_cli_tests integration/test_sim_cli.cpp)
-target_link_libraries(csk_cli_tests PRIVATE csk_sim_core nlohmann_json::nlohmann_json GTest::gtest_main csk_warnings)
-target_compile_definitions(csk_cli_tests PRIVATE CSK_SIM_PATH="$<TARGET_FILE:cloudsky-sim>")
+target_link_libraries(csk_cli_tests PRIVATE csk_sim_core csk_scene nlohmann_json::nlohmann_json GTest::gtest_main
+                      csk_warnings)
+target_compile_definitions(csk_cli_tests PRIVATE CSK_SIM_PATH="$<TARGET_FILE:cloudsky-sim>"
+                           CSK_GLTF_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/data/gltf")
 add_test(NAME cli COMMAND csk_cli_tests)
 set_tests_properties(cli PROPERTIES LABELS integration TIMEOUT 1200)
 

@@ -6,10 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include "../common/gltf_corpus.h"
 #include "../common/gltf_writer.h"
+#include "scene/scene.h"
 
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -369,6 +373,83 @@ TEST(SimCli, FlightsAndFrameSequences) {
     }
     r = run_sim("--headless --flight flight.txt");
     EXPECT_EQ(r.status, 2) << r.output;
+    std::filesystem::remove_all(dir);
+}
+
+// The glTF corpus (tests/data/gltf): every file cases.tsv says loads is rendered by
+// cloudsky-sim (headless, validation on) placed in front of the camera by --scene-scale and
+// --scene-offset (its bounds from the loader: about 50 m across, 150 m ahead), and must cover
+// pixels that differ from the same view without a scene. The rows marked ci run always;
+// CSK_GLTF_CORPUS_ALL=1 renders all of them.
+TEST(SimCli, TheCorpusRendersEveryValidFileInView) {
+    const std::string corpus = CSK_GLTF_CORPUS;
+    const std::vector<testgltf::CorpusCase> cases = testgltf::corpus_cases(corpus);
+    ASSERT_GE(cases.size(), 40u);
+    const bool all = std::getenv("CSK_GLTF_CORPUS_ALL") && std::string(std::getenv("CSK_GLTF_CORPUS_ALL")) == "1";
+    const std::string dir = temp_dir();
+    // Looking 15 degrees down from 400 m; no clouds, no shadows: the background is the sky and
+    // the ground, alike in every run.
+    const std::string view = "--headless --validation --width 64 --height 36 --frames 1 --camera 0,400,0 --pitch -15 "
+                             "--set coverage=0 --cloud-shadows off ";
+    const double pitch = -15.0 * 3.14159265358979323846 / 180.0;
+    const double target[3] = {0.0, 400.0 + 150.0 * std::sin(pitch), -150.0 * std::cos(pitch)};
+    const SimRun empty = run_sim(view + "--scene none --out " + dir + "/empty.exr");
+    ASSERT_EQ(empty.status, 0) << empty.output;
+    sim::ExrImage background = read_exr(dir + "/empty.exr");
+    const auto start = std::chrono::steady_clock::now();
+    size_t rendered = 0;
+    for (const auto& c : cases) {
+        if (!c.loads || (!c.render_ci && !all)) continue;
+        const std::string path = corpus + "/" + c.file;
+        scene::Scene s;
+        std::string error;
+        ASSERT_TRUE(scene::load_gltf(path, &s, &error)) << error;
+        double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+        for (const scene::Mesh& m : s.meshes)
+            for (size_t i = 0; i < m.positions.size(); i += 3)
+                for (int k = 0; k < 3; ++k) {
+                    lo[k] = std::min(lo[k], m.origin[size_t(k)] + double(m.positions[i + size_t(k)]));
+                    hi[k] = std::max(hi[k], m.origin[size_t(k)] + double(m.positions[i + size_t(k)]));
+                }
+        const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-9});
+        const double scale = 50.0 / extent;
+        // --scene-ground (the centred case) puts the lowest point at y = 0 after the scale.
+        const bool ground = c.file.find("centred_on_origin") != std::string::npos;
+        const double centre_y = ground ? scale * (hi[1] - lo[1]) / 2.0 : scale * (lo[1] + hi[1]) / 2.0;
+        char placement[256];
+        std::snprintf(placement, sizeof placement, "--scene-scale %.9g %s--scene-offset %.9g,%.9g,%.9g ", scale,
+                      ground ? "--scene-ground " : "", target[0] - scale * (lo[0] + hi[0]) / 2.0, target[1] - centre_y,
+                      target[2] - scale * (lo[2] + hi[2]) / 2.0);
+        const std::string out = dir + "/case.exr";
+        const SimRun r = run_sim(view + placement + "--scene \"" + path + "\" --out " + out);
+        EXPECT_EQ(r.status, 0) << c.file << ": " << r.output;
+        if (r.status != 0) continue;
+        if (!c.message.empty()) {
+            EXPECT_NE(r.output.find(c.message), std::string::npos) << c.file << ": " << r.output;
+        }
+        sim::ExrImage image = read_exr(out);
+        const std::vector<float>&R = image.channels["R"], &G = image.channels["G"], &B = image.channels["B"];
+        const std::vector<float>&R0 = background.channels["R"], &G0 = background.channels["G"],
+                          &B0 = background.channels["B"];
+        ASSERT_EQ(R.size(), R0.size());
+        size_t differ = 0, central = 0;
+        for (size_t i = 0; i < R.size(); ++i) {
+            const float d = std::fabs(R[i] - R0[i]) + std::fabs(G[i] - G0[i]) + std::fabs(B[i] - B0[i]);
+            if (!(d > 1e-3f * (R0[i] + G0[i] + B0[i] + 1e-3f))) continue;
+            ++differ;
+            const size_t x = i % image.width, y = i / image.width;
+            central += x >= image.width / 4 && x < image.width * 3 / 4 && y >= image.height / 4 && y < image.height * 3 / 4;
+        }
+        // About 50 m across at 150 m: a thin model still covers dozens of the 2304 pixels, and
+        // most of them in the middle half of the image, where it was put.
+        EXPECT_GE(differ, 20u) << c.file << " (" << c.what << "): the object is not in view";
+        EXPECT_GE(central * 10, differ * 8) << c.file << ": the object is not where it was placed";
+        std::printf("%-62s %4zu pixels differ from the empty scene\n", c.file.c_str(), differ);
+        ++rendered;
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("%zu corpus files rendered in %.1f s (%s)\n", rendered, seconds, all ? "all" : "the ci rows");
+    EXPECT_GE(rendered, all ? 40u : 15u);
     std::filesystem::remove_all(dir);
 }
 
