@@ -8,12 +8,13 @@
 #include "csk_generation.glsl"
 
 layout(local_size_x = CSK_IMAGE_GROUP, local_size_y = CSK_IMAGE_GROUP) in;
-layout(set = 0, binding = CSK_BINDING_GEN_TARGET, rgba8ui) uniform writeonly uimage2D target;
+// Every layer's map (array layer gl_GlobalInvocationID.z) starts as the same default weather.
+layout(set = 0, binding = CSK_BINDING_GEN_TARGET, rgba8ui) uniform writeonly uimage2DArray target;
 
 void main() {
     uvec2 id = gl_GlobalInvocationID.xy;
     uvec2 size = push.size_seed.xy;
     if (any(greaterThanEqual(id, size))) return;
     vec2 uv = (vec2(id) + 0.5) / vec2(size);
-    imageStore(target, ivec2(id), csk_unorm8_bits(csk_weather_texel(uv, push.size_seed.w)));
+    imageStore(target, ivec3(id, gl_GlobalInvocationID.z), csk_unorm8_bits(csk_weather_texel(uv, push.size_seed.w)));
 }

@@ -141,6 +141,8 @@ void record_initialisation(Context& context, VkCommandBuffer cmd, vk::Recording&
 
 csk_result record_frame(Context& context, VkCommandBuffer cmd, const csk_frame& frame);
 csk_result record_prepare(Context& context, VkCommandBuffer cmd);
-csk_result record_weather_image_update(Context& context, VkCommandBuffer cmd, const csk_vk_weather_image_update& update);
+// `map`: the map the region lands in (weather_update_target: kAllMaps or one).
+csk_result record_weather_image_update(Context& context, VkCommandBuffer cmd, const csk_vk_weather_image_update& update,
+                                       int map);
 
 } // namespace csk

@@ -168,6 +168,7 @@ csk_result compute_frame_geometry(const csk_frame& frame, const csk_settings& s,
         l.delta_top = layers[k].top_m - altitude;
         l.coverage = layers[k].coverage;
         l.type = layers[k].type;
+        l.number = layers[k].number;
         l.weather_offset = layers[k].weather_shift_x == 0.0 && layers[k].weather_shift_z == 0.0
                                ? g.weather_offset
                                : glm::dvec2(wrap_period(g.weather_offset.x + layers[k].weather_shift_x * period, period),
@@ -199,7 +200,7 @@ FrameLight frame_light(const FrameGeometry& g, const csk_settings& s) {
 }
 
 csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t width, uint32_t height,
-                       FrameSetup* out, Problem* problem, double weather_drift) {
+                       FrameSetup* out, Problem* problem, double weather_drift, uint32_t weather_maps) {
     FrameGeometry g;
     csk_result r = compute_frame_geometry(frame, s, &g, problem, weather_drift);
     if (r != CSK_SUCCESS) return r;
@@ -216,7 +217,8 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         envelope_bottom = k == 0 ? l.delta_bottom : std::min(envelope_bottom, l.delta_bottom);
         envelope_top = k == 0 ? l.delta_top : std::max(envelope_top, l.delta_top);
         u.layers[k] = glm::vec4(float(l.delta_bottom), float(l.delta_top), float(l.coverage), float(l.type));
-        u.layer_weather[k] = glm::vec4(float(l.weather_offset.x), float(l.weather_offset.y), 0.0f, 0.0f);
+        u.layer_weather[k] = glm::vec4(float(l.weather_offset.x), float(l.weather_offset.y),
+                                       float(weather_map_of_layer(l.number, weather_maps)), 0.0f);
     }
     u.layer_count = glm::uvec4(g.layer_count, 0, 0, 0);
     u.cirrus = glm::vec4(float(g.cirrus_delta), float(g.cirrus_coverage), 0.0f, 0.0f);

@@ -32,6 +32,7 @@ struct FrameGeometry {
     struct Layer {
         double delta_bottom = 0.0, delta_top = 0.0, coverage = 0.0, type = -1.0;
         glm::dvec2 weather_offset{0.0};
+        uint32_t number = 1; // the settings' layer (1..4): which weather map it reads
     };
     uint32_t layer_count = 0;
     Layer layers[CSK_MAX_LAYERS];
@@ -97,9 +98,11 @@ void setup_temporal(const csk_frame& frame, const csk_settings& effective, uint3
                     TemporalHistory* history, FrameSetup* setup);
 
 // Validates the numeric content of `frame` (camera, matrices, sun, time) and computes the
-// uniforms for an output of width x height. On error fills `problem`.
+// uniforms for an output of width x height, in a context of `weather_maps` weather maps
+// (csk_vk_layer_weather_create_info). On error fills `problem`.
 csk_result setup_frame(const csk_frame& frame, const csk_settings& effective, uint32_t width,
-                       uint32_t height, FrameSetup* out, Problem* problem, double weather_drift = 0.0);
+                       uint32_t height, FrameSetup* out, Problem* problem, double weather_drift = 0.0,
+                       uint32_t weather_maps = 1);
 
 // Marks `setup` as bounded by the host's depth image (CSK_FLAG_SCENE) and fills the
 // uniforms that read it: which depth value means "no geometry" and which way depth runs,

@@ -122,7 +122,8 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         std::lock_guard<std::mutex> lock(c.mutex);
         settings = c.settings;
         Problem problem;
-        r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem, c.weather.drift());
+        r = setup_frame(frame, settings, v.width, v.height, &plan->setup, &problem, c.weather.drift(),
+                        c.weather.map_count());
         if (r != CSK_SUCCESS) return log.fail(r, problem.id, "%s", problem.message);
         if (plan->scene_depth) setup_scene(frame, plan->composite_over_scene, &plan->setup);
         fetch_counts = frame.cloud && settings.debug_output == CSK_DEBUG_OUTPUT_FETCH_COUNTS;
@@ -229,7 +230,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
 
     // The shared content and the weather, under the lock: views recording on other threads
     // meet here, and each staged update goes into exactly one recording.
-    VkImageView weather = VK_NULL_HANDLE, weather_target = VK_NULL_HANDLE;
+    VkImageView weather = VK_NULL_HANDLE, weather_target = VK_NULL_HANDLE, stand_in = VK_NULL_HANDLE;
     {
         std::lock_guard<std::mutex> lock(c.mutex);
         if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
@@ -238,6 +239,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         plan.setup.uniforms.light.z = c.weather.end_frame(frame.time_s);
         weather = c.weather.weather_view();
         weather_target = c.weather.target_view();
+        stand_in = c.weather.stand_in_view();
     }
 
     const csk_vk_image* depth = plan.scene_depth;
@@ -307,14 +309,14 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     if (!temporal) {
         const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), weather,
                                           frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
-                                          depth ? depth->view : VK_NULL_HANDLE, weather_target, sky};
+                                          depth ? depth->view : VK_NULL_HANDLE, weather_target, sky, stand_in};
         const uint32_t per = sky_tile_of(plan.setup.flags); // pixels per axis an invocation shades
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, pass_images,
                         (v.width + per - 1) / per, (v.height + per - 1) / per);
     } else {
         const CloudPassImages march_images{c.noise.base_view(), c.noise.detail_view(), weather,
                                            t.march_color.view, t.march_depth.view, depth ? depth->view : VK_NULL_HANDLE,
-                                           weather_target, sky};
+                                           weather_target, sky, stand_in};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, march_images,
                         plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w, plan.parts);
         VkMemoryBarrier samples{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
@@ -325,7 +327,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         c.temporal.record(env, cmd, timing, t, slot, v.clouds.uniforms, slot * v.clouds.uniform_stride,
                           sizeof(gpu::FrameUniforms), plan.temporal_pipeline,
                           {frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
-                           c.clouds.scene_depth_descriptor(depth ? depth->view : VK_NULL_HANDLE, weather), sky});
+                           c.clouds.scene_depth_descriptor(depth ? depth->view : VK_NULL_HANDLE, stand_in), sky});
     }
 
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
@@ -356,7 +358,8 @@ csk_result record_prepare(Context& c, VkCommandBuffer cmd) {
     return CSK_SUCCESS;
 }
 
-csk_result record_weather_image_update(Context& c, VkCommandBuffer cmd, const csk_vk_weather_image_update& update) {
+csk_result record_weather_image_update(Context& c, VkCommandBuffer cmd, const csk_vk_weather_image_update& update,
+                                       int map) {
     csk_result r = c.weather.check_image_update(c.device, c.logger, update);
     if (r != CSK_SUCCESS) return r;
     std::lock_guard<std::mutex> lock(c.mutex);
@@ -364,7 +367,7 @@ csk_result record_weather_image_update(Context& c, VkCommandBuffer cmd, const cs
     // staging of the updates recorded first.
     vk::Timeline& markers = c.weather.upload_timeline();
     vk::Recording timing(c.device, &markers, cmd, 0, 0);
-    c.weather.record_updates(c.env(), cmd, timing, &markers, timing.serial(), c.weather.shown_blend(), &update);
+    c.weather.record_updates(c.env(), cmd, timing, &markers, timing.serial(), c.weather.shown_blend(), &update, map);
     timing.end();
     return CSK_SUCCESS;
 }

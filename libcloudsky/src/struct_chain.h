@@ -1,9 +1,11 @@
 // The one rule for `next` chains, applied by every call that takes a struct: each chained
 // struct must be of a type this library version defines as an extension of the struct it
 // hangs from; anything else is refused (CSK_LOG_ID_UNKNOWN_STRUCTURE). This version
-// defines four extension structs: csk_vk_scene of csk_frame, csk_vk_weather_map_create_info
-// of csk_vk_context_create_info (check_chain_with), and csk_view_timings_create_info and
-// csk_vk_cloud_shadow_create_info of csk_view_create_info (check_chain_of).
+// defines these extension structs: csk_vk_scene of csk_frame; csk_vk_weather_map_create_info
+// and csk_vk_layer_weather_create_info of csk_vk_context_create_info, and
+// csk_view_timings_create_info and csk_vk_cloud_shadow_create_info of csk_view_create_info
+// (check_chain_of); csk_weather_layer of csk_weather_update and csk_vk_weather_image_update
+// (check_chain_with); csk_reference_layer_weather of csk_reference_weather (its own walk).
 #pragma once
 
 #include "core/log.h"

@@ -8,8 +8,9 @@
 
 layout(set = 0, binding = CSK_BINDING_BASE_NOISE) uniform sampler3D base_noise;
 layout(set = 0, binding = CSK_BINDING_DETAIL_NOISE) uniform sampler3D detail_noise;
-layout(set = 0, binding = CSK_BINDING_WEATHER) uniform sampler2D weather_map;
-layout(set = 0, binding = CSK_BINDING_WEATHER_TARGET) uniform sampler2D weather_target;
+// The weather maps: one array layer per cloud layer with a map of its own (layer_weather.z).
+layout(set = 0, binding = CSK_BINDING_WEATHER) uniform sampler2DArray weather_map;
+layout(set = 0, binding = CSK_BINDING_WEATHER_TARGET) uniform sampler2DArray weather_target;
 
 // Trilinear REPEAT filtering at float precision. Hardware samplers interpolate with 8-bit
 // weights (1/256 of a texel), and the weather map's coverage threshold turns that into
@@ -30,28 +31,32 @@ vec4 sample_3d(sampler3D tex, vec3 uvw) {
     return mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z);
 }
 
-vec4 sample_2d(sampler2D tex, vec2 uv) {
-    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(tex, uv, 0.0);
+// Bilinear REPEAT filtering of array layer `map` (a whole number) of a weather image.
+vec4 sample_map(sampler2DArray tex, vec2 uv, float map) {
+    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(tex, vec3(uv, map), 0.0);
     int n = textureSize(tex, 0).x;
+    int m = int(map);
     vec2 texel = fract(uv) * float(n) - 0.5;
     vec2 base = floor(texel);
     vec2 f = texel - base;
     ivec2 i0 = ivec2(base) & (n - 1);
     ivec2 i1 = (i0 + 1) & (n - 1);
-    return mix(mix(texelFetch(tex, i0, 0), texelFetch(tex, ivec2(i1.x, i0.y), 0), f.x),
-               mix(texelFetch(tex, ivec2(i0.x, i1.y), 0), texelFetch(tex, i1, 0), f.x), f.y);
+    return mix(mix(texelFetch(tex, ivec3(i0, m), 0), texelFetch(tex, ivec3(i1.x, i0.y, m), 0), f.x),
+               mix(texelFetch(tex, ivec3(i0.x, i1.y, m), 0), texelFetch(tex, ivec3(i1, m), 0), f.x), f.y);
 }
 
-// The weather at uv: the map, blended toward a running transition's target (a branch on
-// a frame parameter, so every invocation takes the same path).
+float g_layer_map = 0.0; // the weather map the selected layer reads (select_layer)
+
+// The weather at uv in the selected layer's map, blended toward a running transition's
+// target (a branch on a frame parameter, so every invocation takes the same path).
 vec4 weather_at(vec2 uv) {
-    vec4 w = sample_2d(weather_map, uv);
-    if (u.light.z > 0.0) w = mix(w, sample_2d(weather_target, uv), u.light.z);
+    vec4 w = sample_map(weather_map, uv, g_layer_map);
+    if (u.light.z > 0.0) w = mix(w, sample_map(weather_target, uv, g_layer_map), u.light.z);
     return w;
 }
 
 // The layer the samples being taken belong to (select_layer): its altitudes relative to the
-// camera, coverage multiplier, cloud type (< 0: the map's) and weather offset.
+// camera, coverage multiplier, cloud type (< 0: the map's), weather offset and map.
 float g_layer_bottom = 0.0;
 float g_layer_top = 1.0;
 float g_layer_coverage = 0.0;
@@ -64,6 +69,7 @@ void select_layer(uint k) {
     g_layer_coverage = layer.z;
     g_layer_type = layer.w;
     g_layer_weather = u.layer_weather[k].xy;
+    g_layer_map = u.layer_weather[k].z;
 }
 
 // Height fraction within the layer of a point at relative altitude `rel_alt`.

@@ -24,7 +24,7 @@ CSK_CONST CSK_BINDING_GEN_TARGET = 0; // storage image written
 CSK_CONST CSK_BINDING_FRAME_UNIFORMS = 0; // uniform buffer, dynamic offset per frame slot
 CSK_CONST CSK_BINDING_BASE_NOISE = 1;     // sampler3D, 128^3 RGBA8
 CSK_CONST CSK_BINDING_DETAIL_NOISE = 2;   // sampler3D, 32^3 RGBA8
-CSK_CONST CSK_BINDING_WEATHER = 3;        // sampler2D, RGBA8: R coverage, B type
+CSK_CONST CSK_BINDING_WEATHER = 3;        // sampler2DArray (a map per layer), RGBA8: R coverage, B type
 CSK_CONST CSK_BINDING_OUT_COLOR = 4;      // storage image: final linear HDR
 CSK_CONST CSK_BINDING_OUT_CLOUD = 5;      // storage image: premultiplied cloud, A opacity
 CSK_CONST CSK_BINDING_SCENE_DEPTH = 6;    // sampler2D: the host's depth (a stand-in without a scene)
@@ -213,7 +213,8 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // The volumetric layers (0.5), layer_count.x of them (0 with no cloud): per layer x its
     // bottom - camera altitude, y its top - camera altitude, z its coverage multiplier, w its
     // cloud type (< 0: the weather map's); layer_weather xy its weather offset (m, added to
-    // (x, z) like `weather.xy`, which is the first layer's).
+    // (x, z) like `weather.xy`, which is the first layer's), z the array layer of the weather
+    // images it reads (0.5.1: a map of its own, or 0).
     vec4 layers[CSK_MAX_LAYERS];
     vec4 layer_weather[CSK_MAX_LAYERS];
     uvec4 layer_count;

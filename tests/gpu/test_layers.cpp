@@ -192,4 +192,163 @@ TEST(Layers, OverlappingOrThinLayersAreRefused) {
     EXPECT_EQ(csk_settings_validate(&s, nullptr, &message), CSK_ERROR_OUT_OF_RANGE);
 }
 
+// ---- weather maps of their own (0.5.1) ------------------------------------------------
+
+// A uniform map as texels (coverage / 255, cumulus).
+std::vector<uint8_t> uniform_map(uint8_t coverage) {
+    std::vector<uint8_t> texels(size_t(kMapSize) * kMapSize * 4);
+    for (size_t i = 0; i < texels.size(); i += 4) {
+        texels[i] = coverage;
+        texels[i + 2] = 255;
+        texels[i + 3] = 255;
+    }
+    return texels;
+}
+
+constexpr int kEveryMap = -1;
+
+// csk_update_weather of the whole map, in layer `layer`'s map (kEveryMap: no csk_weather_layer).
+csk_result update_map(host::CloudSession& session, const std::vector<uint8_t>& texels, int layer) {
+    csk_weather_layer target{};
+    target.type = CSK_STRUCTURE_TYPE_WEATHER_LAYER;
+    target.layer = uint32_t(layer);
+    csk_weather_update update{};
+    update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
+    update.next = layer != kEveryMap ? &target : nullptr;
+    update.width = update.height = kMapSize;
+    update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
+    update.texels = texels.data();
+    update.data_bytes = texels.size();
+    return csk_update_weather(session.context(), &update);
+}
+
+// A context with `map_count` weather maps (csk_vk_layer_weather_create_info).
+csk_result init_with_maps(host::CloudSession& session, const csk_settings& settings, uint32_t map_count,
+                          std::string* error) {
+    csk_vk_layer_weather_create_info maps{};
+    maps.type = CSK_STRUCTURE_TYPE_VK_LAYER_WEATHER_CREATE_INFO;
+    maps.map_count = map_count;
+    return session.init(settings, 1, error, [&](csk_vk_context_create_info& info) { info.next = &maps; });
+}
+
+// Two decks, each with a map of its own: emptying the upper deck's map removes that deck
+// alone (the image is then the lower deck's alone, bit for bit), and an update without a
+// layer replaces every map again (the first image comes back, bit for bit).
+TEST(Layers, AnUpdateForOneLayerChangesThatLayerAlone) {
+    gpu::ValidationCheck validation;
+    host::FrameRequest request = gpu::small_request(48, 27);
+    request.camera = {0.0, 1300.0, 0.0}; // between the decks
+    request.pose.pitch_deg = 0.0;
+    csk_settings two = high();
+    two.jitter = CSK_TOGGLE_OFF; // the session's later frames march as its first
+    two.layer_bottom_m = 400.0f;
+    two.layer_top_m = 1100.0f;
+    two.layer2_bottom_m = 1800.0f;
+    two.layer2_top_m = 3000.0f;
+    two.layer2_coverage = two.coverage;
+    two.layer2_type = 1.0f;
+    csk_settings lower_alone = two;
+    lower_alone.layer2_coverage = 0.0f;
+    const host::FrameResult reference_two = render(two, request), reference_lower = render(lower_alone, request);
+    ASSERT_NE(reference_two.color, reference_lower.color) << "the upper deck shows in the view";
+
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    ASSERT_EQ(init_with_maps(session, two, 4, &error), CSK_SUCCESS) << error;
+    ASSERT_EQ(update_map(session, uniform_map(120), kEveryMap), CSK_SUCCESS);
+    host::FrameResult both, upper_emptied, lower_emptied, all_again;
+    ASSERT_EQ(session.render(request, &both, &error), CSK_SUCCESS) << error;
+    EXPECT_EQ(both.color, reference_two.color) << "four maps holding one map's texels render as one map";
+    ASSERT_EQ(update_map(session, uniform_map(0), 2), CSK_SUCCESS);
+    ASSERT_EQ(session.render(request, &upper_emptied, &error), CSK_SUCCESS) << error;
+    EXPECT_EQ(upper_emptied.color, reference_lower.color) << "an empty map for layer 2 left more than layer 1";
+    EXPECT_EQ(upper_emptied.cloud, reference_lower.cloud);
+    ASSERT_EQ(update_map(session, uniform_map(0), 1), CSK_SUCCESS);
+    ASSERT_EQ(session.render(request, &lower_emptied, &error), CSK_SUCCESS) << error;
+    double opacity = 0.0;
+    for (size_t i = 3; i < lower_emptied.cloud.size(); i += 4) opacity += lower_emptied.cloud[i];
+    EXPECT_EQ(opacity, 0.0) << "both maps empty: no cloud";
+    ASSERT_EQ(update_map(session, uniform_map(120), kEveryMap), CSK_SUCCESS);
+    ASSERT_EQ(session.render(request, &all_again, &error), CSK_SUCCESS) << error;
+    EXPECT_EQ(all_again.color, reference_two.color) << "an update without a layer replaces every map";
+    EXPECT_TRUE(session.log_messages().empty()) << session.log_messages().front().second;
+}
+
+// What a host can get wrong: a layer outside 1..4, a layer without a map of its own, a
+// map_count outside 1..4. Refused with CSK_LOG_ID_WEATHER_NO_LAYER_MAP (or the setting's ID),
+// the weather unchanged; the memory the maps take is reported.
+TEST(Layers, LayerUpdatesWithoutAMapOfTheirOwnAreRefused) {
+    gpu::ValidationCheck validation;
+    csk_settings s{};
+    csk_settings_default(CSK_PRESET_LOW, &s);
+    const std::vector<uint8_t> texels = uniform_map(200);
+    {
+        host::CloudSession session(gpu::vulkan());
+        std::string error;
+        ASSERT_EQ(session.init(s, 1, &error), CSK_SUCCESS) << error; // one map
+        EXPECT_EQ(update_map(session, texels, 1), CSK_SUCCESS) << "layer 1 reads map 1";
+        for (int layer : {2, 4, 0, 5}) {
+            EXPECT_EQ(update_map(session, texels, layer), CSK_ERROR_OUT_OF_RANGE) << layer;
+            ASSERT_FALSE(session.log_messages().empty());
+            EXPECT_EQ(session.log_messages().back().first, CSK_LOG_ID_WEATHER_NO_LAYER_MAP) << layer;
+        }
+        csk_weather_state state{};
+        state.type = CSK_STRUCTURE_TYPE_WEATHER_STATE;
+        ASSERT_EQ(csk_get_weather_state(session.context(), &state), CSK_SUCCESS);
+        EXPECT_EQ(state.updates_staged, 1u) << "the refused updates staged nothing";
+    }
+    {
+        host::CloudSession session(gpu::vulkan());
+        std::string error;
+        ASSERT_EQ(init_with_maps(session, s, 2, &error), CSK_SUCCESS) << error;
+        EXPECT_EQ(update_map(session, texels, 2), CSK_SUCCESS);
+        EXPECT_EQ(update_map(session, texels, 3), CSK_ERROR_OUT_OF_RANGE) << "layer 3 reads map 1 of 2";
+        csk_memory_usage usage{};
+        usage.type = CSK_STRUCTURE_TYPE_MEMORY_USAGE;
+        ASSERT_EQ(csk_get_memory_usage(session.context(), &usage), CSK_SUCCESS);
+        EXPECT_EQ(usage.gpu_weather_bytes, 2ull * 2 * kMapSize * kMapSize * 4 + 2ull * kMapSize * kMapSize * 4)
+            << "two images of two maps, and the staging ring (frames_in_flight 1 + 1)";
+        host::FrameResult result;
+        EXPECT_EQ(session.render(gpu::small_request(32, 18), &result, &error), CSK_SUCCESS) << error;
+    }
+    for (uint32_t count : {5u, 64u}) {
+        host::CloudSession session(gpu::vulkan());
+        std::string error;
+        EXPECT_EQ(init_with_maps(session, s, count, &error), CSK_ERROR_OUT_OF_RANGE) << count;
+    }
+    {
+        // Both create-info extensions at once, and map_count 0 (a map per layer).
+        host::CloudSession session(gpu::vulkan());
+        std::string error;
+        csk_vk_weather_map_create_info map{};
+        map.type = CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO;
+        map.map_size = 256;
+        csk_vk_layer_weather_create_info maps{};
+        maps.type = CSK_STRUCTURE_TYPE_VK_LAYER_WEATHER_CREATE_INFO;
+        maps.next = &map;
+        ASSERT_EQ(session.init(s, 1, &error, [&](csk_vk_context_create_info& info) { info.next = &maps; }),
+                  CSK_SUCCESS)
+            << error;
+        csk_memory_usage usage{};
+        usage.type = CSK_STRUCTURE_TYPE_MEMORY_USAGE;
+        ASSERT_EQ(csk_get_memory_usage(session.context(), &usage), CSK_SUCCESS);
+        EXPECT_EQ(usage.gpu_weather_bytes, 2ull * CSK_MAX_CLOUD_LAYERS * 256 * 256 * 4);
+        const std::vector<uint8_t> small(size_t(256) * 256 * 4, 0);
+        csk_weather_layer target{};
+        target.type = CSK_STRUCTURE_TYPE_WEATHER_LAYER;
+        target.layer = 4;
+        csk_weather_update update{};
+        update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
+        update.next = &target;
+        update.width = update.height = 256;
+        update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
+        update.texels = small.data();
+        update.data_bytes = small.size();
+        EXPECT_EQ(csk_update_weather(session.context(), &update), CSK_SUCCESS);
+        target.next = &map; // the layer struct extends nothing
+        EXPECT_EQ(csk_update_weather(session.context(), &update), CSK_ERROR_INVALID_ARGUMENT);
+        EXPECT_EQ(session.log_messages().back().first, CSK_LOG_ID_UNKNOWN_STRUCTURE);
+    }
+}
+
 } // namespace

@@ -233,6 +233,119 @@ TEST(ReferenceMatch, ThreeLayersMatchOnGpuAndCpu) {
     }
 }
 
+// Layers with weather maps of their own (0.5.1): the GPU with a shared map and layers 2 and
+// 3 given their own, against the CPU given the same maps (csk_reference_layer_weather).
+TEST(ReferenceMatch, LayersWithMapsOfTheirOwnMatchOnGpuAndCpu) {
+    gpu::ValidationCheck validation;
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &settings);
+    settings.layer_bottom_m = 1500.0f;
+    settings.layer_top_m = 3000.0f;
+    settings.layer2_bottom_m = 600.0f;
+    settings.layer2_top_m = 1200.0f;
+    settings.layer2_coverage = 1.0f;
+    settings.layer2_type = 0.5f;
+    settings.layer3_bottom_m = 6000.0f;
+    settings.layer3_top_m = 6400.0f;
+    settings.layer3_coverage = 1.0f;
+    settings.layer3_type = 0.0f;
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    csk_vk_layer_weather_create_info maps{};
+    maps.type = CSK_STRUCTURE_TYPE_VK_LAYER_WEATHER_CREATE_INFO;
+    maps.map_count = 3;
+    ASSERT_EQ(session.init(settings, 1, &error, [&](csk_vk_context_create_info& info) { info.next = &maps; }),
+              CSK_SUCCESS)
+        << error;
+    // Three different maps: bands (every layer), stripes along x (layer 2), and for layer 3
+    // a map empty but for one square of overcast.
+    const uint32_t n = 512;
+    std::vector<uint8_t> shared(size_t(n) * n * 4), own2(shared.size()), own3(shared.size(), 0);
+    for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+            const size_t i = (size_t(y) * n + x) * 4;
+            const double band = 0.5 + 0.5 * std::sin(x * 0.05) * std::cos(y * 0.031);
+            shared[i] = uint8_t(band > 0.35 ? 90 + 160 * (band - 0.35) : 0);
+            shared[i + 2] = 255;
+            own2[i] = uint8_t((x / 16) % 2 ? 220 : 0);
+            own2[i + 2] = 128;
+            own3[i] = uint8_t(x < 64 && y < 64 ? 255 : 0);
+            shared[i + 3] = own2[i + 3] = own3[i + 3] = 255;
+        }
+    const std::vector<uint8_t>* per_layer[] = {&shared, &own2, &own3};
+    for (uint32_t layer = 0; layer <= 3; ++layer) {
+        if (layer == 1) continue; // layer 1 keeps the shared map
+        csk_weather_layer target{};
+        target.type = CSK_STRUCTURE_TYPE_WEATHER_LAYER;
+        target.layer = layer;
+        csk_weather_update update{};
+        update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
+        update.next = layer ? &target : nullptr;
+        update.width = update.height = n;
+        update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
+        update.texels = per_layer[layer ? layer - 1 : 0]->data();
+        update.data_bytes = shared.size();
+        ASSERT_EQ(csk_update_weather(session.context(), &update), CSK_SUCCESS) << layer;
+        host::FrameResult flush; // a frame carries the update (the ring holds two maps' worth)
+        ASSERT_EQ(session.render(gpu::small_request(16, 9), &flush, &error), CSK_SUCCESS) << error;
+    }
+    csk_reference_layer_weather cpu3{};
+    cpu3.type = CSK_STRUCTURE_TYPE_REFERENCE_LAYER_WEATHER;
+    cpu3.layer = 3;
+    cpu3.texels = own3.data();
+    csk_reference_layer_weather cpu2{};
+    cpu2.type = CSK_STRUCTURE_TYPE_REFERENCE_LAYER_WEATHER;
+    cpu2.next = &cpu3;
+    cpu2.layer = 2;
+    cpu2.texels = own2.data();
+    csk_reference_weather host_weather{};
+    host_weather.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+    host_weather.next = &cpu2;
+    host_weather.map_size = n;
+    host_weather.texels = shared.data();
+    csk_reference_options options{};
+    options.next = &host_weather;
+    // Between the decks looking down at layer 2's stripes; above all, seeing every deck.
+    const View views[] = {{"between decks, looking down", {kCloudX, 1300.0, kCloudZ}, 60.0, -40.0},
+                          {"above all, looking down", {0.0, 10000.0, 0.0}, 0.0, -50.0}};
+    for (const View& view : views) {
+        auto request = gpu::small_request(64, 36);
+        request.camera = view.camera;
+        request.pose.yaw_deg = view.yaw;
+        request.pose.pitch_deg = view.pitch;
+        double mean_opacity = 0.0;
+        const Errors e = gpu_against_cpu(session, settings, request, &options, &mean_opacity);
+        std::printf("own maps, %-26s rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f (mean opacity %.3f)\n",
+                    view.name, e.rel_rmse, e.cloud_rel_rmse, e.opacity_max, mean_opacity);
+        EXPECT_GT(mean_opacity, 0.05) << view.name << ": the view shows cloud";
+        EXPECT_LT(e.rel_rmse, 0.01) << view.name;
+        EXPECT_LT(e.cloud_rel_rmse, 0.01) << view.name;
+        EXPECT_LT(e.opacity_max, 0.01) << view.name;
+    }
+    // The CPU without the layers' maps renders another sky (the maps matter).
+    host_weather.next = nullptr;
+    auto request = gpu::small_request(64, 36);
+    request.camera = views[1].camera;
+    request.pose.pitch_deg = views[1].pitch;
+    EXPECT_GT(gpu_against_cpu(session, settings, request, &options).cloud_rel_rmse, 0.05);
+    // Bad chains are refused: a layer outside 1..4, twice the same layer, NULL texels.
+    std::array<double, 3> camera{};
+    const csk_frame frame = host::describe_frame(request, 0, &camera);
+    std::vector<float> color(size_t(request.width) * request.height * 4);
+    host_weather.next = &cpu2;
+    cpu3.layer = 5;
+    EXPECT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, &options, color.data(), nullptr),
+              CSK_ERROR_OUT_OF_RANGE);
+    cpu3.layer = 2;
+    EXPECT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, &options, color.data(), nullptr),
+              CSK_ERROR_INVALID_ARGUMENT);
+    cpu3.layer = 3;
+    cpu3.texels = nullptr;
+    EXPECT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, &options, color.data(), nullptr),
+              CSK_ERROR_INVALID_ARGUMENT);
+    EXPECT_NE(std::string(csk_reference_last_error()).find("layer 3"), std::string::npos) << csk_reference_last_error();
+}
+
 // The thin high layer alone, which the sky pipeline draws (no march): GPU against CPU.
 TEST(ReferenceMatch, TheThinHighLayerAloneMatchesOnGpuAndCpu) {
     gpu::ValidationCheck validation;

@@ -100,10 +100,13 @@ extern "C" {
  * 0.5.0 appends the further cloud layers to csk_settings (layer2_bottom_m ... layer4_type,
  * CSK_MAX_CLOUD_LAYERS) and the thin high layer (cirrus_coverage, cirrus_altitude_m), and has
  * csk_metar_apply fill the layers from reports of several decks;
- * nothing is renamed or removed, but csk_settings grew, so 0.4 hosts must be rebuilt. */
+ * nothing is renamed or removed, but csk_settings grew, so 0.4 hosts must be rebuilt.
+ * 0.5.1 extends 0.5.0 (no struct changed): weather maps of their own for the layers
+ * (csk_vk_layer_weather_create_info chained to csk_vk_context_create_info, csk_weather_layer
+ * chained to a weather update, csk_reference_layer_weather, CSK_LOG_ID_WEATHER_NO_LAYER_MAP). */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
-#define CSK_HEADER_VERSION_PATCH 0
+#define CSK_HEADER_VERSION_PATCH 1
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -160,6 +163,10 @@ typedef enum csk_structure_type {
     CSK_STRUCTURE_TYPE_REFERENCE_WEATHER = 8, /* csk_reference_weather (cloudsky_reference.h) */
     /* csk_view_timings_create_info, chained to csk_view_create_info.next (0.4.1) */
     CSK_STRUCTURE_TYPE_VIEW_TIMINGS_CREATE_INFO = 9,
+    /* csk_weather_layer, chained to csk_weather_update.next or csk_vk_weather_image_update.next (0.5.1) */
+    CSK_STRUCTURE_TYPE_WEATHER_LAYER = 10,
+    /* csk_reference_layer_weather, chained to csk_reference_weather.next (0.5.1) */
+    CSK_STRUCTURE_TYPE_REFERENCE_LAYER_WEATHER = 11,
     CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO = 100,
     CSK_STRUCTURE_TYPE_VK_IMAGE = 101,
     CSK_STRUCTURE_TYPE_VK_SCENE = 102, /* csk_vk_scene, chained to csk_frame.next */
@@ -169,6 +176,8 @@ typedef enum csk_structure_type {
     /* csk_vk_cloud_shadow_create_info, chained to csk_view_create_info.next (0.4.2) */
     CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW_CREATE_INFO = 105,
     CSK_STRUCTURE_TYPE_VK_CLOUD_SHADOW = 106, /* csk_vk_cloud_shadow (0.4.2) */
+    /* csk_vk_layer_weather_create_info, chained to csk_vk_context_create_info.next (0.5.1) */
+    CSK_STRUCTURE_TYPE_VK_LAYER_WEATHER_CREATE_INFO = 107,
     CSK_STRUCTURE_TYPE_MAX_ENUM = 0x7FFFFFFF
 } csk_structure_type;
 
@@ -245,6 +254,9 @@ typedef enum csk_log_id {
     CSK_LOG_ID_NOT_AFTER_PREPARE = 46,
     /* csk_vk_view_get_cloud_shadow on a view made without a csk_vk_cloud_shadow_create_info (0.4.2) */
     CSK_LOG_ID_NO_CLOUD_SHADOW = 47,
+    /* 0.5.1: a weather update addresses a layer that has no map of its own, or a layer
+     * outside 1..CSK_MAX_CLOUD_LAYERS */
+    CSK_LOG_ID_WEATHER_NO_LAYER_MAP = 48,
     CSK_LOG_ID_MAX_ENUM = 0x7FFFFFFF
 } csk_log_id;
 
@@ -475,7 +487,9 @@ typedef struct csk_settings {
      * apart), with coverage multiplier layerN_coverage (0..4) on the weather map's coverage
      * and cloud type layerN_type (0 stratus, 0.5 stratocumulus, 1 cumulus) in place of the
      * map's. Every layer reads the one weather map, each at its own offset (layer N shifted by
-     * (0.31, 0.57) x (N - 1) world periods), so that decks do not repeat one another's cells.
+     * (0.31, 0.57) x (N - 1) world periods), so that decks do not repeat one another's cells;
+     * since 0.5.1 a layer may have a map of its own (csk_vk_layer_weather_create_info,
+     * csk_weather_layer: "the weather map" below).
      * Layers that exist must not overlap (CSK_LOG_ID_SETTING_INCONSISTENT); one of coverage 0
      * costs nothing. The light march of a sample sees its own layer only (a deck above does
      * not shadow one below in the clouds' own light; the cloud shadow map does on the ground).
@@ -748,6 +762,15 @@ typedef struct csk_frame {
  *    per texel); larger ones are refused with CSK_ERROR_SIZE_MISMATCH: split them into
  *    regions, or raise staging_bytes_per_frame at context creation.
  *  - A refused update changes nothing: the weather stays exactly as it was.
+ *
+ * Layers (0.5.1). Every volumetric layer reads a map (layer N shifted by (0.31, 0.57) x (N - 1)
+ * world periods, see csk_settings.layer2_bottom_m). By default the context has one map and
+ * every layer reads it. A context created with csk_vk_layer_weather_create_info has
+ * map_count maps: layer N reads map N when N <= map_count, else map 1. An update with no
+ * csk_weather_layer chained replaces its region in every map (all layers see it, as in
+ * 0.5.0); with one, in layer N's map only (the other layers keep theirs). Every map starts as
+ * the seed's default weather; transitions, drift and host ownership (csk_weather_state) are
+ * the context's, shared by all its maps.
  */
 typedef enum csk_weather_format {
     /* 4 bytes per texel: R coverage, G reserved, B type, A ignored, each value / 255. */
@@ -760,7 +783,7 @@ typedef enum csk_weather_format {
 
 typedef struct csk_weather_update {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_WEATHER_UPDATE or 0 */
-    const void* next;        /* NULL */
+    const void* next;        /* NULL, or a csk_weather_layer (0.5.1) */
     /* The region of the map replaced, in texels: 1 <= width, x + width <= map size, and
      * likewise y, height (rows; y grows with world z). */
     uint32_t x, y, width, height;
@@ -781,11 +804,22 @@ typedef struct csk_weather_update {
     double transition_s;
 } csk_weather_update;
 
+/* Chained to csk_weather_update.next or csk_vk_weather_image_update.next (0.5.1): the update
+ * replaces its region in this layer's map alone. Refused (CSK_ERROR_OUT_OF_RANGE,
+ * CSK_LOG_ID_WEATHER_NO_LAYER_MAP) when layer is outside 1..CSK_MAX_CLOUD_LAYERS or above the
+ * context's map_count (that layer reads map 1, which an update without this struct replaces). */
+typedef struct csk_weather_layer {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_WEATHER_LAYER (required) */
+    const void* next;        /* NULL */
+    uint32_t layer;          /* 1 (layer_bottom_m .. layer_top_m) .. 4 (layer4_*) */
+} csk_weather_layer;
+
 /* Stages one update (see above). CSK_SUCCESS; CSK_NOT_READY: the staging ring has no room
  * (or holds 256 updates) until the GPU finishes earlier recordings (nothing changed; retry
  * after a frame; a warning, CSK_LOG_ID_WEATHER_STAGING_FULL); CSK_ERROR_INVALID_ARGUMENT: a
- * NULL pointer (texels included), wrong type, a `next` chain, an unknown format
- * (CSK_LOG_ID_UNKNOWN_ENUM_VALUE); CSK_ERROR_OUT_OF_RANGE: a float texel NaN, infinite or
+ * NULL pointer (texels included), wrong type, a `next` chain other than one csk_weather_layer,
+ * an unknown format (CSK_LOG_ID_UNKNOWN_ENUM_VALUE); CSK_ERROR_OUT_OF_RANGE: the chained layer
+ * has no map of its own (CSK_LOG_ID_WEATHER_NO_LAYER_MAP), a float texel NaN, infinite or
  * outside 0..1 (CSK_LOG_ID_WEATHER_TEXEL_OUT_OF_RANGE, the message names it), transition_s
  * NaN, negative or above 1e6 (CSK_LOG_ID_WEATHER_TRANSITION); CSK_ERROR_SIZE_MISMATCH: the
  * region is empty or leaves the map (CSK_LOG_ID_WEATHER_REGION_OUT_OF_MAP), data_bytes or the

@@ -39,11 +39,25 @@ typedef struct csk_reference_options {
  */
 typedef struct csk_reference_weather {
     csk_structure_type type; /* CSK_STRUCTURE_TYPE_REFERENCE_WEATHER (required) */
-    const void* next;        /* NULL */
+    const void* next;        /* NULL, or csk_reference_layer_weather structs (0.5.1) */
     uint32_t map_size;       /* 256, 512, 1024, 2048 or 4096 */
     const uint8_t* texels;   /* map_size * map_size * 4 bytes */
     float drift;             /* 0..4, as csk_set_weather_drift */
 } csk_reference_weather;
+
+/*
+ * A layer's own weather map (0.5.1), chained to csk_reference_weather.next (several, one per
+ * layer at most, in any order; type CSK_STRUCTURE_TYPE_REFERENCE_LAYER_WEATHER): layer `layer`
+ * reads these texels (same size and layout as csk_reference_weather's) instead of
+ * csk_reference_weather's, like a GPU layer with a map of its own (csk_weather_layer). A layer
+ * without one reads csk_reference_weather's map.
+ */
+typedef struct csk_reference_layer_weather {
+    csk_structure_type type; /* CSK_STRUCTURE_TYPE_REFERENCE_LAYER_WEATHER (required) */
+    const void* next;        /* NULL, or the next csk_reference_layer_weather */
+    uint32_t layer;          /* 1..CSK_MAX_CLOUD_LAYERS */
+    const uint8_t* texels;   /* map_size * map_size * 4 bytes */
+} csk_reference_layer_weather;
 
 /*
  * Renders width x height pixels of `frame` (camera_position, view_matrix,
@@ -56,7 +70,8 @@ typedef struct csk_reference_weather {
  * CSK_SUCCESS. On error it writes nothing and logs nothing (there is no context; see
  * csk_reference_last_error): CSK_ERROR_INVALID_ARGUMENT: settings, frame or out_color
  * NULL, the settings' wrong type or `next` chain, an options `next` other than one
- * csk_reference_weather (of its type, its own next NULL), or its texels NULL;
+ * csk_reference_weather (of its type, its own next NULL or csk_reference_layer_weather
+ * structs of layers 1..4, each at most once), or its texels or a layer's NULL;
  * CSK_ERROR_OUT_OF_RANGE: the bad frames and settings csk_vk_cmd_render refuses (NaN
  * camera, singular matrices, invalid settings...), options outside their ranges, or a
  * csk_reference_weather map_size or drift outside its values; CSK_ERROR_SIZE_MISMATCH: a size

@@ -60,13 +60,17 @@ CSK_API csk_result csk_vk_context_create(const csk_vk_context_create_info* info,
         return log.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                         "info->type is %u, expected CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO or 0",
                         csk::raw_enum(info->type));
-    const void* extension = nullptr;
-    csk_result r = csk::check_chain_with(log, info->next, "info", "csk_vk_context_create_info",
-                                         CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO,
-                                         "csk_vk_weather_map_create_info", &extension);
+    static const csk_structure_type extension_types[] = {CSK_STRUCTURE_TYPE_VK_WEATHER_MAP_CREATE_INFO,
+                                                         CSK_STRUCTURE_TYPE_VK_LAYER_WEATHER_CREATE_INFO};
+    static const char* const extension_names[] = {"csk_vk_weather_map_create_info",
+                                                  "csk_vk_layer_weather_create_info"};
+    const void* extensions[2] = {};
+    csk_result r = csk::check_chain_of(log, info->next, "info", "csk_vk_context_create_info", extension_types,
+                                       extension_names, 2, extensions);
     if (r != CSK_SUCCESS) return r;
     csk::WeatherMapConfig weather;
-    r = csk::weather_map_config(log, static_cast<const csk_vk_weather_map_create_info*>(extension), &weather);
+    r = csk::weather_map_config(log, static_cast<const csk_vk_weather_map_create_info*>(extensions[0]),
+                                static_cast<const csk_vk_layer_weather_create_info*>(extensions[1]), &weather);
     if (r != CSK_SUCCESS) return r;
     if (!header_version_accepted(info->header_version))
         return log.fail(CSK_ERROR_INCOMPATIBLE_VERSION, CSK_LOG_ID_INCOMPATIBLE_VERSION,
@@ -264,10 +268,12 @@ CSK_API csk_result csk_update_weather(csk_context* context, const csk_weather_up
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                              "update->type is %u, expected CSK_STRUCTURE_TYPE_WEATHER_UPDATE or 0",
                              csk::raw_enum(update->type));
-    csk_result r = csk::check_chain(c.logger, update->next, "update", "csk_weather_update");
+    int map = csk::kAllMaps;
+    csk_result r = csk::weather_update_target(c.logger, update->next, "update", "csk_weather_update",
+                                              c.weather.map_count(), &map);
     if (r != CSK_SUCCESS) return r;
     std::lock_guard<std::mutex> lock(c.mutex);
-    return c.weather.stage(c.env(), c.logger, *update);
+    return c.weather.stage(c.env(), c.logger, *update, map);
 }
 
 CSK_API csk_result csk_set_weather_drift(csk_context* context, float wind_fraction) {
@@ -301,9 +307,11 @@ CSK_API csk_result csk_vk_cmd_update_weather(csk_context* context, VkCommandBuff
         return c.logger.fail(CSK_ERROR_INVALID_ARGUMENT, CSK_LOG_ID_WRONG_STRUCTURE_TYPE,
                              "update->type is %u, expected CSK_STRUCTURE_TYPE_VK_WEATHER_IMAGE_UPDATE",
                              csk::raw_enum(update->type));
-    csk_result r = csk::check_chain(c.logger, update->next, "update", "csk_vk_weather_image_update");
+    int map = csk::kAllMaps;
+    csk_result r = csk::weather_update_target(c.logger, update->next, "update", "csk_vk_weather_image_update",
+                                              c.weather.map_count(), &map);
     if (r != CSK_SUCCESS) return r;
-    return csk::record_weather_image_update(c, command_buffer, *update);
+    return csk::record_weather_image_update(c, command_buffer, *update, map);
 }
 
 namespace {

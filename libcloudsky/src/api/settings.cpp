@@ -173,13 +173,14 @@ csk_result validate_settings(const csk_settings* in, csk_settings* effective, Pr
 
 uint32_t cloud_layers(const csk_settings& s, CloudLayer out[CSK_MAX_CLOUD_LAYERS]) {
     uint32_t count = 0;
-    if (s.coverage > 0.0f) out[count++] = {s.layer_bottom_m, s.layer_top_m, s.coverage, -1.0, 0.0, 0.0};
+    if (s.coverage > 0.0f) out[count++] = {s.layer_bottom_m, s.layer_top_m, s.coverage, -1.0, 0.0, 0.0, 1u};
     const float extra[3][4] = {{s.layer2_bottom_m, s.layer2_top_m, s.layer2_coverage, s.layer2_type},
                                {s.layer3_bottom_m, s.layer3_top_m, s.layer3_coverage, s.layer3_type},
                                {s.layer4_bottom_m, s.layer4_top_m, s.layer4_coverage, s.layer4_type}};
     for (int n = 0; n < 3; ++n)
         if (extra[n][2] > 0.0f)
-            out[count++] = {extra[n][0], extra[n][1], extra[n][2], extra[n][3], 0.31 * (n + 1), 0.57 * (n + 1)};
+            out[count++] = {extra[n][0], extra[n][1], extra[n][2],   extra[n][3],
+                            0.31 * (n + 1), 0.57 * (n + 1), uint32_t(n + 2)};
     return count;
 }
 

@@ -29,7 +29,14 @@ constexpr const char* kLookPartiallyZeroed =
 struct CloudLayer {
     double bottom_m = 0.0, top_m = 0.0, coverage = 0.0, type = -1.0;
     double weather_shift_x = 0.0, weather_shift_z = 0.0;
+    uint32_t number = 1; // which of the settings' layers: 1 (layer_*) .. 4 (layer4_*)
 };
+// The weather map (0-based array layer of the weather images) that layer `number` (1..4)
+// reads in a context of `map_count` maps (csk_vk_layer_weather_create_info).
+inline uint32_t weather_map_of_layer(uint32_t number, uint32_t map_count) {
+    return number <= map_count ? number - 1 : 0;
+}
+
 // The layers of `effective` that exist (coverage > 0), the first layer first; their count.
 uint32_t cloud_layers(const csk_settings& effective, CloudLayer out[CSK_MAX_CLOUD_LAYERS]);
 

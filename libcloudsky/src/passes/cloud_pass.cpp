@@ -202,7 +202,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
         {sampler_, images.weather, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {VK_NULL_HANDLE, images.color, VK_IMAGE_LAYOUT_GENERAL},
         {VK_NULL_HANDLE, images.cloud ? images.cloud : unused_cloud_target_.view, VK_IMAGE_LAYOUT_GENERAL},
-        scene_depth_descriptor(images.scene_depth, images.weather),
+        scene_depth_descriptor(images.scene_depth, images.stand_in),
         {sampler_, images.weather_target, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         images.sky.transmittance,
         images.sky.sky_view,

@@ -86,6 +86,7 @@ struct CloudPassImages {
     VkImageView scene_depth;                       // SHADER_READ_ONLY_OPTIMAL
     VkImageView weather_target;                    // a running transition's target (SHADER_READ_ONLY)
     SkyTableDescriptors sky;
+    VkImageView stand_in; // a sampled 2D image (SHADER_READ_ONLY) bound in place of an absent scene depth
 };
 
 class CloudPass {

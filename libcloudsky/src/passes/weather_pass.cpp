@@ -1,5 +1,6 @@
 #include "weather_pass.h"
 
+#include "../api/settings.h"
 #include "../core/raw_enum.h"
 #include "../host_images.h"
 #include "../struct_chain.h"
@@ -17,6 +18,12 @@ namespace {
 constexpr VkDeviceSize kDefaultStagingCap = 16ull << 20;
 constexpr VkDeviceSize kMinStaging = 4096, kMaxStaging = 256ull << 20;
 constexpr double kMaxTransition = 1e6; // s
+
+// A barrier of a map image over all its array layers (every layer's map).
+VkImageMemoryBarrier every_map(VkImageMemoryBarrier b) {
+    b.subresourceRange.layerCount = VK_REMAINING_ARRAY_LAYERS;
+    return b;
+}
 
 uint8_t unorm8(float v) {
     return uint8_t(std::floor(v * 255.0f + 0.5f)); // rounded like csk_unorm8_bits
@@ -41,11 +48,18 @@ csk_result check_region(const Logger& log, uint32_t map_size, uint32_t x, uint32
 
 } // namespace
 
-csk_result weather_map_config(const Logger& log, const csk_vk_weather_map_create_info* info, WeatherMapConfig* out) {
+csk_result weather_map_config(const Logger& log, const csk_vk_weather_map_create_info* info,
+                              const csk_vk_layer_weather_create_info* layers, WeatherMapConfig* out) {
     WeatherMapConfig c;
+    // (Their `next` links were checked as one chain by the caller.)
+    if (layers) {
+        c.map_count = layers->map_count ? layers->map_count : CSK_MAX_CLOUD_LAYERS;
+        if (c.map_count > CSK_MAX_CLOUD_LAYERS)
+            return log.fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_SETTING_OUT_OF_RANGE,
+                            "csk_vk_layer_weather_create_info.map_count is %u; valid: 1..%u (0 = %u, a map per layer)",
+                            layers->map_count, CSK_MAX_CLOUD_LAYERS, CSK_MAX_CLOUD_LAYERS);
+    }
     if (info) {
-        csk_result r = check_chain(log, info->next, "csk_vk_weather_map_create_info", "csk_vk_weather_map_create_info");
-        if (r != CSK_SUCCESS) return r;
         if (info->map_size) c.map_size = info->map_size;
         const uint32_t n = c.map_size;
         if (n < 256 || n > 4096 || (n & (n - 1)) != 0)
@@ -65,10 +79,33 @@ csk_result weather_map_config(const Logger& log, const csk_vk_weather_map_create
     return CSK_SUCCESS;
 }
 
+csk_result weather_update_target(const Logger& log, const void* next, const char* owner, const char* owner_type,
+                                 uint32_t map_count, int* out_map) {
+    *out_map = kAllMaps;
+    const void* found = nullptr;
+    csk_result r = check_chain_with(log, next, owner, owner_type, CSK_STRUCTURE_TYPE_WEATHER_LAYER, "csk_weather_layer",
+                                    &found);
+    if (r != CSK_SUCCESS || !found) return r;
+    const uint32_t layer = static_cast<const csk_weather_layer*>(found)->layer;
+    if (layer < 1 || layer > CSK_MAX_CLOUD_LAYERS)
+        return log.fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_WEATHER_NO_LAYER_MAP,
+                        "%s->next (csk_weather_layer) names layer %u; layers are 1..%u", owner, layer,
+                        CSK_MAX_CLOUD_LAYERS);
+    if (layer > map_count)
+        return log.fail(CSK_ERROR_OUT_OF_RANGE, CSK_LOG_ID_WEATHER_NO_LAYER_MAP,
+                        "%s->next (csk_weather_layer) names layer %u, which reads the first layer's map: the context "
+                        "has %u weather map%s (chain csk_vk_layer_weather_create_info with map_count >= %u at context "
+                        "creation, or update without csk_weather_layer)",
+                        owner, layer, map_count, map_count == 1 ? "" : "s", layer);
+    *out_map = int(weather_map_of_layer(layer, map_count));
+    return CSK_SUCCESS;
+}
+
 csk_result WeatherPass::create(const PassEnvironment& env, const WeatherMapConfig& config) {
     const vk::Device& d = env.device;
     map_size_ = config.map_size;
     staging_per_frame_ = config.staging_bytes_per_frame;
+    map_count_ = config.map_count;
     // Written through UINT views (generation, blending: see NoisePass::create), by copies
     // (uploads, a transition's start), sampled as UNORM.
     const VkImageUsageFlags usage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT |
@@ -77,7 +114,16 @@ csk_result WeatherPass::create(const PassEnvironment& env, const WeatherMapConfi
     csk_result r = CSK_SUCCESS;
     for (int i = 0; i < 2 && r == CSK_SUCCESS; ++i)
         r = vk::create_image(d, VK_IMAGE_TYPE_2D, VK_FORMAT_R8G8B8A8_UNORM, {map_size_, map_size_, 1}, usage, names[i],
-                             &maps_[i], VK_FORMAT_R8G8B8A8_UINT);
+                             &maps_[i], VK_FORMAT_R8G8B8A8_UINT, map_count_);
+    for (int i = 0; i < 2 && r == CSK_SUCCESS; ++i) {
+        VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
+        view.image = maps_[i].image;
+        view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+        view.format = VK_FORMAT_R8G8B8A8_UNORM;
+        view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+        const VkResult vr = d.fn.vkCreateImageView(d.device, &view, d.allocator, &first_map_views_[i]);
+        if (vr != VK_SUCCESS) r = vk::vulkan_failure(d, vr, "vkCreateImageView", names[i]);
+    }
     for (int i = 0; i < 2 && r == CSK_SUCCESS; ++i)
         r = vk::create_storage_image_kernel(d, env.pipeline_cache, {csk_spv_weather, sizeof csk_spv_weather},
                                             sizeof(gpu::GenPushConstants), maps_[i].storage_view,
@@ -97,6 +143,8 @@ void WeatherPass::destroy(const PassEnvironment& env) {
     vk::destroy_storage_image_kernel(env.device, blend_kernel_);
     for (int i = 0; i < 2; ++i) {
         vk::destroy_storage_image_kernel(env.device, generation_[i]);
+        if (first_map_views_[i]) env.device.fn.vkDestroyImageView(env.device.device, first_map_views_[i], env.device.allocator);
+        first_map_views_[i] = VK_NULL_HANDLE;
         vk::destroy_image(env.device, maps_[i]);
     }
 }
@@ -107,18 +155,18 @@ void WeatherPass::record_generation(const PassEnvironment& env, VkCommandBuffer 
     // Earlier frames may still sample the maps (earlier in submission order): wait for them.
     VkImageMemoryBarrier b[2];
     for (int i = 0; i < 2; ++i)
-        b[i] = barrier_to_rewrite(maps_[i].image);
+        b[i] = every_map(barrier_to_rewrite(maps_[i].image));
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,
                             nullptr, 0, nullptr, 2, b);
     timing.begin_pass(kTimingName);
     const gpu::GenPushConstants push{glm::uvec4(map_size_, map_size_, 1, seed)};
-    const uint32_t groups[3] = {map_size_ / CSK_IMAGE_GROUP, map_size_ / CSK_IMAGE_GROUP, 1};
-    // Both maps, so that the one a transition will target is valid to bind from the start.
+    const uint32_t groups[3] = {map_size_ / CSK_IMAGE_GROUP, map_size_ / CSK_IMAGE_GROUP, map_count_};
+    // Both maps (every layer's), so that the one a transition will target is valid to bind from the start.
     for (int i = 0; i < 2; ++i) vk::dispatch_storage_image_kernel(env.device, cmd, generation_[i], &push, groups);
     timing.end_pass();
     for (int i = 0; i < 2; ++i)
-        b[i] = image_barrier(maps_[i].image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
-                             VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL);
+        b[i] = every_map(image_barrier(maps_[i].image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                                       VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL));
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,
                             nullptr, 0, nullptr, 2, b);
     current_ = 0;
@@ -252,7 +300,7 @@ void convert_weather_texels(const csk_weather_update& u, unsigned char* dst) {
     }
 }
 
-csk_result WeatherPass::stage(const PassEnvironment& env, const Logger& log, const csk_weather_update& u) {
+csk_result WeatherPass::stage(const PassEnvironment& env, const Logger& log, const csk_weather_update& u, int map) {
     VkDeviceSize bytes = 0;
     csk_result r = check_weather_update(log, map_size_, staging_per_frame_, u, &bytes);
     if (r != CSK_SUCCESS) return r;
@@ -279,6 +327,7 @@ csk_result WeatherPass::stage(const PassEnvironment& env, const Logger& log, con
     s.y = u.y;
     s.width = u.width;
     s.height = u.height;
+    s.map = map;
     s.transition_s = u.transition_s;
     ++staged_count_;
     head_ = offset + bytes;
@@ -325,14 +374,14 @@ void WeatherPass::to_layout(const PassEnvironment& env, VkCommandBuffer cmd, int
     const VkPipelineStageFlags stages = VK_PIPELINE_STAGE_TRANSFER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     const VkAccessFlags all = VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT |
                               VK_ACCESS_SHADER_WRITE_BIT;
-    const VkImageMemoryBarrier b = image_barrier(
-        maps_[map].image, VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, all, layouts_[map], layout);
+    const VkImageMemoryBarrier b = every_map(image_barrier(
+        maps_[map].image, VK_ACCESS_TRANSFER_WRITE_BIT | VK_ACCESS_SHADER_WRITE_BIT, all, layouts_[map], layout));
     env.device.fn.vkCmdPipelineBarrier(cmd, stages, stages, 0, 0, nullptr, 0, nullptr, 1, &b);
     layouts_[map] = layout;
 }
 
 void WeatherPass::record_region(const PassEnvironment& env, VkCommandBuffer cmd, uint32_t x, uint32_t y,
-                                uint32_t width, uint32_t height, double transition_s, float bake_blend,
+                                uint32_t width, uint32_t height, int map, double transition_s, float bake_blend,
                                 VkDeviceSize staging_offset, VkImage source) {
     const vk::Functions& fn = env.device.fn;
     const int weather = int(current_), target = 1 - int(current_);
@@ -345,7 +394,7 @@ void WeatherPass::record_region(const PassEnvironment& env, VkCommandBuffer cmd,
             to_layout(env, cmd, weather, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
             to_layout(env, cmd, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
             VkImageCopy whole{};
-            whole.srcSubresource = whole.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            whole.srcSubresource = whole.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, map_count_};
             whole.extent = {map_size_, map_size_, 1};
             fn.vkCmdCopyImage(cmd, maps_[weather].image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, maps_[target].image,
                               VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &whole);
@@ -355,7 +404,7 @@ void WeatherPass::record_region(const PassEnvironment& env, VkCommandBuffer cmd,
             to_layout(env, cmd, 1, VK_IMAGE_LAYOUT_GENERAL);
             gpu::GenPushConstants push{glm::uvec4(map_size_, map_size_, current_, 0u)};
             std::memcpy(&push.size_seed.w, &bake_blend, sizeof bake_blend);
-            const uint32_t groups[3] = {map_size_ / CSK_IMAGE_GROUP, map_size_ / CSK_IMAGE_GROUP, 1};
+            const uint32_t groups[3] = {map_size_ / CSK_IMAGE_GROUP, map_size_ / CSK_IMAGE_GROUP, map_count_};
             vk::dispatch_storage_image_kernel(env.device, cmd, blend_kernel_, &push, groups);
         }
         running_ = true;
@@ -364,25 +413,30 @@ void WeatherPass::record_region(const PassEnvironment& env, VkCommandBuffer cmd,
         into_weather = false;
         into_target = true;
     }
-    for (int map : {weather, target}) {
-        if (!(map == weather ? into_weather : into_target)) continue;
-        to_layout(env, cmd, map, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
-        if (source) {
-            VkImageCopy copy{};
-            copy.srcSubresource = copy.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-            copy.dstOffset = {int32_t(x), int32_t(y), 0};
-            copy.extent = {width, height, 1};
-            fn.vkCmdCopyImage(cmd, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, maps_[map].image,
-                              VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
-        } else {
-            VkBufferImageCopy copy{};
-            copy.bufferOffset = staging_offset;
-            copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-            copy.imageOffset = {int32_t(x), int32_t(y), 0};
-            copy.imageExtent = {width, height, 1};
-            fn.vkCmdCopyBufferToImage(cmd, staging_.buffer, maps_[map].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
-                                      &copy);
+    // The array layers written: the one addressed, or every layer's map (the same texels).
+    const uint32_t first_layer = map == kAllMaps ? 0u : uint32_t(map);
+    const uint32_t layer_count = map == kAllMaps ? map_count_ : 1u;
+    for (int image : {weather, target}) {
+        if (!(image == weather ? into_weather : into_target)) continue;
+        to_layout(env, cmd, image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+        VkImageCopy copies[CSK_MAX_CLOUD_LAYERS]{};
+        VkBufferImageCopy uploads[CSK_MAX_CLOUD_LAYERS]{};
+        for (uint32_t i = 0; i < layer_count; ++i) {
+            copies[i].srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+            copies[i].dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, first_layer + i, 1};
+            copies[i].dstOffset = {int32_t(x), int32_t(y), 0};
+            copies[i].extent = {width, height, 1};
+            uploads[i].bufferOffset = staging_offset; // each layer from the same staged texels
+            uploads[i].imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, first_layer + i, 1};
+            uploads[i].imageOffset = {int32_t(x), int32_t(y), 0};
+            uploads[i].imageExtent = {width, height, 1};
         }
+        if (source)
+            fn.vkCmdCopyImage(cmd, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, maps_[image].image,
+                              VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, layer_count, copies);
+        else
+            fn.vkCmdCopyBufferToImage(cmd, staging_.buffer, maps_[image].image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                                      layer_count, uploads);
     }
     host_owned_ = true;
 }
@@ -395,7 +449,7 @@ bool WeatherPass::has_unrecorded() const {
 
 void WeatherPass::record_updates(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing,
                                  const vk::Timeline* consumer, uint32_t serial, float bake_blend,
-                                 const csk_vk_weather_image_update* image) {
+                                 const csk_vk_weather_image_update* image, int image_map) {
     if (!has_unrecorded() && !image) return;
     const vk::Functions& fn = env.device.fn;
     // The maps are SHADER_READ_ONLY between recordings (to_layout's first barrier waits for
@@ -413,14 +467,15 @@ void WeatherPass::record_updates(const PassEnvironment& env, VkCommandBuffer cmd
     for (uint32_t i = 0; i < staged_count_; ++i) {
         Staged& s = staged_[(staged_first_ + i) % kMaxStaged];
         if (s.recorded) continue;
-        record_region(env, cmd, s.x, s.y, s.width, s.height, s.transition_s, bake_blend, s.offset, VK_NULL_HANDLE);
+        record_region(env, cmd, s.x, s.y, s.width, s.height, s.map, s.transition_s, bake_blend, s.offset,
+                      VK_NULL_HANDLE);
         s.recorded = true;
         s.consumer = consumer;
         s.serial = serial;
         ++updates_recorded_;
     }
     if (image) {
-        record_region(env, cmd, image->x, image->y, image->source->width, image->source->height,
+        record_region(env, cmd, image->x, image->y, image->source->width, image->source->height, image_map,
                       image->transition_s, bake_blend, 0, image->source->image);
         ++updates_recorded_;
     }

@@ -9,6 +9,7 @@
 #include <cloudsky/cloudsky_reference.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -96,15 +97,18 @@ void find_empty_cells(WeatherTable* w) {
         }
 }
 
-// The host's map (csk_reference_weather), as the GPU samples it.
-WeatherTable host_weather(const csk_reference_weather& host) {
+// A host's map (csk_reference_weather's or a layer's own), as the GPU samples it.
+WeatherTable host_weather(uint32_t map_size, const uint8_t* texels) {
     WeatherTable w;
-    w.map.size = host.map_size;
+    w.map.size = map_size;
     w.map.dimensions = 2;
-    w.map.texels.assign(host.texels, host.texels + size_t(host.map_size) * host.map_size * 4);
+    w.map.texels.assign(texels, texels + size_t(map_size) * map_size * 4);
     find_empty_cells(&w);
     return w;
 }
+
+// The map each of the settings' layers reads (by number - 1).
+using LayerMaps = std::array<const WeatherTable*, CSK_MAX_CLOUD_LAYERS>;
 
 template <typename Fn> void parallel_for(int64_t count, uint32_t threads, Fn fn) {
     std::atomic<int64_t> next{0};
@@ -171,7 +175,7 @@ struct Renderer {
     const csk_settings& s;
     const FrameGeometry& g;
     const NoiseTables& tables;
-    const WeatherTable& weather; // the seed's default, or the host's
+    const LayerMaps& weather; // the seed's default, the host's, or a layer's own
     double step_m;
     double light_step_m;
     const csk::FrameLight& light;           // the sun and sky as the frame setup gives them to the GPU
@@ -206,8 +210,8 @@ struct Renderer {
     double base_density(const Layer& layer, dvec3 p, double rel_alt, double h, double* coverage = nullptr) const {
         if (coverage) *coverage = 0.0;
         if (h <= 0.0 || h >= 1.0) return 0.0;
-        const dvec4 w =
-            weather.map.sample(dvec3((dvec2(p.x, p.z) + layer.weather_offset) * g.weather_frequency, 0.0));
+        const dvec4 w = weather_of(layer).map.sample(
+            dvec3((dvec2(p.x, p.z) + layer.weather_offset) * g.weather_frequency, 0.0));
         const double c = w.x * layer.coverage;
         if (coverage) *coverage = c;
         if (c <= 0.0) return 0.0;
@@ -222,9 +226,12 @@ struct Renderer {
         return m::csk_detailed_density(base, d, h, double(s.erosion));
     }
 
+    const WeatherTable& weather_of(const Layer& layer) const { return *weather[layer.number - 1]; }
+
     // Weather-texel coordinates of camera-relative horizontal position (x, z) in `layer`.
     dvec2 weather_texel(const Layer& layer, double x, double z) const {
-        return (dvec2(x, z) + layer.weather_offset) * (g.weather_frequency * double(weather.size())) - dvec2(0.5);
+        return (dvec2(x, z) + layer.weather_offset) * (g.weather_frequency * double(weather_of(layer).size())) -
+               dvec2(0.5);
     }
 
     // The density at camera-relative point p in whichever layer holds it (0 outside them all).
@@ -239,6 +246,7 @@ struct Renderer {
     double skip_empty(const Layer& layer, dvec3 dir, double t) const {
         const dvec2 wt = weather_texel(layer, dir.x * t, dir.z * t);
         const double ix = std::floor(wt.x), iz = std::floor(wt.y);
+        const WeatherTable& weather = weather_of(layer);
         const int64_t n = weather.size();
         if (!weather.empty_cell[size_t(wrap_index(int64_t(iz), n) * n + wrap_index(int64_t(ix), n))]) return t;
         // Texels per metre along the ray, per axis. A component so small that the ray would
@@ -428,6 +436,29 @@ struct Prepared {
     csk::FrameGeometry geometry;
     csk_reference_options options;
     const csk_reference_weather* host = nullptr;
+    const csk_reference_layer_weather* layer_maps[CSK_MAX_CLOUD_LAYERS] = {}; // a layer's own map, by number - 1
+};
+
+// The tables the layers read: the seed's default weather, or the host's map, and for each
+// layer with a csk_reference_layer_weather its own.
+struct WeatherTables {
+    std::vector<WeatherTable> host;
+    LayerMaps of_layer{};
+    WeatherTables(const Prepared& p, const NoiseTables& tables) {
+        host.reserve(1 + CSK_MAX_CLOUD_LAYERS); // no reallocation: of_layer points into it
+        const WeatherTable* shared = &tables.weather;
+        if (p.host) {
+            host.push_back(host_weather(p.host->map_size, p.host->texels));
+            shared = &host.back();
+        }
+        for (uint32_t k = 0; k < CSK_MAX_CLOUD_LAYERS; ++k) {
+            of_layer[k] = shared;
+            if (p.layer_maps[k]) {
+                host.push_back(host_weather(p.host->map_size, p.layer_maps[k]->texels));
+                of_layer[k] = &host.back();
+            }
+        }
+    }
 };
 
 csk_result prepare(const csk_settings* settings, const csk_frame* frame, uint32_t width, uint32_t height,
@@ -437,9 +468,27 @@ csk_result prepare(const csk_settings* settings, const csk_frame* frame, uint32_
     if (options) o = *options;
     if (o.next) {
         const auto* host = static_cast<const csk_reference_weather*>(o.next);
-        if (csk::raw_enum(host->type) != CSK_STRUCTURE_TYPE_REFERENCE_WEATHER || host->next)
+        if (csk::raw_enum(host->type) != CSK_STRUCTURE_TYPE_REFERENCE_WEATHER)
             return fail(CSK_ERROR_INVALID_ARGUMENT,
-                        "options->next must be NULL or one csk_reference_weather (whose next is NULL)");
+                        "options->next must be NULL or one csk_reference_weather (its next NULL or "
+                        "csk_reference_layer_weather structs)");
+        for (const void* link = host->next; link; link = static_cast<const csk_chain_header*>(link)->next) {
+            const auto* layer = static_cast<const csk_reference_layer_weather*>(link);
+            if (csk::raw_enum(layer->type) != CSK_STRUCTURE_TYPE_REFERENCE_LAYER_WEATHER)
+                return fail(CSK_ERROR_INVALID_ARGUMENT, "csk_reference_weather.next holds a struct of type " +
+                                                            std::to_string(csk::raw_enum(layer->type)) +
+                                                            "; only csk_reference_layer_weather structs extend it");
+            if (layer->layer < 1 || layer->layer > CSK_MAX_CLOUD_LAYERS)
+                return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_layer_weather.layer is " +
+                                                        std::to_string(layer->layer) + "; layers are 1..4");
+            if (out->layer_maps[layer->layer - 1])
+                return fail(CSK_ERROR_INVALID_ARGUMENT,
+                            "two csk_reference_layer_weather structs name layer " + std::to_string(layer->layer));
+            if (!layer->texels)
+                return fail(CSK_ERROR_INVALID_ARGUMENT, "csk_reference_layer_weather.texels of layer " +
+                                                            std::to_string(layer->layer) + " is NULL");
+            out->layer_maps[layer->layer - 1] = layer;
+        }
         const uint32_t n = host->map_size;
         if (n < 256 || n > 4096 || (n & (n - 1)) != 0)
             return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_weather.map_size must be 256, 512, 1024, 2048 or 4096");
@@ -486,13 +535,13 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
     const csk_result r = prepare(settings, frame, width, height, options, &p);
     if (r != CSK_SUCCESS) return r;
     const auto tables = tables_for(p.settings.seed, p.options.threads);
-    const WeatherTable host_table = p.host ? host_weather(*p.host) : WeatherTable{};
+    const WeatherTables weather(p, *tables);
     const csk::FrameLight light = csk::frame_light(p.geometry, p.settings);
     csk::ViewSkyTables sky;
     csk::build_view_sky_tables(light.camera_radius, p.geometry.sun, p.geometry.world_from_clip, light.aerial_range, &sky);
     const dvec4 ambient_top(light.top, light.sky_model ? 1.0 : 0.0), ambient_bottom(light.bottom, 0.0);
     const dvec3 ground_sky = light.sky.sky_irradiance_ground / m::CSK_ATMO_PI;
-    const Renderer renderer{p.settings, p.geometry, *tables, p.host ? host_table : tables->weather,
+    const Renderer renderer{p.settings, p.geometry, *tables, weather.of_layer,
                             double(p.options.step_m), double(p.options.light_step_m), light, csk::atmosphere_tables(),
                             sky, ambient_top, ambient_bottom, (ground_sky.x + ground_sky.y + ground_sky.z) / 3.0};
     parallel_for(int64_t(height), p.options.threads, [&](int64_t y) {
@@ -524,11 +573,11 @@ csk_result evaluate_points(const csk_settings* settings, const csk_frame* frame,
     const csk_result r = prepare(settings, frame, 1, 1, options, &p);
     if (r != CSK_SUCCESS) return r;
     const auto tables = tables_for(p.settings.seed, p.options.threads);
-    const WeatherTable host_table = p.host ? host_weather(*p.host) : WeatherTable{};
+    const WeatherTables weather(p, *tables);
     // The cloud field only: no light, no sky.
     const csk::FrameLight light{};
     const csk::ViewSkyTables sky{};
-    const Renderer renderer{p.settings, p.geometry, *tables, p.host ? host_table : tables->weather,
+    const Renderer renderer{p.settings, p.geometry, *tables, weather.of_layer,
                             double(p.options.step_m), double(p.options.light_step_m), light, csk::atmosphere_tables(),
                             sky, dvec4(0.0), dvec4(0.0), 0.0};
     const dvec3 camera(frame->camera_position[0], frame->camera_position[1], frame->camera_position[2]);
