@@ -28,7 +28,7 @@ echo "fuzzing: $(( $(date +%s) - step )) s"
 step=$(date +%s)
 rm -rf build/pyenv
 python3 -m venv build/pyenv
-CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" build/pyenv/bin/pip install --quiet ./bindings/python pytest OpenEXR
+CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" build/pyenv/bin/pip install --quiet "./bindings/python[dataset]" pytest OpenEXR
 echo "python package install: $(( $(date +%s) - step )) s"
 CLOUDSKY_SIM="$PWD/build/sample_sim/cloudsky-sim" build/pyenv/bin/pytest bindings/python/tests
 echo "python package: $(( $(date +%s) - step )) s"

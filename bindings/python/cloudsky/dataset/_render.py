@@ -47,12 +47,12 @@ def generated_map(w: Mapping[str, Any]) -> np.ndarray:
     A function of w alone (its map_seed)."""
     size = w["map_size"]
     rng = np.random.Generator(np.random.PCG64(w["map_seed"]))
-    f = np.fft.fftfreq(size)
-    k = np.hypot(*np.meshgrid(f, f))
+    # |k| on the half spectrum of a real field (rfft2's grid), in cycles per texel.
+    k = np.hypot(np.fft.fftfreq(size)[:, None], np.fft.rfftfreq(size)[None, :])
 
     def smooth(scale: float) -> np.ndarray:
-        spectrum = np.fft.fft2(rng.standard_normal((size, size))) * np.exp(-((k * size / scale) ** 2))
-        field = np.fft.ifft2(spectrum).real
+        spectrum = np.fft.rfft2(rng.standard_normal((size, size))) * np.exp(-((k * size / scale) ** 2))
+        field = np.fft.irfft2(spectrum, s=(size, size))
         return (field - field.mean()) / (field.std() + 1e-12)
 
     texels = np.zeros((size, size, 4), np.uint8)

@@ -118,28 +118,43 @@ def _duration(seconds: float) -> str:
 
 
 class Progress:
-    """Prints "done/total, samples/s, time left" at most once a second, and each failure."""
+    """Prints "done/total, samples/s, time left" at most once a second, and each failure.
+    The rate is counted from the first finished sample on, so that the workers' start (a
+    renderer, the noise, the CPU reference's tables) does not hide it."""
 
     def __init__(self, total: int, skipped: int, stream: TextIO) -> None:
         self.total, self.skipped, self.stream = total, skipped, stream
         self.rendered = 0
         self.failed = 0
         self.start = time.monotonic()
-        self._last = -math.inf
+        self.first: Optional[float] = None  # when the first sample of this run finished
+        self.last = self.start
+        self._last_print = -math.inf
+
+    def finished(self) -> None:
+        self.rendered += 1
+        self.last = time.monotonic()
+        if self.first is None:
+            self.first = self.last
+
+    def rate(self) -> float:
+        """Samples per second from the first finished sample to the last (0 before two)."""
+        if self.first is None or self.rendered < 2 or self.last <= self.first:
+            return 0.0
+        return (self.rendered - 1) / (self.last - self.first)
 
     def line(self) -> str:
-        elapsed = time.monotonic() - self.start
-        rate = self.rendered / elapsed if elapsed > 0 else 0.0
+        rate = self.rate()
         left = self.total - self.skipped - self.rendered - self.failed
-        eta = left / rate if rate > 0 else math.inf
+        eta = left / rate if rate > 0 else (0.0 if left == 0 else math.inf)
         done = self.skipped + self.rendered
         return (f"cloudsky-dataset: {done}/{self.total} done ({self.skipped} already there), "
                 f"{rate:.2f} samples/s, {_duration(eta)} left, {self.failed} failed")
 
     def update(self, force: bool = False) -> None:
         now = time.monotonic()
-        if force or now - self._last >= 1.0:
-            self._last = now
+        if force or now - self._last_print >= 1.0:
+            self._last_print = now
             print(self.line(), file=self.stream, flush=True)
 
     def say(self, text: str) -> None:
@@ -246,7 +261,8 @@ def run(
     devices = sorted({r["device"] for r in records.values()})
     progress.say(
         f"{progress.rendered} rendered, {progress.skipped} already there, {len(failures)} failed, in {elapsed:.1f} s "
-        f"({progress.rendered / elapsed if elapsed > 0 else 0.0:.2f} samples/s); manifest {manifest} "
+        f"({progress.rendered / elapsed if elapsed > 0 else 0.0:.2f} samples/s with the start, "
+        f"{progress.rate():.2f} from the first finished sample on); manifest {manifest} "
         f"({len(records)} rows); devices: {'; '.join(devices) or 'none'}"
     )
     for f in sorted(failures.values(), key=lambda f: f["sample"]):
@@ -336,7 +352,7 @@ def _render_all(ray, spec, out, todo, records, failures, progress, workers, retr
                     fail(index, record["error"])
                     continue
                 records[index] = record
-                progress.rendered += 1
+                progress.finished()
             submit()
             progress.update()
     finally:
