@@ -2,7 +2,7 @@
 sample is reported by index with its error; a run with 2 workers, killed midway and resumed
 (a truncated file rendered again, finished samples not), gives every sample bit-identical to
 a run with 1 worker; a bad spec is refused naming the field; the manifest's rows are the
-files on disk. Small images (64x36) and a handful of samples: three runs on Ray in all (the
+files on disk. Small images (64x36) and eleven samples: four runs on Ray in all (the
 workers' start, a renderer and the CPU reference's noise tables each, is most of the time)."""
 
 import io
@@ -31,7 +31,7 @@ from cloudsky.dataset._spec import sun_from_place  # noqa: E402
 # Every weather kind, a temporal pattern with a fixed number of frames from a reset (2x2:
 # four frames fill every pixel), every output.
 SPEC = {
-    "samples": 7,
+    "samples": 11,
     "seed": 11,
     "resolution": [64, 36],
     "preset": "medium",
@@ -46,9 +46,9 @@ SPEC = {
     ],
     "outputs": ["exr", "png", "mask", "sky"],
     # The last sample puts a second layer inside the first (1500..4000 m): the library refuses it.
-    "overrides": {"6": {"settings": {"layer2_bottom_m": 2000, "layer2_top_m": 3000, "layer2_coverage": 1}}},
+    "overrides": {"10": {"settings": {"layer2_bottom_m": 2000, "layer2_top_m": 3000, "layer2_coverage": 1}}},
 }
-GOOD = 6  # samples 0..5 render
+GOOD = 10  # samples 0..9 render; sample 10 fails
 
 
 @pytest.fixture(scope="module")
@@ -101,23 +101,23 @@ def test_a_failing_sample_is_reported_by_index(reference):
     out, code, messages = reference
     assert code == 1, messages
     assert f"{GOOD} rendered, 0 already there, 1 failed" in messages
-    assert ("sample 6 failed after 3 tries: OutOfRangeError: settings: cloud layer 1 (1500..4000 m) overlaps "
+    assert ("sample 10 failed after 3 tries: OutOfRangeError: settings: cloud layer 1 (1500..4000 m) overlaps "
             "layer 2") in messages
-    assert "failed samples: 6 " in messages
+    assert "failed samples: 10 " in messages
     failures = json.loads((out / "failures.json").read_text())
-    assert [f["sample"] for f in failures] == [6] and failures[0]["attempts"] == 3
+    assert [f["sample"] for f in failures] == [10] and failures[0]["attempts"] == 3
     assert "overlaps layer 2" in failures[0]["error"]
-    assert not list(out.glob("samples/*/00000006*"))
+    assert not list(out.glob("samples/*/00000010*"))
 
 
 def test_the_command_exits_non_zero_naming_the_failed_sample(reference, capsys):
-    """The console script's main on the finished folder: only sample 6 is left, and it fails
+    """The console script's main on the finished folder: only sample 10 is left, and it fails
     again (on the module's cluster)."""
     out = reference[0]
     code = cli.main(["render", str(out.parent / "spec.json"), str(out), "--retries", "0"])
     err = capsys.readouterr().err
     assert code == 1, err
-    assert f"0 rendered, {GOOD} already there, 1 failed" in err and "failed samples: 6 " in err
+    assert f"0 rendered, {GOOD} already there, 1 failed" in err and "failed samples: 10 " in err
 
 
 def test_two_workers_killed_midway_and_resumed_give_every_sample_bit_identical_to_one(cluster, reference, tmp_path):
@@ -134,6 +134,11 @@ def test_two_workers_killed_midway_and_resumed_give_every_sample_bit_identical_t
         time.sleep(0.005)
     driver.send_signal(signal.SIGKILL)
     driver.wait()
+    # Its workers finish the samples they hold (at most 2 each) until Ray ends them with
+    # their driver; then their CPUs are free again.
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and ray.available_resources().get("CPU", 0) < 2:
+        time.sleep(0.05)
     finished = sorted(out.glob("samples/*/*.json"))
     assert 2 <= len(finished) < GOOD, f"the run was not stopped midway ({len(finished)} of {GOOD} samples)"
     assert not (out / "manifest.parquet").exists()
