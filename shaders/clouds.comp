@@ -104,9 +104,46 @@ float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
     return csk_detailed_density(base_density, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
 }
 
+// Optical depth from camera-relative point p toward the sun through the layers other than the
+// selected one (0.5.1): a deck above shadows the one below. Every crossing of another layer
+// by the sun ray is sampled at the light march's step (light distance / light steps), with
+// at most light_steps samples (a longer crossing takes longer steps), and with the light
+// march's detail. The selected layer is selected again at the end.
+float other_layers_optical_depth(vec3 p) {
+    uint own = g_layer_index;
+    uint max_samples = u.counts.z;
+    float light_step = u.light.x / float(max_samples);
+    float optical_depth = 0.0;
+    for (uint j = 0u; j < u.layer_count.x; ++j) {
+        if (j == own) continue;
+        select_layer(j);
+        vec2 crossing[2];
+        int count = csk_line_layer_segments(p, u.sun.xyz, u.geometry.x, g_layer_bottom, g_layer_top, crossing[0],
+                                            crossing[1]);
+        for (int c = 0; c < count; ++c) {
+            float length = crossing[c].y - crossing[c].x;
+            uint n = clamp(uint(ceil(length / light_step)), 1u, max_samples);
+            float ds = length / float(n);
+            float sum = 0.0;
+            for (uint i = 0u; i < n; ++i) {
+                vec3 q = p + u.sun.xyz * (crossing[c].x + (float(i) + 0.5) * ds);
+                float q_alt = csk_relative_altitude(q, u.geometry.x);
+                float h = height_fraction(q_alt);
+                float density = base_density_at(q, q_alt, h);
+                if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
+                sum += density;
+            }
+            optical_depth += sum * ds;
+        }
+    }
+    select_layer(own);
+    return u.medium.y * optical_depth;
+}
+
 // Optical depth from camera-relative point p toward the sun: the planet's shadow (a depth
 // no light crosses), then `light_steps` midpoint samples over the light distance, stopping
-// where the light ray leaves the layer.
+// where the light ray leaves the layer, and with several layers the other layers' crossings
+// (other_layers_optical_depth).
 //
 // With CSK_FLAG_BATCHED_FETCH the samples are taken CSK_LIGHT_BATCH at a time (4, or 8 with
 // CSK_FLAG_LIGHT_BATCH_8), and every texture read of a batch (weather, base and detail noise
@@ -174,8 +211,9 @@ float light_optical_depth(vec3 p, float rel_alt) {
             optical_depth += density;
         }
     }
+    float others = u.layer_count.x > 1u ? other_layers_optical_depth(p) : 0.0; // a uniform branch
     if (counting()) g_light_fetches += g_fetches - fetches_before;
-    return u.medium.y * optical_depth * ds;
+    return u.medium.y * optical_depth * ds + others;
 }
 
 // Marches [t_start, t_stop] of the ray, accumulating into radiance and transmittance.

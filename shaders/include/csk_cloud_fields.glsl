@@ -62,7 +62,9 @@ float g_layer_top = 1.0;
 float g_layer_coverage = 0.0;
 float g_layer_type = -1.0;
 vec2 g_layer_weather = vec2(0.0);
+uint g_layer_index = 0u;
 void select_layer(uint k) {
+    g_layer_index = k;
     vec4 layer = u.layers[k];
     g_layer_bottom = layer.x;
     g_layer_top = layer.y;

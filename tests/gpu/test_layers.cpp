@@ -73,6 +73,50 @@ TEST(Layers, ALayerAloneEqualsTheSingleLayerBitForBit) {
     EXPECT_EQ(a.color, c.color) << "an empty layer changed the image";
 }
 
+// A deck above shadows the one below (0.5.1: the light march crosses the other layers): seen
+// from between the decks, the lower deck under an overcast upper one keeps its opacity bit for
+// bit and loses its sunlight: all of the single-scattered sun, and with the octaves of
+// multiple scattering (which see 0.15^i of the optical depth) a good part; under an upper deck
+// of coverage 0 nothing changes.
+TEST(Layers, ADeckAboveShadowsTheDeckBelow) {
+    gpu::ValidationCheck validation;
+    host::FrameRequest request = gpu::small_request(48, 27);
+    request.camera = {0.0, 2500.0, 0.0};
+    request.pose.pitch_deg = -60.0; // the lower deck only: no view ray reaches the upper one
+    for (uint32_t octaves : {1u, 4u}) {
+        csk_settings lower = high();
+        lower.layer_bottom_m = 600.0f;
+        lower.layer_top_m = 1400.0f;
+        lower.ambient = 0.0f; // the sun's light alone (the deck above does not dim the sky's)
+        lower.aerial_perspective = CSK_TOGGLE_OFF; // and none of the air's in front
+        lower.scattering_octaves = octaves;
+        csk_settings overcast = lower;
+        overcast.layer2_bottom_m = 4000.0f;
+        overcast.layer2_top_m = 5000.0f;
+        overcast.layer2_coverage = 4.0f; // every cell full
+        overcast.layer2_type = 0.5f;     // stratocumulus
+        csk_settings empty_above = overcast;
+        empty_above.layer2_coverage = 0.0f;
+        const host::FrameResult alone = render(lower, request, 200), shadowed = render(overcast, request, 200),
+                                unshadowed = render(empty_above, request, 200);
+        double light_alone = 0.0, light_shadowed = 0.0, opacity = 0.0;
+        for (size_t i = 0; i < alone.cloud.size(); i += 4) {
+            light_alone += alone.cloud[i] + alone.cloud[i + 1] + alone.cloud[i + 2];
+            light_shadowed += shadowed.cloud[i] + shadowed.cloud[i + 1] + shadowed.cloud[i + 2];
+            opacity += alone.cloud[i + 3];
+            EXPECT_EQ(alone.cloud[i + 3], shadowed.cloud[i + 3]) << "the deck above changed the opacity below";
+        }
+        std::printf("%u octave(s): the lower deck's light under an overcast deck is %.3f of its own (mean opacity "
+                    "%.3f)\n",
+                    octaves, light_shadowed / light_alone, opacity / double(alone.cloud.size() / 4));
+        EXPECT_GT(opacity / double(alone.cloud.size() / 4), 0.5) << "the view shows the lower deck";
+        // Measured on lavapipe: 0.0000 with single scattering, 0.61 with the octaves.
+        EXPECT_LT(light_shadowed, (octaves == 1 ? 0.01 : 0.75) * light_alone)
+            << octaves << " octave(s): the overcast above left the deck below sunlit";
+        EXPECT_EQ(alone.color, unshadowed.color) << "an empty deck above changed the image";
+    }
+}
+
 // Mean opacity and opacity-weighted distance of the cloud a view sees
 // (CSK_DEBUG_OUTPUT_CLOUD_DISTANCE: R distance, G opacity).
 struct Seen {

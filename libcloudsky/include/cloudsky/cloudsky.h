@@ -103,7 +103,8 @@ extern "C" {
  * nothing is renamed or removed, but csk_settings grew, so 0.4 hosts must be rebuilt.
  * 0.5.1 extends 0.5.0 (no struct changed): weather maps of their own for the layers
  * (csk_vk_layer_weather_create_info chained to csk_vk_context_create_info, csk_weather_layer
- * chained to a weather update, csk_reference_layer_weather, CSK_LOG_ID_WEATHER_NO_LAYER_MAP). */
+ * chained to a weather update, csk_reference_layer_weather, CSK_LOG_ID_WEATHER_NO_LAYER_MAP), and
+ * a deck above shadows the one below. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
 #define CSK_HEADER_VERSION_PATCH 1
@@ -491,8 +492,10 @@ typedef struct csk_settings {
      * since 0.5.1 a layer may have a map of its own (csk_vk_layer_weather_create_info,
      * csk_weather_layer: "the weather map" below).
      * Layers that exist must not overlap (CSK_LOG_ID_SETTING_INCONSISTENT); one of coverage 0
-     * costs nothing. The light march of a sample sees its own layer only (a deck above does
-     * not shadow one below in the clouds' own light; the cloud shadow map does on the ground).
+     * costs nothing. Since 0.5.1 a sample's light march crosses the other layers too, so a
+     * deck above shadows the one below (each crossing sampled at the light march's step, at
+     * most light_steps samples; the sky's light under a deck is not dimmed), and the cloud
+     * shadow map shadows the ground through all of them.
      * Zero everywhere (the default of every preset): the single layer. With more than one
      * layer the sparse march marches whole rays (march_segments counts as 1). */
     float layer2_bottom_m, layer2_top_m, layer2_coverage, layer2_type;

@@ -263,7 +263,32 @@ struct Renderer {
         return std::max(exit + 1e-6, t + 1e-3);
     }
 
-    // Optical depth toward the sun within `layer` (as clouds.comp's light_optical_depth).
+    // Optical depth toward the sun through every layer but `own` (0.5.1: a deck above shadows
+    // the one below): each crossing of the sun ray sampled in full at the light step.
+    double other_layers_optical_depth(const Layer& own, dvec3 p) const {
+        double optical_depth = 0.0;
+        for (uint32_t l = 0; l < g.layer_count; ++l) {
+            const Layer& layer = g.layers[l];
+            if (&layer == &own) continue;
+            dvec2 crossings[2];
+            const int count = m::csk_line_layer_segments(p, g.sun, g.rh, layer.delta_bottom, layer.delta_top,
+                                                         crossings[0], crossings[1]);
+            for (int k = 0; k < count; ++k) {
+                const double length = crossings[k].y - crossings[k].x;
+                const int steps = std::max(1, int(std::ceil(length / light_step_m)));
+                const double ds = length / steps;
+                for (int i = 0; i < steps; ++i) {
+                    const dvec3 q = p + g.sun * (crossings[k].x + (i + 0.5) * ds);
+                    const double q_alt = m::csk_relative_altitude(q, g.rh);
+                    optical_depth += density(layer, q, q_alt, height_fraction(layer, q_alt)) * ds;
+                }
+            }
+        }
+        return double(s.absorption) * optical_depth;
+    }
+
+    // Optical depth toward the sun within `layer` (as clouds.comp's light_optical_depth), and
+    // through the other layers.
     double light_optical_depth(const Layer& layer, dvec3 p, double rel_alt) const {
         const double mu = glm::dot(m::csk_local_up(p, g.rh), g.sun);
         double t0 = 0.0, t1 = 0.0;
@@ -280,7 +305,7 @@ struct Renderer {
             if (h <= 0.0 || h >= 1.0) break; // the light ray left the layer
             optical_depth += density(layer, q, q_alt, h);
         }
-        return double(s.absorption) * optical_depth * ds;
+        return double(s.absorption) * optical_depth * ds + (g.layer_count > 1 ? other_layers_optical_depth(layer, p) : 0.0);
     }
 
     // The sun's transmittance through the whole cloud shell from camera-relative point p
