@@ -67,6 +67,7 @@ int texture_source(const tinygltf::Texture& texture) {
 struct ImageLoads {
     std::vector<bool> used;
     std::map<int, std::string> failures;
+    const tinygltf::Model* model = nullptr; // the one being read (its buffers and views are)
 };
 
 // Where a big file's load stands: progress lines on stderr, and the closing note.
@@ -719,6 +720,23 @@ bool load_drawn_image(tinygltf::Image* image, const int index, std::string* err,
     auto& loads = *static_cast<ImageLoads*>(user);
     if (index < 0 || size_t(index) >= loads.used.size() || !loads.used[size_t(index)]) return true;
     std::string why;
+    // tinygltf 2.7 passes an image's buffer view as it is, unchecked against its buffer (found
+    // by fuzz_gltf: a heap overflow reading a .glb whose image view reaches past the BIN chunk).
+    if (image->bufferView >= 0) {
+        const tinygltf::Model* m = loads.model;
+        bool inside = m && size_t(image->bufferView) < m->bufferViews.size() && size >= 0;
+        if (inside) {
+            const tinygltf::BufferView& view = m->bufferViews[size_t(image->bufferView)];
+            inside = view.buffer >= 0 && size_t(view.buffer) < m->buffers.size() &&
+                     view.byteOffset <= m->buffers[size_t(view.buffer)].data.size() &&
+                     view.byteLength <= m->buffers[size_t(view.buffer)].data.size() - view.byteOffset &&
+                     size_t(size) == view.byteLength;
+        }
+        if (!inside) {
+            loads.failures[index] = "its bufferView reaches past its buffer";
+            return true;
+        }
+    }
     if (gltf::is_webp(bytes, size_t(std::max(size, 0)))) {
         if (!gltf::decode_webp(bytes, size_t(size), kMaxTextureSize, image, &why)) loads.failures[index] = why;
         return true;
@@ -793,15 +811,18 @@ bool parse(tinygltf::TinyGLTF& gltf, tinygltf::Model* model, const uint8_t* data
 
 // Loads from bytes; `owned`, when given, holds them and is released once tinygltf has copied
 // what it needs (a big file is then not held twice while its meshes are built).
+// `start`: when the load began (before the file was read, for load_gltf).
 bool load(std::string* owned, const uint8_t* data, size_t size, bool binary, const std::string& base_dir,
-          const std::string& name, Scene* out, std::string* error) {
+          const std::string& name, std::chrono::steady_clock::time_point start, Scene* out, std::string* error) {
     Progress progress;
     progress.on = size >= kProgressBytes;
     progress.name = name;
-    progress.line("reading " + std::to_string(size >> 20) + " MiB");
+    progress.start = start;
+    progress.line("read " + std::to_string(size >> 20) + " MiB");
     tinygltf::TinyGLTF gltf;
     tinygltf::Model model;
     ImageLoads images;
+    images.model = &model;
     if (!parse(gltf, &model, data, size, binary, base_dir, name, &images, error)) return false;
     if (owned) std::string().swap(*owned);
     size_t primitives = 0;
@@ -825,7 +846,7 @@ bool load(std::string* owned, const uint8_t* data, size_t size, bool binary, con
 
 bool load_gltf_from_memory(const uint8_t* data, size_t size, bool binary, const std::string& base_dir,
                            const std::string& name, Scene* out, std::string* error) {
-    return load(nullptr, data, size, binary, base_dir, name, out, error);
+    return load(nullptr, data, size, binary, base_dir, name, std::chrono::steady_clock::now(), out, error);
 }
 
 void place_scene(Scene* scene, double scale, bool on_ground, const std::array<double, 3>& offset) {
@@ -847,6 +868,7 @@ void place_scene(Scene* scene, double scale, bool on_ground, const std::array<do
 }
 
 bool load_gltf(const std::string& path, Scene* out, std::string* error) {
+    const auto start = std::chrono::steady_clock::now();
     std::ifstream file(path, std::ios::binary | std::ios::ate);
     if (!file) {
         *error = path + ": cannot be opened";
@@ -868,7 +890,7 @@ bool load_gltf(const std::string& path, Scene* out, std::string* error) {
     const std::string base_dir = slash == std::string::npos ? "." : path.substr(0, slash);
     const uint8_t* data = reinterpret_cast<const uint8_t*>(content.data());
     const size_t size = content.size();
-    return load(&content, data, size, binary, base_dir, path, out, error);
+    return load(&content, data, size, binary, base_dir, path, start, out, error);
 }
 
 } // namespace scene

@@ -4,6 +4,7 @@
 #include "scene/scene.h"
 
 #include "../common/gltf_corpus.h"
+#include "../common/gltf_writer.h"
 
 #include <gtest/gtest.h>
 
@@ -157,6 +158,26 @@ TEST(GltfCorpus, CompressedFilesGiveTheirUncompressedGeometryAndPixels) {
         EXPECT_LT(t[1], 40);
         EXPECT_LT(t[2], 40);
     }
+}
+
+} // namespace
+
+namespace {
+
+// A .glb whose image buffer view reaches past the BIN chunk: tinygltf 2.7 hands the image
+// callback that view unchecked (fuzz_gltf found the heap overflow); the loader refuses it.
+TEST(GltfCorpus, AnImageViewPastItsBufferIsRefused) {
+    nlohmann::json doc = testgltf::quad_document(-1, 1, 0, 1, -5);
+    doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", 0}};
+    doc["textures"] = {{{"source", 0}}};
+    doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 100000}});
+    doc["images"] = {{{"bufferView", doc["bufferViews"].size() - 1}, {"mimeType", "image/png"}}};
+    const std::string text = doc.dump();
+    scene::Scene s;
+    std::string error;
+    EXPECT_FALSE(scene::load_gltf_from_memory(reinterpret_cast<const uint8_t*>(text.data()), text.size(), false, ".",
+                                              "view.gltf", &s, &error));
+    EXPECT_NE(error.find("bufferView reaches past its buffer"), std::string::npos) << error;
 }
 
 } // namespace
