@@ -155,8 +155,10 @@ class SampleRenderer:
     def renderer(self, width: int, height: int, map_size: int) -> Renderer:
         key = (width, height, map_size)
         if key not in self._renderers:
+            # Staging for one whole map per frame (the default stops at 16 MiB: a 2048^2 map).
             self._renderers[key] = Renderer(width, height, "medium", BASE_SETTINGS, frames_in_flight=1,
-                                            device=self._device, weather_map_size=map_size)
+                                            device=self._device, weather_map_size=map_size,
+                                            staging_bytes_per_frame=4 * map_size * map_size)
         return self._renderers[key]
 
     def render(self, p: Mapping[str, Any], outputs, mask_threshold: float) -> Dict[str, Any]:
