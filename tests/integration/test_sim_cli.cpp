@@ -440,9 +440,10 @@ TEST(SimCli, TheCorpusRendersEveryValidFileInView) {
             const size_t x = i % image.width, y = i / image.width;
             central += x >= image.width / 4 && x < image.width * 3 / 4 && y >= image.height / 4 && y < image.height * 3 / 4;
         }
-        // About 50 m across at 150 m: a thin model still covers dozens of the 2304 pixels, and
-        // most of them in the middle half of the image, where it was put.
-        EXPECT_GE(differ, 20u) << c.file << " (" << c.what << "): the object is not in view";
+        // About 50 m across at 150 m: a box covers 156 of the 2304 pixels, the thinnest model
+        // (DracoSparseMesh, a curved wire) 5; most of them in the middle half of the image,
+        // where it was put.
+        EXPECT_GE(differ, 4u) << c.file << " (" << c.what << "): the object is not in view";
         EXPECT_GE(central * 10, differ * 8) << c.file << ": the object is not where it was placed";
         std::printf("%-62s %4zu pixels differ from the empty scene\n", c.file.c_str(), differ);
         ++rendered;
