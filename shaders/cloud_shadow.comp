@@ -88,8 +88,19 @@ void main() {
         }
         optical_depth *= u.medium.y;
     }
+    // The thin high layer (0.5.1) adds its optical depth to the whole line's (B, A: exact
+    // under every cloud); entry and mean extinction stay the volumetric layers', or on a line
+    // crossing the sheet alone, a 1 m step at the sheet.
+    float cirrus = cirrus_optical_depth_toward(origin, sun);
     vec4 result = vec4(0.0, 0.0, 0.0, 1.0); // no cloud on this line
-    if (optical_depth > 0.0)
-        result = vec4(s_high, optical_depth / max(s_high - s_low, 1e-3), optical_depth, exp(-optical_depth));
+    if (optical_depth > 0.0) {
+        result = vec4(s_high, optical_depth / max(s_high - s_low, 1e-3), optical_depth + cirrus,
+                      exp(-(optical_depth + cirrus)));
+    } else if (cirrus > 0.0) {
+        float s0 = 0.0;
+        float s1 = 0.0;
+        csk_line_sphere_crossings(origin, sun, u.geometry.x, u.cirrus.x, s0, s1);
+        result = vec4((s0 > 0.0 ? s0 : s1) + 0.5, cirrus, cirrus, exp(-cirrus));
+    }
     imageStore(shadow_map, ivec3(texel, push.cascade.x), result);
 }

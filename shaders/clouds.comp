@@ -143,7 +143,7 @@ float other_layers_optical_depth(vec3 p) {
 // Optical depth from camera-relative point p toward the sun: the planet's shadow (a depth
 // no light crosses), then `light_steps` midpoint samples over the light distance, stopping
 // where the light ray leaves the layer, and with several layers the other layers' crossings
-// (other_layers_optical_depth).
+// (other_layers_optical_depth), and the thin high layer's where the light ray crosses it.
 //
 // With CSK_FLAG_BATCHED_FETCH the samples are taken CSK_LIGHT_BATCH at a time (4, or 8 with
 // CSK_FLAG_LIGHT_BATCH_8), and every texture read of a batch (weather, base and detail noise
@@ -211,7 +211,12 @@ float light_optical_depth(vec3 p, float rel_alt) {
             optical_depth += density;
         }
     }
-    float others = u.layer_count.x > 1u ? other_layers_optical_depth(p) : 0.0; // a uniform branch
+    float others = u.layer_count.x > 1u ? other_layers_optical_depth(p) : 0.0; // uniform branches
+    if (u.cirrus.y > 0.0) {
+        others += cirrus_optical_depth_toward(p, sun);
+        count_fetches(reads_3d());
+        count_rounds(1u);
+    }
     if (counting()) g_light_fetches += g_fetches - fetches_before;
     return u.medium.y * optical_depth * ds + others;
 }

@@ -103,4 +103,18 @@ float base_density_from(vec4 weather, vec4 base, float h) {
     return csk_base_density(base, layer_coverage(weather), layer_type(weather), h);
 }
 
+// The thin high layer's optical depth on the line from camera-relative point p toward `sun`
+// (0.5.1: the sheet shadows what lies below it): -ln(1 - its opacity) where the line crosses
+// it, 0 without the sheet or a crossing ahead. (csk_geometry.glsl and csk_cloud_model.glsl
+// come first in the including shader.)
+float cirrus_optical_depth_toward(vec3 p, vec3 sun) {
+    if (u.cirrus.y <= 0.0) return 0.0;
+    float s0 = 0.0;
+    float s1 = 0.0;
+    if (!csk_line_sphere_crossings(p, sun, u.geometry.x, u.cirrus.x, s0, s1) || s1 <= 0.0) return 0.0;
+    vec3 q = p + sun * (s0 > 0.0 ? s0 : s1);
+    vec4 noise = sample_3d(base_noise, csk_cirrus_uvw(q.x, q.z, u.base_noise.xyz, u.base_noise.w));
+    return -log(1.0 - csk_cirrus_opacity(noise, u.cirrus.y));
+}
+
 #endif // CSK_CLOUD_FIELDS_GLSL

@@ -77,6 +77,7 @@ void give_broken_weather(host::CloudSession& session) {
 
 struct Comparison {
     double mean_error = 0.0, p95_error = 0.0;
+    double mean_truth = 0.0; // the reference's mean ground transmittance
     int thick = 0, thick_dark = 0; // reference <= 0.02, and of those the map < 0.1
     int open = 0, open_bright = 0; // reference >= 0.999 around the point, and the map > 0.99
     size_t points = 0;
@@ -128,6 +129,7 @@ Comparison compare_with_reference(const host::FrameRequest& request, const csk_s
         const double p[3] = {points[3 * k] - camera[0], points[3 * k + 1] - camera[1], points[3 * k + 2] - camera[2]};
         const double map = lookup(shadow, texels, p);
         const double ref = truth[k];
+        out.mean_truth += ref;
         errors.push_back(std::abs(map - ref));
         if (ref <= 0.02) {
             ++out.thick;
@@ -141,6 +143,7 @@ Comparison compare_with_reference(const host::FrameRequest& request, const csk_s
         }
     }
     out.points = errors.size();
+    out.mean_truth /= double(errors.size());
     double sum = 0.0;
     for (double e : errors) sum += e;
     out.mean_error = sum / double(errors.size());
@@ -187,6 +190,22 @@ TEST(CloudShadow, GroundTransmittanceMatchesTheReferenceSunHigh) {
 TEST(CloudShadow, GroundTransmittanceMatchesTheReferenceSunLow) {
     gpu::ValidationCheck validation;
     expect_close_to_reference(15.0);
+}
+
+// The thin high layer shadows the ground too (0.5.1): with cirrus over the broken cumulus the
+// reference's ground is darker, and the map follows it as closely as without.
+TEST(CloudShadow, TheThinHighLayerShadowsTheGround) {
+    gpu::ValidationCheck validation;
+    csk_settings with_cirrus = broken_cloud();
+    with_cirrus.cirrus_coverage = 0.8f;
+    const Comparison plain = compare_with_reference(ground_request(60.0), broken_cloud(), 900.0, 12);
+    const Comparison cirrus = compare_with_reference(ground_request(60.0), with_cirrus, 900.0, 12);
+    std::printf("sun 60 deg, cirrus 0.8: reference ground transmittance %.4f (without cirrus %.4f), |map - "
+                "reference| mean %.4f, 95th percentile %.4f\n",
+                cirrus.mean_truth, plain.mean_truth, cirrus.mean_error, cirrus.p95_error);
+    EXPECT_LT(cirrus.mean_truth, plain.mean_truth - 0.02) << "the sheet casts no shadow in the reference";
+    EXPECT_LE(cirrus.mean_error, 0.02);
+    EXPECT_LE(cirrus.p95_error, 0.08);
 }
 
 // The planet ground of cloudsky's own image is darker where the map puts it in shadow, and

@@ -104,7 +104,7 @@ extern "C" {
  * 0.5.1 extends 0.5.0 (no struct changed): weather maps of their own for the layers
  * (csk_vk_layer_weather_create_info chained to csk_vk_context_create_info, csk_weather_layer
  * chained to a weather update, csk_reference_layer_weather, CSK_LOG_ID_WEATHER_NO_LAYER_MAP), and
- * a deck above shadows the one below. */
+ * a deck above, and the thin high layer, shadow what lies below them. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
 #define CSK_HEADER_VERSION_PATCH 1
@@ -506,8 +506,9 @@ typedef struct csk_settings {
      * altitude: its opacity from a streaked 2D pattern of the base noise, at most 0.5, over
      * cirrus_coverage of the sky (0..1; 0: none, and no cost), lit by the sun (forward-
      * scattering ice, Henyey-Greenstein g 0.7) and the ambient of the layers' top. One texture
-     * read per pixel that crosses it. It casts no shadow in the cloud shadow map, and with it
-     * the sparse march marches whole rays (march_segments counts as 1). */
+     * read per pixel that crosses it (and, since 0.5.1, one per light march of a cloud sample
+     * below it: it shadows the decks below and the ground through the cloud shadow map). With
+     * it the sparse march marches whole rays (march_segments counts as 1). */
     float cirrus_coverage;
     float cirrus_altitude_m;
 } csk_settings;

@@ -385,7 +385,9 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
  * point of that plane; s is the distance along it from the plane toward the sun (m):
  *   R: the s at which the sun's light enters the cloud along the line (its far end);
  *   G: the mean extinction (1/m) of the cloud along the line below R;
- *   B: the optical depth of the whole cloud along the line;
+ *   B: the optical depth of the whole cloud along the line, the thin high layer's included
+ *      (0.5.1; R and G are the volumetric layers', or on a line through the sheet alone a
+ *      1 m step at the sheet);
  *   A: exp(-B), the transmittance below all cloud (at the ground).
  * A point p (camera-relative, m) with m = shadow_from_camera[c] * (p, 1) lies on the line
  * at texture coordinates (m.x, m.y) of cascade c, at s = m.z; its optical depth toward the

@@ -287,8 +287,20 @@ struct Renderer {
         return double(s.absorption) * optical_depth;
     }
 
+    // The thin high layer's optical depth on the line from p toward the sun (0.5.1), as
+    // csk_cloud_fields.glsl's cirrus_optical_depth_toward.
+    double cirrus_optical_depth(dvec3 p) const {
+        if (g.cirrus_coverage <= 0.0) return 0.0;
+        double s0 = 0.0, s1 = 0.0;
+        if (!m::csk_line_sphere_crossings(p, g.sun, g.rh, g.cirrus_delta, s0, s1) || s1 <= 0.0) return 0.0;
+        const dvec3 q = p + g.sun * (s0 > 0.0 ? s0 : s1);
+        const double opacity = m::csk_cirrus_opacity(
+            tables.base.sample(m::csk_cirrus_uvw(q.x, q.z, g.base_offset, g.base_frequency)), g.cirrus_coverage);
+        return -std::log(1.0 - opacity);
+    }
+
     // Optical depth toward the sun within `layer` (as clouds.comp's light_optical_depth), and
-    // through the other layers.
+    // through the other layers and the thin high layer.
     double light_optical_depth(const Layer& layer, dvec3 p, double rel_alt) const {
         const double mu = glm::dot(m::csk_local_up(p, g.rh), g.sun);
         double t0 = 0.0, t1 = 0.0;
@@ -305,7 +317,8 @@ struct Renderer {
             if (h <= 0.0 || h >= 1.0) break; // the light ray left the layer
             optical_depth += density(layer, q, q_alt, h);
         }
-        return double(s.absorption) * optical_depth * ds + (g.layer_count > 1 ? other_layers_optical_depth(layer, p) : 0.0);
+        return double(s.absorption) * optical_depth * ds + (g.layer_count > 1 ? other_layers_optical_depth(layer, p) : 0.0) +
+               cirrus_optical_depth(p);
     }
 
     // The sun's transmittance through the whole cloud shell from camera-relative point p
@@ -333,7 +346,7 @@ struct Renderer {
                 }
             }
         }
-        return std::exp(-double(s.absorption) * optical_depth);
+        return std::exp(-double(s.absorption) * optical_depth - cirrus_optical_depth(p));
     }
 
     void pixel(uint32_t x, uint32_t y, uint32_t width, uint32_t height, float* color, float* cloud) const {
