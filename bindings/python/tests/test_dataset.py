@@ -7,9 +7,7 @@ workers' start, a renderer and the CPU reference's noise tables each, is most of
 
 import io
 import json
-import os
 import pathlib
-import shutil
 import signal
 import struct
 import subprocess

@@ -4,6 +4,7 @@ progress, the manifest."""
 from __future__ import annotations
 
 import collections
+import importlib.util
 import json
 import math
 import os
@@ -14,7 +15,7 @@ from typing import Any, Dict, List, Mapping, Optional, TextIO
 
 from . import _files
 from ._render import sample_stem
-from ._spec import SpecError, digest, load
+from ._spec import digest, load
 
 IN_FLIGHT_PER_WORKER = 2  # a worker's next sample waits in its queue while it renders one
 
@@ -216,6 +217,8 @@ def run(
     on GPU nodes; the renderer takes the node's first discrete GPU (or the device whose name
     contains `device`), else lavapipe."""
     spec = load(pathlib.Path(spec_path))
+    if importlib.util.find_spec("pyarrow") is None:  # the manifest's, checked before any sample is rendered
+        raise DatasetError("pyarrow is not installed: pip install 'cloudsky[dataset]' (ray, pyarrow)")
     out = pathlib.Path(out).resolve()
     _claim(out, spec)
     total = spec["samples"]
