@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2 ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -188,6 +188,33 @@ for step in "${steps[@]}"; do
         --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/decks_1440.json" 2> "$OUT/decks_1440.log" || status=1
       tail -4 "$OUT/decks_1440.log" ;;
+    decks2)  # 0.5.1 (issue 26): each deck alone against the three together at 1280x720 with errors
+             # (does the multi-layer march add error beyond its decks'?), the three decks' 1440p
+             # time now that each deck shadows the ones below, the thin high layer's shadow, the
+             # layer and shadow tests on this card, and paper_view_level alone twice (its 4 ms
+             # rows of the first run: a slow GPU state, or the view?)
+      L1="layer_bottom_m=400,layer_top_m=760"
+      L2="layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1,layer2_type=1"
+      L3="layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      V="--variant high_3_layers=high,$L1,$L2,$L3 --variant high_deck1=high,$L1"
+      V="$V --variant high_deck2=high,coverage=0,$L2 --variant high_deck3=high,coverage=0,$L3"
+      timeout 300 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
+        --json "$OUT/decks2_error.json" 2> "$OUT/decks2_error.log" || status=1
+      tail -21 "$OUT/decks2_error.log"
+      $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L1,$L2,$L3" \
+        --variant "high_3_layers_cirrus=high,$L1,$L2,$L3,cirrus_coverage=0.6" --variant high_cirrus=high,cirrus_coverage=0.6 \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/decks2_1440.json" 2> "$OUT/decks2_1440.log" || status=1
+      tail -2 "$OUT/decks2_1440.log"
+      for rep in 1 2; do
+        $B/cloudsky-bench --time-only --presets high --resolutions 2560x1440 --scenarios paper_view_level \
+          --frames 40 --warmup 20 --warmup-ms 500 --json "$OUT/paper_level_$rep.json" 2> "$OUT/paper_level_$rep.log" || status=1
+        tail -2 "$OUT/paper_level_$rep.log" | head -1
+      done
+      $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*:Weather.*:ReferenceMatch.*Layer*' \
+        > "$OUT/decks2_tests.log" 2>&1 || status=1
+      grep -E "octave|own maps|3 layers|cirrus|OK \]|FAILED  \]" "$OUT/decks2_tests.log" ;;
     cirrus)  # the thin high layer (0.5): its cost over the empty sky and over `high`'s clouds, and
              # three decks' error against their own reference (1280x720, `high`)
       C="cirrus_coverage=0.6"

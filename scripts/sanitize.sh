@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer build of cloudsky (build-asan/, -DCSK_SANITIZE=ON),
-# then the unit and GPU tests under it. Exits non-zero on any test failure or sanitizer
+# then the unit and GPU tests under it (less five shader-output comparisons). Exits non-zero on any test failure or sanitizer
 # finding (ASan, LSan and UBSan all stop the test with a non-zero status).
 #   scripts/sanitize.sh                      gcc (the default compiler)
 #   CC=clang CXX=clang++ scripts/sanitize.sh
@@ -41,8 +41,14 @@ done
 emulator="env;LD_PRELOAD=$(IFS=:; echo "${preload[*]}")"
 
 start=$(date +%s)
+# Left out under ASan (they take 80 of the GPU suite's 230 s on lavapipe, 2.4 times that
+# instrumented): shader outputs compared across fetch orders, sky tiles, temporal staging and
+# march parts, and the 1000-frame random flight; their host code is the other tests'.
+shader_only="Render.BatchedFetchesRenderTheSameImage:Render.SkyTilesRenderTheSameImage"
+shader_only="$shader_only:TemporalStaging.StagedSamplesRenderTheSameImage:MarchParts.CutRaysRenderTheWholeRaysImage"
+shader_only="$shader_only:Temporal.LongRandomFlightStaysFiniteAndBounded"
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCSK_SANITIZE=ON \
-  -DCSK_BUILD_BENCH=OFF "-DCMAKE_CROSSCOMPILING_EMULATOR=$emulator" >/dev/null
+  -DCSK_BUILD_BENCH=OFF "-DCMAKE_CROSSCOMPILING_EMULATOR=$emulator" "-DCSK_GPU_TEST_EXCLUDE=$shader_only" >/dev/null
 # What the unit and gpu labels run (headers_compile builds its own objects).
 cmake --build "$build_dir" --parallel "$(nproc)" --target csk_unit_tests csk_cli_unit_tests csk_gltf_tests csk_gpu_tests \
   csk_thread_tests csk_c_host

@@ -81,7 +81,16 @@ add_executable(csk_gpu_tests
   gpu/test_layers.cpp)
 target_link_libraries(csk_gpu_tests PRIVATE cloudsky cloudsky_model_cpu csk_host csk_tone_map csk_sim_core GTest::gtest
                       csk_warnings)
-add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=-ReferenceMatch.*)
+# CSK_GPU_TEST_EXCLUDE: further tests the `gpu` test leaves out (a gtest negative pattern list,
+# `A.*:B.C`); scripts/sanitize.sh leaves out those that compare shader outputs over many frames
+# or variants, which run no host code the others do not.
+set(CSK_GPU_TEST_EXCLUDE "" CACHE STRING "GPU tests the `gpu` CTest test leaves out (gtest patterns, ':'-separated)")
+if(CSK_GPU_TEST_EXCLUDE)
+  set(csk_gpu_filter "-ReferenceMatch.*:${CSK_GPU_TEST_EXCLUDE}")
+else()
+  set(csk_gpu_filter "-ReferenceMatch.*")
+endif()
+add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=${csk_gpu_filter})
 set_tests_properties(gpu PROPERTIES LABELS gpu TIMEOUT 1200)
 # The GPU-versus-CPU accuracy validation runs as its own test, in parallel with the others.
 add_test(NAME gpu_reference_match COMMAND csk_gpu_tests --gtest_filter=ReferenceMatch.*)
