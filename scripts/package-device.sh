@@ -15,7 +15,7 @@ soname=$(objdump -p build/libcloudsky/libcloudsky.so | awk '/SONAME/ {print $2}'
 cp -L build/libcloudsky/libcloudsky.so ".devbin/lib/$soname"
 # Non-system shared libraries of cloudsky-sim (OpenEXR and friends, tinygltf, GLFW: loaded
 # even headless, where it opens no display, with the X11 client libraries it links).
-ldd build/sample_sim/cloudsky-sim | awk '/=>/ {print $3}' | grep -E 'OpenEXR|Imath|Ilm|Iex|tinygltf|libstb|libglfw|libX11|libxcb|libXau|libXdmcp|libbsd|libmd' | xargs -r -I{} cp {} .devbin/lib/
+ldd build/sample_sim/cloudsky-sim | awk '/=>/ {print $3}' | grep -E 'OpenEXR|Imath|Ilm|Iex|tinygltf|libstb|libglfw|libX11|libxcb|libXau|libXdmcp|libbsd|libmd|meshoptimizer|draco|webp|sharpyuv' | xargs -r -I{} cp {} .devbin/lib/
 # --base DIR: also the benchmark and library of another build (the baseline of a comparison,
 # e.g. a worktree of an earlier commit built into DIR/build), into .devbin/base/.
 if [[ "${1:-}" == "--base" && -n "${2:-}" ]]; then
