@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2 ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3 ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -215,6 +215,18 @@ for step in "${steps[@]}"; do
       $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*:Weather.*:ReferenceMatch.*Layer*' \
         > "$OUT/decks2_tests.log" 2>&1 || status=1
       grep -E "octave|own maps|3 layers|cirrus|OK \]|FAILED  \]" "$OUT/decks2_tests.log" ;;
+    decks3)  # the three decks' time with the other layers' light reads batched (0.5.1), 1440p, and
+             # their error at 720p, against `high`'s single layer
+      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" --resolutions 2560x1440 \
+        --scenarios all --frames 20 --warmup 5 --warmup-ms 100 --json "$OUT/decks3_1440.json" \
+        2> "$OUT/decks3_1440.log" || status=1
+      tail -2 "$OUT/decks3_1440.log"
+      timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
+        --json "$OUT/decks3_error.json" 2> "$OUT/decks3_error.log" || status=1
+      tail -9 "$OUT/decks3_error.log" ;;
     cirrus)  # the thin high layer (0.5): its cost over the empty sky and over `high`'s clouds, and
              # three decks' error against their own reference (1280x720, `high`)
       C="cirrus_coverage=0.6"

@@ -104,15 +104,22 @@ float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
     return csk_detailed_density(base_density, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
 }
 
+// Samples whose reads are issued together (light_optical_depth explains the batches).
+const uint CSK_LIGHT_BATCH = (CSK_SPEC_FLAGS & CSK_FLAG_LIGHT_BATCH_8) != 0u ? 8u : 4u;
+
 // Optical depth from camera-relative point p toward the sun through the layers other than the
 // selected one (0.5.1): a deck above shadows the one below. Every crossing of another layer
 // by the sun ray is sampled at the light march's step (light distance / light steps), with
-// at most light_steps samples (a longer crossing takes longer steps), and with the light
-// march's detail. The selected layer is selected again at the end.
+// at most light_steps samples (a longer crossing takes longer steps), with the light march's
+// detail, and with CSK_FLAG_BATCHED_FETCH all of a batch's reads issued first (as
+// light_optical_depth: one read latency per batch; unbatched, three decks took 2.6 times one
+// deck's time on an H200 at 2560x1440 `high`). Half the samples cost the `reference` preset
+// its 1% against the CPU (1.1-1.3% between decks). The selected layer is selected again at
+// the end.
 float other_layers_optical_depth(vec3 p) {
     uint own = g_layer_index;
     uint max_samples = u.counts.z;
-    float light_step = u.light.x / float(max_samples);
+    float sample_length = u.light.x / float(u.counts.z);
     float optical_depth = 0.0;
     for (uint j = 0u; j < u.layer_count.x; ++j) {
         if (j == own) continue;
@@ -122,16 +129,48 @@ float other_layers_optical_depth(vec3 p) {
                                             crossing[1]);
         for (int c = 0; c < count; ++c) {
             float length = crossing[c].y - crossing[c].x;
-            uint n = clamp(uint(ceil(length / light_step)), 1u, max_samples);
+            uint n = clamp(uint(ceil(length / sample_length)), 1u, max_samples);
             float ds = length / float(n);
             float sum = 0.0;
-            for (uint i = 0u; i < n; ++i) {
-                vec3 q = p + u.sun.xyz * (crossing[c].x + (float(i) + 0.5) * ds);
-                float q_alt = csk_relative_altitude(q, u.geometry.x);
-                float h = height_fraction(q_alt);
-                float density = base_density_at(q, q_alt, h);
-                if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
-                sum += density;
+            if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
+                for (uint first = 0u; first < n; first += CSK_LIGHT_BATCH) {
+                    count_rounds(1u);
+                    float h[CSK_LIGHT_BATCH];
+                    vec4 weather[CSK_LIGHT_BATCH];
+                    vec4 base[CSK_LIGHT_BATCH];
+                    vec4 detail[CSK_LIGHT_BATCH];
+                    [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
+                        vec3 q = p + u.sun.xyz * (crossing[c].x + (float(first + k) + 0.5) * ds);
+                        float q_alt = csk_relative_altitude(q, u.geometry.x);
+                        h[k] = height_fraction(q_alt);
+                        weather[k] = vec4(0.0);
+                        base[k] = vec4(0.0);
+                        detail[k] = vec4(0.0);
+                        if (first + k < n) {
+                            weather[k] = weather_at(weather_uv(q));
+                            base[k] = sample_3d(base_noise, base_uvw(q, q_alt));
+                            if (has_flag(CSK_FLAG_LIGHT_DETAIL)) detail[k] = sample_3d(detail_noise, detail_uvw(q, q_alt));
+                            count_fetches(weather_reads() + reads_3d() + (has_flag(CSK_FLAG_LIGHT_DETAIL) ? reads_3d() : 0u));
+                        }
+                    }
+                    [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
+                        if (first + k >= n || h[k] <= 0.0 || h[k] >= 1.0) continue;
+                        float density = base_density_from(weather[k], base[k], h[k]);
+                        if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0)
+                            density = csk_detailed_density(density, detail[k], h[k], u.light.y);
+                        sum += density;
+                    }
+                }
+            } else {
+                for (uint i = 0u; i < n; ++i) {
+                    vec3 q = p + u.sun.xyz * (crossing[c].x + (float(i) + 0.5) * ds);
+                    float q_alt = csk_relative_altitude(q, u.geometry.x);
+                    float h = height_fraction(q_alt);
+                    float density = base_density_at(q, q_alt, h);
+                    if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0)
+                        density = detailed_density_at(q, q_alt, h, density);
+                    sum += density;
+                }
             }
             optical_depth += sum * ds;
         }
@@ -151,7 +190,6 @@ float other_layers_optical_depth(vec3 p) {
 // per batch instead of up to three per sample, which is what bounds a long ray (the reads
 // are independent of one another; only the work-efficient order made them wait). The result
 // is the same: a sample beyond the layer's exit is read but not counted.
-const uint CSK_LIGHT_BATCH = (CSK_SPEC_FLAGS & CSK_FLAG_LIGHT_BATCH_8) != 0u ? 8u : 4u;
 
 const float CSK_PLANET_SHADOW_DEPTH = 1e20;
 

@@ -105,12 +105,14 @@ TEST(Render, BatchedFetchesRenderTheSameImage) {
         const char* name;
         csk_preset preset;
         csk_temporal_pattern pattern;
+        bool decks = false; // three layers and the thin high one (the light march crosses them)
     };
     const Case cases[] = {{"high, every pixel", CSK_PRESET_HIGH, CSK_TEMPORAL_PATTERN_OFF},
                           {"high, 1/16 march", CSK_PRESET_HIGH, CSK_TEMPORAL_PATTERN_DEFAULT},
                           {"low, 1/16 march", CSK_PRESET_LOW, CSK_TEMPORAL_PATTERN_DEFAULT},
                           {"reference (exact filtering, 48 light steps)", CSK_PRESET_REFERENCE,
-                           CSK_TEMPORAL_PATTERN_DEFAULT}};
+                           CSK_TEMPORAL_PATTERN_DEFAULT},
+                          {"high, three decks and cirrus, every pixel", CSK_PRESET_HIGH, CSK_TEMPORAL_PATTERN_OFF, true}};
     for (const Case& c : cases) {
         // The reference preset marches 10 m steps with 48 light samples: a smaller image.
         auto request = c.preset == CSK_PRESET_REFERENCE ? gpu::small_request(32, 18) : gpu::small_request(64, 36);
@@ -118,6 +120,18 @@ TEST(Render, BatchedFetchesRenderTheSameImage) {
         csk_settings settings{};
         csk_settings_default(c.preset, &settings);
         if (c.pattern != CSK_TEMPORAL_PATTERN_DEFAULT) settings.temporal_pattern = c.pattern;
+        if (c.decks) {
+            settings.layer2_bottom_m = 600.0f;
+            settings.layer2_top_m = 1200.0f;
+            settings.layer2_coverage = 1.2f;
+            settings.layer2_type = 0.5f;
+            settings.layer3_bottom_m = 5000.0f;
+            settings.layer3_top_m = 6000.0f;
+            settings.layer3_coverage = 1.0f;
+            settings.layer3_type = 0.5f;
+            settings.cirrus_coverage = 0.6f;
+            request.camera = {0.0, 1350.0, 0.0}; // between the lower decks
+        }
         host::FrameResult results[2];
         for (int batched = 0; batched < 2; ++batched) {
             setenv("CLOUDSKY_FETCH_BATCHING", batched ? "on" : "off", 1);
