@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3 ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4 ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -227,6 +227,17 @@ for step in "${steps[@]}"; do
         --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
         --json "$OUT/decks3_error.json" 2> "$OUT/decks3_error.log" || status=1
       tail -9 "$OUT/decks3_error.log" ;;
+    decks4)  # what the decks' light costs on the GPU: the three decks against one, each with fewer
+             # light steps and without the light march's detail (1440p, time only)
+      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      V="--variant high_3_layers=high,$L3 --variant high_3_layers_light3=high,$L3,light_steps=3"
+      V="$V --variant high_3_layers_nodetail=high,$L3,light_detail=1 --variant high_light3=high,light_steps=3"
+      V="$V --variant high_nodetail=high,light_detail=1"
+      $B/cloudsky-bench --time-only --presets high $V --resolutions 2560x1440 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/decks4_1440.json" 2> "$OUT/decks4_1440.log" || status=1
+      tail -25 "$OUT/decks4_1440.log" ;;
     cirrus)  # the thin high layer (0.5): its cost over the empty sky and over `high`'s clouds, and
              # three decks' error against their own reference (1280x720, `high`)
       C="cirrus_coverage=0.6"
