@@ -109,18 +109,19 @@ const uint CSK_LIGHT_BATCH = (CSK_SPEC_FLAGS & CSK_FLAG_LIGHT_BATCH_8) != 0u ? 8
 
 // Optical depth from camera-relative point p toward the sun through the layers other than the
 // selected one (0.5.1): a deck above shadows the one below. Every crossing of another layer
-// by the sun ray is sampled every light distance (light_distance_m: each sample stands for a
-// light march's reach) when the march takes long and short steps (CSK_FLAG_LONG_SHORT, the
-// real-time presets), else at the light march's own step (light distance / light steps: the
-// `reference` preset, whose 1% against the CPU half as many samples already broke), at most
-// light_steps samples a crossing, with the light march's detail. At the light march's step
-// three decks took 2.5 times one deck's time on an H200 (2560x1440 `high`, 6 samples a
-// crossing; 1.8 times with 3). With CSK_FLAG_BATCHED_FETCH a batch's reads are issued first
-// (as light_optical_depth's). The selected layer is selected again at the end.
+// by the sun ray is sampled once, at its middle, when the march takes long and short steps
+// (CSK_FLAG_LONG_SHORT, the real-time presets), else at the light march's own step (light
+// distance / light steps, at most light_steps samples: the `reference` preset, whose 1%
+// against the CPU half as many samples already broke), with the light march's detail. On an
+// H200 at 2560x1440 `high` three decks take 1.44 times one deck's time with one sample a
+// crossing (errors against `reference` at 1280x720 1.25-3.56%), 1.68 times with one every
+// light distance (0.96-3.58%), 1.98 times at the light march's step (0.96-3.53%), and 1.18
+// times without the decks' shadows (0.5.0). With CSK_FLAG_BATCHED_FETCH a batch's reads are
+// issued first (as light_optical_depth's). The selected layer is selected again at the end.
 float other_layers_optical_depth(vec3 p) {
     uint own = g_layer_index;
     uint max_samples = u.counts.z;
-    float sample_length = has_flag(CSK_FLAG_LONG_SHORT) ? u.light.x : u.light.x / float(u.counts.z);
+    float sample_length = has_flag(CSK_FLAG_LONG_SHORT) ? 3.0e38 : u.light.x / float(u.counts.z);
     float optical_depth = 0.0;
     for (uint j = 0u; j < u.layer_count.x; ++j) {
         if (j == own) continue;
