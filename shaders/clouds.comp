@@ -109,19 +109,24 @@ const uint CSK_LIGHT_BATCH = (CSK_SPEC_FLAGS & CSK_FLAG_LIGHT_BATCH_8) != 0u ? 8
 
 // Optical depth from camera-relative point p toward the sun through the layers other than the
 // selected one (0.5.1): a deck above shadows the one below. Every crossing of another layer
-// by the sun ray is sampled once, at its middle, when the march takes long and short steps
-// (CSK_FLAG_LONG_SHORT, the real-time presets), else at the light march's own step (light
-// distance / light steps, at most light_steps samples: the `reference` preset, whose 1%
-// against the CPU half as many samples already broke), with the light march's detail. On an
-// H200 at 2560x1440 `high` three decks take 1.44 times one deck's time with one sample a
-// crossing (errors against `reference` at 1280x720 1.25-3.56%), 1.68 times with one every
-// light distance (0.96-3.58%), 1.98 times at the light march's step (0.96-3.53%), and 1.18
-// times without the decks' shadows (0.5.0). With CSK_FLAG_BATCHED_FETCH a batch's reads are
-// issued first (as light_optical_depth's). The selected layer is selected again at the end.
+// by the sun ray is sampled at the light march's step (light distance / light steps), at most
+// light_steps samples a crossing (a longer one takes longer steps), with the light march's
+// detail. On an H200 at 2560x1440 `high` three decks take 1.98 times one deck's time (mean of
+// 8 scenarios; errors against `reference` at 1280x720 0.96-3.53%), 1.18 times without the
+// decks' shadows (0.5.0). Measured and rejected: the cheap density for these samples (1.78
+// times, errors 1.11-5.06%: too dark without the erosion); one sample every light distance
+// (1.68 times, 0.96-3.58%) or at each crossing's middle (1.44 times), which fall between the
+// dense lower part of a stratocumulus deck under a high sun (the middle alone left an overcast
+// deck's shadow out entirely: Layers.ADeckAboveShadowsTheDeckBelow); half the samples broke
+// the `reference` preset's 1% against the CPU. A map of the decks' transmittance made once a
+// frame (as the cloud shadow map) would make this one read. With CSK_FLAG_BATCHED_FETCH a
+// batch's reads are issued first (as light_optical_depth's). The selected layer is selected
+// again at the end.
 float other_layers_optical_depth(vec3 p) {
     uint own = g_layer_index;
     uint max_samples = u.counts.z;
-    float sample_length = has_flag(CSK_FLAG_LONG_SHORT) ? 3.0e38 : u.light.x / float(u.counts.z);
+    float sample_length = u.light.x / float(u.counts.z);
+    bool detailed = has_flag(CSK_FLAG_LIGHT_DETAIL);
     float optical_depth = 0.0;
     for (uint j = 0u; j < u.layer_count.x; ++j) {
         if (j == own) continue;
@@ -151,14 +156,14 @@ float other_layers_optical_depth(vec3 p) {
                         if (first + k < n) {
                             weather[k] = weather_at(weather_uv(q));
                             base[k] = sample_3d(base_noise, base_uvw(q, q_alt));
-                            if (has_flag(CSK_FLAG_LIGHT_DETAIL)) detail[k] = sample_3d(detail_noise, detail_uvw(q, q_alt));
-                            count_fetches(weather_reads() + reads_3d() + (has_flag(CSK_FLAG_LIGHT_DETAIL) ? reads_3d() : 0u));
+                            if (detailed) detail[k] = sample_3d(detail_noise, detail_uvw(q, q_alt));
+                            count_fetches(weather_reads() + reads_3d() + (detailed ? reads_3d() : 0u));
                         }
                     }
                     [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
                         if (first + k >= n || h[k] <= 0.0 || h[k] >= 1.0) continue;
                         float density = base_density_from(weather[k], base[k], h[k]);
-                        if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0)
+                        if (detailed && density > 0.0)
                             density = csk_detailed_density(density, detail[k], h[k], u.light.y);
                         sum += density;
                     }
@@ -169,8 +174,7 @@ float other_layers_optical_depth(vec3 p) {
                     float q_alt = csk_relative_altitude(q, u.geometry.x);
                     float h = height_fraction(q_alt);
                     float density = base_density_at(q, q_alt, h);
-                    if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0)
-                        density = detailed_density_at(q, q_alt, h, density);
+                    if (detailed && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
                     sum += density;
                 }
             }
