@@ -50,6 +50,8 @@ CSK_STRUCTURE_TYPE_TIMINGS = 4
 CSK_STRUCTURE_TYPE_MEMORY_USAGE = 5
 CSK_STRUCTURE_TYPE_WEATHER_UPDATE = 6
 CSK_STRUCTURE_TYPE_WEATHER_STATE = 7
+CSK_STRUCTURE_TYPE_WEATHER_LAYER = 10
+CSK_MAX_CLOUD_LAYERS = 4
 
 CSK_WEATHER_FORMAT_RGBA8_UNORM = 1
 CSK_WEATHER_FORMAT_RGBA32_FLOAT = 2
@@ -61,7 +63,7 @@ CSK_PARAM_KIND_ENUM = 3
 CSK_MAX_PASSES = 8
 
 # The shim's ABI (pyhost_abi_version) this module was written for.
-PYHOST_ABI_VERSION = 1
+PYHOST_ABI_VERSION = 2
 
 
 # ---- structs ---------------------------------------------------------------------------
@@ -143,6 +145,10 @@ class csk_param_info(Structure):
     ]
 
 
+class csk_weather_layer(Structure):
+    _fields_ = [("type", c_enum), ("next", c_void_p), ("layer", c_uint32)]
+
+
 class csk_weather_update(Structure):
     _fields_ = [
         ("type", c_enum),
@@ -212,6 +218,7 @@ STRUCTS = {
         csk_settings,
         csk_param_info,
         csk_weather_update,
+        csk_weather_layer,
         csk_weather_state,
         csk_pass_timing,
         csk_timings,
@@ -305,6 +312,7 @@ pyhost_create = _declare(
     c_char_p,  # device_filter
     c_uint32,  # weather_map_size
     c_uint64,  # staging_bytes_per_frame
+    c_uint32,  # layer_weather_maps
     POINTER(session_p),
     POINTER(c_char),
     c_size_t,

@@ -72,6 +72,10 @@ class Renderer:
             0 = 512 (csk_vk_weather_map_create_info).
         staging_bytes_per_frame: the most bytes one :meth:`update_weather` may stage, 4 per
             texel; 0 = the whole map, at most 16 MiB.
+        layer_weather_maps: weather maps of their own for the cloud layers, 1..4
+            (csk_vk_layer_weather_create_info): layer N reads map N when N <= this, else
+            map 1, and :meth:`update_weather` with ``layer=N`` addresses it; 0 (default):
+            one map that every layer reads.
 
     Raises:
         TypeError, ValueError: an argument of the wrong type or value (the message names it).
@@ -92,6 +96,7 @@ class Renderer:
         device: Optional[str] = None,
         weather_map_size: int = 0,
         staging_bytes_per_frame: int = 0,
+        layer_weather_maps: int = 0,
     ) -> None:
         self._session: Optional[int] = None
         self._lock = threading.RLock()
@@ -100,6 +105,7 @@ class Renderer:
         frames_in_flight = _count("frames_in_flight", frames_in_flight, 1, 8)
         weather_map_size = _count("weather_map_size", weather_map_size, 0, 1 << 31)
         staging_bytes_per_frame = _count("staging_bytes_per_frame", staging_bytes_per_frame, 0, (1 << 64) - 1)
+        layer_weather_maps = _count("layer_weather_maps", layer_weather_maps, 0, N.CSK_MAX_CLOUD_LAYERS)
         if device is not None and not isinstance(device, str):
             raise TypeError(f"device: a substring of the device name, not {type(device).__name__}")
         s = _settings.build(preset, settings, "settings")
@@ -114,6 +120,7 @@ class Renderer:
             device.encode() if device else None,
             weather_map_size,
             staging_bytes_per_frame,
+            layer_weather_maps,
             ctypes.byref(session),
             error,
             _ERROR_BYTES,
@@ -308,7 +315,12 @@ class Renderer:
         return int(self.weather_state()["map_size"])
 
     def update_weather(
-        self, array: np.ndarray, region: Optional[Sequence[int]] = None, transition_s: float = 0.0
+        self,
+        array: np.ndarray,
+        region: Optional[Sequence[int]] = None,
+        transition_s: float = 0.0,
+        *,
+        layer: Optional[int] = None,
     ) -> None:
         """Replaces a region of the weather map (csk_update_weather), from the next frame.
 
@@ -326,6 +338,9 @@ class Renderer:
                 The array must fit in the map from there.
             transition_s: 0 changes the region at once; above 0, the map blends to the
                 new weather over this many seconds of frame time (up to 1e6).
+            layer: None (default) replaces the region in every weather map (every layer's);
+                1..4 in that layer's own map alone (csk_weather_layer), which the renderer
+                must have (``layer_weather_maps`` >= layer; layer 1 always has one).
 
         Updates are staged without waiting and recorded with the next frame. The staging
         ring holds frames_in_flight + 1 frames' worth: an update that finds it full
@@ -336,7 +351,8 @@ class Renderer:
             TypeError: ``array`` is not a numpy array of float32 or uint8.
             ValueError: its shape is not (h, w, 4), it is not C-contiguous, or a float
                 texel is NaN or infinite; ``region`` or ``transition_s`` is malformed.
-            OutOfRangeError: a float texel outside 0..1, transition_s negative or too long.
+            OutOfRangeError: a float texel outside 0..1, transition_s negative or too long,
+                ``layer`` outside 1..4 or without a map of its own.
             SizeMismatchError: the region leaves the map, or the update is larger than
                 staging_bytes_per_frame.
             NotReadyError: the staging ring is full.
@@ -376,8 +392,13 @@ class Renderer:
             x0 = _count("region[0]", items[0], 0, 0xFFFFFFFF)
             y0 = _count("region[1]", items[1], 0, 0xFFFFFFFF)
         duration = _real("transition_s", transition_s)
+        target = N.csk_weather_layer()
+        if layer is not None:
+            target.type = N.CSK_STRUCTURE_TYPE_WEATHER_LAYER
+            target.layer = _count("layer", layer, 0, 0xFFFFFFFF)  # 1..4 checked by the library
         update = N.csk_weather_update()
         update.type = N.CSK_STRUCTURE_TYPE_WEATHER_UPDATE
+        update.next = ctypes.cast(ctypes.pointer(target), ctypes.c_void_p) if layer is not None else None
         update.x, update.y = x0, y0
         update.width, update.height = array.shape[1], array.shape[0]
         update.format = fmt

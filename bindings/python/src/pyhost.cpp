@@ -28,7 +28,7 @@
 namespace {
 
 // Bumped whenever a signature below changes; _native.py checks it.
-constexpr uint32_t kAbiVersion = 1;
+constexpr uint32_t kAbiVersion = 2;
 // csk_view_create_info's documented range; checked before any device work.
 constexpr uint32_t kMaxSize = 16384;
 
@@ -99,6 +99,8 @@ const FieldOffset kOffsets[] = {
     PYHOST_FIELD(csk_weather_update, texels) PYHOST_FIELD(csk_weather_update, row_pitch_bytes)
     PYHOST_FIELD(csk_weather_update, data_bytes) PYHOST_FIELD(csk_weather_update, transition_s)
 
+    PYHOST_FIELD(csk_weather_layer, type) PYHOST_FIELD(csk_weather_layer, next) PYHOST_FIELD(csk_weather_layer, layer)
+
     PYHOST_FIELD(csk_weather_state, type) PYHOST_FIELD(csk_weather_state, next)
     PYHOST_FIELD(csk_weather_state, map_size) PYHOST_FIELD(csk_weather_state, transition_running)
     PYHOST_FIELD(csk_weather_state, blend) PYHOST_FIELD(csk_weather_state, transition_start_s)
@@ -126,7 +128,7 @@ const StructSize kSizes[] = {
     {"csk_settings", sizeof(csk_settings)},         {"csk_param_info", sizeof(csk_param_info)},
     {"csk_weather_update", sizeof(csk_weather_update)}, {"csk_weather_state", sizeof(csk_weather_state)},
     {"csk_pass_timing", sizeof(csk_pass_timing)},   {"csk_timings", sizeof(csk_timings)},
-    {"csk_memory_usage", sizeof(csk_memory_usage)},
+    {"csk_memory_usage", sizeof(csk_memory_usage)}, {"csk_weather_layer", sizeof(csk_weather_layer)},
     // Used as an opaque buffer (csk_metar_parse's output, csk_metar_apply's input).
     {"csk_metar_weather", sizeof(csk_metar_weather)},
 };
@@ -165,13 +167,14 @@ PYHOST_API size_t pyhost_struct_offset(const char* structure, const char* field)
 // frames of width x height. `validation`: the Khronos validation layer, with its
 // synchronization checks; its messages are kept (pyhost_validation_message).
 // `weather_map_size` and `staging_bytes_per_frame` (0: the library's defaults) go to a
-// chained csk_vk_weather_map_create_info. CSK_ERROR_SIZE_MISMATCH: a size outside
+// chained csk_vk_weather_map_create_info, `layer_weather_maps` (0: none, one map for every
+// layer) to a chained csk_vk_layer_weather_create_info's map_count. CSK_ERROR_SIZE_MISMATCH: a size outside
 // 1..16384; CSK_ERROR_VULKAN: no usable device (the message says why); otherwise
 // csk_vk_context_create's results. *out is NULL on error.
 PYHOST_API int32_t pyhost_create(uint32_t width, uint32_t height, const csk_settings* settings, int validation,
                                  uint32_t frames_in_flight, const char* device_filter, uint32_t weather_map_size,
-                                 uint64_t staging_bytes_per_frame, pyhost_session** out, char* error,
-                                 size_t error_size) {
+                                 uint64_t staging_bytes_per_frame, uint32_t layer_weather_maps, pyhost_session** out,
+                                 char* error, size_t error_size) {
     if (!out) {
         put_error(error, error_size, "pyhost_create: out is NULL");
         return CSK_ERROR_INVALID_ARGUMENT;
@@ -205,9 +208,21 @@ PYHOST_API int32_t pyhost_create(uint32_t width, uint32_t height, const csk_sett
     map.map_size = weather_map_size;
     map.staging_bytes_per_frame = staging_bytes_per_frame;
     const bool chain_map = weather_map_size != 0 || staging_bytes_per_frame != 0;
+    csk_vk_layer_weather_create_info layer_maps{};
+    layer_maps.type = CSK_STRUCTURE_TYPE_VK_LAYER_WEATHER_CREATE_INFO;
+    layer_maps.map_count = layer_weather_maps;
     const csk_result r = s->session->init(settings ? *settings : defaults, frames_in_flight, &message,
                                           [&](csk_vk_context_create_info& info) {
-                                              if (chain_map) info.next = &map;
+                                              const void* chain = nullptr;
+                                              if (layer_weather_maps) {
+                                                  layer_maps.next = chain;
+                                                  chain = &layer_maps;
+                                              }
+                                              if (chain_map) {
+                                                  map.next = chain;
+                                                  chain = &map;
+                                              }
+                                              info.next = chain;
                                           });
     if (r != CSK_SUCCESS) {
         put_error(error, error_size, message);

@@ -56,3 +56,33 @@ def test_staging_full_raises_not_ready():
         r.render()
         r.update_weather(texels)
         assert_no_validation_messages(r)
+
+
+def test_a_layer_with_a_map_of_its_own():
+    """0.5.1: with layer_weather_maps=2 an update for layer 2 changes the upper deck alone;
+    without a map of its own the layer is refused, naming the log ID."""
+    decks = {"layer_bottom_m": 400, "layer_top_m": 1100, "layer2_bottom_m": 1800, "layer2_top_m": 3000,
+             "layer2_coverage": 1.0, "layer2_type": 1.0, "jitter": "off", "temporal_pattern": 1}
+    size = 512
+    full = np.zeros((size, size, 4), np.uint8)
+    full[..., 0] = 150
+    full[..., 2] = 255
+    empty = np.zeros_like(full)
+    with make_renderer(settings=decks, layer_weather_maps=2) as r:
+        r.update_weather(full)  # every map
+        both = r.render(camera=(0.0, 1300.0, 0.0), pitch=0.0)
+        r.update_weather(empty, layer=2)
+        lower = r.render(camera=(0.0, 1300.0, 0.0), pitch=0.0)
+        r.update_weather(empty, layer=1)
+        none = r.render(camera=(0.0, 1300.0, 0.0), pitch=0.0)
+        assert r.memory_usage()["gpu_weather_bytes"] >= 2 * 2 * size * size * 4
+        assert_no_validation_messages(r)
+    assert both[..., 3].mean() > lower[..., 3].mean() > 0.01, "layer 2's empty map took the lower deck too"
+    assert none[..., 3].max() == 0.0
+    with make_renderer(settings=decks) as r:
+        r.update_weather(full, layer=1)  # layer 1 always has a map
+        with pytest.raises(cloudsky.OutOfRangeError) as refused:
+            r.update_weather(full, layer=2)
+        assert refused.value.log_name == "CSK_LOG_ID_WEATHER_NO_LAYER_MAP"
+    with pytest.raises(ValueError):
+        make_renderer(layer_weather_maps=5)
