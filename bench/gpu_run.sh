@@ -2,7 +2,7 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4 ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2 ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -238,6 +238,16 @@ for step in "${steps[@]}"; do
         --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/decks4_1440.json" 2> "$OUT/decks4_1440.log" || status=1
       tail -25 "$OUT/decks4_1440.log" ;;
+    cirrus2)  # the thin high layer's shadow on the clouds, read once a stretch (0.5.1): its cost over
+              # `high`'s clouds at 1440p, and its error at 720p
+      $B/cloudsky-bench --time-only --presets high --variant high_cirrus=high,cirrus_coverage=0.6 \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/cirrus2_1440.json" 2> "$OUT/cirrus2_1440.log" || status=1
+      tail -2 "$OUT/cirrus2_1440.log"
+      timeout 200 $B/cloudsky-bench --presets high --variant high_cirrus=high,cirrus_coverage=0.6 --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
+        --json "$OUT/cirrus2_error.json" 2> "$OUT/cirrus2_error.log" || status=1
+      tail -9 "$OUT/cirrus2_error.log" ;;
     cirrus)  # the thin high layer (0.5): its cost over the empty sky and over `high`'s clouds, and
              # three decks' error against their own reference (1280x720, `high`)
       C="cirrus_coverage=0.6"

@@ -104,6 +104,12 @@ float detailed_density_at(vec3 p, float rel_alt, float h, float base_density) {
     return csk_detailed_density(base_density, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
 }
 
+// The thin high layer's optical depth toward the sun for every sample of the stretch being
+// marched, taken once at the stretch's middle when the march takes long and short steps (the
+// real-time presets): per sample, its read cost `high` 0.04-0.08 ms over clouds on an H200 at
+// 2560x1440 (the sheet's target is 0.03 ms). The `reference` preset reads it per sample.
+float g_stretch_cirrus = 0.0;
+
 // Samples whose reads are issued together (light_optical_depth explains the batches).
 const uint CSK_LIGHT_BATCH = (CSK_SPEC_FLAGS & CSK_FLAG_LIGHT_BATCH_8) != 0u ? 8u : 4u;
 
@@ -257,9 +263,13 @@ float light_optical_depth(vec3 p, float rel_alt) {
     }
     float others = u.layer_count.x > 1u ? other_layers_optical_depth(p) : 0.0; // uniform branches
     if (u.cirrus.y > 0.0) {
-        others += cirrus_optical_depth_toward(p, sun);
-        count_fetches(reads_3d());
-        count_rounds(1u);
+        if (has_flag(CSK_FLAG_LONG_SHORT)) {
+            others += g_stretch_cirrus; // the stretch's (see g_stretch_cirrus)
+        } else {
+            others += cirrus_optical_depth_toward(p, sun);
+            count_fetches(reads_3d());
+            count_rounds(1u);
+        }
     }
     if (counting()) g_light_fetches += g_fetches - fetches_before;
     return u.medium.y * optical_depth * ds + others;
@@ -560,6 +570,11 @@ void shade(uvec2 target) {
                         continue;
                     }
                     select_layer(layer);
+                    if (u.cirrus.y > 0.0 && has_flag(CSK_FLAG_LONG_SHORT)) {
+                        g_stretch_cirrus = cirrus_optical_depth_toward(dir * (0.5 * (stretches[i].x + stretches[i].y)), sun);
+                        count_fetches(reads_3d());
+                        count_rounds(1u);
+                    }
                     march_segment(dir, stretches[i].x, stretches[i].y, step_scale, jitter, cos_sun, false, radiance,
                                   later, transmittance, steps, depth_sum);
                 }
