@@ -506,8 +506,9 @@ typedef struct csk_settings {
      * altitude: its opacity from a streaked 2D pattern of the base noise, at most 0.5, over
      * cirrus_coverage of the sky (0..1; 0: none, and no cost), lit by the sun (forward-
      * scattering ice, Henyey-Greenstein g 0.7) and the ambient of the layers' top. One texture
-     * read per pixel that crosses it (and, since 0.5.1, one per light march of a cloud sample
-     * below it: it shadows the decks below and the ground through the cloud shadow map). With
+     * read per pixel that crosses it (and, since 0.5.1, one per stretch of a ray through a
+     * layer below it, one per sample with long_short_steps off: it shadows the decks below,
+     * and the ground through the cloud shadow map). With
      * it the sparse march marches whole rays (march_segments counts as 1). */
     float cirrus_coverage;
     float cirrus_altitude_m;
