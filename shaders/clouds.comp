@@ -261,7 +261,9 @@ float light_optical_depth(vec3 p, float rel_alt) {
             optical_depth += density;
         }
     }
-    float others = u.layer_count.x > 1u ? other_layers_optical_depth(p) : 0.0; // uniform branches
+    float others = 0.0;
+    if (has_flag(CSK_FLAG_SEVERAL_LAYERS)) others = other_layers_optical_depth(p); // compiled out for one layer
+    // The thin high layer: a uniform branch.
     if (u.cirrus.y > 0.0) {
         if (has_flag(CSK_FLAG_LONG_SHORT)) {
             others += g_stretch_cirrus; // the stretch's (see g_stretch_cirrus)

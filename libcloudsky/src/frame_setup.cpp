@@ -268,6 +268,7 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     uint32_t flags = 0;
     // The thin high layer alone needs no march: the sky pipeline draws it (clouds.comp).
     if (g.layer_count > 0) flags |= CSK_FLAG_CLOUDS;
+    if (g.layer_count > 1) flags |= CSK_FLAG_SEVERAL_LAYERS;
     if (s.long_short_steps == CSK_TOGGLE_ON) flags |= CSK_FLAG_LONG_SHORT;
     if (s.cheap_sample_first == CSK_TOGGLE_ON) flags |= CSK_FLAG_CHEAP_FIRST;
     if (s.light_detail == CSK_TOGGLE_ON) flags |= CSK_FLAG_LIGHT_DETAIL;

@@ -100,6 +100,10 @@ CSK_CONST CSK_FLAG_STAGED_SAMPLES = 131072u; // temporal pass: a workgroup's sam
 // both sides of a branch on a buffer value, and every sample read would composite four parts.
 CSK_CONST CSK_FLAG_MARCH_PARTS_SHIFT = 18u;
 CSK_CONST CSK_FLAG_MARCH_PARTS_MASK = 3u << 18u;
+// More than one volumetric layer (0.5.1): the light march crosses the other layers. A
+// constant, so that a single layer's pipeline holds none of that code (lavapipe's results
+// changed with the mere presence of its loops, and a GPU pays registers for it).
+CSK_CONST CSK_FLAG_SEVERAL_LAYERS = 1u << 20u;
 
 // Noise volume sizes (texels per side) and the default weather map size (the context may
 // choose another: csk_vk_weather_map_create_info; the CPU reference renders this one).
