@@ -129,7 +129,12 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     session.enable_cloud_shadow(shadow_info);
     ASSERT_EQ(session.init(settings, 3, &error), CSK_SUCCESS) << error;
 
-    std::mt19937 rng(20261213);
+    // The walk runs twice, the same sequence each time (the same random numbers from the same
+    // settings, camera and sun): the first pass makes the driver compile every pipeline variant
+    // the walk reaches (they are cached for the context's lifetime), the second is measured.
+    // (Compiling every variant up front instead took 3.7 GB and minutes on lavapipe once
+    // several layers doubled them, CSK_FLAG_SEVERAL_LAYERS.)
+    const csk_settings initial_settings = settings;
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     std::normal_distribution<double> step(0.0, 1.0);
     host::FrameRequest request = gpu::small_request(12, 8);
@@ -138,80 +143,58 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     uint32_t seed_index = 0;
     csk_param_find("seed", &seed_index);
 
-    // Every specialization variant of the cloud and temporal passes once, before measuring, so that the
-    // driver's compiled pipelines are in place (they are cached for the context's lifetime).
-    const char* toggles[] = {"long_short_steps", "cheap_sample_first", "light_detail", "jitter", "exact_filtering"};
-    constexpr uint32_t kToggles = sizeof(toggles) / sizeof(toggles[0]);
-    const csk_debug_output outputs[] = {CSK_DEBUG_OUTPUT_NONE, CSK_DEBUG_OUTPUT_FETCH_COUNTS,
-                                        CSK_DEBUG_OUTPUT_MARCH_COST, CSK_DEBUG_OUTPUT_CLOUD_DISTANCE};
-    for (uint32_t variant = 0; variant < (8u << kToggles); ++variant) {
-        csk_settings v = settings;
-        for (uint32_t t = 0; t < kToggles; ++t) {
-            uint32_t index;
-            csk_param_find(toggles[t], &index);
-            csk_param_set(&v, index, (variant >> t) & 1 ? CSK_TOGGLE_ON : CSK_TOGGLE_OFF);
-        }
-        const uint32_t rest = variant >> kToggles;
-        v.integrator = (rest & 1) ? CSK_INTEGRATOR_PAPER : CSK_INTEGRATOR_ANALYTIC;
-        v.coverage = (rest & 2) ? 0.0f : 1.0f;
-        // The march-into-pattern variant and the temporal pass's (2x2 and 4x4 share them).
-        v.temporal_pattern = (rest & 4) ? CSK_TEMPORAL_PATTERN_SIXTEENTH : CSK_TEMPORAL_PATTERN_OFF;
-        for (csk_debug_output output : outputs) {
-            v.debug_output = output;
-            // The parts per ray are pipeline constants where they apply (the cost diagnostic
-            // counts them on any device).
-            const uint32_t most_parts = output == CSK_DEBUG_OUTPUT_MARCH_COST && (rest & 4) ? 4 : 1;
-            for (uint32_t parts = 1; parts <= most_parts; ++parts) {
-                v.march_segments = parts;
-                ASSERT_EQ(csk_set_settings(session.context(), &v), CSK_SUCCESS);
-                host::FrameResult warm;
-                ASSERT_EQ(session.render(request, &warm, &error), CSK_SUCCESS) << error;
-            }
-        }
-    }
-    ASSERT_EQ(csk_set_settings(session.context(), &settings), CSK_SUCCESS);
-
     long rss_after_warmup = 0;
     csk_memory_usage memory_after_warmup{};
     size_t non_finite = 0, refused = 0;
-    for (uint32_t frame = 0; frame < frames; ++frame) {
-        // Camera: a random walk in position (metres) and angles, with occasional jumps far away.
-        for (int i = 0; i < 3; ++i) request.camera[size_t(i)] += step(rng) * (i == 1 ? 200.0 : 2000.0);
-        if (unit(rng) < 0.01) request.camera = {step(rng) * 1e9, std::fabs(step(rng)) * 1e5, step(rng) * 1e9};
-        request.camera[1] = std::clamp(request.camera[1], -1000.0, 2e5);
-        request.pose.yaw_deg += step(rng) * 20.0;
-        request.pose.pitch_deg = std::clamp(request.pose.pitch_deg + step(rng) * 10.0, -90.0, 90.0);
-        request.pose.fov_y_deg = std::clamp(request.pose.fov_y_deg + step(rng) * 5.0, 1.0, 170.0);
-        request.sun_azimuth_deg += step(rng) * 10.0;
-        request.sun_elevation_deg = std::clamp(request.sun_elevation_deg + step(rng) * 5.0, -90.0, 90.0);
-        request.time_s += unit(rng) < 0.01 ? 1e7 * unit(rng) : 1.0 / 60.0;
+    for (int pass = 0; pass < 2; ++pass) {
+        const bool measured = pass == 1;
+        std::mt19937 rng(20261213);
+        unit.reset();
+        step.reset();
+        refused = 0;
+        settings = initial_settings;
+        ASSERT_EQ(csk_set_settings(session.context(), &settings), CSK_SUCCESS);
+        request = gpu::small_request(12, 8);
+        request.camera = {0.0, 2000.0, 0.0};
+        for (uint32_t frame = 0; frame < frames; ++frame) {
+            // Camera: a random walk in position (metres) and angles, with occasional jumps far away.
+            for (int i = 0; i < 3; ++i) request.camera[size_t(i)] += step(rng) * (i == 1 ? 200.0 : 2000.0);
+            if (unit(rng) < 0.01) request.camera = {step(rng) * 1e9, std::fabs(step(rng)) * 1e5, step(rng) * 1e9};
+            request.camera[1] = std::clamp(request.camera[1], -1000.0, 2e5);
+            request.pose.yaw_deg += step(rng) * 20.0;
+            request.pose.pitch_deg = std::clamp(request.pose.pitch_deg + step(rng) * 10.0, -90.0, 90.0);
+            request.pose.fov_y_deg = std::clamp(request.pose.fov_y_deg + step(rng) * 5.0, 1.0, 170.0);
+            request.sun_azimuth_deg += step(rng) * 10.0;
+            request.sun_elevation_deg = std::clamp(request.sun_elevation_deg + step(rng) * 5.0, -90.0, 90.0);
+            request.time_s += unit(rng) < 0.01 ? 1e7 * unit(rng) : 1.0 / 60.0;
 
-        // Settings: a few random fields every frame; the seed only every so often.
-        csk_settings next = settings;
-        const int changes = 1 + int(unit(rng) * 4);
-        for (int c = 0; c < changes; ++c) {
-            uint32_t index = uint32_t(unit(rng) * csk_param_count()) % csk_param_count();
-            if (index == seed_index && frame % seed_field_changes_every != 0) continue;
-            csk_param_info info{};
-            csk_param_get_info(index, &info);
-            csk_param_set(&next, index, random_value(info, rng));
-        }
-        if (frame % seed_field_changes_every == 0) csk_param_set(&next, seed_index, double(rng() % 1000));
-        if (csk_set_settings(session.context(), &next) == CSK_SUCCESS) {
-            settings = next;
-        } else {
-            ++refused; // an inconsistent combination (e.g. top below bottom): refused, nothing changes
-        }
+            // Settings: a few random fields every frame; the seed only every so often.
+            csk_settings next = settings;
+            const int changes = 1 + int(unit(rng) * 4);
+            for (int c = 0; c < changes; ++c) {
+                uint32_t index = uint32_t(unit(rng) * csk_param_count()) % csk_param_count();
+                if (index == seed_index && frame % seed_field_changes_every != 0) continue;
+                csk_param_info info{};
+                csk_param_get_info(index, &info);
+                csk_param_set(&next, index, random_value(info, rng));
+            }
+            if (frame % seed_field_changes_every == 0) csk_param_set(&next, seed_index, double(rng() % 1000));
+            if (csk_set_settings(session.context(), &next) == CSK_SUCCESS) {
+                settings = next;
+            } else {
+                ++refused; // an inconsistent combination (e.g. top below bottom): refused, nothing changes
+            }
 
-        host::FrameResult r;
-        ASSERT_EQ(session.render(request, &r, &error), CSK_SUCCESS) << "frame " << frame << ": " << error;
-        for (float v : r.color) non_finite += !std::isfinite(v) || v < 0.0f;
-        for (float v : r.cloud) non_finite += !std::isfinite(v) || v < 0.0f;
-        ASSERT_EQ(non_finite, 0u) << "frame " << frame;
+            host::FrameResult r;
+            ASSERT_EQ(session.render(request, &r, &error), CSK_SUCCESS) << "frame " << frame << ": " << error;
+            for (float v : r.color) non_finite += !std::isfinite(v) || v < 0.0f;
+            for (float v : r.cloud) non_finite += !std::isfinite(v) || v < 0.0f;
+            ASSERT_EQ(non_finite, 0u) << "frame " << frame;
 
-        if (frame == 20) {
-            csk_get_memory_usage(session.context(), &memory_after_warmup);
-            rss_after_warmup = resident_kib();
+            if (measured && frame == 20) {
+                csk_get_memory_usage(session.context(), &memory_after_warmup);
+                rss_after_warmup = resident_kib();
+            }
         }
     }
     csk_memory_usage memory{};
