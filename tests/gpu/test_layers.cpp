@@ -13,17 +13,20 @@ namespace {
 
 constexpr uint32_t kMapSize = 512; // the context's default weather map
 
-// A uniform host weather map: coverage `coverage` / 255 and cumulus (type 1) everywhere, so
-// that a layer's own weather offset and type (1) match what the first layer reads.
-void give_uniform_weather(host::CloudSession& session, uint8_t coverage) {
+// A uniform weather map as texels: coverage `coverage` / 255 and cumulus (type 1) everywhere,
+// so that a layer's own weather offset and type (1) match what the first layer reads.
+std::vector<uint8_t> uniform_map(uint8_t coverage) {
     std::vector<uint8_t> texels(size_t(kMapSize) * kMapSize * 4);
     for (size_t i = 0; i < texels.size(); i += 4) {
         texels[i] = coverage;
-        texels[i + 1] = 0;
         texels[i + 2] = 255;
         texels[i + 3] = 255;
     }
-    gpu::upload_weather(session, texels, kMapSize);
+    return texels;
+}
+
+void give_uniform_weather(host::CloudSession& session, uint8_t coverage) {
+    gpu::upload_weather(session, uniform_map(coverage), kMapSize);
 }
 
 host::FrameResult render(const csk_settings& settings, const host::FrameRequest& request, uint8_t coverage = 120) {
@@ -237,17 +240,6 @@ TEST(Layers, OverlappingOrThinLayersAreRefused) {
 }
 
 // ---- weather maps of their own (0.5.1) ------------------------------------------------
-
-// A uniform map as texels (coverage / 255, cumulus).
-std::vector<uint8_t> uniform_map(uint8_t coverage) {
-    std::vector<uint8_t> texels(size_t(kMapSize) * kMapSize * 4);
-    for (size_t i = 0; i < texels.size(); i += 4) {
-        texels[i] = coverage;
-        texels[i + 2] = 255;
-        texels[i + 3] = 255;
-    }
-    return texels;
-}
 
 constexpr int kEveryMap = -1;
 

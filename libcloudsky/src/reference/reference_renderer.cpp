@@ -263,28 +263,34 @@ struct Renderer {
         return std::max(exit + 1e-6, t + 1e-3);
     }
 
-    // Optical depth toward the sun through every layer but `own` (0.5.1: a deck above shadows
-    // the one below): each crossing of the sun ray sampled in full at the light step.
-    double other_layers_optical_depth(const Layer& own, dvec3 p) const {
+    // Optical depth of `layer` on the sun line from camera-relative point p: each of its
+    // crossings sampled in full at the light step (sun_transmittance, and the other layers
+    // of a light march).
+    double layer_optical_depth_toward_sun(const Layer& layer, dvec3 p) const {
         double optical_depth = 0.0;
-        for (uint32_t l = 0; l < g.layer_count; ++l) {
-            const Layer& layer = g.layers[l];
-            if (&layer == &own) continue;
-            dvec2 crossings[2];
-            const int count = m::csk_line_layer_segments(p, g.sun, g.rh, layer.delta_bottom, layer.delta_top,
-                                                         crossings[0], crossings[1]);
-            for (int k = 0; k < count; ++k) {
-                const double length = crossings[k].y - crossings[k].x;
-                const int steps = std::max(1, int(std::ceil(length / light_step_m)));
-                const double ds = length / steps;
-                for (int i = 0; i < steps; ++i) {
-                    const dvec3 q = p + g.sun * (crossings[k].x + (i + 0.5) * ds);
-                    const double q_alt = m::csk_relative_altitude(q, g.rh);
-                    optical_depth += density(layer, q, q_alt, height_fraction(layer, q_alt)) * ds;
-                }
+        dvec2 crossings[2];
+        const int count = m::csk_line_layer_segments(p, g.sun, g.rh, layer.delta_bottom, layer.delta_top,
+                                                     crossings[0], crossings[1]);
+        for (int k = 0; k < count; ++k) {
+            const double length = crossings[k].y - crossings[k].x;
+            const int steps = std::max(1, int(std::ceil(length / light_step_m)));
+            const double ds = length / steps;
+            for (int i = 0; i < steps; ++i) {
+                const dvec3 q = p + g.sun * (crossings[k].x + (i + 0.5) * ds);
+                const double q_alt = m::csk_relative_altitude(q, g.rh);
+                optical_depth += density(layer, q, q_alt, height_fraction(layer, q_alt)) * ds;
             }
         }
         return double(s.absorption) * optical_depth;
+    }
+
+    // Optical depth toward the sun through every layer but `own` (0.5.1: a deck above shadows
+    // the one below).
+    double other_layers_optical_depth(const Layer& own, dvec3 p) const {
+        double optical_depth = 0.0;
+        for (uint32_t l = 0; l < g.layer_count; ++l)
+            if (&g.layers[l] != &own) optical_depth += layer_optical_depth_toward_sun(g.layers[l], p);
+        return optical_depth;
     }
 
     // The thin high layer's optical depth on the line from p toward the sun (0.5.1), as
@@ -330,23 +336,8 @@ struct Renderer {
         if (mu < 0.0 && m::csk_sphere_crossings(mu, g.rh + rel_alt, g.delta_ground - rel_alt, t0, t1) && t0 > 0.0)
             return 0.0;
         double optical_depth = 0.0;
-        for (uint32_t l = 0; l < g.layer_count; ++l) {
-            const Layer& layer = g.layers[l];
-            dvec2 segments[2];
-            const int count = m::csk_line_layer_segments(p, g.sun, g.rh, layer.delta_bottom, layer.delta_top,
-                                                         segments[0], segments[1]);
-            for (int k = 0; k < count; ++k) {
-                const double length = segments[k].y - segments[k].x;
-                const int steps = std::max(1, int(std::ceil(length / light_step_m)));
-                const double ds = length / steps;
-                for (int i = 0; i < steps; ++i) {
-                    const dvec3 q = p + g.sun * (segments[k].x + (i + 0.5) * ds);
-                    const double q_alt = m::csk_relative_altitude(q, g.rh);
-                    optical_depth += density(layer, q, q_alt, height_fraction(layer, q_alt)) * ds;
-                }
-            }
-        }
-        return std::exp(-double(s.absorption) * optical_depth - cirrus_optical_depth(p));
+        for (uint32_t l = 0; l < g.layer_count; ++l) optical_depth += layer_optical_depth_toward_sun(g.layers[l], p);
+        return std::exp(-optical_depth - cirrus_optical_depth(p));
     }
 
     void pixel(uint32_t x, uint32_t y, uint32_t width, uint32_t height, float* color, float* cloud) const {
