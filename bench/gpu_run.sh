@@ -2,7 +2,8 @@
 # Runs on the GPU machine (device tool), from the repository root, with .gl and .devbin
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
-#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2 ...]
+#                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
+#                     layermap ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -238,6 +239,32 @@ for step in "${steps[@]}"; do
         --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/decks4_1440.json" 2> "$OUT/decks4_1440.log" || status=1
       tail -25 "$OUT/decks4_1440.log" ;;
+    layermap)  # 0.5.2: three decks reading the decks above a point from the layer shadow map (the
+               # GPU default) against marching them (CLOUDSKY_LAYER_SHADOW_MAP=off: 0.5.1's way),
+               # each against `high`'s single layer of its own run: 1440p time (with the cost
+               # model's figures, and the passes: the map is in "cloud_shadow"), 720p errors; each
+               # deck alone at 1440p (what the decks cost without one another); the layer tests
+      L1="layer_bottom_m=400,layer_top_m=760"
+      L2="layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1,layer2_type=1"
+      L3="layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      for m in on off; do
+        CLOUDSKY_LAYER_SHADOW_MAP=$m $B/cloudsky-bench --time-only --cost-model --presets high \
+          --variant "high_3_layers=high,$L1,$L2,$L3" --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 \
+          --warmup-ms 100 --json "$OUT/layermap_${m}_1440.json" 2> "$OUT/layermap_${m}_1440.log" || status=1
+        echo "layer shadow map $m:"; grep -E "high_3_layers" "$OUT/layermap_${m}_1440.log" | tail -10
+        CLOUDSKY_LAYER_SHADOW_MAP=$m timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L1,$L2,$L3" \
+          --resolutions 1280x720 --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
+          --json "$OUT/layermap_${m}_error.json" 2> "$OUT/layermap_${m}_error.log" || status=1
+        grep -E "err" "$OUT/layermap_${m}_error.log" | tail -8
+      done
+      $B/cloudsky-bench --time-only --presets high --variant high_deck1=high,$L1 \
+        --variant high_deck2=high,coverage=0,$L2 --variant high_deck3=high,coverage=0,$L3 \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/layermap_decks_1440.json" 2> "$OUT/layermap_decks_1440.log" || status=1
+      tail -1 "$OUT/layermap_decks_1440.log"
+      $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*:ReferenceMatch.*Layer*' \
+        > "$OUT/layermap_tests.log" 2>&1 || status=1
+      grep -E "octave|layer shadow map|three decks|lower deck|OK \]|FAILED  \]" "$OUT/layermap_tests.log" ;;
     cirrus2)  # the thin high layer's shadow on the clouds, read once a stretch (0.5.1): its cost over
               # `high`'s clouds at 1440p, and its error at 720p
       $B/cloudsky-bench --time-only --presets high --variant high_cirrus=high,cirrus_coverage=0.6 \

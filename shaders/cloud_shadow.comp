@@ -5,6 +5,12 @@
 // light enters the cloud along it, the mean extinction below that, the whole optical depth
 // and the transmittance under the cloud, for any point on the line to look up
 // (cloudsky_shadow.glsl). The same density as the cloud pass's march (csk_cloud_fields.glsl).
+//
+// With CSK_FLAG_LAYER_DEPTHS it writes one cascade of a view's layer shadow map instead
+// (0.5.2, cloudsky's own: render.cpp): lines parallel to the sun through a plane normal to it,
+// each texel holding every volumetric layer's optical depth along its line toward the sun,
+// layer k in channel k, so that the cloud pass reads the shadow of the other decks on a point
+// once (clouds.comp, other_layers_optical_depth) instead of marching them.
 #extension GL_GOOGLE_include_directive : require
 #include "csk_glsl_prelude.glsl"
 #include "csk_shader_interface.h"
@@ -12,7 +18,8 @@
 #include "csk_cloud_model.glsl"
 
 layout(local_size_x = CSK_IMAGE_GROUP, local_size_y = CSK_IMAGE_GROUP) in;
-// CSK_FLAG_CLOUDS (0: no cloud anywhere, the map is cleared) and CSK_FLAG_EXACT_FILTER.
+// CSK_FLAG_CLOUDS (0: no cloud anywhere, the map is cleared), CSK_FLAG_EXACT_FILTER and
+// CSK_FLAG_LAYER_DEPTHS.
 layout(constant_id = 0) const uint CSK_SPEC_FLAGS = 0u;
 
 bool has_flag(uint flag) {
@@ -26,6 +33,8 @@ layout(set = 0, binding = CSK_BINDING_SHADOW_MAP, rgba16f) uniform writeonly ima
 layout(push_constant) uniform ShadowPushBlock {
     vec4 plane;
     vec4 sun;
+    vec4 axis_u;
+    vec4 axis_v;
     uvec4 cascade;
 } push;
 
@@ -42,13 +51,49 @@ float density_at(vec3 p) {
     return csk_detailed_density(base, sample_3d(detail_noise, detail_uvw(p, rel_alt)), h, u.light.y);
 }
 
+// A texel of the layer shadow map: the line through `through` parallel to the sun, from
+// where it is lowest (or push.axis_u.w behind `through`, if that is nearer) toward the sun.
+// On that half the line's altitude only grows, so each layer is one stretch of it, and a
+// point with the sun above its horizon finds every layer above it whole toward the sun.
+vec4 layer_depths(vec3 through, vec3 sun) {
+    vec3 planet_centre = vec3(0.0, -u.geometry.x, 0.0);
+    float behind = min(dot(through - planet_centre, sun), push.axis_u.w);
+    vec3 origin = through - sun * behind;
+    vec4 depths = vec4(0.0);
+    if (!has_flag(CSK_FLAG_CLOUDS)) return depths;
+    for (uint k = 0u; k < u.layer_count.x; ++k) {
+        // The lowest layer shadows no other (layers do not overlap): left 0.
+        bool above_another = false;
+        for (uint j = 0u; j < u.layer_count.x; ++j) above_another = above_another || u.layers[j].y <= u.layers[k].x;
+        vec2 s0 = vec2(0.0);
+        vec2 s1 = vec2(0.0);
+        if (!above_another ||
+            csk_line_layer_segments(origin, sun, u.geometry.x, u.layers[k].x, u.layers[k].y, s0, s1) == 0)
+            continue;
+        select_layer(k);
+        // push.sun.w midpoint samples over the layer's stretch.
+        float length_k = s0.y - s0.x;
+        uint steps_k = uint(push.sun.w);
+        float ds = length_k / float(steps_k);
+        float sum = 0.0;
+        for (uint i = 0u; i < steps_k; ++i) sum += density_at(origin + sun * (s0.x + (float(i) + 0.5) * ds));
+        depths[k] = sum * ds * u.medium.y;
+    }
+    return depths;
+}
+
 void main() {
     uint n = push.cascade.y;
     uvec2 texel = gl_GlobalInvocationID.xy;
     if (texel.x >= n || texel.y >= n) return;
     vec2 f = (vec2(texel) + 0.5) / float(n) - 0.5;
-    vec3 origin = push.plane.xyz + vec3(f.x, 0.0, f.y) * push.plane.w;
     vec3 sun = push.sun.xyz;
+    if (has_flag(CSK_FLAG_LAYER_DEPTHS)) {
+        vec3 through = push.plane.xyz + (push.axis_u.xyz * f.x + push.axis_v.xyz * f.y) * push.plane.w;
+        imageStore(shadow_map, ivec3(texel, push.cascade.x), layer_depths(through, sun));
+        return;
+    }
+    vec3 origin = push.plane.xyz + vec3(f.x, 0.0, f.y) * push.plane.w;
 
     float optical_depth = 0.0;
     float s_low = 3.0e38;  // where the cloud along the line starts (toward the sun)

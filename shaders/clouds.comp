@@ -113,82 +113,126 @@ float g_stretch_cirrus = 0.0;
 // Samples whose reads are issued together (light_optical_depth explains the batches).
 const uint CSK_LIGHT_BATCH = (CSK_SPEC_FLAGS & CSK_FLAG_LIGHT_BATCH_8) != 0u ? 8u : 4u;
 
-// Optical depth from camera-relative point p toward the sun through the layers other than the
-// selected one (0.5.1): a deck above shadows the one below. Every crossing of another layer
-// by the sun ray is sampled at the light march's step (light distance / light steps), at most
-// light_steps samples a crossing (a longer one takes longer steps), with the light march's
-// detail. On an H200 at 2560x1440 `high` three decks take 1.98 times one deck's time (mean of
-// 8 scenarios; errors against `reference` at 1280x720 0.96-3.53%), 1.18 times without the
-// decks' shadows (0.5.0). Measured and rejected: the cheap density for these samples (1.78
-// times, errors 1.11-5.06%: too dark without the erosion); one sample every light distance
-// (1.68 times, 0.96-3.58%) or at each crossing's middle (1.44 times), which fall between the
-// dense lower part of a stratocumulus deck under a high sun (the middle alone left an overcast
-// deck's shadow out entirely: Layers.ADeckAboveShadowsTheDeckBelow); half the samples broke
-// the `reference` preset's 1% against the CPU. A map of the decks' transmittance made once a
-// frame (as the cloud shadow map) would make this one read. With CSK_FLAG_BATCHED_FETCH a
-// batch's reads are issued first (as light_optical_depth's). The selected layer is selected
-// again at the end.
-float other_layers_optical_depth(vec3 p) {
-    uint own = g_layer_index;
+// The view's layer shadow map (render.cpp; the cloud shadow stand-in without one): each
+// volumetric layer's optical depth toward the sun on lines parallel to it, layer k in channel k.
+layout(set = 0, binding = CSK_BINDING_LAYER_SHADOW) uniform sampler2DArray layer_shadow;
+
+// Optical depth (before the absorption factor) toward the sun from camera-relative point p
+// through layer j, the selected one, sampled at the light march's step (light distance / light
+// steps), at most light_steps samples a crossing (a longer one takes longer steps), with the
+// light march's detail. With CSK_FLAG_BATCHED_FETCH a batch's reads are issued first (as
+// light_optical_depth's).
+float marched_layer_optical_depth(vec3 p) {
     uint max_samples = u.counts.z;
     float sample_length = u.light.x / float(u.counts.z);
     bool detailed = has_flag(CSK_FLAG_LIGHT_DETAIL);
     float optical_depth = 0.0;
-    for (uint j = 0u; j < u.layer_count.x; ++j) {
-        if (j == own) continue;
-        select_layer(j);
-        vec2 crossing[2];
-        int count = csk_line_layer_segments(p, u.sun.xyz, u.geometry.x, g_layer_bottom, g_layer_top, crossing[0],
-                                            crossing[1]);
-        for (int c = 0; c < count; ++c) {
-            float length = crossing[c].y - crossing[c].x;
-            uint n = clamp(uint(ceil(length / sample_length)), 1u, max_samples);
-            float ds = length / float(n);
-            float sum = 0.0;
-            if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
-                for (uint first = 0u; first < n; first += CSK_LIGHT_BATCH) {
-                    count_rounds(1u);
-                    float h[CSK_LIGHT_BATCH];
-                    vec4 weather[CSK_LIGHT_BATCH];
-                    vec4 base[CSK_LIGHT_BATCH];
-                    vec4 detail[CSK_LIGHT_BATCH];
-                    [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
-                        vec3 q = p + u.sun.xyz * (crossing[c].x + (float(first + k) + 0.5) * ds);
-                        float q_alt = csk_relative_altitude(q, u.geometry.x);
-                        h[k] = height_fraction(q_alt);
-                        weather[k] = vec4(0.0);
-                        base[k] = vec4(0.0);
-                        detail[k] = vec4(0.0);
-                        if (first + k < n) {
-                            weather[k] = weather_at(weather_uv(q));
-                            base[k] = sample_3d(base_noise, base_uvw(q, q_alt));
-                            if (detailed) detail[k] = sample_3d(detail_noise, detail_uvw(q, q_alt));
-                            count_fetches(weather_reads() + reads_3d() + (detailed ? reads_3d() : 0u));
-                        }
-                    }
-                    [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
-                        if (first + k >= n || h[k] <= 0.0 || h[k] >= 1.0) continue;
-                        float density = base_density_from(weather[k], base[k], h[k]);
-                        if (detailed && density > 0.0)
-                            density = csk_detailed_density(density, detail[k], h[k], u.light.y);
-                        sum += density;
+    vec2 crossing[2];
+    int count = csk_line_layer_segments(p, u.sun.xyz, u.geometry.x, g_layer_bottom, g_layer_top, crossing[0],
+                                        crossing[1]);
+    for (int c = 0; c < count; ++c) {
+        float length = crossing[c].y - crossing[c].x;
+        uint n = clamp(uint(ceil(length / sample_length)), 1u, max_samples);
+        float ds = length / float(n);
+        float sum = 0.0;
+        if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
+            for (uint first = 0u; first < n; first += CSK_LIGHT_BATCH) {
+                count_rounds(1u);
+                float h[CSK_LIGHT_BATCH];
+                vec4 weather[CSK_LIGHT_BATCH];
+                vec4 base[CSK_LIGHT_BATCH];
+                vec4 detail[CSK_LIGHT_BATCH];
+                [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
+                    vec3 q = p + u.sun.xyz * (crossing[c].x + (float(first + k) + 0.5) * ds);
+                    float q_alt = csk_relative_altitude(q, u.geometry.x);
+                    h[k] = height_fraction(q_alt);
+                    weather[k] = vec4(0.0);
+                    base[k] = vec4(0.0);
+                    detail[k] = vec4(0.0);
+                    if (first + k < n) {
+                        weather[k] = weather_at(weather_uv(q));
+                        base[k] = sample_3d(base_noise, base_uvw(q, q_alt));
+                        if (detailed) detail[k] = sample_3d(detail_noise, detail_uvw(q, q_alt));
+                        count_fetches(weather_reads() + reads_3d() + (detailed ? reads_3d() : 0u));
                     }
                 }
-            } else {
-                for (uint i = 0u; i < n; ++i) {
-                    vec3 q = p + u.sun.xyz * (crossing[c].x + (float(i) + 0.5) * ds);
-                    float q_alt = csk_relative_altitude(q, u.geometry.x);
-                    float h = height_fraction(q_alt);
-                    float density = base_density_at(q, q_alt, h);
-                    if (detailed && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
+                [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
+                    if (first + k >= n || h[k] <= 0.0 || h[k] >= 1.0) continue;
+                    float density = base_density_from(weather[k], base[k], h[k]);
+                    if (detailed && density > 0.0)
+                        density = csk_detailed_density(density, detail[k], h[k], u.light.y);
                     sum += density;
                 }
             }
-            optical_depth += sum * ds;
+        } else {
+            for (uint i = 0u; i < n; ++i) {
+                vec3 q = p + u.sun.xyz * (crossing[c].x + (float(i) + 0.5) * ds);
+                float q_alt = csk_relative_altitude(q, u.geometry.x);
+                float h = height_fraction(q_alt);
+                float density = base_density_at(q, q_alt, h);
+                if (detailed && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
+                sum += density;
+            }
         }
+        optical_depth += sum * ds;
+    }
+    return optical_depth;
+}
+
+// The other layers' optical depth toward the sun read from the layer shadow map at p, on the
+// first cascade that holds p: each layer wholly above p once (the map's line through p holds
+// its whole crossing toward the sun, since the sun is above p's horizon), each layer below p
+// none. False where no cascade holds p or the sun is below p's horizon; `marched` gets the
+// layers the map cannot answer for (bit j: layer j overlaps p's altitude, never with the
+// layers' rules, but kept exact).
+bool mapped_other_layers(vec3 p, float rel_alt, out float optical_depth, out uint marched) {
+    optical_depth = 0.0;
+    marched = 0u;
+    if (u.layer_shadow.x <= 0.0 || dot(csk_local_up(p, u.geometry.x), u.sun.xyz) <= 0.0) return false;
+    float margin = u.layer_shadow.y;
+    for (int c = 0; c < int(u.layer_shadow.x); ++c) {
+        vec2 uv = vec2(dot(u.layer_shadow_u[c].xyz, p) + u.layer_shadow_u[c].w,
+                       dot(u.layer_shadow_v[c].xyz, p) + u.layer_shadow_v[c].w);
+        if (any(lessThan(uv, vec2(margin))) || any(greaterThan(uv, vec2(1.0 - margin)))) continue;
+        count_fetches(1u);
+        count_rounds(1u);
+        vec4 depths = textureLod(layer_shadow, vec3(uv, float(c)), 0.0);
+        for (uint j = 0u; j < u.layer_count.x; ++j) {
+            if (j == g_layer_index) continue;
+            if (u.layers[j].x >= rel_alt) optical_depth += depths[j];
+            else if (u.layers[j].y > rel_alt) marched |= 1u << j;
+        }
+        return true;
+    }
+    return false;
+}
+
+// Optical depth from camera-relative point p toward the sun through the layers other than the
+// selected one (0.5.1): a deck above shadows the one below. From the layer shadow map where the
+// frame has one (the real-time presets, 0.5.2: one read), else each crossing marched
+// (marched_layer_optical_depth; the `reference` preset). Marching them, three decks took 1.98
+// times one deck's time on an H200 at 2560x1440 `high` (mean of 8 scenarios; errors against
+// `reference` at 1280x720 0.96-3.53%), 1.18 times without the decks' shadows (0.5.0). Measured
+// and rejected for the march: the cheap density for these samples (1.78 times, errors
+// 1.11-5.06%: too dark without the erosion); one sample every light distance (1.68 times) or
+// at each crossing's middle (1.44 times), which fall between the dense lower part of a
+// stratocumulus deck under a high sun (Layers.ADeckAboveShadowsTheDeckBelow); half the samples
+// broke the `reference` preset's 1% against the CPU. The selected layer is selected again at
+// the end.
+float other_layers_optical_depth(vec3 p, float rel_alt) {
+    uint own = g_layer_index;
+    float mapped = 0.0;
+    uint marched = 0u;
+    if (!mapped_other_layers(p, rel_alt, mapped, marched)) marched = ~0u;
+    else if (marched == 0u) return mapped;
+    float optical_depth = 0.0;
+    for (uint j = 0u; j < u.layer_count.x; ++j) {
+        if (j == own || (marched & (1u << j)) == 0u) continue;
+        select_layer(j);
+        optical_depth += marched_layer_optical_depth(p);
     }
     select_layer(own);
-    return u.medium.y * optical_depth;
+    return mapped + u.medium.y * optical_depth;
 }
 
 // Optical depth from camera-relative point p toward the sun: the planet's shadow (a depth
@@ -262,7 +306,7 @@ float light_optical_depth(vec3 p, float rel_alt) {
         }
     }
     float others = 0.0;
-    if (has_flag(CSK_FLAG_SEVERAL_LAYERS)) others = other_layers_optical_depth(p); // compiled out for one layer
+    if (has_flag(CSK_FLAG_SEVERAL_LAYERS)) others = other_layers_optical_depth(p, rel_alt); // compiled out for one layer
     // The thin high layer: a uniform branch.
     if (u.cirrus.y > 0.0) {
         if (has_flag(CSK_FLAG_LONG_SHORT)) {

@@ -128,8 +128,10 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
 
     c->staged_temporal = false; // measured slower on an H100 too (context.h)
     c->march_parts = c->batching_device;
+    c->layer_shadow_map = c->batching_device;
     for (auto [name, value] : {std::pair<const char*, bool*>{"CLOUDSKY_TEMPORAL_STAGING", &c->staged_temporal},
-                               std::pair<const char*, bool*>{"CLOUDSKY_MARCH_PARTS", &c->march_parts}}) {
+                               std::pair<const char*, bool*>{"CLOUDSKY_MARCH_PARTS", &c->march_parts},
+                               std::pair<const char*, bool*>{"CLOUDSKY_LAYER_SHADOW_MAP", &c->layer_shadow_map}}) {
         const char* setting = std::getenv(name);
         if (!setting) continue;
         const bool on = std::strcmp(setting, "on") == 0;
@@ -206,6 +208,7 @@ csk_result create_view(Context& c, const csk_view_create_info& info, uint32_t fr
     if (r == CSK_SUCCESS) r = c.clouds.create_view(c.env(), &v->clouds);
     if (r == CSK_SUCCESS) r = c.temporal.create_view(c.env(), &v->temporal);
     if (r == CSK_SUCCESS && shadow) r = c.shadow.create_view(c.env(), *shadow, &v->shadow);
+    if (r == CSK_SUCCESS) r = c.shadow.create_view(c.env(), layer_shadow_config(), &v->layer_shadow);
     if (r == CSK_SUCCESS) r = v->timeline.create(c.device, c.host, c.frames_in_flight, true, "view completion marker",
                                                      frames_kept);
     if (r == CSK_SUCCESS) r = create_temporal_images(c, *v);
@@ -258,6 +261,7 @@ void destroy_view(View* v) {
     }
     v->timeline.destroy(c.device, c.host);
     c.shadow.destroy_view(c.env(), v->shadow);
+    c.shadow.destroy_view(c.env(), v->layer_shadow);
     c.temporal.destroy_view(c.env(), v->temporal);
     c.clouds.destroy_view(c.env(), v->clouds);
     c.atmosphere.destroy_view(c.env(), v->atmosphere);

@@ -86,11 +86,20 @@ struct Context {
     // another and would only do more work (lavapipe, 1920x1080: 4 parts cost the march and
     // the temporal pass's composite). CLOUDSKY_MARCH_PARTS=on|off forces either.
     bool march_parts = false;
+    // The layer shadow map (0.5.2): with several layers the real-time presets (long and short
+    // steps) read the decks above a point from the view's map instead of marching them
+    // (ShadowPass), on GPUs. CPU implementations march them: the map's 65,536 lines a cascade
+    // cost lavapipe more than the reads they save (320x180 `high`, three decks, 4 scenarios:
+    // the cloud pass 27-59 ms marched, 22-56 ms with the map, which takes 65-89 ms more on its
+    // updating frames).
+    // CLOUDSKY_LAYER_SHADOW_MAP=on|off forces either.
+    bool layer_shadow_map = false;
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }
 
     std::mutex mutex;
     csk_settings settings{}; // effective values
+    uint64_t settings_generation = 0; // counts csk_set_settings calls (the layer shadow map's content)
     NoisePass noise;
     WeatherPass weather;
     AtmospherePass atmosphere;
@@ -110,6 +119,7 @@ struct View {
     TemporalViewState temporal;
     TemporalHistory temporal_history; // the last temporal frame's camera (CPU)
     ShadowViewState shadow;           // its cloud shadow map, when asked for (enabled)
+    ShadowViewState layer_shadow;     // its layer shadow map (always made; drawn with several layers)
     vk::Timeline timeline;
     uint32_t init_first_serial = 0; // guarded by the context's mutex: see Initialisation
     bool has_rendered = false;

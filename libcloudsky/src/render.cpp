@@ -5,6 +5,8 @@
 //   [when staged] weather updates: uploads, a transition's start  (passes/weather_pass.h)
 //   sky: the view's sky-view LUT and aerial volume, when their inputs changed (passes/atmosphere_pass.h)
 //   [a view with a cloud shadow map] cloud_shadow: this frame's cascades (passes/shadow_pass.h)
+//   [several layers, long and short steps] cloud_shadow: this frame's cascades of the view's
+//                              layer shadow map (passes/shadow_pass.h)
 //   barrier: host images (and the view's temporal images) -> GENERAL, one batched barrier
 //   without a temporal pattern:
 //     clouds: march + sky + composite into frame->color (and frame->cloud)
@@ -31,6 +33,7 @@ struct FramePlan {
     VkPipeline cloud_pipeline = VK_NULL_HANDLE;
     VkPipeline temporal_pipeline = VK_NULL_HANDLE; // set: march a pattern, then the temporal pass
     VkPipeline shadow_pipeline = VK_NULL_HANDLE;   // set: the view's cloud shadow map is updated
+    VkPipeline layer_shadow_pipeline = VK_NULL_HANDLE; // set: the clouds read the view's layer shadow map
     bool initialise = false;      // record the shared content's generation first
     uint32_t seed = 0;            // of that content
     bool history_layouts = false; // transition the history image that is read, too
@@ -194,6 +197,12 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
                                   &plan->cloud_pipeline);
         }
         if (r == CSK_SUCCESS && v.shadow.enabled) r = c.shadow.pipeline(env, plan->setup.flags, &plan->shadow_pipeline);
+        // The decks above a point from the layer shadow map: the real-time presets (the
+        // `reference` preset, without long and short steps, marches them), on the devices that
+        // gain from it (the cost diagnostic counts the march as a GPU runs it).
+        const uint32_t needs = CSK_FLAG_CLOUDS | CSK_FLAG_SEVERAL_LAYERS | CSK_FLAG_LONG_SHORT;
+        if (r == CSK_SUCCESS && (c.layer_shadow_map || march_cost) && (plan->setup.flags & needs) == needs)
+            r = c.shadow.pipeline(env, plan->setup.flags | CSK_FLAG_LAYER_DEPTHS, &plan->layer_shadow_pipeline);
         if (r != CSK_SUCCESS) return r;
         // Decided by the calls alone, never by how far the GPU has got (checked above).
         const bool after_prepare = (frame.flags & CSK_FRAME_AFTER_PREPARE) != 0;
@@ -231,6 +240,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     // The shared content and the weather, under the lock: views recording on other threads
     // meet here, and each staged update goes into exactly one recording.
     VkImageView weather = VK_NULL_HANDLE, weather_target = VK_NULL_HANDLE, stand_in = VK_NULL_HANDLE;
+    uint64_t content_generation = 0; // what the clouds are made of: settings and weather updates
     {
         std::lock_guard<std::mutex> lock(c.mutex);
         if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
@@ -240,6 +250,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         weather = c.weather.weather_view();
         weather_target = c.weather.target_view();
         stand_in = c.weather.stand_in_view();
+        content_generation = c.settings_generation + c.weather.updates_recorded();
     }
 
     const csk_vk_image* depth = plan.scene_depth;
@@ -284,21 +295,37 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     sky_push.world_from_clip = u.world_from_clip;
     c.atmosphere.record_view(env, cmd, timing, v.timeline, v.atmosphere, sky_push);
 
-    // The view's cloud shadow map: this frame's cascades, before the ground that reads them.
-    if (plan.shadow_pipeline) {
-        const glm::dvec3 camera(frame.camera_position[0], frame.camera_position[1], frame.camera_position[2]);
-        const bool reset = (frame.flags & CSK_FRAME_RESET_HISTORY) != 0;
-        if (ShadowPass::due(v.shadow, reset)) {
-            const glm::dvec3 sun = glm::normalize(
-                glm::dvec3(frame.sun_direction[0], frame.sun_direction[1], frame.sun_direction[2]));
-            c.shadow.record(env, cmd, timing, v.shadow, slot, v.clouds.uniforms.buffer,
-                            slot * v.clouds.uniform_stride, plan.shadow_pipeline,
-                            {c.noise.base_view(), c.noise.detail_view(), weather, weather_target}, camera, sun,
-                            reset, frame.frame_index, &plan.setup.uniforms);
-        } else {
-            ShadowPass::fill_lookup(v.shadow, camera, &plan.setup.uniforms);
-        }
-    }
+    // The view's cloud shadow map and layer shadow map: this frame's cascades, before the ground
+    // and the clouds that read them, timed together as "cloud_shadow" (a frame's timings have
+    // room for no more passes: csk_timings). The layer shadow map is made whole again where its
+    // cascades may hold other clouds: after frames without it, or once the settings or the
+    // weather changed (what the wind moves, it follows in turn).
+    const glm::dvec3 camera(frame.camera_position[0], frame.camera_position[1], frame.camera_position[2]);
+    const glm::dvec3 sun =
+        glm::normalize(glm::dvec3(frame.sun_direction[0], frame.sun_direction[1], frame.sun_direction[2]));
+    const bool reset = (frame.flags & CSK_FRAME_RESET_HISTORY) != 0;
+    ShadowViewState& layers = v.layer_shadow;
+    const bool renew_layers = reset || !layers.used_last_frame || layers.content_generation != content_generation;
+    const bool shadow_due = plan.shadow_pipeline && ShadowPass::due(v.shadow, reset);
+    const bool layers_due = plan.layer_shadow_pipeline && ShadowPass::due(layers, renew_layers);
+    const ShadowPass::Fields fields{c.noise.base_view(), c.noise.detail_view(), weather, weather_target};
+    if (shadow_due || layers_due) timing.begin_pass(ShadowPass::kTimingName);
+    if (shadow_due)
+        c.shadow.record(env, cmd, v.shadow, slot, v.clouds.uniforms.buffer, slot * v.clouds.uniform_stride,
+                        plan.shadow_pipeline, fields, camera, sun, reset, frame.frame_index, &plan.setup.uniforms);
+    else if (plan.shadow_pipeline)
+        ShadowPass::fill_lookup(v.shadow, camera, &plan.setup.uniforms);
+    if (layers_due)
+        c.shadow.record(env, cmd, layers, slot, v.clouds.uniforms.buffer, slot * v.clouds.uniform_stride,
+                        plan.layer_shadow_pipeline, fields, camera, sun, renew_layers, frame.frame_index,
+                        &plan.setup.uniforms);
+    else if (plan.layer_shadow_pipeline)
+        ShadowPass::fill_lookup(layers, camera, &plan.setup.uniforms);
+    else
+        ShadowPass::clear_layer_lookup(&plan.setup.uniforms);
+    if (shadow_due || layers_due) timing.end_pass();
+    layers.used_last_frame = plan.layer_shadow_pipeline != VK_NULL_HANDLE;
+    layers.content_generation = content_generation;
 
     const VkSampler sky_sampler = c.atmosphere.sampler();
     const SkyTableDescriptors sky{{sky_sampler, c.atmosphere.transmittance_view(), VK_IMAGE_LAYOUT_GENERAL},
@@ -309,14 +336,15 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     if (!temporal) {
         const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), weather,
                                           frame.color->view, frame.cloud ? frame.cloud->view : VK_NULL_HANDLE,
-                                          depth ? depth->view : VK_NULL_HANDLE, weather_target, sky, stand_in};
+                                          depth ? depth->view : VK_NULL_HANDLE, weather_target, sky, stand_in,
+                                          c.shadow.lookup_descriptor(layers)};
         const uint32_t per = sky_tile_of(plan.setup.flags); // pixels per axis an invocation shades
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, pass_images,
                         (v.width + per - 1) / per, (v.height + per - 1) / per);
     } else {
         const CloudPassImages march_images{c.noise.base_view(), c.noise.detail_view(), weather,
                                            t.march_color.view, t.march_depth.view, depth ? depth->view : VK_NULL_HANDLE,
-                                           weather_target, sky, stand_in};
+                                           weather_target, sky, stand_in, c.shadow.lookup_descriptor(layers)};
         c.clouds.record(env, cmd, timing, v.clouds, slot, plan.setup.uniforms, plan.cloud_pipeline, march_images,
                         plan.setup.uniforms.extent.z, plan.setup.uniforms.extent.w, plan.parts);
         VkMemoryBarrier samples{VK_STRUCTURE_TYPE_MEMORY_BARRIER};

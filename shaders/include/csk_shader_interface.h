@@ -49,6 +49,10 @@ CSK_CONST CSK_BINDING_SKY_AERIAL = 12;
 // The view's cloud shadow map (sampler2DArray, GENERAL; a stand-in without one), read by the
 // cloud and temporal passes for the ground's sunlight (FrameUniforms shadow_from_camera).
 CSK_CONST CSK_BINDING_CLOUD_SHADOW = 13;
+// The view's layer shadow map (sampler2DArray, GENERAL; the cloud shadow stand-in without one),
+// read by the cloud pass for the other layers' optical depth toward the sun (FrameUniforms
+// layer_shadow_u / _v; 0.5.2).
+CSK_CONST CSK_BINDING_LAYER_SHADOW = 14;
 
 // The cloud shadow pass (shaders/cloud_shadow.comp): set 0 holds the frame parameters and the
 // noise and weather bindings as in the cloud pass, and the map it writes (storage
@@ -104,6 +108,10 @@ CSK_CONST CSK_FLAG_MARCH_PARTS_MASK = 3u << 18u;
 // constant, so that a single layer's pipeline holds none of that code (lavapipe's results
 // changed with the mere presence of its loops, and a GPU pays registers for it).
 CSK_CONST CSK_FLAG_SEVERAL_LAYERS = 1u << 20u;
+// The cloud shadow pass writes a layer shadow map (each volumetric layer's optical depth on
+// lines perpendicular to a plane normal to the sun, one layer a channel) instead of the
+// cloud shadow map: cloud_shadow.comp's pipelines only (0.5.2).
+CSK_CONST CSK_FLAG_LAYER_DEPTHS = 1u << 21u;
 
 // Noise volume sizes (texels per side) and the default weather map size (the context may
 // choose another: csk_vk_weather_map_create_info; the CPU reference renders this one).
@@ -135,12 +143,19 @@ static_assert(sizeof(AtmospherePush) == 96, "AtmospherePush must fit the guarant
 
 // One cascade of the cloud shadow map (cloud_shadow.comp): each texel (i, j) is the line
 // through plane.xyz + (((i, j) + 0.5) / n - 0.5) * plane.w along x and z, parallel to sun.xyz.
+//
+// With CSK_FLAG_LAYER_DEPTHS (a layer shadow map, 0.5.2) the plane is perpendicular to the sun
+// instead: texel (i, j) is the line through plane.xyz + (((i, j) + 0.5) / n - 0.5) * plane.w
+// along axis_u.xyz and axis_v.xyz, parallel to sun.xyz, from axis_u.w metres behind the plane
+// (or from its point nearest the planet's centre, if that is nearer) toward the sun.
 struct ShadowPush {
-    vec4 plane;   // xyz: the cascade's centre on the ground plane, camera-relative; w: its side (m)
+    vec4 plane;   // xyz: the cascade's centre on its plane, camera-relative; w: its side (m)
     vec4 sun;     // xyz: unit vector toward the sun (elevation at least CSK_SHADOW_MIN_SUN_Y); w: steps
+    vec4 axis_u;  // layer shadow map: xyz the plane's u axis (unit, normal to sun); w: the reach behind it (m)
+    vec4 axis_v;  // layer shadow map: xyz the plane's v axis; w unused
     uvec4 cascade; // x: the layer written; y: texels per side n; zw: unused
 };
-static_assert(sizeof(ShadowPush) == 48, "ShadowPush must fit the guaranteed 128 push-constant bytes");
+static_assert(sizeof(ShadowPush) == 80, "ShadowPush must fit the guaranteed 128 push-constant bytes");
 
 struct FrameUniforms {
 #elif defined(CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
@@ -225,9 +240,18 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // The thin high layer (0.5): x its altitude - camera altitude, y its coverage (0: none);
     // zw unused (its pattern uses base_noise's offset and frequency).
     vec4 cirrus;
+    // The view's layer shadow map (CSK_BINDING_LAYER_SHADOW, 0.5.2), for a deck's shadow on the
+    // decks below: per cascade, a camera-relative point p's texture coordinates are
+    // (dot(layer_shadow_u[c].xyz, p) + layer_shadow_u[c].w, dot(layer_shadow_v[c].xyz, p) +
+    // layer_shadow_v[c].w); channel k of its texel is layer k's optical depth on the point's
+    // line toward the sun. layer_shadow x: the cascades (0: no map, the march samples the other
+    // layers), y: the margin in texture coordinates; zw unused.
+    vec4 layer_shadow_u[CSK_MAX_SHADOW_CASCADES];
+    vec4 layer_shadow_v[CSK_MAX_SHADOW_CASCADES];
+    vec4 layer_shadow;
 #ifdef __cplusplus
 };
-static_assert(sizeof(FrameUniforms) == 6 * 64 + 31 * 16, "FrameUniforms must stay std140-compatible");
+static_assert(sizeof(FrameUniforms) == 6 * 64 + 40 * 16, "FrameUniforms must stay std140-compatible");
 } // namespace gpu
 } // namespace csk
 #else

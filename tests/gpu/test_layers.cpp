@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 namespace {
@@ -385,6 +386,166 @@ TEST(Layers, LayerUpdatesWithoutAMapOfTheirOwnAreRefused) {
         EXPECT_EQ(csk_update_weather(session.context(), &update), CSK_ERROR_INVALID_ARGUMENT);
         EXPECT_EQ(session.log_messages().back().first, CSK_LOG_ID_UNKNOWN_STRUCTURE);
     }
+}
+
+// ---- the layer shadow map (0.5.2) ----------------------------------------------------------
+
+// CLOUDSKY_LAYER_SHADOW_MAP for the contexts made while it lives (lavapipe marches the decks
+// above a point unless told otherwise: Context::layer_shadow_map).
+struct LayerShadowMap {
+    explicit LayerShadowMap(bool on) { setenv("CLOUDSKY_LAYER_SHADOW_MAP", on ? "on" : "off", 1); }
+    ~LayerShadowMap() { unsetenv("CLOUDSKY_LAYER_SHADOW_MAP"); }
+};
+
+// The context's own messages but the INFO line of the environment override.
+bool only_override_logged(const host::CloudSession& session) {
+    for (const auto& message : session.log_messages())
+        if (message.first != CSK_LOG_ID_ENVIRONMENT_OVERRIDE) return false;
+    return true;
+}
+
+host::FrameResult render_layer_map(bool on, const csk_settings& settings, const host::FrameRequest& request,
+                                   uint8_t coverage) {
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    host::FrameResult result;
+    {
+        LayerShadowMap map(on);
+        EXPECT_EQ(session.init(settings, 1, &error), CSK_SUCCESS) << error;
+    }
+    give_uniform_weather(session, coverage);
+    EXPECT_EQ(session.render(request, &result, &error), CSK_SUCCESS) << error;
+    EXPECT_TRUE(only_override_logged(session)) << session.log_messages().back().second;
+    return result;
+}
+
+double cloud_light(const host::FrameResult& r) {
+    double light = 0.0;
+    for (size_t i = 0; i < r.cloud.size(); i += 4) light += r.cloud[i] + r.cloud[i + 1] + r.cloud[i + 2];
+    return light;
+}
+
+// Relative RMSE of the cloud images' premultiplied light (RGB).
+double cloud_rel_rmse(const host::FrameResult& a, const host::FrameResult& b) {
+    double diff = 0.0, norm = 0.0;
+    for (size_t i = 0; i < a.cloud.size(); ++i) {
+        if (i % 4 == 3) continue;
+        diff += (double(a.cloud[i]) - b.cloud[i]) * (double(a.cloud[i]) - b.cloud[i]);
+        norm += double(b.cloud[i]) * b.cloud[i];
+    }
+    return std::sqrt(diff / std::max(norm, 1e-30));
+}
+
+// The decks above a point read from the layer shadow map shadow the deck below as marching them
+// does: under an overcast deck the lower deck keeps its opacity and loses its sunlight (all of
+// the single-scattered sun), and the light it keeps with the octaves is the marched one's; three
+// decks seen from between them render the marched image within a few per cent.
+TEST(Layers, TheLayerShadowMapShadowsTheDecksBelowAsTheMarchDoes) {
+    gpu::ValidationCheck validation;
+    host::FrameRequest request = gpu::small_request(48, 27);
+    request.camera = {0.0, 2500.0, 0.0};
+    request.pose.pitch_deg = -60.0;
+    for (uint32_t octaves : {1u, 4u}) {
+        csk_settings overcast = high();
+        overcast.layer_bottom_m = 600.0f;
+        overcast.layer_top_m = 1400.0f;
+        overcast.ambient = 0.0f;
+        overcast.aerial_perspective = CSK_TOGGLE_OFF;
+        overcast.scattering_octaves = octaves;
+        csk_settings lower = overcast;
+        overcast.layer2_bottom_m = 4000.0f;
+        overcast.layer2_top_m = 5000.0f;
+        overcast.layer2_coverage = 4.0f;
+        overcast.layer2_type = 0.5f;
+        const host::FrameResult alone = render(lower, request, 200);
+        const host::FrameResult marched = render_layer_map(false, overcast, request, 200);
+        const host::FrameResult mapped = render_layer_map(true, overcast, request, 200);
+        for (size_t i = 3; i < alone.cloud.size(); i += 4)
+            ASSERT_EQ(alone.cloud[i], mapped.cloud[i]) << "the layer shadow map changed the opacity below";
+        const double kept_marched = cloud_light(marched) / cloud_light(alone);
+        const double kept_mapped = cloud_light(mapped) / cloud_light(alone);
+        std::printf("%u octave(s): the lower deck keeps %.4f of its light with the layer shadow map, %.4f marched\n",
+                    octaves, kept_mapped, kept_marched);
+        if (octaves == 1) EXPECT_LT(kept_mapped, 0.01) << "the overcast above left the deck below sunlit";
+        else EXPECT_NEAR(kept_mapped, kept_marched, 0.03) << "the map's shadow is not the marched one";
+    }
+
+    // Three decks (the METAR FEW012 SCT025 BKN080's altitudes) between the lower and the upper.
+    csk_settings three = high();
+    three.layer_bottom_m = 400.0f;
+    three.layer_top_m = 760.0f;
+    three.layer2_bottom_m = 800.0f;
+    three.layer2_top_m = 2050.0f;
+    three.layer2_coverage = 1.0f;
+    three.layer2_type = 1.0f;
+    three.layer3_bottom_m = 2450.0f;
+    three.layer3_top_m = 4300.0f;
+    three.layer3_coverage = 1.0f;
+    three.layer3_type = 0.5f;
+    host::FrameRequest between = gpu::small_request(64, 36);
+    between.camera = {0.0, 2250.0, 0.0};
+    between.pose.pitch_deg = -20.0;
+    csk_settings truth{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &truth);
+    truth.temporal_pattern = CSK_TEMPORAL_PATTERN_OFF;
+    for (float csk_settings::*field :
+         {&csk_settings::layer_bottom_m, &csk_settings::layer_top_m, &csk_settings::layer2_bottom_m,
+          &csk_settings::layer2_top_m, &csk_settings::layer2_coverage, &csk_settings::layer2_type,
+          &csk_settings::layer3_bottom_m, &csk_settings::layer3_top_m, &csk_settings::layer3_coverage,
+          &csk_settings::layer3_type})
+        truth.*field = three.*field;
+    const host::FrameResult reference = render(truth, between, 140); // marched in full, every sample
+    const host::FrameResult marched = render_layer_map(false, three, between, 140);
+    const host::FrameResult mapped = render_layer_map(true, three, between, 140);
+    const double error_mapped = cloud_rel_rmse(mapped, reference), error_marched = cloud_rel_rmse(marched, reference);
+    std::printf("three decks from 2250 m, against `reference`: %.4f relative RMSE with the layer shadow map, %.4f "
+                "marched (%.4f between them)\n",
+                error_mapped, error_marched, cloud_rel_rmse(mapped, marched));
+    EXPECT_NE(mapped.cloud, marched.cloud) << "the layer shadow map was not used";
+    EXPECT_LT(error_mapped, 1.1 * error_marched) << "the layer shadow map is further from `reference` than the march";
+}
+
+// The map follows what the clouds are made of: emptying the upper deck's weather map, then
+// filling it again, gives the lower deck its sunlight back and takes it away again on the very
+// next frame (the map is made whole again after a weather update, not in turn).
+TEST(Layers, TheLayerShadowMapFollowsAWeatherUpdateAtOnce) {
+    gpu::ValidationCheck validation;
+    host::FrameRequest request = gpu::small_request(48, 27);
+    request.camera = {0.0, 2500.0, 0.0};
+    request.pose.pitch_deg = -60.0;
+    csk_settings two = high();
+    two.jitter = CSK_TOGGLE_OFF;
+    two.layer_bottom_m = 600.0f;
+    two.layer_top_m = 1400.0f;
+    two.ambient = 0.0f;
+    two.aerial_perspective = CSK_TOGGLE_OFF;
+    two.scattering_octaves = 1;
+    csk_settings lower = two;
+    two.layer2_bottom_m = 4000.0f;
+    two.layer2_top_m = 5000.0f;
+    two.layer2_coverage = 4.0f;
+    two.layer2_type = 0.5f;
+    const double open_sky = cloud_light(render(lower, request, 200));
+
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    {
+        LayerShadowMap map(true);
+        ASSERT_EQ(init_with_maps(session, two, 2, &error), CSK_SUCCESS) << error;
+    }
+    ASSERT_EQ(update_map(session, uniform_map(200), kEveryMap), CSK_SUCCESS);
+    host::FrameResult shadowed, emptied, filled;
+    ASSERT_EQ(session.render(request, &shadowed, &error), CSK_SUCCESS) << error;
+    ASSERT_EQ(update_map(session, uniform_map(0), 2), CSK_SUCCESS);
+    ASSERT_EQ(session.render(request, &emptied, &error), CSK_SUCCESS) << error;
+    ASSERT_EQ(update_map(session, uniform_map(200), 2), CSK_SUCCESS);
+    ASSERT_EQ(session.render(request, &filled, &error), CSK_SUCCESS) << error;
+    std::printf("the lower deck's light under the upper deck: %.4f, emptied %.4f, filled again %.4f of the open sky's\n",
+                cloud_light(shadowed) / open_sky, cloud_light(emptied) / open_sky, cloud_light(filled) / open_sky);
+    EXPECT_LT(cloud_light(shadowed), 0.01 * open_sky);
+    EXPECT_NEAR(cloud_light(emptied) / open_sky, 1.0, 0.01) << "the map kept the emptied deck's shadow";
+    EXPECT_LT(cloud_light(filled), 0.01 * open_sky) << "the map missed the deck filled again";
+    EXPECT_TRUE(only_override_logged(session)) << session.log_messages().back().second;
 }
 
 } // namespace

@@ -104,10 +104,13 @@ extern "C" {
  * 0.5.1 extends 0.5.0 (no struct changed): weather maps of their own for the layers
  * (csk_vk_layer_weather_create_info chained to csk_vk_context_create_info, csk_weather_layer
  * chained to a weather update, csk_reference_layer_weather, CSK_LOG_ID_WEATHER_NO_LAYER_MAP), and
- * a deck above, and the thin high layer, shadow what lies below them. */
+ * a deck above, and the thin high layer, shadow what lies below them.
+ * 0.5.2 extends 0.5.1 (no struct changed): with several layers the real-time presets read the
+ * decks above a point from a layer shadow map that each view makes (its time is part of the
+ * "cloud_shadow" timing; CLOUDSKY_LAYER_SHADOW_MAP). */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
-#define CSK_HEADER_VERSION_PATCH 1
+#define CSK_HEADER_VERSION_PATCH 2
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -495,7 +498,17 @@ typedef struct csk_settings {
      * costs nothing. Since 0.5.1 a sample's light march crosses the other layers too, so a
      * deck above shadows the one below (each crossing sampled at the light march's step, at
      * most light_steps samples; the sky's light under a deck is not dimmed), and the cloud
-     * shadow map shadows the ground through all of them.
+     * shadow map shadows the ground through all of them. Since 0.5.2, with long_short_steps
+     * on (every preset but `reference`) and on GPUs (not VK_PHYSICAL_DEVICE_TYPE_CPU), the
+     * decks above a point are read from the view's layer shadow map instead: each layer's
+     * optical depth toward the sun on lines parallel to it, in cascades of 10, 40 and 160 km
+     * around the camera (256 texels a side, 16 samples a layer's crossing, one cascade made
+     * every second frame, all of them again on the frame after a settings change, a weather
+     * update, CSK_FRAME_RESET_HISTORY or frames with one layer); points beyond it, or with the
+     * sun below their horizon, are marched as before. 1.5 MB of GPU memory a view (in
+     * csk_memory_usage's gpu_view_bytes); its time is part of the "cloud_shadow" timing. The
+     * environment variable CLOUDSKY_LAYER_SHADOW_MAP=on|off, read when a context is created,
+     * forces it on or off on any device.
      * Zero everywhere (the default of every preset): the single layer. With more than one
      * layer the sparse march marches whole rays (march_segments counts as 1). */
     float layer2_bottom_m, layer2_top_m, layer2_coverage, layer2_type;

@@ -372,7 +372,9 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
  * CSK_FRAME_RESET_HISTORY record all of them, discarding the map's old content (a host that
  * dropped a recorded frame sets that flag on the next, as for the temporal history: the map's
  * layout is given again). What a frame records depends on the calls alone, never on how far
- * the GPU has got. The frame's planet ground is then lit through the map. Its time is the "cloud_shadow" entry of csk_timings.
+ * the GPU has got. The frame's planet ground is then lit through the map. Its time is the "cloud_shadow" entry of csk_timings
+ * (since 0.5.2 with that of the view's layer shadow map, cloudsky's own, in frames that update
+ * it: csk_settings' layers).
  *
  * The map is cloudsky's image: VK_FORMAT_R16G16B16A16_SFLOAT, a 2D array of `cascades`
  * layers of resolution x resolution texels, usage SAMPLED | STORAGE | TRANSFER_SRC (a host

@@ -120,6 +120,7 @@ CSK_API csk_result csk_set_settings(csk_context* context, const csk_settings* se
                      "csk_set_settings");
     std::lock_guard<std::mutex> lock(c.mutex);
     c.settings = effective;
+    ++c.settings_generation;
     return CSK_SUCCESS;
 }
 
@@ -364,7 +365,8 @@ CSK_API csk_result csk_get_memory_usage(const csk_context* context, csk_memory_u
     out_usage->gpu_view_bytes = 0;
     for (const csk::View* v = c.views; v; v = v->next_view)
         out_usage->gpu_view_bytes += v->atmosphere.gpu_bytes() + v->clouds.gpu_bytes() + v->temporal.gpu_bytes() +
-                                     v->shadow.gpu_bytes() + v->timeline.gpu_bytes();
+                                     v->shadow.gpu_bytes() + v->layer_shadow.gpu_bytes() +
+                                     v->timeline.gpu_bytes();
     out_usage->gpu_bytes = c.device.allocated_bytes.load();
     out_usage->gpu_allocation_count = c.device.allocation_count.load();
     out_usage->host_bytes = c.host.bytes_in_use();

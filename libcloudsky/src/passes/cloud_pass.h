@@ -87,6 +87,7 @@ struct CloudPassImages {
     VkImageView weather_target;                    // a running transition's target (SHADER_READ_ONLY)
     SkyTableDescriptors sky;
     VkImageView stand_in; // a sampled 2D image (SHADER_READ_ONLY) bound in place of an absent scene depth
+    VkDescriptorImageInfo layer_shadow; // the view's layer shadow map (GENERAL; ShadowPass::lookup_descriptor)
 };
 
 class CloudPass {

@@ -35,6 +35,13 @@ bool shadow_config_from(const csk_vk_cloud_shadow_create_info& info, ShadowConfi
     return true;
 }
 
+ShadowConfig layer_shadow_config() {
+    ShadowConfig c;
+    c.steps = 16;
+    c.layer_depths = true;
+    return c;
+}
+
 double cascade_extent(const ShadowConfig& config, uint32_t c) {
     return config.range_m / std::pow(4.0, double(config.cascades - 1 - c));
 }
@@ -55,6 +62,23 @@ ShadowCascade place_cascade(const ShadowConfig& config, uint32_t c, glm::dvec3 c
     const double texel = cascade.extent / double(config.resolution);
     cascade.centre = glm::dvec2(std::round(camera.x / texel), std::round(camera.z / texel)) * texel;
     cascade.sun = shadow_sun(sun);
+    return cascade;
+}
+
+ShadowCascade place_layer_cascade(const ShadowConfig& config, uint32_t c, glm::dvec3 camera, glm::dvec3 sun) {
+    ShadowCascade cascade;
+    cascade.written = true;
+    cascade.extent = cascade_extent(config, c);
+    cascade.sun = sun;
+    // Axes normal to the sun: any pair will do, one that does not turn with the sun's azimuth
+    // for a sun near the zenith.
+    const glm::dvec3 reference = std::abs(sun.y) < 0.99 ? glm::dvec3(0.0, 1.0, 0.0) : glm::dvec3(1.0, 0.0, 0.0);
+    cascade.axis_u = glm::normalize(glm::cross(reference, sun));
+    cascade.axis_v = glm::cross(sun, cascade.axis_u);
+    const double texel = cascade.extent / double(config.resolution);
+    const double a = std::round(glm::dot(camera, cascade.axis_u) / texel) * texel;
+    const double b = std::round(glm::dot(camera, cascade.axis_v) / texel) * texel;
+    cascade.origin = a * cascade.axis_u + b * cascade.axis_v + glm::dot(camera, sun) * sun;
     return cascade;
 }
 
@@ -144,7 +168,8 @@ void ShadowPass::destroy_view(const PassEnvironment& env, ShadowViewState& view)
 
 csk_result ShadowPass::pipeline(const PassEnvironment& env, uint32_t flags, VkPipeline* out) {
     return pipelines_.get(env.device, env.pipeline_cache, env.host, module_, layout_,
-                          flags & (CSK_FLAG_CLOUDS | CSK_FLAG_EXACT_FILTER), "cloud shadow pass", out);
+                          flags & (CSK_FLAG_CLOUDS | CSK_FLAG_EXACT_FILTER | CSK_FLAG_LAYER_DEPTHS),
+                          "cloud shadow pass", out);
 }
 
 void ShadowPass::record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const {
@@ -156,7 +181,28 @@ void ShadowPass::record_initialisation(const PassEnvironment& env, VkCommandBuff
                                        0, 0, nullptr, 0, nullptr, 1, &b);
 }
 
+void ShadowPass::clear_layer_lookup(gpu::FrameUniforms* u) {
+    for (uint32_t c = 0; c < CSK_MAX_SHADOW_CASCADES; ++c) u->layer_shadow_u[c] = u->layer_shadow_v[c] = glm::vec4(0.0f);
+    u->layer_shadow = glm::vec4(0.0f);
+}
+
 void ShadowPass::fill_lookup(const ShadowViewState& view, glm::dvec3 camera, gpu::FrameUniforms* u) {
+    if (view.config.layer_depths) {
+        // A camera-relative p has u = dot(axis_u, p + camera - origin) / extent + 0.5, in double
+        // up to the frame's float coefficients.
+        clear_layer_lookup(u);
+        for (uint32_t c = 0; c < view.config.cascades; ++c) {
+            const ShadowCascade& k = view.cascades[c];
+            if (!k.written) continue;
+            u->layer_shadow_u[c] = glm::vec4(glm::vec3(k.axis_u / k.extent),
+                                             float(glm::dot(k.axis_u, camera - k.origin) / k.extent + 0.5));
+            u->layer_shadow_v[c] = glm::vec4(glm::vec3(k.axis_v / k.extent),
+                                             float(glm::dot(k.axis_v, camera - k.origin) / k.extent + 0.5));
+        }
+        u->layer_shadow = glm::vec4(view.recorded ? float(view.config.cascades) : 0.0f,
+                                    1.5f / float(view.config.resolution), 0.0f, 0.0f);
+        return;
+    }
     for (uint32_t c = 0; c < CSK_MAX_SHADOW_CASCADES; ++c)
         u->shadow_from_camera[c] = c < view.config.cascades && view.cascades[c].written
                                        ? glm::mat4(shadow_from_camera(view.cascades[c], camera))
@@ -171,7 +217,7 @@ bool ShadowPass::due(ShadowViewState& view, bool all) {
     return update;
 }
 
-void ShadowPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, ShadowViewState& view,
+void ShadowPass::record(const PassEnvironment& env, VkCommandBuffer cmd, ShadowViewState& view,
                         uint32_t slot, VkBuffer uniforms, VkDeviceSize offset,
                         VkPipeline pipeline, const Fields& fields, glm::dvec3 camera, glm::dvec3 sun, bool all,
                         uint64_t frame_index, gpu::FrameUniforms* frame_uniforms) const {
@@ -220,7 +266,6 @@ void ShadowPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Rec
     fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,
                             nullptr, 0, nullptr, 1, &before);
 
-    timing.begin_pass(kTimingName);
     fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
     const uint32_t dynamic_offset = uint32_t(offset);
     fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.sets[slot], 1,
@@ -230,17 +275,26 @@ void ShadowPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Rec
     for (uint32_t i = 0; i < count; ++i) {
         const uint32_t c = full ? i : (view.next_cascade + i) % config.cascades;
         ShadowCascade& cascade = view.cascades[c];
-        cascade = place_cascade(config, c, camera, sun);
         gpu::ShadowPush push{};
-        // The square's centre relative to this frame's camera, on the ground plane (y = 0).
-        push.plane = glm::vec4(float(cascade.centre.x - camera.x), float(-camera.y), float(cascade.centre.y - camera.z),
-                               float(cascade.extent));
+        if (config.layer_depths) {
+            cascade = place_layer_cascade(config, c, camera, sun);
+            // The lines reach behind the plane as far as a marched point can lie (the march's
+            // distance and the square's half diagonal).
+            push.plane = glm::vec4(glm::vec3(cascade.origin - camera), float(cascade.extent));
+            push.axis_u = glm::vec4(glm::vec3(cascade.axis_u),
+                                    frame_uniforms->medium.x + float(cascade.extent) * 0.75f);
+            push.axis_v = glm::vec4(glm::vec3(cascade.axis_v), 0.0f);
+        } else {
+            cascade = place_cascade(config, c, camera, sun);
+            // The square's centre relative to this frame's camera, on the ground plane (y = 0).
+            push.plane = glm::vec4(float(cascade.centre.x - camera.x), float(-camera.y),
+                                   float(cascade.centre.y - camera.z), float(cascade.extent));
+        }
         push.sun = glm::vec4(glm::vec3(cascade.sun), float(config.steps));
         push.cascade = glm::uvec4(c, config.resolution, 0u, 0u);
         fn.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof push, &push);
         fn.vkCmdDispatch(cmd, groups, groups, 1);
     }
-    timing.end_pass();
     if (!full) view.next_cascade = (view.next_cascade + count) % config.cascades;
     if (full) view.recorded = true;
     view.frame_index = frame_index;

@@ -4,6 +4,11 @@
 // view's frames before the clouds, a few cascades a frame; read by the cloud and temporal
 // passes for the ground's sunlight, and by the host.
 //
+// The same pass makes each view's layer shadow map (0.5.2, cloudsky's own, not the host's):
+// with several layers, every volumetric layer's optical depth toward the sun on lines through
+// a plane normal to the sun, one layer a channel, which the cloud pass reads for the shadow of
+// the decks above a point instead of marching them (clouds.comp, other_layers_optical_depth).
+//
 // Shared: the pipeline per flags, the samplers, and a 1x1 stand-in bound in the cloud and
 // temporal passes of views without a map. Per view: the map, its descriptor sets and where
 // each cascade was made (the CPU side of the lookup matrices).
@@ -27,7 +32,15 @@ struct ShadowConfig {
     uint32_t cascades_per_frame = 1;
     uint32_t steps = 32;
     uint32_t update_interval = 2; // frames between updating frames
+    // A layer shadow map (CSK_FLAG_LAYER_DEPTHS): cascades on planes normal to the sun, `steps`
+    // samples over each layer's stretch of a line.
+    bool layer_depths = false;
 };
+
+// Every view's layer shadow map: 256 texels a side, cascades of 10, 40 and 160 km (texels of
+// 39, 156 and 625 m, finer than the march's light steps of 200 m), 16 samples a layer's
+// stretch, one cascade every second frame (each made anew every 6 frames), 1.5 MB.
+ShadowConfig layer_shadow_config();
 
 // The effective configuration of a create info (its zeros replaced by the defaults), or
 // false with the field that is out of range in `problem`.
@@ -41,13 +54,18 @@ glm::dvec3 shadow_sun(glm::dvec3 sun);
 
 // Where one cascade was last made: the world x, z of its centre on the ground plane (snapped
 // to its texels, so that a moving camera does not make the shadows crawl) and its sun line.
+// A layer shadow map's cascade is a square on the plane through `origin` (world) normal to its
+// sun, with axes axis_u and axis_v; its centre is snapped to its texels along both.
 struct ShadowCascade {
     bool written = false;
     glm::dvec2 centre{0.0};
     glm::dvec3 sun{0.0, 1.0, 0.0};
     double extent = 0.0;
+    glm::dvec3 origin{0.0}, axis_u{1.0, 0.0, 0.0}, axis_v{0.0, 0.0, 1.0}; // layer shadow maps
 };
 ShadowCascade place_cascade(const ShadowConfig& config, uint32_t c, glm::dvec3 camera, glm::dvec3 sun);
+// A layer shadow map's cascade: on the plane normal to `sun` (unit, unchanged) through `camera`.
+ShadowCascade place_layer_cascade(const ShadowConfig& config, uint32_t c, glm::dvec3 camera, glm::dvec3 sun);
 // A point relative to `camera` (world, m) -> (u, v, s, 1) of the cascade, in double.
 glm::dmat4 shadow_from_camera(const ShadowCascade& cascade, glm::dvec3 camera);
 
@@ -62,6 +80,11 @@ struct ShadowViewState {
     uint32_t frames_to_update = 0; // frames before the next updating one
     bool recorded = false;  // a frame updating every cascade has been recorded
     uint64_t frame_index = 0;
+    // A layer shadow map: what its cascades were made of (the settings' and the weather's
+    // updates, Context::content_generation), and whether the last frame of the view used it; a
+    // frame on another content, or after frames without it, makes it whole again.
+    uint64_t content_generation = 0;
+    bool used_last_frame = false;
     VkDeviceSize gpu_bytes() const { return map.bytes(); }
 };
 
@@ -74,7 +97,8 @@ class ShadowPass {
     csk_result create_view(const PassEnvironment& env, const ShadowConfig& config, ShadowViewState* out) const;
     void destroy_view(const PassEnvironment& env, ShadowViewState& view) const;
 
-    // The pipeline of `flags` (CSK_FLAG_CLOUDS, CSK_FLAG_EXACT_FILTER), created on first use.
+    // The pipeline of `flags` (CSK_FLAG_CLOUDS, CSK_FLAG_EXACT_FILTER, CSK_FLAG_LAYER_DEPTHS),
+    // created on first use.
     // Not thread-safe: the context calls it under its lock.
     csk_result pipeline(const PassEnvironment& env, uint32_t flags, VkPipeline* out);
 
@@ -92,18 +116,24 @@ class ShadowPass {
     struct Fields {
         VkImageView base_noise, detail_noise, weather, weather_target; // SHADER_READ_ONLY_OPTIMAL
     };
-    void record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Recording& timing, ShadowViewState& view,
+    // Timed by the caller: a frame's updates of both maps are its one "cloud_shadow" entry.
+    void record(const PassEnvironment& env, VkCommandBuffer cmd, ShadowViewState& view,
                 uint32_t slot, VkBuffer uniforms, VkDeviceSize offset,
                 VkPipeline pipeline, const Fields& fields, glm::dvec3 camera, glm::dvec3 sun, bool all,
                 uint64_t frame_index, gpu::FrameUniforms* frame_uniforms) const;
 
-    // The descriptor the cloud and temporal passes bind at CSK_BINDING_CLOUD_SHADOW: the view's
-    // map once a frame wrote it whole, else the stand-in (and frame parameters say "none").
+    // The descriptor the cloud and temporal passes bind at CSK_BINDING_CLOUD_SHADOW (and the
+    // cloud pass at CSK_BINDING_LAYER_SHADOW, for a layer shadow map): the view's map once a
+    // frame wrote it whole, else the stand-in (and frame parameters say "none").
     VkDescriptorImageInfo lookup_descriptor(const ShadowViewState& view) const {
         return {lookup_sampler_, view.recorded ? view.map.view : stand_in_.view, VK_IMAGE_LAYOUT_GENERAL};
     }
-    // The shadow fields of frame parameters for the view's map as its cascades stand.
+    // The shadow fields of frame parameters for the view's map as its cascades stand (for a
+    // layer shadow map, the layer_shadow fields).
     static void fill_lookup(const ShadowViewState& view, glm::dvec3 camera, gpu::FrameUniforms* frame_uniforms);
+    // The layer_shadow fields of frame parameters for no layer shadow map (the march samples the
+    // other layers).
+    static void clear_layer_lookup(gpu::FrameUniforms* frame_uniforms);
 
     VkDeviceSize gpu_bytes() const { return stand_in_.bytes(); }
 

@@ -98,6 +98,8 @@ class WeatherPass {
     vk::Timeline& upload_timeline() { return upload_timeline_; }
     uint32_t map_size() const { return map_size_; }
     uint32_t map_count() const { return map_count_; }
+    // Updates recorded so far (what the maps hold changed with each).
+    uint64_t updates_recorded() const { return updates_recorded_; }
     float drift() const { return drift_; }
     void set_drift(float fraction) { drift_ = fraction; }
     VkDeviceSize gpu_bytes() const { return maps_[0].bytes() + maps_[1].bytes() + staging_.bytes(); }
