@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap ...]
+#                     layermap|shafts ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -265,6 +265,19 @@ for step in "${steps[@]}"; do
       $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*:ReferenceMatch.*Layer*' \
         > "$OUT/layermap_tests.log" 2>&1 || status=1
       grep -E "octave|layer shadow map|three decks|lower deck|OK \]|FAILED  \]" "$OUT/layermap_tests.log" ;;
+    shafts)  # 0.5.2: the light shafts' cost: the sim's pass times at 2560x1440 `high` over the default
+             # scene with the cloud shadow map, with the shafts and without (CLOUDSKY_LIGHT_SHAFTS=off),
+             # twice each, and the shadow tests on this card
+      for rep in 1 2; do
+        for m in on off; do
+          CLOUDSKY_LIGHT_SHAFTS=$m $B/cloudsky-sim --headless --width 2560 --height 1440 --flight default --frames 60 \
+            --cloud-shadows on --out "$OUT/shafts_$m.png" --stats "$OUT/shafts_${m}_$rep.json" \
+            > "$OUT/shafts_${m}_$rep.log" 2>&1 || status=1
+          echo "light shafts $m ($rep):"; grep -E "cloud_shadow|clouds |temporal|total" "$OUT/shafts_${m}_$rep.log"
+        done
+      done
+      $B/csk_gpu_tests --gtest_filter='CloudShadow.*' > "$OUT/shafts_tests.log" 2>&1 || status=1
+      grep -E "lit air|OK \]|FAILED  \]" "$OUT/shafts_tests.log" ;;
     cirrus2)  # the thin high layer's shadow on the clouds, read once a stretch (0.5.1): its cost over
               # `high`'s clouds at 1440p, and its error at 720p
       $B/cloudsky-bench --time-only --presets high --variant high_cirrus=high,cirrus_coverage=0.6 \

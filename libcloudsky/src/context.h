@@ -94,6 +94,10 @@ struct Context {
     // updating frames).
     // CLOUDSKY_LAYER_SHADOW_MAP=on|off forces either.
     bool layer_shadow_map = false;
+    // A view's cloud shadow map shadows the air as well as the ground (0.5.2): the aerial
+    // perspective loses the sun's single scattering where the map shadows the ray (light
+    // shafts). CLOUDSKY_LIGHT_SHAFTS=off leaves the air unshadowed (0.5.1's haze).
+    bool light_shafts = true;
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }
 

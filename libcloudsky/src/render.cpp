@@ -324,6 +324,8 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     else
         ShadowPass::clear_layer_lookup(&plan.setup.uniforms);
     if (shadow_due || layers_due) timing.end_pass();
+    // The cloud shadow map shadows the air too: the light shafts (csk_sky_pass.glsl).
+    if (plan.shadow_pipeline && c.light_shafts) plan.setup.uniforms.shadow.z = 1.0f;
     layers.used_last_frame = plan.layer_shadow_pipeline != VK_NULL_HANDLE;
     layers.content_generation = content_generation;
 
@@ -331,7 +333,8 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     const SkyTableDescriptors sky{{sky_sampler, c.atmosphere.transmittance_view(), VK_IMAGE_LAYOUT_GENERAL},
                                   {sky_sampler, v.atmosphere.sky_view.view, VK_IMAGE_LAYOUT_GENERAL},
                                   {sky_sampler, v.atmosphere.aerial.view, VK_IMAGE_LAYOUT_GENERAL},
-                                  c.shadow.lookup_descriptor(v.shadow)};
+                                  c.shadow.lookup_descriptor(v.shadow),
+                                  {sky_sampler, v.atmosphere.aerial_sun.view, VK_IMAGE_LAYOUT_GENERAL}};
 
     if (!temporal) {
         const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), weather,

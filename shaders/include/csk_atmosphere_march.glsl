@@ -79,9 +79,12 @@ real csk_sky_ray_length(real r, real mu) {
 }
 
 // The march of csk_sky_inscatter over [t0, t1] of the ray, continuing `radiance` and
-// `throughput` (the transmittance from the camera to t0).
-void csk_sky_inscatter_segment(real r, vec3 dir, vec3 sun, real t0, real t1, int steps, CSK_INOUT(vec3) radiance,
-                               CSK_INOUT(vec3) throughput) {
+// `throughput` (the transmittance from the camera to t0), and `sun_part`: the share of
+// `radiance` that the sun's light scattered once gives (what a cloud's shadow on the air takes
+// away: the light shafts, csk_sky_pass.glsl).
+void csk_sky_inscatter_segment_split(real r, vec3 dir, vec3 sun, real t0, real t1, int steps,
+                                     CSK_INOUT(vec3) radiance, CSK_INOUT(vec3) sun_part,
+                                     CSK_INOUT(vec3) throughput) {
     real dt = max(t1 - t0, 0.0) / real(steps);
     real cos_theta = dot(dir, sun);
     real phase_r = csk_phase_rayleigh(cos_theta);
@@ -95,12 +98,19 @@ void csk_sky_inscatter_segment(real r, vec3 dir, vec3 sun, real t0, real t1, int
         vec3 rayleigh = csk_rayleigh_scattering() * csk_rayleigh_density(h);
         vec3 mie = vec3(csk_mie_scattering() * csk_mie_density(h));
         vec3 extinction = max(csk_atmo_extinction(h), vec3(1e-30));
-        vec3 source = (rayleigh * phase_r + mie * phase_m) * csk_sun_transmittance(ri, mu_s) +
-                      (rayleigh + mie) * CSK_SAMPLE_MULTISCATTERING(ri, mu_s);
+        vec3 single = (rayleigh * phase_r + mie * phase_m) * csk_sun_transmittance(ri, mu_s);
+        vec3 source = single + (rayleigh + mie) * CSK_SAMPLE_MULTISCATTERING(ri, mu_s);
         vec3 step_transmittance = exp(-extinction * dt);
         radiance += throughput * source * (vec3(1.0) - step_transmittance) / extinction;
+        sun_part += throughput * single * (vec3(1.0) - step_transmittance) / extinction;
         throughput *= step_transmittance;
     }
+}
+
+void csk_sky_inscatter_segment(real r, vec3 dir, vec3 sun, real t0, real t1, int steps, CSK_INOUT(vec3) radiance,
+                               CSK_INOUT(vec3) throughput) {
+    vec3 sun_part = vec3(0.0);
+    csk_sky_inscatter_segment_split(r, dir, sun, t0, t1, steps, radiance, sun_part, throughput);
 }
 
 vec3 csk_sky_inscatter(real r, vec3 dir, vec3 sun, real t_max, int steps, CSK_INOUT(vec3) transmittance) {
@@ -136,14 +146,22 @@ vec3 csk_sky_view_texel(real r, vec3 sun, vec2 uv) {
 // before slice 0): in-scattered radiance (rgb, per unit of sun radiance) and the mean
 // transmittance (a) over the first csk_aerial_distance((k + 1) / N, range) metres (never
 // past the ground or the atmosphere).
-vec4 csk_aerial_slice(real r, vec3 dir, vec3 sun, uint k, real range, CSK_INOUT(vec3) radiance,
-                      CSK_INOUT(vec3) throughput) {
+// `sun_part` continues the single-scattered sun's share of the radiance likewise.
+vec4 csk_aerial_slice_split(real r, vec3 dir, vec3 sun, uint k, real range, CSK_INOUT(vec3) radiance,
+                            CSK_INOUT(vec3) sun_part, CSK_INOUT(vec3) throughput) {
     real n = real(CSK_AERIAL_SIZE);
     real span = csk_sky_ray_length(r, dir.y);
     real t0 = min(csk_aerial_distance(real(k) / n, range), span);
     real t1 = min(csk_aerial_distance((real(k) + 1.0) / n, range), span);
-    csk_sky_inscatter_segment(r, dir, sun, t0, t1, int(CSK_AERIAL_STEPS_PER_SLICE), radiance, throughput);
+    csk_sky_inscatter_segment_split(r, dir, sun, t0, t1, int(CSK_AERIAL_STEPS_PER_SLICE), radiance, sun_part,
+                                    throughput);
     return vec4(radiance, (throughput.x + throughput.y + throughput.z) / 3.0);
+}
+
+vec4 csk_aerial_slice(real r, vec3 dir, vec3 sun, uint k, real range, CSK_INOUT(vec3) radiance,
+                      CSK_INOUT(vec3) throughput) {
+    vec3 sun_part = vec3(0.0);
+    return csk_aerial_slice_split(r, dir, sun, k, range, radiance, sun_part, throughput);
 }
 
 #endif // CSK_ATMOSPHERE_MARCH_GLSL

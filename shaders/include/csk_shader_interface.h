@@ -53,6 +53,9 @@ CSK_CONST CSK_BINDING_CLOUD_SHADOW = 13;
 // read by the cloud pass for the other layers' optical depth toward the sun (FrameUniforms
 // layer_shadow_u / _v; 0.5.2).
 CSK_CONST CSK_BINDING_LAYER_SHADOW = 14;
+// The aerial volume's share from the sun's light scattered once (sampler3D, rgb; 0.5.2), which
+// the cloud shadow map takes away where clouds shadow the air: the light shafts.
+CSK_CONST CSK_BINDING_SKY_AERIAL_SUN = 15;
 
 // The cloud shadow pass (shaders/cloud_shadow.comp): set 0 holds the frame parameters and the
 // noise and weather bindings as in the cloud pass, and the map it writes (storage
@@ -68,6 +71,7 @@ CSK_CONST CSK_BINDING_ATMO_TRANSMITTANCE = 0;
 CSK_CONST CSK_BINDING_ATMO_MULTISCATTERING = 1;
 CSK_CONST CSK_BINDING_ATMO_SKY_VIEW = 2;
 CSK_CONST CSK_BINDING_ATMO_AERIAL = 3; // 3D
+CSK_CONST CSK_BINDING_ATMO_AERIAL_SUN = 4; // 3D: the aerial volume's single-scattered sun (0.5.2)
 CSK_CONST CSK_TRANSMITTANCE_WIDTH = 256;
 CSK_CONST CSK_TRANSMITTANCE_HEIGHT = 64;
 CSK_CONST CSK_MULTISCATTERING_SIZE = 32;
@@ -226,7 +230,8 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // The view's cloud shadow map (CSK_BINDING_CLOUD_SHADOW), for the sun on the ground: per
     // cascade, camera-relative point -> (u, v, distance along the sun line, 1) as
     // csk_vk_cloud_shadow.shadow_from_camera; shadow x: the cascades (0: no map, no shadow),
-    // y: the margin in texture coordinates; zw unused.
+    // y: the margin in texture coordinates; z: 1 when the map shadows the air too (the light
+    // shafts, 0.5.2: CLOUDSKY_LIGHT_SHAFTS); w unused.
     mat4 shadow_from_camera[CSK_MAX_SHADOW_CASCADES];
     vec4 shadow;
     // The volumetric layers (0.5), layer_count.x of them (0 with no cloud): per layer x its

@@ -9,6 +9,7 @@ layout(set = 0, binding = CSK_BINDING_SKY_TRANSMITTANCE) uniform sampler2D sky_t
 layout(set = 0, binding = CSK_BINDING_SKY_VIEW) uniform sampler2D sky_view;
 layout(set = 0, binding = CSK_BINDING_SKY_AERIAL) uniform sampler3D sky_aerial;
 layout(set = 0, binding = CSK_BINDING_CLOUD_SHADOW) uniform sampler2DArray cloud_shadow;
+layout(set = 0, binding = CSK_BINDING_SKY_AERIAL_SUN) uniform sampler3D sky_aerial_sun;
 
 #include "cloudsky/cloudsky_shadow.glsl"
 
@@ -34,26 +35,55 @@ vec3 read_table_2d(sampler2D table, vec2 n, vec2 uv) {
                mix(texelFetch(table, ivec2(i0.x, i1.y), 0).rgb, texelFetch(table, i1, 0).rgb, f.x), f.y);
 }
 
-// The aerial volume at texture coordinates uvw (texel centres at (i + 0.5) / n), clamped.
-vec4 read_aerial(vec3 uvw) {
-    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(sky_aerial, uvw, 0.0);
-    int n = textureSize(sky_aerial, 0).x;
+// An aerial volume (the view's, or its sun's share) at texture coordinates uvw (texel centres
+// at (i + 0.5) / n), clamped.
+vec4 read_aerial(sampler3D volume, vec3 uvw) {
+    if (!has_flag(CSK_FLAG_EXACT_FILTER)) return textureLod(volume, uvw, 0.0);
+    int n = int(CSK_AERIAL_SIZE);
     vec3 texel = clamp(uvw * float(n) - 0.5, 0.0, float(n - 1));
     ivec3 i0 = min(ivec3(floor(texel)), ivec3(n - 1));
     ivec3 i1 = min(i0 + 1, ivec3(n - 1));
     vec3 f = texel - vec3(i0);
-    vec4 c00 = mix(texelFetch(sky_aerial, ivec3(i0.x, i0.y, i0.z), 0), texelFetch(sky_aerial, ivec3(i1.x, i0.y, i0.z), 0), f.x);
-    vec4 c10 = mix(texelFetch(sky_aerial, ivec3(i0.x, i1.y, i0.z), 0), texelFetch(sky_aerial, ivec3(i1.x, i1.y, i0.z), 0), f.x);
-    vec4 c01 = mix(texelFetch(sky_aerial, ivec3(i0.x, i0.y, i1.z), 0), texelFetch(sky_aerial, ivec3(i1.x, i0.y, i1.z), 0), f.x);
-    vec4 c11 = mix(texelFetch(sky_aerial, ivec3(i0.x, i1.y, i1.z), 0), texelFetch(sky_aerial, ivec3(i1.x, i1.y, i1.z), 0), f.x);
+    vec4 c00 = mix(texelFetch(volume, ivec3(i0.x, i0.y, i0.z), 0), texelFetch(volume, ivec3(i1.x, i0.y, i0.z), 0), f.x);
+    vec4 c10 = mix(texelFetch(volume, ivec3(i0.x, i1.y, i0.z), 0), texelFetch(volume, ivec3(i1.x, i1.y, i0.z), 0), f.x);
+    vec4 c01 = mix(texelFetch(volume, ivec3(i0.x, i0.y, i1.z), 0), texelFetch(volume, ivec3(i1.x, i0.y, i1.z), 0), f.x);
+    vec4 c11 = mix(texelFetch(volume, ivec3(i0.x, i1.y, i1.z), 0), texelFetch(volume, ivec3(i1.x, i1.y, i1.z), 0), f.x);
     return mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z);
 }
 
+// Samples of the cloud shadow along a ray for the light shafts: the shadow of a cumulus
+// field's cells (hundreds of metres) across the aerial range's first kilometres.
+const int CSK_SHAFT_SAMPLES = 8;
+
+// The fraction of the first `distance` metres (within the aerial range) of the ray through
+// screen position uv that the sun lights, from the cloud shadow map, at CSK_SHAFT_SAMPLES
+// midpoints (the air's in-scattering taken as uniform along the stretch).
+float sunlit_fraction(vec2 uv, float distance) {
+    vec4 on_ray = u.world_from_clip * vec4(uv * 2.0 - 1.0, 0.5, 1.0);
+    vec3 dir = normalize(on_ray.xyz / on_ray.w);
+    float step_length = min(distance, u.atmosphere.y) / float(CSK_SHAFT_SAMPLES);
+    float lit = 0.0;
+    for (int i = 0; i < CSK_SHAFT_SAMPLES; ++i) lit += cloud_shadow_at(dir * ((float(i) + 0.5) * step_length));
+    return lit / float(CSK_SHAFT_SAMPLES);
+}
+
 // The aerial perspective `distance` metres along the ray through screen position uv
-// (csk_aerial_value), or none when it is off.
+// (csk_aerial_value), or none when it is off. With the light shafts (a cloud shadow map,
+// u.shadow.z) the sun's single scattering is taken away where the map shadows the ray; the
+// rest (the sky's light, higher orders) stays.
 vec4 aerial_at(vec2 uv, float distance) {
     if (u.atmosphere.z < 0.5) return vec4(0.0, 0.0, 0.0, 1.0);
-    return csk_aerial_value(read_aerial(csk_aerial_coords(uv, distance, u.atmosphere.y)), distance, u.atmosphere.y);
+    vec3 uvw = csk_aerial_coords(uv, distance, u.atmosphere.y);
+    vec4 aerial = csk_aerial_value(read_aerial(sky_aerial, uvw), distance, u.atmosphere.y);
+    if (u.shadow.z > 0.5 && u.shadow.x > 0.5) { // a uniform branch
+        float shadowed = 1.0 - sunlit_fraction(uv, distance);
+        if (shadowed > 0.0) {
+            vec3 sun_part = csk_aerial_value(vec4(read_aerial(sky_aerial_sun, uvw).rgb, 1.0), distance,
+                                             u.atmosphere.y).rgb;
+            aerial.rgb = max(aerial.rgb - sun_part * shadowed, vec3(0.0));
+        }
+    }
+    return aerial;
 }
 
 // What is behind the clouds where no host geometry is: the ground `t_ground` metres away

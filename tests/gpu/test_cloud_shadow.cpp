@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 namespace {
@@ -262,6 +263,75 @@ TEST(CloudShadow, TheGroundDarkensUnderCloud) {
     ASSERT_GE(open, 20);
     EXPECT_GE(dark, in_shadow * 9 / 10);
     EXPECT_GE(unchanged, open * 9 / 10);
+}
+
+// The light shafts (0.5.2): with the map, the haze in front of the ground loses the sun's
+// single scattering where clouds shadow the air between, and only there. Ground seen through
+// clear air: where the map lights the whole path the pixel is the one without shafts (to 1e-4),
+// where it shadows a third of it or more the pixel is darker; no pixel is brighter.
+TEST(CloudShadow, TheShadowedAirLosesItsSunlightInTheLightShafts) {
+    gpu::ValidationCheck validation;
+    host::FrameRequest request = gpu::small_request(96, 54);
+    request.camera = {0.0, 800.0, 0.0};
+    // Along the stripes (+X), with the sun along them too: a ray's air stays under one stripe,
+    // in the open or under cloud; ground 1.6 km and more away.
+    request.pose = {90.0, -30.0, 40.0};
+    request.sun_elevation_deg = 50.0;
+    request.sun_azimuth_deg = 90.0;
+    const csk_settings s = broken_cloud();
+    host::FrameResult shafts, no_shafts;
+    csk_vk_cloud_shadow shadow{};
+    std::vector<float> texels;
+    std::string error;
+    for (bool on : {true, false}) {
+        host::CloudSession session(gpu::vulkan());
+        session.enable_cloud_shadow(test_map());
+        if (!on) setenv("CLOUDSKY_LIGHT_SHAFTS", "off", 1);
+        ASSERT_EQ(session.init(s, 2, &error), CSK_SUCCESS) << error;
+        unsetenv("CLOUDSKY_LIGHT_SHAFTS");
+        give_broken_weather(session);
+        ASSERT_EQ(session.render(request, on ? &shafts : &no_shafts, &error), CSK_SUCCESS) << error;
+        if (on) {
+            ASSERT_TRUE(session.read_cloud_shadow(request.camera, &shadow, &texels, &error)) << error;
+        }
+    }
+    const std::vector<float> ground = host::ground_depth(request, request.camera, double(s.planet_radius_m));
+    int lit_paths = 0, lit_same = 0, shadowed_paths = 0, shadowed_darker = 0, brighter = 0;
+    double shadowed_ratio = 0.0;
+    for (uint32_t y = 0; y < request.height; ++y)
+        for (uint32_t x = 0; x < request.width; ++x) {
+            const size_t i = size_t(y) * request.width + x;
+            const float g_on = shafts.color[4 * i + 1], g_off = no_shafts.color[4 * i + 1];
+            brighter += g_on > g_off * (1.0f + 1e-4f) + 1e-7f;
+            if (!std::isfinite(ground[i]) || no_shafts.cloud[4 * i + 3] > 1e-4f) continue; // ground in clear air only
+            const std::array<double, 3> dir = host::pixel_ray(request, x, y);
+            // The path's sunlit fraction from the read-back map, finer than the shader's 8 samples.
+            // (The aerial range is max_distance_m, clamped to 1..400 km: frame_setup.cpp.)
+            const double span = std::min(double(ground[i]), std::clamp(double(s.max_distance_m), 1000.0, 400000.0));
+            double lit = 0.0;
+            for (int k = 0; k < 64; ++k) {
+                const double t = (k + 0.5) / 64.0 * span;
+                const double p[3] = {dir[0] * t, dir[1] * t, dir[2] * t};
+                lit += lookup(shadow, texels, p) / 64.0;
+            }
+            if (lit > 0.999) {
+                ++lit_paths;
+                lit_same += std::abs(g_on - g_off) <= 1e-4f * g_off;
+            } else if (lit < 0.67) {
+                ++shadowed_paths;
+                shadowed_darker += g_on < g_off * 0.999f;
+                shadowed_ratio += g_on / g_off;
+            }
+        }
+    std::printf("ground through lit air %d (unchanged: %d), through shadowed air %d (darker: %d, green %.3f of the "
+                "unshadowed air's on average), brighter %d\n",
+                lit_paths, lit_same, shadowed_paths, shadowed_darker, shadowed_ratio / std::max(shadowed_paths, 1),
+                brighter);
+    ASSERT_GE(lit_paths, 20);
+    ASSERT_GE(shadowed_paths, 20);
+    EXPECT_GE(lit_same, lit_paths * 9 / 10);
+    EXPECT_GE(shadowed_darker, shadowed_paths * 9 / 10);
+    EXPECT_EQ(brighter, 0);
 }
 
 // The first frame writes every cascade; later ones one each, in turn, each centred on the

@@ -372,7 +372,11 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
  * CSK_FRAME_RESET_HISTORY record all of them, discarding the map's old content (a host that
  * dropped a recorded frame sets that flag on the next, as for the temporal history: the map's
  * layout is given again). What a frame records depends on the calls alone, never on how far
- * the GPU has got. The frame's planet ground is then lit through the map. Its time is the "cloud_shadow" entry of csk_timings
+ * the GPU has got. The frame's planet ground is then lit through the map, and since 0.5.2 its
+ * air too: the aerial perspective in front of the ground, the host's scene and the clouds loses
+ * the sun's single scattering in proportion to the part of its ray the map shadows (light
+ * shafts under the clouds; the sky behind no surface has none; CLOUDSKY_LIGHT_SHAFTS=off in
+ * the environment when a context is created turns them off). Its time is the "cloud_shadow" entry of csk_timings
  * (since 0.5.2 with that of the view's layer shadow map, cloudsky's own, in frames that update
  * it: csk_settings' layers).
  *

@@ -26,7 +26,7 @@ csk_result create_pipeline(const PassEnvironment& env, VkPipelineLayout layout, 
 csk_result create_set(const PassEnvironment& env, VkDescriptorSetLayout layout, const char* what,
                       VkDescriptorPool* pool, VkDescriptorSet* set) {
     const vk::Device& d = env.device;
-    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 4};
+    const VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 5};
     VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     info.maxSets = 1;
     info.poolSizeCount = 1;
@@ -43,8 +43,8 @@ csk_result create_set(const PassEnvironment& env, VkDescriptorSetLayout layout, 
 
 // Points `count` storage-image bindings (0, 1, ...) of `set` at `views`, in GENERAL.
 void write_storage_images(const vk::Device& d, VkDescriptorSet set, const VkImageView* views, uint32_t count) {
-    VkDescriptorImageInfo infos[4];
-    VkWriteDescriptorSet writes[4];
+    VkDescriptorImageInfo infos[5];
+    VkWriteDescriptorSet writes[5];
     for (uint32_t i = 0; i < count; ++i) {
         infos[i] = {VK_NULL_HANDLE, views[i], VK_IMAGE_LAYOUT_GENERAL};
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -100,9 +100,10 @@ csk_result AtmospherePass::create(const PassEnvironment& env) {
         {CSK_BINDING_ATMO_MULTISCATTERING, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_ATMO_SKY_VIEW, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_ATMO_AERIAL, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
+        {CSK_BINDING_ATMO_AERIAL_SUN, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
     };
     VkDescriptorSetLayoutCreateInfo set_info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    set_info.bindingCount = 4;
+    set_info.bindingCount = 5;
     set_info.pBindings = bindings;
     vr = d.fn.vkCreateDescriptorSetLayout(d.device, &set_info, d.allocator, &set_layout_);
     if (vr != VK_SUCCESS) return vk::vulkan_failure(d, vr, "vkCreateDescriptorSetLayout", "atmosphere pass");
@@ -162,10 +163,14 @@ csk_result AtmospherePass::create_view(const PassEnvironment& env, AtmosphereVie
     if (r == CSK_SUCCESS)
         r = vk::create_image(d, VK_IMAGE_TYPE_3D, kTableFormat, {CSK_AERIAL_SIZE, CSK_AERIAL_SIZE, CSK_AERIAL_SIZE},
                              usage, "view aerial-perspective volume", &out->aerial);
+    if (r == CSK_SUCCESS)
+        r = vk::create_image(d, VK_IMAGE_TYPE_3D, kTableFormat, {CSK_AERIAL_SIZE, CSK_AERIAL_SIZE, CSK_AERIAL_SIZE},
+                             usage, "view aerial-perspective volume (sun)", &out->aerial_sun);
     if (r == CSK_SUCCESS) r = create_set(env, set_layout_, "view sky tables", &out->pool, &out->set);
     if (r != CSK_SUCCESS) return r;
-    const VkImageView views[4] = {transmittance_.view, multiscattering_.view, out->sky_view.view, out->aerial.view};
-    write_storage_images(d, out->set, views, 4);
+    const VkImageView views[5] = {transmittance_.view, multiscattering_.view, out->sky_view.view, out->aerial.view,
+                                  out->aerial_sun.view};
+    write_storage_images(d, out->set, views, 5);
     return CSK_SUCCESS;
 }
 
@@ -174,6 +179,7 @@ void AtmospherePass::destroy_view(const PassEnvironment& env, AtmosphereViewStat
     if (view.pool) d.fn.vkDestroyDescriptorPool(d.device, view.pool, d.allocator);
     vk::destroy_image(d, view.sky_view);
     vk::destroy_image(d, view.aerial);
+    vk::destroy_image(d, view.aerial_sun);
     view = AtmosphereViewState{};
 }
 
@@ -215,9 +221,10 @@ void AtmospherePass::record_view(const PassEnvironment& env, VkCommandBuffer cmd
     const bool aerial_stale = needs_recompute(timeline, timing.serial(), push, &view.aerial_content);
     timing.begin_pass(kTimingName);
     if (sky_view_stale || aerial_stale) {
-        VkImageMemoryBarrier into[2], written[2];
+        VkImageMemoryBarrier into[3], written[3];
         uint32_t count = 0;
-        for (const auto& [stale, image] : {std::pair{sky_view_stale, &view.sky_view}, std::pair{aerial_stale, &view.aerial}}) {
+        for (const auto& [stale, image] : {std::pair{sky_view_stale, &view.sky_view}, std::pair{aerial_stale, &view.aerial},
+                                           std::pair{aerial_stale, &view.aerial_sun}}) {
             if (!stale) continue;
             into[count] = barrier_to_rewrite(image->image);
             written[count++] = image_barrier(image->image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,

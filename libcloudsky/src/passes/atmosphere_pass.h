@@ -26,10 +26,11 @@ struct AtmosphereTableContent {
 
 struct AtmosphereViewState {
     vk::Image sky_view, aerial;
+    vk::Image aerial_sun; // the aerial volume's single-scattered sun (rgb), for the light shafts
     AtmosphereTableContent sky_view_content, aerial_content;
     VkDescriptorPool pool = VK_NULL_HANDLE;
     VkDescriptorSet set = VK_NULL_HANDLE;
-    VkDeviceSize gpu_bytes() const { return sky_view.bytes() + aerial.bytes(); }
+    VkDeviceSize gpu_bytes() const { return sky_view.bytes() + aerial.bytes() + aerial_sun.bytes(); }
 };
 
 class AtmospherePass {
