@@ -101,20 +101,27 @@ def sun_vector(azimuth_deg, elevation_deg):
     return (math.cos(e) * math.sin(a), math.sin(e), -math.cos(e) * math.cos(a))
 
 
-def sky_environment(tool, view, sun_radiance, ground_albedo, out_dir, height=256):
+def sky_environment(tool, view, sun_radiance, ground_albedo, out_dir, height=256, layer_middle=2750.0):
     """The world's light besides the sun as Mitsuba's lat-long environment (row 0 is +Y, u the
     azimuth from -Z toward +X): cloudsky's sky seen from the layer's middle, and below the
     horizon a diffuse ground of `ground_albedo` lit by the sun and that sky (no cloud
     shadows: the ambient model assumes the same). Written by cloudsky-sky-environment, which
-    also gives the sun's radiance at the layer (rgb): what the clouds are lit by."""
-    path = os.path.join(out_dir, f"sky_env_{view['sun_azimuth']:g}_{view['sun_elevation']:g}.f32")
-    out = subprocess.run([tool, str(view["sun_azimuth"]), str(view["sun_elevation"]), "2750", str(ground_albedo),
+    also gives the sun's radiance at the layer (rgb): what the clouds are lit by.
+    `layer_middle`: the altitude the sky is seen from (the default layer's 1500..4000 m)."""
+    suffix = "" if layer_middle == 2750.0 else f"_{layer_middle:g}m"
+    path = os.path.join(out_dir, f"sky_env_{view['sun_azimuth']:g}_{view['sun_elevation']:g}{suffix}.f32")
+    out = subprocess.run([tool, str(view["sun_azimuth"]), str(view["sun_elevation"]), f"{layer_middle:g}",
+                          str(ground_albedo),
                           str(sun_radiance), str(height), path], check=True, stdout=subprocess.PIPE, text=True).stdout
     sun_color = np.array([float(v) for v in out.split()[1:4]], np.float32)
     return np.fromfile(path, np.float32).reshape(height, 2 * height, 3), sun_color
 
 
-def mitsuba_render(view, vol_path, box, settings, width, height, spp, max_depth, variant, seed=0, sky=None):
+def mitsuba_render(view, vol_path, box, settings, width, height, spp, max_depth, variant, seed=0, sky=None,
+                   with_sun=True):
+    """`with_sun` False: the environment `sky` alone lights the cloud. A camera inside the box
+    starts its rays in the cloud's medium (Mitsuba would otherwise start them in vacuum
+    and see the box's faces from inside as the way out of the cloud)."""
     import mitsuba as mi
     mi.set_variant(variant)
     T = mi.ScalarTransform4f
@@ -134,21 +141,24 @@ def mitsuba_render(view, vol_path, box, settings, width, height, spp, max_depth,
             "film": {"type": "hdrfilm", "width": width, "height": height, "rfilter": {"type": "box"},
                      "pixel_format": "rgb"},
         },
-        "sun": {"type": "directional", "direction": [-sun[0], -sun[1], -sun[2]],
-                "irradiance": {"type": "rgb", "value": settings.get("sun_rgb", settings["sun_intensity"])}},
+        "cloud_medium": {
+            "type": "heterogeneous",
+            "albedo": 1.0,
+            "scale": settings["absorption"],
+            "sigma_t": {"type": "gridvolume", "filename": vol_path, "to_world": T().translate(list(lo)).scale(size)},
+            "phase": {"type": "hg", "g": settings["phase_g"]},
+        },
         "cloud": {
             "type": "cube", "bsdf": {"type": "null"},
             "to_world": T().translate([lo[k] + size[k] / 2 for k in range(3)]).scale([s / 2 for s in size]),
-            "interior": {
-                "type": "heterogeneous",
-                "albedo": 1.0,
-                "scale": settings["absorption"],
-                "sigma_t": {"type": "gridvolume", "filename": vol_path,
-                            "to_world": T().translate(list(lo)).scale(size)},
-                "phase": {"type": "hg", "g": settings["phase_g"]},
-            },
+            "interior": {"type": "ref", "id": "cloud_medium"},
         },
     }
+    if with_sun:
+        scene_desc["sun"] = {"type": "directional", "direction": [-sun[0], -sun[1], -sun[2]],
+                             "irradiance": {"type": "rgb", "value": settings.get("sun_rgb", settings["sun_intensity"])}}
+    if all(lo[k] < cam[k] < hi[k] for k in range(3)):
+        scene_desc["sensor"]["medium"] = {"type": "ref", "id": "cloud_medium"}
     if sky is not None:
         scene_desc["sky"] = {"type": "envmap", "bitmap": mi.Bitmap(sky)}
     image = mi.render(mi.load_dict(scene_desc), spp=spp)
