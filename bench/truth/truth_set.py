@@ -344,8 +344,21 @@ def main():
     ap.add_argument("--preset", default="high", help="a preset scored against the full truth on the GPU ('' none)")
     ap.add_argument("--frames", type=int, default=16, help="frames of a still camera for the preset")
     ap.add_argument("--json", default="", help="write the table here too (default DIR/truth_set.json)")
+    ap.add_argument("--export-test-data", default="",
+                    help="DIR: write the cached truths of --scenes (the sun alone, white; the sky alone) as the raw "
+                         "float32 RGB rows (top to bottom) tests/unit/test_lighting.cpp reads, instead of rendering")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    if args.export_test_data:
+        os.makedirs(args.export_test_data, exist_ok=True)
+        for name in args.scenes.split(","):
+            for kind, label in (("ms", "ms"), ("skyonly", "sky")):
+                d = np.load(os.path.join(args.out, f"mitsuba_{kind}_{name}_{args.width}x{args.height}_{args.spp}spp.npz"))
+                image = (0.5 * (d["a"] + d["b"])).astype("<f4")
+                path = os.path.join(args.export_test_data, f"mitsuba_{label}_{name}_{args.width}x{args.height}.f32")
+                image.tofile(path)
+                print(f"{path}: mean {image.mean():.5f}, noise {noise_of(d['a'], d['b']):.4f}")
+        return
     report = {"device": "CPU (this machine) for Mitsuba and the reference; the preset on whatever Vulkan device "
                         "cloudsky-sim picks (lavapipe here)",
               "width": args.width, "height": args.height, "reference_size": [2 * args.width, 2 * args.height],
