@@ -134,9 +134,10 @@ add_test(NAME stress_matrix COMMAND csk_stress_tests --gtest_filter=Stress.*)
 add_test(NAME soak COMMAND csk_stress_tests --gtest_filter=Soak.*)
 set_tests_properties(stress_matrix soak PROPERTIES LABELS stress TIMEOUT 1500)
 # lavapipe marches the decks above a point unless told otherwise (Context::layer_shadow_map):
-# the stress runs take the GPUs' way, so that the layer shadow map's frames are stressed and
-# checked by synchronization validation too.
-set_tests_properties(stress_matrix soak PROPERTIES ENVIRONMENT CLOUDSKY_LAYER_SHADOW_MAP=on)
+# the stress matrix takes the GPUs' way, so that the layer shadow map's frames are stressed and
+# checked by synchronization validation too. (The soak marches: its walk changes the density's
+# settings most frames, and each change makes the map whole again, 0.2-0.3 s a frame here.)
+set_tests_properties(stress_matrix PROPERTIES ENVIRONMENT CLOUDSKY_LAYER_SHADOW_MAP=on)
 
 # The benchmark harness runs and writes the JSON its contract promises (never rots).
 if(CSK_BUILD_BENCH)

@@ -103,7 +103,6 @@ struct Context {
 
     std::mutex mutex;
     csk_settings settings{}; // effective values
-    uint64_t settings_generation = 0; // counts csk_set_settings calls (the layer shadow map's content)
     NoisePass noise;
     WeatherPass weather;
     AtmospherePass atmosphere;

@@ -34,6 +34,7 @@ struct FramePlan {
     VkPipeline temporal_pipeline = VK_NULL_HANDLE; // set: march a pattern, then the temporal pass
     VkPipeline shadow_pipeline = VK_NULL_HANDLE;   // set: the view's cloud shadow map is updated
     VkPipeline layer_shadow_pipeline = VK_NULL_HANDLE; // set: the clouds read the view's layer shadow map
+    LayerShadowContent layer_content;                  // what the frame's clouds are made of (its settings')
     bool initialise = false;      // record the shared content's generation first
     uint32_t seed = 0;            // of that content
     bool history_layouts = false; // transition the history image that is read, too
@@ -203,6 +204,7 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         const uint32_t needs = CSK_FLAG_CLOUDS | CSK_FLAG_SEVERAL_LAYERS | CSK_FLAG_LONG_SHORT;
         if (r == CSK_SUCCESS && (c.layer_shadow_map || march_cost) && (plan->setup.flags & needs) == needs)
             r = c.shadow.pipeline(env, plan->setup.flags | CSK_FLAG_LAYER_DEPTHS, &plan->layer_shadow_pipeline);
+        plan->layer_content = layer_shadow_content(settings, plan->setup.flags, 0);
         if (r != CSK_SUCCESS) return r;
         // Decided by the calls alone, never by how far the GPU has got (checked above).
         const bool after_prepare = (frame.flags & CSK_FRAME_AFTER_PREPARE) != 0;
@@ -240,7 +242,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     // The shared content and the weather, under the lock: views recording on other threads
     // meet here, and each staged update goes into exactly one recording.
     VkImageView weather = VK_NULL_HANDLE, weather_target = VK_NULL_HANDLE, stand_in = VK_NULL_HANDLE;
-    uint64_t content_generation = 0; // what the clouds are made of: settings and weather updates
+    LayerShadowContent content = plan.layer_content; // with the weather's updates below
     {
         std::lock_guard<std::mutex> lock(c.mutex);
         if (plan.initialise) record_initialisation(c, cmd, timing, plan.seed);
@@ -250,7 +252,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         weather = c.weather.weather_view();
         weather_target = c.weather.target_view();
         stand_in = c.weather.stand_in_view();
-        content_generation = c.settings_generation + c.weather.updates_recorded();
+        content.weather_updates = c.weather.updates_recorded();
     }
 
     const csk_vk_image* depth = plan.scene_depth;
@@ -305,7 +307,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         glm::normalize(glm::dvec3(frame.sun_direction[0], frame.sun_direction[1], frame.sun_direction[2]));
     const bool reset = (frame.flags & CSK_FRAME_RESET_HISTORY) != 0;
     ShadowViewState& layers = v.layer_shadow;
-    const bool renew_layers = reset || !layers.used_last_frame || layers.content_generation != content_generation;
+    const bool renew_layers = reset || !layers.used_last_frame || !(layers.content == content);
     const bool shadow_due = plan.shadow_pipeline && ShadowPass::due(v.shadow, reset);
     const bool layers_due = plan.layer_shadow_pipeline && ShadowPass::due(layers, renew_layers);
     const ShadowPass::Fields fields{c.noise.base_view(), c.noise.detail_view(), weather, weather_target};
@@ -327,7 +329,7 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     // The cloud shadow map shadows the air too: the light shafts (csk_sky_pass.glsl).
     if (plan.shadow_pipeline && c.light_shafts) plan.setup.uniforms.shadow.z = 1.0f;
     layers.used_last_frame = plan.layer_shadow_pipeline != VK_NULL_HANDLE;
-    layers.content_generation = content_generation;
+    layers.content = content;
 
     const VkSampler sky_sampler = c.atmosphere.sampler();
     const SkyTableDescriptors sky{{sky_sampler, c.atmosphere.transmittance_view(), VK_IMAGE_LAYOUT_GENERAL},

@@ -536,6 +536,7 @@ TEST(Layers, TheLayerShadowMapFollowsAWeatherUpdateAtOnce) {
     ASSERT_EQ(update_map(session, uniform_map(200), kEveryMap), CSK_SUCCESS);
     host::FrameResult shadowed, emptied, filled;
     ASSERT_EQ(session.render(request, &shadowed, &error), CSK_SUCCESS) << error;
+    request.reset_history = false; // the later frames continue the sequence: no reset makes the map again
     ASSERT_EQ(update_map(session, uniform_map(0), 2), CSK_SUCCESS);
     ASSERT_EQ(session.render(request, &emptied, &error), CSK_SUCCESS) << error;
     ASSERT_EQ(update_map(session, uniform_map(200), 2), CSK_SUCCESS);
@@ -545,6 +546,47 @@ TEST(Layers, TheLayerShadowMapFollowsAWeatherUpdateAtOnce) {
     EXPECT_LT(cloud_light(shadowed), 0.01 * open_sky);
     EXPECT_NEAR(cloud_light(emptied) / open_sky, 1.0, 0.01) << "the map kept the emptied deck's shadow";
     EXPECT_LT(cloud_light(filled), 0.01 * open_sky) << "the map missed the deck filled again";
+    EXPECT_TRUE(only_override_logged(session)) << session.log_messages().back().second;
+}
+
+// The map is made whole again when a setting the clouds' density depends on changes, and only
+// then: a change of the sun's radiance leaves it to its turns (one cascade every second frame).
+// Its frames are timed as "cloud_shadow".
+TEST(Layers, TheLayerShadowMapIsMadeAgainWhenTheCloudsChangeOnly) {
+    gpu::ValidationCheck validation;
+    host::FrameRequest request = gpu::small_request(32, 18);
+    request.camera = {0.0, 2500.0, 0.0};
+    request.pose.pitch_deg = -60.0;
+    csk_settings s = high();
+    s.layer_bottom_m = 600.0f;
+    s.layer_top_m = 1400.0f;
+    s.layer2_bottom_m = 4000.0f;
+    s.layer2_top_m = 5000.0f;
+    s.layer2_coverage = 1.0f;
+    s.layer2_type = 0.5f;
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    {
+        LayerShadowMap map(true);
+        ASSERT_EQ(session.init(s, 1, &error), CSK_SUCCESS) << error;
+    }
+    give_uniform_weather(session, 150);
+    auto frame_updates_map = [&](const char* what) {
+        host::FrameResult r;
+        EXPECT_EQ(session.render(request, &r, &error), CSK_SUCCESS) << what << ": " << error;
+        request.reset_history = false; // one sequence of frames
+        return r.passes.count("cloud_shadow") != 0;
+    };
+    EXPECT_TRUE(frame_updates_map("first frame")) << "the first frame makes the map";
+    EXPECT_FALSE(frame_updates_map("second frame")) << "every second frame updates a cascade";
+    EXPECT_TRUE(frame_updates_map("third frame"));
+    s.sun_intensity *= 0.5f;
+    ASSERT_EQ(csk_set_settings(session.context(), &s), CSK_SUCCESS);
+    EXPECT_FALSE(frame_updates_map("after a change of the sun")) << "the sun's radiance is no part of the map";
+    EXPECT_TRUE(frame_updates_map("fifth frame"));
+    s.layer2_coverage = 2.0f;
+    ASSERT_EQ(csk_set_settings(session.context(), &s), CSK_SUCCESS);
+    EXPECT_TRUE(frame_updates_map("after a change of the upper deck")) << "a denser deck kept the old map";
     EXPECT_TRUE(only_override_logged(session)) << session.log_messages().back().second;
 }
 

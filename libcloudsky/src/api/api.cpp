@@ -120,7 +120,6 @@ CSK_API csk_result csk_set_settings(csk_context* context, const csk_settings* se
                      "csk_set_settings");
     std::lock_guard<std::mutex> lock(c.mutex);
     c.settings = effective;
-    ++c.settings_generation;
     return CSK_SUCCESS;
 }
 

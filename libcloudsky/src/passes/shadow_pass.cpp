@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 namespace csk {
 
@@ -40,6 +41,28 @@ ShadowConfig layer_shadow_config() {
     c.steps = 16;
     c.layer_depths = true;
     return c;
+}
+
+LayerShadowContent layer_shadow_content(const csk_settings& s, uint32_t flags, uint64_t weather_updates) {
+    LayerShadowContent c;
+    const float values[20] = {s.coverage,        s.absorption,      s.erosion,         s.layer_bottom_m,
+                              s.layer_top_m,     s.planet_radius_m, s.world_period_m,  s.layer2_bottom_m,
+                              s.layer2_top_m,    s.layer2_coverage, s.layer2_type,     s.layer3_bottom_m,
+                              s.layer3_top_m,    s.layer3_coverage, s.layer3_type,     s.layer4_bottom_m,
+                              s.layer4_top_m,    s.layer4_coverage, s.layer4_type,     0.0f};
+    std::memcpy(c.values, values, sizeof values);
+    c.seed = s.seed;
+    c.base_noise_tiles = s.base_noise_tiles;
+    c.detail_noise_tiles = s.detail_noise_tiles;
+    c.exact_filter = flags & CSK_FLAG_EXACT_FILTER;
+    c.weather_updates = weather_updates;
+    return c;
+}
+
+bool LayerShadowContent::operator==(const LayerShadowContent& o) const {
+    return std::memcmp(values, o.values, sizeof values) == 0 && seed == o.seed &&
+           base_noise_tiles == o.base_noise_tiles && detail_noise_tiles == o.detail_noise_tiles &&
+           exact_filter == o.exact_filter && weather_updates == o.weather_updates;
 }
 
 double cascade_extent(const ShadowConfig& config, uint32_t c) {

@@ -69,6 +69,17 @@ ShadowCascade place_layer_cascade(const ShadowConfig& config, uint32_t c, glm::d
 // A point relative to `camera` (world, m) -> (u, v, s, 1) of the cascade, in double.
 glm::dmat4 shadow_from_camera(const ShadowCascade& cascade, glm::dvec3 camera);
 
+// What a layer shadow map's cascades are made of besides the camera, the sun and the wind
+// (which it follows in turn): the settings the clouds' density depends on, and the weather's
+// updates. A frame on another content makes the map whole again.
+struct LayerShadowContent {
+    float values[20] = {};
+    uint32_t seed = 0, base_noise_tiles = 0, detail_noise_tiles = 0, exact_filter = 0;
+    uint64_t weather_updates = 0;
+    bool operator==(const LayerShadowContent& o) const;
+};
+LayerShadowContent layer_shadow_content(const csk_settings& settings, uint32_t flags, uint64_t weather_updates);
+
 struct ShadowViewState {
     bool enabled = false;
     ShadowConfig config;
@@ -80,10 +91,9 @@ struct ShadowViewState {
     uint32_t frames_to_update = 0; // frames before the next updating one
     bool recorded = false;  // a frame updating every cascade has been recorded
     uint64_t frame_index = 0;
-    // A layer shadow map: what its cascades were made of (the settings' and the weather's
-    // updates, Context::content_generation), and whether the last frame of the view used it; a
-    // frame on another content, or after frames without it, makes it whole again.
-    uint64_t content_generation = 0;
+    // A layer shadow map: what its cascades were made of, and whether the last frame of the
+    // view used it; a frame on another content, or after frames without it, makes it whole.
+    LayerShadowContent content;
     bool used_last_frame = false;
     VkDeviceSize gpu_bytes() const { return map.bytes(); }
 };
