@@ -179,16 +179,15 @@ float marched_layer_optical_depth(vec3 p) {
     return optical_depth;
 }
 
-// The other layers' optical depth toward the sun read from the layer shadow map at p, on the
-// first cascade that holds p: each layer wholly above p once (the map's line through p holds
-// its whole crossing toward the sun, since the sun is above p's horizon), each layer below p
-// none. False where no cascade holds p or the sun is below p's horizon; `marched` gets the
-// layers the map cannot answer for (bit j: layer j overlaps p's altitude, never with the
-// layers' rules, but kept exact).
-bool mapped_other_layers(vec3 p, float rel_alt, out float optical_depth, out uint marched) {
-    optical_depth = 0.0;
-    marched = 0u;
-    if (u.layer_shadow.x <= 0.0 || dot(csk_local_up(p, u.geometry.x), u.sun.xyz) <= 0.0) return false;
+// The other layers' optical depth toward the sun from camera-relative point p (relative
+// altitude rel_alt; 0.5.1: a deck above shadows the one below), read from the layer shadow map
+// (CSK_FLAG_LAYER_MAP, the real-time presets on GPUs, 0.5.2) on the first cascade that holds
+// p: each layer above p once (the map's line through p holds its whole crossing toward the
+// sun, the sun being above p's horizon), a layer below p none (layers do not overlap). None
+// where no cascade holds p (beyond 80 km across the sun's direction) or the sun is below p's
+// horizon.
+float mapped_other_layers(vec3 p, float rel_alt) {
+    if (u.layer_shadow.x <= 0.0 || dot(csk_local_up(p, u.geometry.x), u.sun.xyz) <= 0.0) return 0.0;
     float margin = u.layer_shadow.y;
     for (int c = 0; c < int(u.layer_shadow.x); ++c) {
         vec2 uv = vec2(dot(u.layer_shadow_u[c].xyz, p) + u.layer_shadow_u[c].w,
@@ -197,48 +196,40 @@ bool mapped_other_layers(vec3 p, float rel_alt, out float optical_depth, out uin
         count_fetches(1u);
         count_rounds(1u);
         vec4 depths = textureLod(layer_shadow, vec3(uv, float(c)), 0.0);
-        for (uint j = 0u; j < u.layer_count.x; ++j) {
-            if (j == g_layer_index) continue;
-            if (u.layers[j].x >= rel_alt) optical_depth += depths[j];
-            else if (u.layers[j].y > rel_alt) marched |= 1u << j;
-        }
-        return true;
+        float optical_depth = 0.0;
+        for (uint j = 0u; j < u.layer_count.x; ++j)
+            if (j != g_layer_index && u.layers[j].x >= rel_alt) optical_depth += depths[j];
+        return optical_depth;
     }
-    return false;
+    return 0.0;
 }
 
-// Optical depth from camera-relative point p toward the sun through the layers other than the
-// selected one (0.5.1): a deck above shadows the one below. From the layer shadow map where the
-// frame has one (the real-time presets, 0.5.2: one read), else each crossing marched
-// (marched_layer_optical_depth; the `reference` preset). Marching them, three decks took 1.98
-// times one deck's time on an H200 at 2560x1440 `high` (mean of 8 scenarios; errors against
-// `reference` at 1280x720 0.96-3.53%), 1.18 times without the decks' shadows (0.5.0). Measured
-// and rejected for the march: the cheap density for these samples (1.78 times, errors
-// 1.11-5.06%: too dark without the erosion); one sample every light distance (1.68 times) or
-// at each crossing's middle (1.44 times), which fall between the dense lower part of a
-// stratocumulus deck under a high sun (Layers.ADeckAboveShadowsTheDeckBelow); half the samples
-// broke the `reference` preset's 1% against the CPU. The selected layer is selected again at
-// the end.
-float other_layers_optical_depth(vec3 p, float rel_alt) {
+// The same, every crossing of the other layers marched (marched_layer_optical_depth; the
+// `reference` preset, CPU implementations). Three decks took 1.98 times one deck's time on an
+// H200 at 2560x1440 `high` (mean of 8 scenarios; errors against `reference` at 1280x720
+// 0.96-3.53%), 1.18 times without the decks' shadows (0.5.0). Measured and rejected: the cheap
+// density for these samples (1.78 times, errors 1.11-5.06%: too dark without the erosion); one
+// sample every light distance (1.68 times) or at each crossing's middle (1.44 times), which
+// fall between the dense lower part of a stratocumulus deck under a high sun
+// (Layers.ADeckAboveShadowsTheDeckBelow); half the samples broke the `reference` preset's 1%
+// against the CPU. The selected layer is selected again at the end.
+float marched_other_layers(vec3 p) {
     uint own = g_layer_index;
-    float mapped = 0.0;
-    uint marched = 0u;
-    if (!mapped_other_layers(p, rel_alt, mapped, marched)) marched = ~0u;
-    else if (marched == 0u) return mapped;
     float optical_depth = 0.0;
     for (uint j = 0u; j < u.layer_count.x; ++j) {
-        if (j == own || (marched & (1u << j)) == 0u) continue;
+        if (j == own) continue;
         select_layer(j);
         optical_depth += marched_layer_optical_depth(p);
     }
     select_layer(own);
-    return mapped + u.medium.y * optical_depth;
+    return u.medium.y * optical_depth;
 }
 
 // Optical depth from camera-relative point p toward the sun: the planet's shadow (a depth
 // no light crosses), then `light_steps` midpoint samples over the light distance, stopping
 // where the light ray leaves the layer, and with several layers the other layers' crossings
-// (other_layers_optical_depth), and the thin high layer's where the light ray crosses it.
+// (mapped_other_layers, marched_other_layers), and the thin high layer's where the light ray
+// crosses it.
 //
 // With CSK_FLAG_BATCHED_FETCH the samples are taken CSK_LIGHT_BATCH at a time (4, or 8 with
 // CSK_FLAG_LIGHT_BATCH_8), and every texture read of a batch (weather, base and detail noise
@@ -306,7 +297,8 @@ float light_optical_depth(vec3 p, float rel_alt) {
         }
     }
     float others = 0.0;
-    if (has_flag(CSK_FLAG_SEVERAL_LAYERS)) others = other_layers_optical_depth(p, rel_alt); // compiled out for one layer
+    if (has_flag(CSK_FLAG_SEVERAL_LAYERS)) // compiled out for one layer
+        others = has_flag(CSK_FLAG_LAYER_MAP) ? mapped_other_layers(p, rel_alt) : marched_other_layers(p);
     // The thin high layer: a uniform branch.
     if (u.cirrus.y > 0.0) {
         if (has_flag(CSK_FLAG_LONG_SHORT)) {

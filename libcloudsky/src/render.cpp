@@ -142,6 +142,12 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
                              (c.fetch_batching == Context::FetchBatching::Auto && (c.batching_device || march_cost) &&
                               block > 1);
         if (batched) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH | (c.light_batch == 8 ? CSK_FLAG_LIGHT_BATCH_8 : 0u);
+        // The decks above a point from the layer shadow map: the real-time presets (the
+        // `reference` preset, without long and short steps, marches them), on the devices that
+        // gain from it (the cost diagnostic counts the march as a GPU runs it).
+        const uint32_t layer_map_needs = CSK_FLAG_CLOUDS | CSK_FLAG_SEVERAL_LAYERS | CSK_FLAG_LONG_SHORT;
+        if ((c.layer_shadow_map || march_cost) && (plan->setup.flags & layer_map_needs) == layer_map_needs)
+            plan->setup.flags |= CSK_FLAG_LAYER_MAP;
         if (!(plan->setup.flags & CSK_FLAG_CLOUDS) && !march_cost) plan->setup.flags |= sky_tile_flag(c.sky_tile);
         // Before anything of the view changes (its temporal images below).
         if ((frame.flags & CSK_FRAME_AFTER_PREPARE) && c.init.last_prepare_cmd != cmd)
@@ -198,11 +204,7 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
                                   &plan->cloud_pipeline);
         }
         if (r == CSK_SUCCESS && v.shadow.enabled) r = c.shadow.pipeline(env, plan->setup.flags, &plan->shadow_pipeline);
-        // The decks above a point from the layer shadow map: the real-time presets (the
-        // `reference` preset, without long and short steps, marches them), on the devices that
-        // gain from it (the cost diagnostic counts the march as a GPU runs it).
-        const uint32_t needs = CSK_FLAG_CLOUDS | CSK_FLAG_SEVERAL_LAYERS | CSK_FLAG_LONG_SHORT;
-        if (r == CSK_SUCCESS && (c.layer_shadow_map || march_cost) && (plan->setup.flags & needs) == needs)
+        if (r == CSK_SUCCESS && (plan->setup.flags & CSK_FLAG_LAYER_MAP))
             r = c.shadow.pipeline(env, plan->setup.flags | CSK_FLAG_LAYER_DEPTHS, &plan->layer_shadow_pipeline);
         plan->layer_content = layer_shadow_content(settings, plan->setup.flags, 0);
         if (r != CSK_SUCCESS) return r;

@@ -116,6 +116,10 @@ CSK_CONST CSK_FLAG_SEVERAL_LAYERS = 1u << 20u;
 // lines perpendicular to a plane normal to the sun, one layer a channel) instead of the
 // cloud shadow map: cloud_shadow.comp's pipelines only (0.5.2).
 CSK_CONST CSK_FLAG_LAYER_DEPTHS = 1u << 21u;
+// The cloud pass reads the decks above a point from the layer shadow map (with
+// CSK_FLAG_SEVERAL_LAYERS; 0.5.2): a pipeline of its own, without the code that marches them
+// (which, merely present, made the whole march 20-30% slower on an H200).
+CSK_CONST CSK_FLAG_LAYER_MAP = 1u << 22u;
 
 // Noise volume sizes (texels per side) and the default weather map size (the context may
 // choose another: csk_vk_weather_map_create_info; the CPU reference renders this one).
