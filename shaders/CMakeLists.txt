@@ -36,6 +36,8 @@ csk_add_shader(csk_spv_atmosphere_sky_view atmosphere_sky_view.comp)
 csk_add_shader(csk_spv_atmosphere_aerial atmosphere_aerial.comp)
 csk_add_shader(csk_spv_cloud_shadow_ubo cloud_shadow.comp)
 csk_add_shader(csk_spv_cloud_shadow_ssbo cloud_shadow.comp CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
+csk_add_shader(csk_spv_light_shafts_ubo light_shafts.comp)
+csk_add_shader(csk_spv_light_shafts_ssbo light_shafts.comp CSK_FRAME_PARAMS_IN_STORAGE_BUFFER)
 # The cloud and temporal passes, one variant per (colour format, cloud image format, frame
 # parameter block: uniform buffer for GPUs, storage buffer for CPU implementations).
 foreach(color rgba16f rgba32f rgba8)

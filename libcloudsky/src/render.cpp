@@ -34,6 +34,7 @@ struct FramePlan {
     VkPipeline temporal_pipeline = VK_NULL_HANDLE; // set: march a pattern, then the temporal pass
     VkPipeline shadow_pipeline = VK_NULL_HANDLE;   // set: the view's cloud shadow map is updated
     VkPipeline layer_shadow_pipeline = VK_NULL_HANDLE; // set: the clouds read the view's layer shadow map
+    VkPipeline shafts_pipeline = VK_NULL_HANDLE;       // set: the view's light-shaft volume is made
     LayerShadowContent layer_content;                  // what the frame's clouds are made of (its settings')
     bool initialise = false;      // record the shared content's generation first
     uint32_t seed = 0;            // of that content
@@ -204,6 +205,8 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
                                   &plan->cloud_pipeline);
         }
         if (r == CSK_SUCCESS && v.shadow.enabled) r = c.shadow.pipeline(env, plan->setup.flags, &plan->shadow_pipeline);
+        if (r == CSK_SUCCESS && v.shadow.enabled && c.light_shafts)
+            r = c.shadow.shafts_pipeline(env, &plan->shafts_pipeline);
         if (r == CSK_SUCCESS && (plan->setup.flags & CSK_FLAG_LAYER_MAP))
             r = c.shadow.pipeline(env, plan->setup.flags | CSK_FLAG_LAYER_DEPTHS, &plan->layer_shadow_pipeline);
         plan->layer_content = layer_shadow_content(settings, plan->setup.flags, 0);
@@ -313,7 +316,8 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
     const bool shadow_due = plan.shadow_pipeline && ShadowPass::due(v.shadow, reset);
     const bool layers_due = plan.layer_shadow_pipeline && ShadowPass::due(layers, renew_layers);
     const ShadowPass::Fields fields{c.noise.base_view(), c.noise.detail_view(), weather, weather_target};
-    if (shadow_due || layers_due) timing.begin_pass(ShadowPass::kTimingName);
+    const bool shafts = plan.shafts_pipeline && (shadow_due || v.shadow.recorded);
+    if (shadow_due || layers_due || shafts) timing.begin_pass(ShadowPass::kTimingName);
     if (shadow_due)
         c.shadow.record(env, cmd, v.shadow, slot, v.clouds.uniforms.buffer, slot * v.clouds.uniform_stride,
                         plan.shadow_pipeline, fields, camera, sun, reset, frame.frame_index, &plan.setup.uniforms);
@@ -327,9 +331,14 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
         ShadowPass::fill_lookup(layers, camera, &plan.setup.uniforms);
     else
         ShadowPass::clear_layer_lookup(&plan.setup.uniforms);
-    if (shadow_due || layers_due) timing.end_pass();
-    // The cloud shadow map shadows the air too: the light shafts (csk_sky_pass.glsl).
-    if (plan.shadow_pipeline && c.light_shafts) plan.setup.uniforms.shadow.z = 1.0f;
+    // The cloud shadow map shadows the air too: the light shafts (csk_sky_pass.glsl), from a
+    // volume made every frame (it follows the camera).
+    if (shafts) {
+        c.shadow.record_shafts(env, cmd, v.shadow, slot, v.clouds.uniforms.buffer, slot * v.clouds.uniform_stride,
+                               plan.shafts_pipeline, fields);
+        plan.setup.uniforms.shadow.z = 1.0f;
+    }
+    if (shadow_due || layers_due || shafts) timing.end_pass();
     layers.used_last_frame = plan.layer_shadow_pipeline != VK_NULL_HANDLE;
     layers.content = content;
 
@@ -338,7 +347,8 @@ csk_result record_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame)
                                   {sky_sampler, v.atmosphere.sky_view.view, VK_IMAGE_LAYOUT_GENERAL},
                                   {sky_sampler, v.atmosphere.aerial.view, VK_IMAGE_LAYOUT_GENERAL},
                                   c.shadow.lookup_descriptor(v.shadow),
-                                  {sky_sampler, v.atmosphere.aerial_sun.view, VK_IMAGE_LAYOUT_GENERAL}};
+                                  {sky_sampler, v.atmosphere.aerial_sun.view, VK_IMAGE_LAYOUT_GENERAL},
+                                  c.shadow.shafts_descriptor(v.shadow)};
 
     if (!temporal) {
         const CloudPassImages pass_images{c.noise.base_view(), c.noise.detail_view(), weather,

@@ -56,11 +56,19 @@ CSK_CONST CSK_BINDING_LAYER_SHADOW = 14;
 // The aerial volume's share from the sun's light scattered once (sampler3D, rgb; 0.5.2), which
 // the cloud shadow map takes away where clouds shadow the air: the light shafts.
 CSK_CONST CSK_BINDING_SKY_AERIAL_SUN = 15;
+// The view's light-shaft volume (sampler3D, R: the sunlit fraction of the air from the camera
+// to each slice of the aerial volume's depths; 0.5.2), made each frame from the cloud shadow map.
+CSK_CONST CSK_BINDING_SKY_SHAFTS = 16;
 
 // The cloud shadow pass (shaders/cloud_shadow.comp): set 0 holds the frame parameters and the
 // noise and weather bindings as in the cloud pass, and the map it writes (storage
 // image2DArray rgba16f); a push-constant block (ShadowPush) says which cascade.
 CSK_CONST CSK_BINDING_SHADOW_MAP = 4;
+// The light-shaft pass (light_shafts.comp, 0.5.2) in the same layout: the frame parameters,
+// the map read (CSK_BINDING_CLOUD_SHADOW) and the volume written: storage image3D rgba16f,
+// CSK_SHAFT_COLUMNS^2 x CSK_AERIAL_SIZE.
+CSK_CONST CSK_BINDING_SHAFT_VOLUME = 8;
+CSK_CONST CSK_SHAFT_COLUMNS = 64;
 CSK_CONST CSK_MAX_SHADOW_CASCADES = 4;
 // Volumetric cloud layers a frame marches at most (csk_settings: the first, layer2..layer4).
 CSK_CONST CSK_MAX_LAYERS = 4;

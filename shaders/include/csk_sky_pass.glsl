@@ -10,6 +10,7 @@ layout(set = 0, binding = CSK_BINDING_SKY_VIEW) uniform sampler2D sky_view;
 layout(set = 0, binding = CSK_BINDING_SKY_AERIAL) uniform sampler3D sky_aerial;
 layout(set = 0, binding = CSK_BINDING_CLOUD_SHADOW) uniform sampler2DArray cloud_shadow;
 layout(set = 0, binding = CSK_BINDING_SKY_AERIAL_SUN) uniform sampler3D sky_aerial_sun;
+layout(set = 0, binding = CSK_BINDING_SKY_SHAFTS) uniform sampler3D sky_shafts;
 
 #include "cloudsky/cloudsky_shadow.glsl"
 
@@ -51,32 +52,17 @@ vec4 read_aerial(sampler3D volume, vec3 uvw) {
     return mix(mix(c00, c10, f.y), mix(c01, c11, f.y), f.z);
 }
 
-// Samples of the cloud shadow along a ray for the light shafts: the shadow of a cumulus
-// field's cells (hundreds of metres) across the aerial range's first kilometres.
-const int CSK_SHAFT_SAMPLES = 8;
-
-// The fraction of the first `distance` metres (within the aerial range) of the ray through
-// screen position uv that the sun lights, from the cloud shadow map, at CSK_SHAFT_SAMPLES
-// midpoints (the air's in-scattering taken as uniform along the stretch).
-float sunlit_fraction(vec2 uv, float distance) {
-    vec4 on_ray = u.world_from_clip * vec4(uv * 2.0 - 1.0, 0.5, 1.0);
-    vec3 dir = normalize(on_ray.xyz / on_ray.w);
-    float step_length = min(distance, u.atmosphere.y) / float(CSK_SHAFT_SAMPLES);
-    float lit = 0.0;
-    for (int i = 0; i < CSK_SHAFT_SAMPLES; ++i) lit += cloud_shadow_at(dir * ((float(i) + 0.5) * step_length));
-    return lit / float(CSK_SHAFT_SAMPLES);
-}
-
 // The aerial perspective `distance` metres along the ray through screen position uv
 // (csk_aerial_value), or none when it is off. With the light shafts (a cloud shadow map,
-// u.shadow.z) the sun's single scattering is taken away where the map shadows the ray; the
+// u.shadow.z) the sun's single scattering is taken away in proportion to the part of the ray
+// the map shadows (the view's light-shaft volume, at the aerial volume's coordinates); the
 // rest (the sky's light, higher orders) stays.
 vec4 aerial_at(vec2 uv, float distance) {
     if (u.atmosphere.z < 0.5) return vec4(0.0, 0.0, 0.0, 1.0);
     vec3 uvw = csk_aerial_coords(uv, distance, u.atmosphere.y);
     vec4 aerial = csk_aerial_value(read_aerial(sky_aerial, uvw), distance, u.atmosphere.y);
-    if (u.shadow.z > 0.5 && u.shadow.x > 0.5) { // a uniform branch
-        float shadowed = 1.0 - sunlit_fraction(uv, distance);
+    if (u.shadow.z > 0.5) { // a uniform branch
+        float shadowed = 1.0 - clamp(textureLod(sky_shafts, uvw, 0.0).r, 0.0, 1.0);
         if (shadowed > 0.0) {
             vec3 sun_part = csk_aerial_value(vec4(read_aerial(sky_aerial_sun, uvw).rgb, 1.0), distance,
                                              u.atmosphere.y).rgb;

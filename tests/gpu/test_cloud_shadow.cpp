@@ -267,7 +267,8 @@ TEST(CloudShadow, TheGroundDarkensUnderCloud) {
 
 // The light shafts (0.5.2): with the map, the haze in front of the ground loses the sun's
 // single scattering where clouds shadow the air between, and only there. Ground seen through
-// clear air: where the map lights the whole path the pixel is the one without shafts (to 1e-4),
+// clear air: where the map lights the whole path the pixel stays within 1% of the one without
+// shafts (the light-shaft volume's 64 columns and 32 depths blur the shadows' edges a little),
 // where it shadows a third of it or more the pixel is darker; no pixel is brighter.
 TEST(CloudShadow, TheShadowedAirLosesItsSunlightInTheLightShafts) {
     gpu::ValidationCheck validation;
@@ -297,7 +298,7 @@ TEST(CloudShadow, TheShadowedAirLosesItsSunlightInTheLightShafts) {
     }
     const std::vector<float> ground = host::ground_depth(request, request.camera, double(s.planet_radius_m));
     int lit_paths = 0, lit_same = 0, shadowed_paths = 0, shadowed_darker = 0, brighter = 0;
-    double shadowed_ratio = 0.0;
+    double shadowed_ratio = 0.0, lit_ratio = 0.0;
     for (uint32_t y = 0; y < request.height; ++y)
         for (uint32_t x = 0; x < request.width; ++x) {
             const size_t i = size_t(y) * request.width + x;
@@ -316,17 +317,18 @@ TEST(CloudShadow, TheShadowedAirLosesItsSunlightInTheLightShafts) {
             }
             if (lit > 0.999) {
                 ++lit_paths;
-                lit_same += std::abs(g_on - g_off) <= 1e-4f * g_off;
+                lit_same += std::abs(g_on - g_off) <= 0.01f * g_off;
+                lit_ratio += g_on / g_off;
             } else if (lit < 0.67) {
                 ++shadowed_paths;
                 shadowed_darker += g_on < g_off * 0.999f;
                 shadowed_ratio += g_on / g_off;
             }
         }
-    std::printf("ground through lit air %d (unchanged: %d), through shadowed air %d (darker: %d, green %.3f of the "
-                "unshadowed air's on average), brighter %d\n",
-                lit_paths, lit_same, shadowed_paths, shadowed_darker, shadowed_ratio / std::max(shadowed_paths, 1),
-                brighter);
+    std::printf("ground through lit air %d (within 1%%: %d, green %.4f of the unshadowed air's on average), through "
+                "shadowed air %d (darker: %d, green %.3f), brighter %d\n",
+                lit_paths, lit_same, lit_ratio / std::max(lit_paths, 1), shadowed_paths, shadowed_darker,
+                shadowed_ratio / std::max(shadowed_paths, 1), brighter);
     ASSERT_GE(lit_paths, 20);
     ASSERT_GE(shadowed_paths, 20);
     EXPECT_GE(lit_same, lit_paths * 9 / 10);

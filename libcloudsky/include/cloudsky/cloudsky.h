@@ -107,7 +107,8 @@ extern "C" {
  * a deck above, and the thin high layer, shadow what lies below them.
  * 0.5.2 extends 0.5.1 (no struct changed): with several layers the real-time presets read the
  * decks above a point from a layer shadow map that each view makes (its time is part of the
- * "cloud_shadow" timing; CLOUDSKY_LAYER_SHADOW_MAP). */
+ * "cloud_shadow" timing; CLOUDSKY_LAYER_SHADOW_MAP), and a view's cloud shadow map shadows
+ * the aerial perspective too (light shafts; CLOUDSKY_LIGHT_SHAFTS; cloudsky_vulkan.h). */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
 #define CSK_HEADER_VERSION_PATCH 2
@@ -503,9 +504,11 @@ typedef struct csk_settings {
      * decks above a point are read from the view's layer shadow map instead: each layer's
      * optical depth toward the sun on lines parallel to it, in cascades of 10, 40 and 160 km
      * around the camera (256 texels a side, 16 samples a layer's crossing, one cascade made
-     * every second frame, all of them again on the frame after a settings change, a weather
-     * update, CSK_FRAME_RESET_HISTORY or frames with one layer); points beyond it, or with the
-     * sun below their horizon, are marched as before. 1.5 MB of GPU memory a view (in
+     * every second frame, all of them again on the frame after a change of a setting the
+     * clouds' density depends on, a weather update, CSK_FRAME_RESET_HISTORY or frames with one
+     * layer); points beyond it (80 km across the sun's direction), or with the
+     * sun below their horizon, get no shadow of the other layers (the `reference` preset and
+     * CPU implementations march them as before). 1.5 MB of GPU memory a view (in
      * csk_memory_usage's gpu_view_bytes); its time is part of the "cloud_shadow" timing. The
      * environment variable CLOUDSKY_LAYER_SHADOW_MAP=on|off, read when a context is created,
      * forces it on or off on any device.

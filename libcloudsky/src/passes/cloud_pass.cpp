@@ -129,6 +129,7 @@ csk_result CloudPass::create(const PassEnvironment& env) {
         {CSK_BINDING_CLOUD_SHADOW, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_LAYER_SHADOW, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_SKY_AERIAL_SUN, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_SKY_SHAFTS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
     };
     csk_result result = create_pass_layouts(env, bindings, uint32_t(sizeof bindings / sizeof bindings[0]), "cloud pass", &set_layout_, &layout_);
     if (result == CSK_SUCCESS)
@@ -165,7 +166,7 @@ csk_result CloudPass::create_view(const PassEnvironment& env, CloudViewState* ou
                                             "view frame parameters", &out->uniforms);
     if (r != CSK_SUCCESS) return r;
 
-    return create_frame_sets(env, set_layout_, 11, 2, "view", &out->pool, out->sets);
+    return create_frame_sets(env, set_layout_, 12, 2, "view", &out->pool, out->sets);
 }
 
 void CloudPass::destroy_view(const PassEnvironment& env, CloudViewState& view) const {
@@ -198,7 +199,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
     // The host has waited for the frame that used this slot last, so it is free to overwrite.
     std::memcpy(static_cast<char*>(view.uniforms.mapped()) + slot * view.uniform_stride, &uniforms, sizeof uniforms);
     VkDescriptorBufferInfo frame_params{view.uniforms.buffer, 0, sizeof(gpu::FrameUniforms)};
-    const VkDescriptorImageInfo image_infos[13] = {
+    const VkDescriptorImageInfo image_infos[14] = {
         {sampler_, images.base_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler_, images.detail_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler_, images.weather, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
@@ -212,13 +213,14 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
         images.sky.cloud_shadow,
         images.layer_shadow,
         images.sky.aerial_sun,
+        images.sky.shafts,
     };
-    VkWriteDescriptorSet writes[14];
-    for (uint32_t i = 0; i < 14; ++i) {
+    VkWriteDescriptorSet writes[15];
+    for (uint32_t i = 0; i < 15; ++i) {
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstSet = view.sets[slot];
         // CSK_BINDING_FRAME_UNIFORMS .. CSK_BINDING_WEATHER_TARGET (0..7), then the sky's and
-        // the cloud shadow, the layer shadow and the aerial volume's sun (10..15)
+        // the cloud shadow, the layer shadow, the aerial volume's sun and the light shafts (10..16)
         writes[i].dstBinding = i < 8 ? i : i + 2;
         writes[i].descriptorCount = 1;
         writes[i].descriptorType = i == 0                    ? env.frame_params_type()
@@ -227,7 +229,7 @@ void CloudPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::Reco
         if (i == 0) writes[i].pBufferInfo = &frame_params;
         else writes[i].pImageInfo = &image_infos[i - 1];
     }
-    fn.vkUpdateDescriptorSets(env.device.device, 14, writes, 0, nullptr);
+    fn.vkUpdateDescriptorSets(env.device.device, 15, writes, 0, nullptr);
 
     timing.begin_pass(kTimingName);
     const uint32_t dynamic_offset = uint32_t(slot * view.uniform_stride);

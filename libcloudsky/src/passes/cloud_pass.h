@@ -76,7 +76,7 @@ struct CloudViewState {
 // view's cloud shadow map for the ground's sunlight (ShadowPass::lookup_descriptor).
 struct SkyTableDescriptors {
     VkDescriptorImageInfo transmittance, sky_view, aerial, cloud_shadow; // GENERAL
-    VkDescriptorImageInfo aerial_sun;                                    // GENERAL
+    VkDescriptorImageInfo aerial_sun, shafts;                            // GENERAL
 };
 
 // What one dispatch reads and writes. `cloud` VK_NULL_HANDLE: no cloud image wanted;

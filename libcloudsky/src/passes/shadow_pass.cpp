@@ -2,6 +2,8 @@
 
 #include "cloudsky_spirv/csk_spv_cloud_shadow_ssbo.h"
 #include "cloudsky_spirv/csk_spv_cloud_shadow_ubo.h"
+#include "cloudsky_spirv/csk_spv_light_shafts_ssbo.h"
+#include "cloudsky_spirv/csk_spv_light_shafts_ubo.h"
 
 #include <cmath>
 #include <cstdio>
@@ -134,6 +136,10 @@ csk_result ShadowPass::create(const PassEnvironment& env) {
     csk_result r = vk::create_image(d, VK_IMAGE_TYPE_2D, VK_FORMAT_R16G16B16A16_SFLOAT, {1, 1, 1},
                                     VK_IMAGE_USAGE_SAMPLED_BIT, "cloud shadow stand-in", &stand_in_,
                                     VK_FORMAT_UNDEFINED, 1);
+    if (r == CSK_SUCCESS)
+        r = vk::create_image(d, VK_IMAGE_TYPE_3D, VK_FORMAT_R16G16B16A16_SFLOAT, {1, 1, 1},
+                             VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, "light-shaft stand-in",
+                             &shaft_stand_in_);
     if (r != CSK_SUCCESS) return r;
 
     const VkShaderStageFlags stage = VK_SHADER_STAGE_COMPUTE_BIT;
@@ -144,6 +150,8 @@ csk_result ShadowPass::create(const PassEnvironment& env) {
         {CSK_BINDING_WEATHER, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_SHADOW_MAP, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
         {CSK_BINDING_WEATHER_TARGET, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_CLOUD_SHADOW, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_SHAFT_VOLUME, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, stage, nullptr},
     };
     r = create_pass_layouts(env, bindings, uint32_t(sizeof bindings / sizeof bindings[0]), "cloud shadow pass",
                             &set_layout_, &layout_, sizeof(gpu::ShadowPush));
@@ -151,13 +159,21 @@ csk_result ShadowPass::create(const PassEnvironment& env) {
     const vk::ShaderCode code = env.frame_params_in_storage_buffer
                                     ? vk::ShaderCode{csk_spv_cloud_shadow_ssbo, sizeof csk_spv_cloud_shadow_ssbo}
                                     : vk::ShaderCode{csk_spv_cloud_shadow_ubo, sizeof csk_spv_cloud_shadow_ubo};
-    return vk::create_shader_module(d, code, "cloud shadow pass", &module_);
+    r = vk::create_shader_module(d, code, "cloud shadow pass", &module_);
+    const vk::ShaderCode shafts = env.frame_params_in_storage_buffer
+                                      ? vk::ShaderCode{csk_spv_light_shafts_ssbo, sizeof csk_spv_light_shafts_ssbo}
+                                      : vk::ShaderCode{csk_spv_light_shafts_ubo, sizeof csk_spv_light_shafts_ubo};
+    if (r == CSK_SUCCESS) r = vk::create_shader_module(d, shafts, "light-shaft pass", &shafts_module_);
+    return r;
 }
 
 void ShadowPass::destroy(const PassEnvironment& env) {
     const vk::Device& d = env.device;
     pipelines_.destroy(d, env.host);
+    shafts_pipelines_.destroy(d, env.host);
     if (module_) d.fn.vkDestroyShaderModule(d.device, module_, d.allocator);
+    if (shafts_module_) d.fn.vkDestroyShaderModule(d.device, shafts_module_, d.allocator);
+    shafts_module_ = VK_NULL_HANDLE;
     if (layout_) d.fn.vkDestroyPipelineLayout(d.device, layout_, d.allocator);
     if (set_layout_) d.fn.vkDestroyDescriptorSetLayout(d.device, set_layout_, d.allocator);
     if (field_sampler_) d.fn.vkDestroySampler(d.device, field_sampler_, d.allocator);
@@ -167,6 +183,7 @@ void ShadowPass::destroy(const PassEnvironment& env) {
     set_layout_ = VK_NULL_HANDLE;
     field_sampler_ = lookup_sampler_ = VK_NULL_HANDLE;
     vk::destroy_image(d, stand_in_);
+    vk::destroy_image(d, shaft_stand_in_);
 }
 
 csk_result ShadowPass::create_view(const PassEnvironment& env, const ShadowConfig& config,
@@ -178,14 +195,23 @@ csk_result ShadowPass::create_view(const PassEnvironment& env, const ShadowConfi
                                     VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
                                     "cloud shadow map",
                                     &out->map, VK_FORMAT_UNDEFINED, config.cascades);
-    if (r != CSK_SUCCESS) return r;
-    return create_frame_sets(env, set_layout_, 4, 1, "cloud shadow pass", &out->pool, out->sets);
+    if (r == CSK_SUCCESS) r = create_frame_sets(env, set_layout_, 5, 2, "cloud shadow pass", &out->pool, out->sets);
+    // A cloud shadow map shadows the air too: its light-shaft volume.
+    if (r == CSK_SUCCESS && !config.layer_depths)
+        r = vk::create_image(env.device, VK_IMAGE_TYPE_3D, VK_FORMAT_R16G16B16A16_SFLOAT,
+                             {CSK_SHAFT_COLUMNS, CSK_SHAFT_COLUMNS, CSK_AERIAL_SIZE},
+                             VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, "light-shaft volume", &out->shafts);
+    if (r == CSK_SUCCESS && !config.layer_depths)
+        r = create_frame_sets(env, set_layout_, 5, 2, "light shafts", &out->shaft_pool, out->shaft_sets);
+    return r;
 }
 
 void ShadowPass::destroy_view(const PassEnvironment& env, ShadowViewState& view) const {
     const vk::Device& d = env.device;
     if (view.pool) d.fn.vkDestroyDescriptorPool(d.device, view.pool, d.allocator);
+    if (view.shaft_pool) d.fn.vkDestroyDescriptorPool(d.device, view.shaft_pool, d.allocator);
     vk::destroy_image(d, view.map);
+    vk::destroy_image(d, view.shafts);
     view = ShadowViewState{};
 }
 
@@ -195,13 +221,20 @@ csk_result ShadowPass::pipeline(const PassEnvironment& env, uint32_t flags, VkPi
                           "cloud shadow pass", out);
 }
 
+csk_result ShadowPass::shafts_pipeline(const PassEnvironment& env, VkPipeline* out) {
+    return shafts_pipelines_.get(env.device, env.pipeline_cache, env.host, shafts_module_, layout_, 0u,
+                                 "light-shaft pass", out);
+}
+
 void ShadowPass::record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const {
     // After the compute reads of earlier frames in the same command buffer (a repeated
     // initialisation): the transition waits for them.
-    VkImageMemoryBarrier b = image_barrier(stand_in_.image, 0, VK_ACCESS_SHADER_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                                           VK_IMAGE_LAYOUT_GENERAL);
+    const VkImageMemoryBarrier b[2] = {
+        image_barrier(stand_in_.image, 0, VK_ACCESS_SHADER_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL),
+        image_barrier(shaft_stand_in_.image, 0, VK_ACCESS_SHADER_READ_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                      VK_IMAGE_LAYOUT_GENERAL)};
     env.device.fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-                                       0, 0, nullptr, 0, nullptr, 1, &b);
+                                       0, 0, nullptr, 0, nullptr, 2, b);
 }
 
 void ShadowPass::clear_layer_lookup(gpu::FrameUniforms* u) {
@@ -234,6 +267,67 @@ void ShadowPass::fill_lookup(const ShadowViewState& view, glm::dvec3 camera, gpu
                           0.0f, 0.0f);
 }
 
+void ShadowPass::write_set(const PassEnvironment& env, VkDescriptorSet set, VkBuffer uniforms, const Fields& fields,
+                           VkImageView map_target, VkImageView map_read, VkImageView shaft_target) const {
+    // Every binding of the layout, also those the pipeline does not use (lavapipe reads a
+    // bound set whole).
+    VkDescriptorBufferInfo frame_params{uniforms, 0, sizeof(gpu::FrameUniforms)};
+    const VkDescriptorImageInfo images[7] = {
+        {field_sampler_, fields.base_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {field_sampler_, fields.detail_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {field_sampler_, fields.weather, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {VK_NULL_HANDLE, map_target, VK_IMAGE_LAYOUT_GENERAL},
+        {field_sampler_, fields.weather_target, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
+        {lookup_sampler_, map_read, VK_IMAGE_LAYOUT_GENERAL},
+        {VK_NULL_HANDLE, shaft_target, VK_IMAGE_LAYOUT_GENERAL},
+    };
+    const uint32_t bindings[7] = {CSK_BINDING_BASE_NOISE, CSK_BINDING_DETAIL_NOISE,   CSK_BINDING_WEATHER,
+                                  CSK_BINDING_SHADOW_MAP, CSK_BINDING_WEATHER_TARGET, CSK_BINDING_CLOUD_SHADOW,
+                                  CSK_BINDING_SHAFT_VOLUME};
+    VkWriteDescriptorSet writes[8];
+    for (uint32_t i = 0; i < 8; ++i) {
+        writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[i].dstSet = set;
+        writes[i].descriptorCount = 1;
+        if (i == 0) {
+            writes[i].dstBinding = CSK_BINDING_FRAME_UNIFORMS;
+            writes[i].descriptorType = env.frame_params_type();
+            writes[i].pBufferInfo = &frame_params;
+        } else {
+            const uint32_t binding = bindings[i - 1];
+            writes[i].dstBinding = binding;
+            writes[i].descriptorType = binding == CSK_BINDING_SHADOW_MAP || binding == CSK_BINDING_SHAFT_VOLUME
+                                           ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
+                                           : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
+            writes[i].pImageInfo = &images[i - 1];
+        }
+    }
+    env.device.fn.vkUpdateDescriptorSets(env.device.device, 8, writes, 0, nullptr);
+}
+
+void ShadowPass::record_shafts(const PassEnvironment& env, VkCommandBuffer cmd, ShadowViewState& view, uint32_t slot,
+                               VkBuffer uniforms, VkDeviceSize offset, VkPipeline pipeline,
+                               const Fields& fields) const {
+    const vk::Functions& fn = env.device.fn;
+    // The map read, the volume made whole (the map's own bindings as the map's pass has them;
+    // this pass does not use them).
+    write_set(env, view.shaft_sets[slot], uniforms, fields, view.map.view, view.map.view, view.shafts.view);
+    VkImageMemoryBarrier before = barrier_to_rewrite(view.shafts.image);
+    fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,
+                            nullptr, 0, nullptr, 1, &before);
+    fn.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+    const uint32_t dynamic_offset = uint32_t(offset);
+    fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.shaft_sets[slot], 1,
+                               &dynamic_offset);
+    const uint32_t groups = (CSK_SHAFT_COLUMNS + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP;
+    fn.vkCmdDispatch(cmd, groups, groups, 1);
+    view.shafts_made = true;
+    VkImageMemoryBarrier after = image_barrier(view.shafts.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                                               VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL);
+    fn.vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 0,
+                            nullptr, 0, nullptr, 1, &after);
+}
+
 bool ShadowPass::due(ShadowViewState& view, bool all) {
     const bool update = all || !view.recorded || view.frames_to_update == 0;
     view.frames_to_update = update ? view.config.update_interval - 1 : view.frames_to_update - 1;
@@ -251,34 +345,7 @@ void ShadowPass::record(const PassEnvironment& env, VkCommandBuffer cmd, ShadowV
     // the host sets after a dropped frame) give the map its layout again and write it whole.
     const bool full = all || !view.recorded;
 
-    VkDescriptorBufferInfo frame_params{uniforms, 0, sizeof(gpu::FrameUniforms)};
-    const VkDescriptorImageInfo images[5] = {
-        {field_sampler_, fields.base_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
-        {field_sampler_, fields.detail_noise, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
-        {field_sampler_, fields.weather, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
-        {VK_NULL_HANDLE, view.map.view, VK_IMAGE_LAYOUT_GENERAL},
-        {field_sampler_, fields.weather_target, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
-    };
-    const uint32_t bindings[5] = {CSK_BINDING_BASE_NOISE, CSK_BINDING_DETAIL_NOISE, CSK_BINDING_WEATHER,
-                                  CSK_BINDING_SHADOW_MAP, CSK_BINDING_WEATHER_TARGET};
-    VkWriteDescriptorSet writes[6];
-    for (uint32_t i = 0; i < 6; ++i) {
-        writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-        writes[i].dstSet = view.sets[slot];
-        writes[i].descriptorCount = 1;
-        if (i == 0) {
-            writes[i].dstBinding = CSK_BINDING_FRAME_UNIFORMS;
-            writes[i].descriptorType = env.frame_params_type();
-            writes[i].pBufferInfo = &frame_params;
-        } else {
-            writes[i].dstBinding = bindings[i - 1];
-            writes[i].descriptorType = bindings[i - 1] == CSK_BINDING_SHADOW_MAP
-                                           ? VK_DESCRIPTOR_TYPE_STORAGE_IMAGE
-                                           : VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER;
-            writes[i].pImageInfo = &images[i - 1];
-        }
-    }
-    fn.vkUpdateDescriptorSets(env.device.device, 6, writes, 0, nullptr);
+    write_set(env, view.sets[slot], uniforms, fields, view.map.view, stand_in_.view, shaft_stand_in_.view);
 
     // Earlier commands may read the map (the host's lighting, the last frame's ground): wait
     // for them all. A whole update discards the old content (and layout).

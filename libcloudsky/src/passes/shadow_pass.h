@@ -95,7 +95,13 @@ struct ShadowViewState {
     // view used it; a frame on another content, or after frames without it, makes it whole.
     LayerShadowContent content;
     bool used_last_frame = false;
-    VkDeviceSize gpu_bytes() const { return map.bytes(); }
+    // A cloud shadow map's light-shaft volume (rgba16f 3D, CSK_SHAFT_COLUMNS^2 x
+    // CSK_AERIAL_SIZE, GENERAL), made every frame, with descriptor sets of its own.
+    vk::Image shafts;
+    bool shafts_made = false; // a recorded frame has made it (and given it its layout)
+    VkDescriptorPool shaft_pool = VK_NULL_HANDLE;
+    VkDescriptorSet shaft_sets[kMaxFramesInFlight] = {};
+    VkDeviceSize gpu_bytes() const { return map.bytes() + shafts.bytes(); }
 };
 
 class ShadowPass {
@@ -108,9 +114,10 @@ class ShadowPass {
     void destroy_view(const PassEnvironment& env, ShadowViewState& view) const;
 
     // The pipeline of `flags` (CSK_FLAG_CLOUDS, CSK_FLAG_EXACT_FILTER, CSK_FLAG_LAYER_DEPTHS),
-    // created on first use.
-    // Not thread-safe: the context calls it under its lock.
+    // created on first use, and the light-shaft pass's. Not thread-safe: the context calls them
+    // under its lock.
     csk_result pipeline(const PassEnvironment& env, uint32_t flags, VkPipeline* out);
+    csk_result shafts_pipeline(const PassEnvironment& env, VkPipeline* out);
 
     // The stand-in's layout; part of the context's initialisation.
     void record_initialisation(const PassEnvironment& env, VkCommandBuffer cmd) const;
@@ -132,6 +139,15 @@ class ShadowPass {
                 VkPipeline pipeline, const Fields& fields, glm::dvec3 camera, glm::dvec3 sun, bool all,
                 uint64_t frame_index, gpu::FrameUniforms* frame_uniforms) const;
 
+    // Records this frame's light-shaft volume of a view's cloud shadow map (which a frame has
+    // written whole), after its cascades; `uniforms` at `offset` hold the frame's lookup.
+    void record_shafts(const PassEnvironment& env, VkCommandBuffer cmd, ShadowViewState& view, uint32_t slot,
+                       VkBuffer uniforms, VkDeviceSize offset, VkPipeline pipeline, const Fields& fields) const;
+    // The descriptor the cloud and temporal passes bind at CSK_BINDING_SKY_SHAFTS: the view's
+    // light-shaft volume, or a stand-in (never read: frame parameters say "no shafts").
+    VkDescriptorImageInfo shafts_descriptor(const ShadowViewState& view) const {
+        return {lookup_sampler_, view.shafts_made ? view.shafts.view : shaft_stand_in_.view, VK_IMAGE_LAYOUT_GENERAL};
+    }
     // The descriptor the cloud and temporal passes bind at CSK_BINDING_CLOUD_SHADOW (and the
     // cloud pass at CSK_BINDING_LAYER_SHADOW, for a layer shadow map): the view's map once a
     // frame wrote it whole, else the stand-in (and frame parameters say "none").
@@ -145,12 +161,19 @@ class ShadowPass {
     // other layers).
     static void clear_layer_lookup(gpu::FrameUniforms* frame_uniforms);
 
-    VkDeviceSize gpu_bytes() const { return stand_in_.bytes(); }
+    VkDeviceSize gpu_bytes() const { return stand_in_.bytes() + shaft_stand_in_.bytes(); }
 
   private:
     VkSampler field_sampler_ = VK_NULL_HANDLE;  // trilinear, repeat: noise and weather
     VkSampler lookup_sampler_ = VK_NULL_HANDLE; // linear, clamp to edge: the map
     vk::Image stand_in_;                         // 1x1, one layer
+    vk::Image shaft_stand_in_;                   // 1x1x1, storage and sampled: bound where no volume is
+    VkShaderModule shafts_module_ = VK_NULL_HANDLE;
+    vk::FlagPipelines shafts_pipelines_; // one: no flags
+    // Points `set` at the frame parameters, the fields, the map written (storage), the map read
+    // and the light-shaft volume written (storage).
+    void write_set(const PassEnvironment& env, VkDescriptorSet set, VkBuffer uniforms, const Fields& fields,
+                   VkImageView map_target, VkImageView map_read, VkImageView shaft_target) const;
     VkDescriptorSetLayout set_layout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkShaderModule module_ = VK_NULL_HANDLE;

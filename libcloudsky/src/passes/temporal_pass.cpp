@@ -32,7 +32,7 @@ namespace {
 const vk::ShaderCode kWithUniformBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_OUTPUT_VARIANTS(temporal, ubo);
 const vk::ShaderCode kWithStorageBuffer[kOutputFormatCount][kOutputFormatCount] = CSK_OUTPUT_VARIANTS(temporal, ssbo);
 
-constexpr uint32_t kBindingCount = 15;
+constexpr uint32_t kBindingCount = 16;
 
 std::array<vk::Image*, 6> all_images(TemporalViewState& view) {
     return {&view.march_color, &view.march_depth, &view.history[0], &view.history[1], &view.samples[0],
@@ -69,6 +69,7 @@ csk_result TemporalPass::create(const PassEnvironment& env) {
         {CSK_BINDING_SKY_AERIAL, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_CLOUD_SHADOW, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
         {CSK_BINDING_SKY_AERIAL_SUN, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
+        {CSK_BINDING_SKY_SHAFTS, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, stage, nullptr},
     };
     csk_result result = create_pass_layouts(env, bindings, kBindingCount, "temporal pass", &set_layout_, &layout_);
     if (result == CSK_SUCCESS)
@@ -90,7 +91,7 @@ void TemporalPass::destroy(const PassEnvironment& env) {
 }
 
 csk_result TemporalPass::create_view(const PassEnvironment& env, TemporalViewState* out) const {
-    return create_frame_sets(env, set_layout_, 10, 4, "view (temporal)", &out->pool, out->sets);
+    return create_frame_sets(env, set_layout_, 11, 4, "view (temporal)", &out->pool, out->sets);
 }
 
 void TemporalPass::destroy_view(const PassEnvironment& env, TemporalViewState& view) const {
@@ -171,6 +172,7 @@ void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::R
         images.sky.aerial,
         images.sky.cloud_shadow,
         images.sky.aerial_sun,
+        images.sky.shafts,
     };
     const uint32_t binding_of[kBindingCount - 1] = {CSK_BINDING_MARCH_COLOR, CSK_BINDING_MARCH_DEPTH,
                                                     CSK_BINDING_HISTORY_IN,  CSK_BINDING_SAMPLES_IN,
@@ -178,7 +180,8 @@ void TemporalPass::record(const PassEnvironment& env, VkCommandBuffer cmd, vk::R
                                                     CSK_BINDING_HISTORY_OUT, CSK_BINDING_SAMPLES_OUT,
                                                     CSK_BINDING_TEMPORAL_SCENE_DEPTH, CSK_BINDING_SKY_TRANSMITTANCE,
                                                     CSK_BINDING_SKY_VIEW,    CSK_BINDING_SKY_AERIAL,
-                                                    CSK_BINDING_CLOUD_SHADOW, CSK_BINDING_SKY_AERIAL_SUN};
+                                                    CSK_BINDING_CLOUD_SHADOW, CSK_BINDING_SKY_AERIAL_SUN,
+                                                    CSK_BINDING_SKY_SHAFTS};
     VkWriteDescriptorSet writes[kBindingCount];
     for (uint32_t i = 0; i < kBindingCount; ++i) {
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};

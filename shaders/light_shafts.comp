@@ -1,0 +1,40 @@
+#version 450
+// A view's light-shaft volume (0.5.2): per column of a screen grid (CSK_SHAFT_COLUMNS a side)
+// and slice of the aerial volume's depths (csk_aerial_distance), the fraction of the air from
+// the camera to that depth which the view's cloud shadow map lights. The cloud and temporal
+// passes take the haze's single-scattered sun down by the rest (csk_sky_pass.glsl). Made every
+// frame of a view with a cloud shadow map (it follows the camera), after the map's cascades.
+#extension GL_GOOGLE_include_directive : require
+#include "csk_glsl_prelude.glsl"
+#include "csk_shader_interface.h"
+#include "csk_atmosphere.glsl"
+
+layout(local_size_x = CSK_IMAGE_GROUP, local_size_y = CSK_IMAGE_GROUP) in;
+
+layout(set = 0, binding = CSK_BINDING_CLOUD_SHADOW) uniform sampler2DArray cloud_shadow;
+layout(set = 0, binding = CSK_BINDING_SHAFT_VOLUME, rgba16f) uniform writeonly image3D shaft_volume;
+
+#include "cloudsky/cloudsky_shadow.glsl"
+
+// Two midpoints a slice: the slices' depths grow with the square of their index (the near ones
+// metres, the far ones kilometres), a cumulus field's shadows hundreds of metres.
+const uint CSK_SHAFT_SAMPLES_PER_SLICE = 2u;
+
+void main() {
+    uvec2 column = gl_GlobalInvocationID.xy;
+    if (any(greaterThanEqual(column, uvec2(CSK_SHAFT_COLUMNS)))) return;
+    vec2 ndc = (vec2(column) + 0.5) / float(CSK_SHAFT_COLUMNS) * 2.0 - 1.0;
+    vec4 on_ray = u.world_from_clip * vec4(ndc, 0.5, 1.0);
+    vec3 dir = normalize(on_ray.xyz / on_ray.w);
+    float lit = 0.0; // the sunlit metres so far
+    float t0 = 0.0;
+    for (uint k = 0u; k < CSK_AERIAL_SIZE; ++k) {
+        float t1 = csk_aerial_distance((float(k) + 1.0) / float(CSK_AERIAL_SIZE), u.atmosphere.y);
+        float dt = (t1 - t0) / float(CSK_SHAFT_SAMPLES_PER_SLICE);
+        for (uint i = 0u; i < CSK_SHAFT_SAMPLES_PER_SLICE; ++i)
+            lit += dt * csk_cloud_shadow_transmittance(cloud_shadow, u.shadow_from_camera, int(u.shadow.x), u.shadow.y,
+                                                       dir * (t0 + (float(i) + 0.5) * dt));
+        imageStore(shaft_volume, ivec3(column, k), vec4(lit / max(t1, 1e-3), 0.0, 0.0, 1.0));
+        t0 = t1;
+    }
+}
