@@ -319,8 +319,7 @@ void ShadowPass::record_shafts(const PassEnvironment& env, VkCommandBuffer cmd, 
     const uint32_t dynamic_offset = uint32_t(offset);
     fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.shaft_sets[slot], 1,
                                &dynamic_offset);
-    const uint32_t groups = (CSK_SHAFT_COLUMNS + CSK_IMAGE_GROUP - 1) / CSK_IMAGE_GROUP;
-    fn.vkCmdDispatch(cmd, groups, groups, 1);
+    fn.vkCmdDispatch(cmd, CSK_SHAFT_COLUMNS / 2, CSK_SHAFT_COLUMNS / 2, 1); // 2 x 2 columns a workgroup
     view.shafts_made = true;
     VkImageMemoryBarrier after = image_barrier(view.shafts.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
                                                VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL);
