@@ -54,7 +54,10 @@ def deck(coverage, half_size, cloud_type):
 # camera (x, y, z) m; yaw 0 looks toward -Z (the cloud); sun azimuth from -Z toward +X:
 # 0 ahead (toward), 90 to the side, 180 behind the camera. Each scene's optional keys:
 # layer_top (m, default 4000), voxel (m, default 10), light_distance (m, default 6000; long
-# enough to cross the box, as Mitsuba's shadow rays do).
+# enough to cross the box, as Mitsuba's shadow rays do), spp (Mitsuba's samples per pixel
+# instead of --spp: the overcast deck's and the congestus's long random walks cost 5-10x a
+# cumulus's, so they take fewer; their noise is reported beside each error and removed from
+# it), ss (False: no single-scattering check; it held within 1.3-3.4% on the others).
 SCENES = {
     "cu900_side30": dict(half="fit", weather=cluster(0.8, 900.0), camera=(0.0, 2200.0, 1500.0), yaw=0.0, pitch=2.0,
                          fov=34.0, sun_azimuth=90.0, sun_elevation=30.0),
@@ -79,19 +82,21 @@ SCENES = {
                               yaw=0.0, pitch=-14.0, fov=34.0, sun_azimuth=0.0, sun_elevation=12.0, voxel=15.0,
                               light_distance=10000.0),
     "st_under60": dict(half="check", weather=deck(1.0, 2500.0, 0.0), camera=(0.0, 1000.0, -3000.0), yaw=0.0,
-                       pitch=40.0, fov=50.0, sun_azimuth=90.0, sun_elevation=60.0),
+                       pitch=40.0, fov=50.0, sun_azimuth=90.0, sun_elevation=60.0, spp=2048, ss=False),
     "st_inside30": dict(half="fit", weather=deck(1.0, 2500.0, 0.0), camera=(0.0, 1760.0, -3000.0), yaw=0.0,
-                        pitch=0.0, fov=50.0, sun_azimuth=180.0, sun_elevation=30.0),
+                        pitch=0.0, fov=50.0, sun_azimuth=180.0, sun_elevation=30.0, spp=2048),
     "st_above_behind4": dict(half="fit", weather=deck(1.0, 2500.0, 0.0), camera=(0.0, 2700.0, -500.0), yaw=0.0,
-                             pitch=-30.0, fov=40.0, sun_azimuth=180.0, sun_elevation=4.0, light_distance=12000.0),
+                             pitch=-30.0, fov=40.0, sun_azimuth=180.0, sun_elevation=4.0, light_distance=12000.0,
+                             spp=2048, ss=False),
     "st_above_side12": dict(half="check", weather=deck(1.0, 2500.0, 0.0), camera=(0.0, 2700.0, -500.0), yaw=0.0,
-                            pitch=-30.0, fov=40.0, sun_azimuth=90.0, sun_elevation=12.0, light_distance=10000.0),
+                            pitch=-30.0, fov=40.0, sun_azimuth=90.0, sun_elevation=12.0, light_distance=10000.0,
+                            spp=2048, ss=False),
     "congestus_side30": dict(half="check", weather=cluster(0.9, 1200.0), camera=(0.0, 3500.0, 6000.0), yaw=0.0,
                              pitch=12.0, fov=40.0, sun_azimuth=90.0, sun_elevation=30.0, layer_top=7500.0,
-                             voxel=20.0),
+                             voxel=20.0, spp=4096),
     "congestus_toward12": dict(half="fit", weather=cluster(0.9, 1200.0), camera=(0.0, 3500.0, 6000.0), yaw=0.0,
                                pitch=12.0, fov=40.0, sun_azimuth=0.0, sun_elevation=12.0, layer_top=7500.0,
-                               voxel=20.0, light_distance=10000.0),
+                               voxel=20.0, light_distance=10000.0, spp=4096),
     "wisps_side30": dict(half="fit", weather=cluster(0.6, 1200.0), camera=(0.0, 2200.0, 1500.0), yaw=0.0,
                          pitch=2.0, fov=40.0, sun_azimuth=90.0, sun_elevation=30.0),
     "wisps_toward3": dict(half="check", weather=cluster(0.6, 1200.0), camera=(0.0, 2200.0, 1500.0), yaw=0.0,
@@ -286,11 +291,12 @@ class Runner:
         sun_scale = sun_color / sun_intensity  # Mitsuba's white sun -> the sun's colour at the layer
         entry = {"half": scene["half"], "scene": {k: v for k, v in scene.items() if k != "half"},
                  "export_box_m": box, "voxel_m": voxel, "sun_at_layer_rgb": [float(c) for c in sun_color]}
-        ms_a, ms_b, ms_s = self.mitsuba(name, scene, "ms", vol, box, settings, a.spp, -1, None, True)
-        sky_a, sky_b, sky_s = self.mitsuba(name, scene, "skyonly", vol, box, settings, a.spp, -1, env, False)
+        spp = scene.get("spp", a.spp)
+        ms_a, ms_b, ms_s = self.mitsuba(name, scene, "ms", vol, box, settings, spp, -1, None, True)
+        sky_a, sky_b, sky_s = self.mitsuba(name, scene, "skyonly", vol, box, settings, spp, -1, env, False)
         ms_a, ms_b = ms_a * sun_scale, ms_b * sun_scale
         truths = {"octaves": (ms_a, ms_b), "ambient": (sky_a, sky_b), "full": (ms_a + sky_a, ms_b + sky_b)}
-        entry["mitsuba"] = {"spp": a.spp, "variant": a.variant, "seconds_sun": ms_s, "seconds_sky": sky_s,
+        entry["mitsuba"] = {"spp": spp, "variant": a.variant, "seconds_sun": ms_s, "seconds_sky": sky_s,
                             "noise": {k: noise_of(*v) for k, v in truths.items()}}
         sun_rgb, opacity, sun_s = self.reference(name, "ref_sun", scene, weather, settings)
         full_rgb, _, full_s = self.reference(name, "ref_full", scene, weather, scene_settings(scene, ambient=1))
@@ -298,7 +304,7 @@ class Runner:
         entry["reference_seconds"] = {"sun": sun_s, "full": full_s}
         entry["cloud_pixels"] = int((opacity >= OPACITY_BINS[0]).sum())
         entry["mean_opacity"] = float(opacity.mean())
-        if a.ss_spp:
+        if a.ss_spp and scene.get("ss", True):
             ss_a, ss_b, ss_s = self.mitsuba(name, scene, "ss", vol, box, settings, a.ss_spp, 2, None, True)
             single, _, _ = self.reference(name, "ref_single", scene, weather,
                                           scene_settings(scene, scattering_octaves=1))
@@ -352,8 +358,9 @@ def main():
     if args.export_test_data:
         os.makedirs(args.export_test_data, exist_ok=True)
         for name in args.scenes.split(","):
+            spp = SCENES[name].get("spp", args.spp)
             for kind, label in (("ms", "ms"), ("skyonly", "sky")):
-                d = np.load(os.path.join(args.out, f"mitsuba_{kind}_{name}_{args.width}x{args.height}_{args.spp}spp.npz"))
+                d = np.load(os.path.join(args.out, f"mitsuba_{kind}_{name}_{args.width}x{args.height}_{spp}spp.npz"))
                 image = (0.5 * (d["a"] + d["b"])).astype("<f4")
                 path = os.path.join(args.export_test_data, f"mitsuba_{label}_{name}_{args.width}x{args.height}.f32")
                 image.tofile(path)

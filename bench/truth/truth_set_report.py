@@ -79,8 +79,8 @@ def markdown(report, summ):
                          f"{100 * n['octaves']:.1f} / {100 * n['ambient']:.1f} / {100 * n['full']:.1f}% |")
         lines.append("")
     lines += ["#### Per half: worst (and mean) over the scenes, scenes within the issue's target", "",
-              "| term | target (mean / RMSE) | checking: worst mean dev. | worst RMSE | within | fitting: worst mean dev. "
-              "| worst RMSE | within |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+              "| term | target (mean / RMSE) | checking: worst mean dev. | worst RMSE | within "
+              "| fitting: worst mean dev. | worst RMSE | within |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for term in TARGETS:
         mb, rb = TARGETS[term]
         row = f"| {TERM_LABELS[term]} | {'-' if mb is None else f'{100 * mb:.0f}%'} / {100 * rb:.0f}% |"
@@ -148,7 +148,7 @@ def pictures(report, cache, names, path):
         sun, _ = TS.cloud_layer(os.path.join(cache, f"ref_sun_{tag}.exr"))
         full, _ = TS.cloud_layer(os.path.join(cache, f"ref_full_{tag}.exr"))
         high, _ = TS.cloud_layer(os.path.join(cache, f"gpu_high_{tag}.exr"))
-        spp = report["spp"]
+        spp = e["mitsuba"]["spp"]
         ms = np.load(os.path.join(cache, f"mitsuba_ms_{tag}_{spp}spp.npz"))
         sky = np.load(os.path.join(cache, f"mitsuba_skyonly_{tag}_{spp}spp.npz"))
         scale_rgb = np.array(e["sun_at_layer_rgb"]) / 20.0
@@ -161,11 +161,12 @@ def pictures(report, cache, names, path):
             y = (2 * row + k) * (cell_h + label_h)
             for i, img in enumerate(picture):
                 x = np.clip(img * exposure, 0, None)
-                srgb = np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(np.clip(x, 0.0031308, None), 1 / 2.4) - 0.055)
+                srgb = np.where(x <= 0.0031308, 12.92 * x,
+                                1.055 * np.power(np.clip(x, 0.0031308, None), 1 / 2.4) - 0.055)
                 px = (np.clip(srgb, 0, 1) * 255 + 0.5).astype(np.uint8)
                 image.paste(Image.fromarray(px).resize((cell_w, cell_h), Image.NEAREST), (i * cell_w, y + label_h))
-                draw.text((i * cell_w + 3, y + 1), f"{name} {label}: {cols[label][i]}" if i == 0 else f"{label}: {cols[label][i]}",
-                          fill=(230, 230, 230))
+                text = f"{label}: {cols[label][i]}"
+                draw.text((i * cell_w + 3, y + 1), f"{name} {text}" if i == 0 else text, fill=(230, 230, 230))
     image.save(path)
 
 
