@@ -32,14 +32,21 @@ add_executable(csk_unit_tests
   ${PROJECT_SOURCE_DIR}/sample_sim/host/camera.cpp)
 target_link_libraries(csk_unit_tests PRIVATE cloudsky_internal GTest::gtest_main csk_warnings)
 target_compile_definitions(csk_unit_tests PRIVATE CSK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# The terms against Mitsuba's multiple scattering (issue 28: eight reference renders in
+# double, 125 s of CPU: about a minute on two idle cores) run as their own test, beside the
+# others under `ctest -j`.
+set(csk_truth_terms
+    "Lighting.OctavesMatchMitsubaMultipleScatteringOfTheSunAlone:Lighting.AmbientMatchesMitsubaLitByTheSkyAndGroundAlone:Lighting.ReferenceMatchesMitsubaLitBySunSkyAndGround")
 if(CSK_SANITIZE)
-  # The two long numeric checks (the reference against Mitsuba, the slab's energy: reference
+  # The long numeric checks (the reference against Mitsuba, the slab's energy: reference
   # renders in double) take minutes under the sanitizers; the plain build runs them, and the
   # code they run is exercised here by the other reference tests.
   add_test(NAME unit COMMAND csk_unit_tests
-           --gtest_filter=-Lighting.ReferenceMatchesMitsubaSingleScattering:Lighting.SlabConservesEnergyWithinTheApproximationsBound)
+           --gtest_filter=-Lighting.ReferenceMatchesMitsubaSingleScattering:Lighting.SlabConservesEnergyWithinTheApproximationsBound:${csk_truth_terms})
 else()
-  add_test(NAME unit COMMAND csk_unit_tests)
+  add_test(NAME unit COMMAND csk_unit_tests --gtest_filter=-${csk_truth_terms})
+  add_test(NAME unit_mitsuba_terms COMMAND csk_unit_tests --gtest_filter=${csk_truth_terms})
+  set_tests_properties(unit_mitsuba_terms PROPERTIES LABELS unit TIMEOUT 600)
 endif()
 set_tests_properties(unit PROPERTIES LABELS unit)
 # The sample's glTF loader and default scene (no GPU).

@@ -57,7 +57,7 @@ def deck(coverage, half_size, cloud_type):
 # enough to cross the box, as Mitsuba's shadow rays do), spp (Mitsuba's samples per pixel
 # instead of --spp: the overcast deck's and the congestus's long random walks cost 5-10x a
 # cumulus's, so they take fewer; their noise is reported beside each error and removed from
-# it), ss (False: no single-scattering check; it held within 1.3-3.4% on the others).
+# it), ss (False: no single-scattering check, to save time on two deck views).
 SCENES = {
     "cu900_side30": dict(half="fit", weather=cluster(0.8, 900.0), camera=(0.0, 2200.0, 1500.0), yaw=0.0, pitch=2.0,
                          fov=34.0, sun_azimuth=90.0, sun_elevation=30.0),
@@ -90,7 +90,7 @@ SCENES = {
                              spp=2048, ss=False),
     "st_above_side12": dict(half="check", weather=deck(1.0, 2500.0, 0.0), camera=(0.0, 2700.0, -500.0), yaw=0.0,
                             pitch=-30.0, fov=40.0, sun_azimuth=90.0, sun_elevation=12.0, light_distance=10000.0,
-                            spp=2048, ss=False),
+                            spp=2048),
     "congestus_side30": dict(half="check", weather=cluster(0.9, 1200.0), camera=(0.0, 3500.0, 6000.0), yaw=0.0,
                              pitch=12.0, fov=40.0, sun_azimuth=90.0, sun_elevation=30.0, layer_top=7500.0,
                              voxel=20.0, spp=4096),

@@ -490,6 +490,188 @@ TEST(Lighting, ReferenceMatchesMitsubaSingleScattering) {
     }
 }
 
+// --- each lighting term against its own path-traced truth (issue 28) --------------------
+//
+// tests/data/mitsuba also holds, for four scenes of bench/truth/truth_set.py's truth set (two
+// of its fitting half, two of its checking half), Mitsuba's full multiple scattering of the
+// sun alone (white, sun_intensity; mitsuba_ms_*) and of the sky and ground alone (cloudsky's
+// sky as an environment, the ground below the horizon; mitsuba_sky_*), 8192 samples per
+// pixel at 64x40 (box-filtered pixels; Mitsuba's noise 0.8-1.7%). The terms are checked one
+// by one, so that no term's error hides another's: the octaves (the reference with ambient
+// 0) against the sun alone, the ambient (the reference with ambient 1 less the one with
+// ambient 0: the image is linear in its source terms, and no setting turns the sun's term
+// off alone) against the sky alone, and their sum against the sum. The bounds are the errors
+// measured when the truth set was made (docs/lighting.md, "Truth set (issue 28)") plus a
+// margin, so that a change of the lighting that makes any term worse on these scenes fails;
+// they are not the issue's targets, which the lighting does not meet yet on these scenes.
+
+struct TruthWeather {
+    bool deck;               // a square deck (flat coverage, a smooth 300 m edge) or a disc
+    double coverage, size_m; // peak coverage; the disc's radius or the deck's half side
+    double type;             // 0 stratus .. 1 cumulus
+};
+
+struct TruthScene {
+    const char* name;
+    TruthWeather weather;
+    double camera[3], yaw_deg, pitch_deg, fov_deg, sun_azimuth_deg, sun_elevation_deg, light_distance_m;
+    // The present errors' bounds, per term (octaves, ambient, full): |mean ratio - 1| and
+    // the relative RMSE against the committed (noisy) truth.
+    double mean_bound[3], rmse_bound[3];
+};
+
+// truth_set.py's weather_image at x = 0, z = -3000 m on the 512^2 map of a 65536 m period,
+// quantised as cloudsky-sim's --weather loader does.
+std::vector<uint8_t> truth_weather(const TruthWeather& w) {
+    const int n = 512;
+    const double period = 65536.0, cell = period / n;
+    std::vector<uint8_t> texels(size_t(n) * n * 4, 0);
+    auto wrap = [&](double d) { return std::fmod(std::fmod(d + period / 2, period) + period, period) - period / 2; };
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const double dx = wrap((i + 0.5) * cell - 0.0), dz = wrap((j + 0.5) * cell + 3000.0);
+            double coverage;
+            if (w.deck) {
+                const double inside = std::clamp((w.size_m - std::max(std::abs(dx), std::abs(dz))) / 300.0, 0.0, 1.0);
+                coverage = w.coverage * inside * inside * (3.0 - 2.0 * inside);
+            } else {
+                const double d = std::sqrt(dx * dx + dz * dz) / w.size_m;
+                coverage = w.coverage * std::clamp(1.0 - d * d, 0.0, 1.0);
+            }
+            uint8_t* t = &texels[(size_t(j) * n + i) * 4];
+            t[0] = uint8_t(std::floor(double(float(coverage)) * 255.0 + 0.5));
+            t[2] = uint8_t(std::floor(double(float(w.type)) * 255.0 + 0.5));
+            t[3] = 255;
+        }
+    return texels;
+}
+
+std::vector<float> read_truth_file(const std::string& file, size_t floats) {
+    const std::string path = std::string(CSK_TEST_DATA_DIR) + "/mitsuba/" + file;
+    std::vector<float> data(floats, 0.0f);
+    FILE* f = std::fopen(path.c_str(), "rb");
+    EXPECT_NE(f, nullptr) << path;
+    if (!f) return data;
+    EXPECT_EQ(std::fread(data.data(), sizeof(float), floats, f), floats) << path;
+    std::fclose(f);
+    return data;
+}
+
+// The scenes' bounds: the error measured (2026-12-24, this CPU machine; the reference as
+// truth_set.py renders it: 128x80 box-filtered to 64x40, 4 m steps; against the committed
+// truth, Mitsuba's noise of 0.8-1.7% left in) plus 1% in the mean and 1.5% in the RMSE,
+// rounded up to 0.5%. MEASURED: the mean ratio / relative RMSE then.
+const TruthScene kTruthScenes[] = {
+    // Fitting half. MEASURED: octaves 0.998 / 15.8%, ambient 1.118 / 16.1%, full 1.032 / 13.2%.
+    {"cu900_side30", {false, 0.8, 900.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 34.0, 90.0, 30.0, 6000.0,
+     {0.015, 0.13, 0.045}, {0.175, 0.18, 0.15}},
+    // MEASURED: octaves 0.992 / 13.9%, ambient 1.124 / 17.2%, full 1.035 / 12.6%.
+    {"wisps_side30", {false, 0.6, 1200.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 40.0, 90.0, 30.0, 6000.0,
+     {0.02, 0.135, 0.045}, {0.155, 0.19, 0.145}},
+    // Checking half. MEASURED: octaves 0.762 / 29.2%, ambient 1.153 / 19.6%, full 0.863 / 19.9%.
+    {"cu1800_behind30", {false, 0.8, 1800.0, 1.0}, {0.0, 2400.0, 4500.0}, 0.0, 3.0, 40.0, 180.0, 30.0, 6000.0,
+     {0.25, 0.165, 0.15}, {0.31, 0.215, 0.215}},
+    // MEASURED: octaves 0.930 / 9.4%, ambient 0.963 / 20.6%, full 0.932 / 9.6%.
+    {"wisps_toward3", {false, 0.6, 1200.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 40.0, 0.0, 3.0, 12000.0,
+     {0.085, 0.05, 0.08}, {0.11, 0.225, 0.115}},
+};
+
+constexpr uint32_t kTruthW = 64, kTruthH = 40;
+
+// The reference's cloud image of a scene, box-filtered from 2x2 the size: rgb rows.
+std::vector<double> render_truth_scene(const TruthScene& v, float ambient) {
+    const std::vector<uint8_t> weather = truth_weather(v.weather);
+    csk_reference_weather host{};
+    host.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+    host.map_size = 512;
+    host.texels = weather.data();
+    csk_reference_options options{};
+    options.next = &host;
+    options.step_m = 4.0f;
+    options.light_step_m = 4.0f;
+    csk_settings s{};
+    csk_settings_default(CSK_PRESET_HIGH, &s);
+    s.ambient = ambient;
+    s.light_distance_m = float(v.light_distance_m); // past the box: Mitsuba's shadow rays leave it
+    s.aerial_perspective = CSK_TOGGLE_OFF;           // Mitsuba's scene has no atmosphere
+    csk_frame f{};
+    for (int i = 0; i < 3; ++i) f.camera_position[i] = v.camera[i];
+    const host::CameraPose pose{v.yaw_deg, v.pitch_deg, v.fov_deg};
+    const auto view = host::view_matrix(pose);
+    const auto projection = host::projection_matrix(pose, double(kTruthW) / kTruthH);
+    std::memcpy(f.view_matrix, view.data(), sizeof f.view_matrix);
+    std::memcpy(f.projection_matrix, projection.data(), sizeof f.projection_matrix);
+    const auto sun = host::direction_from_angles(v.sun_azimuth_deg, v.sun_elevation_deg);
+    for (int i = 0; i < 3; ++i) f.sun_direction[i] = float(sun[size_t(i)]);
+    const uint32_t w = 2 * kTruthW, h = 2 * kTruthH;
+    std::vector<float> color(size_t(w) * h * 4), cloud(color.size());
+    EXPECT_EQ(csk_reference_render(&s, &f, w, h, &options, color.data(), cloud.data()), CSK_SUCCESS)
+        << csk_reference_last_error();
+    std::vector<double> out(size_t(kTruthW) * kTruthH * 3, 0.0);
+    for (uint32_t y = 0; y < kTruthH; ++y)
+        for (uint32_t x = 0; x < kTruthW; ++x)
+            for (int c = 0; c < 3; ++c) {
+                double sum = 0.0;
+                for (uint32_t k = 0; k < 4; ++k)
+                    sum += cloud[((size_t(2 * y + k / 2) * w) + 2 * x + k % 2) * 4 + size_t(c)];
+                out[(size_t(y) * kTruthW + x) * 3 + size_t(c)] = 0.25 * sum;
+            }
+    return out;
+}
+
+// Each scene's two reference renders (ambient 0 and 1), made once for the three tests.
+const std::vector<double>& truth_scene_render(size_t scene, bool with_ambient) {
+    static std::vector<double> cache[2 * (sizeof kTruthScenes / sizeof kTruthScenes[0])];
+    std::vector<double>& image = cache[2 * scene + (with_ambient ? 1 : 0)];
+    if (image.empty()) image = render_truth_scene(kTruthScenes[scene], with_ambient ? 1.0f : 0.0f);
+    return image;
+}
+
+enum TruthTerm { kOctaves = 0, kAmbient = 1, kFull = 2 };
+
+void check_truth_term(TruthTerm term) {
+    const char* names[] = {"octaves / Mitsuba, sun alone", "ambient / Mitsuba, sky and ground alone",
+                           "reference / Mitsuba, sun + sky + ground"};
+    for (size_t k = 0; k < sizeof kTruthScenes / sizeof kTruthScenes[0]; ++k) {
+        const TruthScene& v = kTruthScenes[k];
+        const size_t n = size_t(kTruthW) * kTruthH * 3;
+        std::vector<float> sun_truth = read_truth_file(std::string("mitsuba_ms_") + v.name + "_64x40.f32", n);
+        const std::vector<float> sky_truth = read_truth_file(std::string("mitsuba_sky_") + v.name + "_64x40.f32", n);
+        // Mitsuba's sun was white (sun_intensity); the reference's clouds are lit by the sun
+        // through the atmosphere above the layer (each channel's transport is independent).
+        csk_settings s{};
+        csk_settings_default(CSK_PRESET_HIGH, &s);
+        const auto sun = host::direction_from_angles(v.sun_azimuth_deg, v.sun_elevation_deg);
+        const m::vec3 sun_color =
+            csk::sky_light(m::vec3(sun[0], sun[1], sun[2]), s.sun_intensity, 0.5 * (s.layer_bottom_m + s.layer_top_m))
+                .sun_at_layer;
+        const std::vector<double>& sun_only = truth_scene_render(k, false);
+        const std::vector<double>* full = term == kOctaves ? nullptr : &truth_scene_render(k, true);
+        double num = 0.0, den = 0.0, ours_sum = 0.0, truth_sum = 0.0;
+        for (size_t i = 0; i < n; ++i) {
+            const double sun_part = sun_truth[i] * sun_color[int(i % 3)] / s.sun_intensity;
+            const double t = term == kOctaves ? sun_part : term == kAmbient ? sky_truth[i] : sun_part + sky_truth[i];
+            const double ours =
+                term == kOctaves ? sun_only[i] : term == kAmbient ? (*full)[i] - sun_only[i] : (*full)[i];
+            num += (ours - t) * (ours - t);
+            den += t * t;
+            ours_sum += ours;
+            truth_sum += t;
+        }
+        const double mean = ours_sum / truth_sum, rel_rmse = std::sqrt(num / den);
+        std::printf("[ mitsuba   ] %s: %s: mean %.4f, relative RMSE %.2f%%\n", v.name, names[term], mean,
+                    100.0 * rel_rmse);
+        EXPECT_NEAR(mean, 1.0, v.mean_bound[term]) << v.name << ": " << names[term];
+        EXPECT_LT(rel_rmse, v.rmse_bound[term]) << v.name << ": " << names[term];
+    }
+}
+
+TEST(Lighting, OctavesMatchMitsubaMultipleScatteringOfTheSunAlone) { check_truth_term(kOctaves); }
+
+TEST(Lighting, AmbientMatchesMitsubaLitByTheSkyAndGroundAlone) { check_truth_term(kAmbient); }
+
+TEST(Lighting, ReferenceMatchesMitsubaLitBySunSkyAndGround) { check_truth_term(kFull); }
+
 TEST(Lighting, SampleDensityRefusesBadInput) {
     csk_settings s{};
     csk_settings_default(CSK_PRESET_HIGH, &s);
