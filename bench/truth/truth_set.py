@@ -324,6 +324,9 @@ class Runner:
             terms[a.preset] = scores(gpu_rgb, t_mean, entry["mitsuba"]["noise"]["full"])
             terms[a.preset]["opacity_bins"] = binned(gpu_rgb, t_mean, opacity)
             terms[a.preset]["seconds"] = gpu_s
+            # The preset's own discretisation error: against the reference (0.3's measure).
+            terms[a.preset]["vs_reference"] = {"mean_ratio": float(gpu_rgb.mean() / full_rgb.mean()),
+                                               "rel_rmse": T.rel_rmse(gpu_rgb, full_rgb)}
         entry["terms"] = terms
         line = f"{name:20s} {scene['half']:5s}"
         for term, sc in terms.items():
