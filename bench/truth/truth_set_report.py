@@ -45,9 +45,14 @@ def summary(report):
             for k in range(len(rows[0]["opacity_bins"])):
                 o = sum(r["opacity_bins"][k]["ours"] for r in rows)
                 t = sum(r["opacity_bins"][k]["truth"] for r in rows)
+                # The median of the scenes' own ratios (those with 10 pixels or more in the bin):
+                # the pooled sums weigh a bright scene most.
+                own = [r["opacity_bins"][k]["ratio"] for r in rows
+                       if r["opacity_bins"][k]["pixels"] >= 10 and r["opacity_bins"][k]["ratio"] is not None]
                 bins.append({"opacity": rows[0]["opacity_bins"][k]["opacity"],
                              "pixels": sum(r["opacity_bins"][k]["pixels"] for r in rows),
-                             "ratio": o / t if t > 0 else None})
+                             "ratio": o / t if t > 0 else None,
+                             "median_of_scenes": float(np.median(own)) if own else None, "scenes": len(own)})
             out[half][term] = {"worst_mean_deviation": max(dev), "mean_mean_deviation": float(np.mean(dev)),
                                "worst_rel_rmse_less_noise": max(rmse), "mean_rel_rmse_less_noise": float(np.mean(rmse)),
                                "scenes_within_target": sum(meets(term, r) for r in rows), "scenes": len(rows),
@@ -93,16 +98,21 @@ def markdown(report, summ):
                     f" {100 * s['worst_rel_rmse_less_noise']:.1f}% ({100 * s['mean_rel_rmse_less_noise']:.1f}%) |"
                     f" {s['scenes_within_target']}/{s['scenes']} |")
         lines.append(row)
-    lines += ["", "#### Opacity-binned ratio (ours / truth, pooled over each half's scenes)", "",
+    lines += ["", "#### Opacity-binned ratio: ours / truth by the pixel's cloud opacity (ours), the median of "
+              "the scenes' own ratios (in brackets: pooled sums over the half's scenes)", "",
               "| term | half | " + " | ".join(f"{b['opacity'][0]:.2f}-{b['opacity'][1]:.2f}"
                                             for b in summ["check"]["full"]["opacity_bins_pooled"]) + " |",
               "| --- | --- | " + " | ".join("---" for _ in summ["check"]["full"]["opacity_bins_pooled"]) + " |"]
+
+    def fmt(b):
+        med = "-" if b["median_of_scenes"] is None else f"{b['median_of_scenes']:.3f}"
+        return med + ("" if b["ratio"] is None else f" ({b['ratio']:.3f})")
     for term in TARGETS:
         for half in ("check", "fit"):
             s = summ[half].get(term)
             if s:
-                lines.append(f"| {TERM_LABELS[term]} | {half} | " + " | ".join(
-                    "-" if b["ratio"] is None else f"{b['ratio']:.3f}" for b in s["opacity_bins_pooled"]) + " |")
+                lines.append(f"| {TERM_LABELS[term]} | {half} | " + " | ".join(fmt(b) for b in s["opacity_bins_pooled"])
+                             + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -118,13 +128,13 @@ def plot(summ, path):
                 continue
             bins = s["opacity_bins_pooled"]
             x = [0.5 * (b["opacity"][0] + b["opacity"][1]) for b in bins]
-            y = [b["ratio"] if b["ratio"] is not None else np.nan for b in bins]
+            y = [b["median_of_scenes"] if b["median_of_scenes"] is not None else np.nan for b in bins]
             ax.plot(x, y, style, label=TERM_LABELS[term])
         ax.axhline(1.0, color="k", lw=0.8)
         ax.set_title(f"ours / Mitsuba by cloud opacity, {title}", fontsize=10)
         ax.set_xlabel("cloud opacity of the pixel (ours)")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("radiance ratio (pooled over the scenes)")
+    axes[0].set_ylabel("radiance ratio (median of the scenes')")
     axes[0].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
