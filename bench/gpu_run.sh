@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|shafts ...]
+#                     layermap|layermap2|shafts ...]
 #   (default: tests demo bench)
 set -uo pipefail
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
@@ -265,6 +265,20 @@ for step in "${steps[@]}"; do
       $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*:ReferenceMatch.*Layer*' \
         > "$OUT/layermap_tests.log" 2>&1 || status=1
       grep -E "octave|layer shadow map|three decks|lower deck|OK \]|FAILED  \]" "$OUT/layermap_tests.log" ;;
+    layermap2)  # the layer shadow map again, time only, 6 scenarios at 1440p, map on and off in turn,
+                # twice (the first layermap run's map rows met the card's slow state: 2.7 ms for
+                # the single layer's overcast_stratus)
+      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      for rep in 1 2; do
+        for m in on off; do
+          CLOUDSKY_LAYER_SHADOW_MAP=$m $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
+            --resolutions 2560x1440 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
+            --frames 40 --warmup 10 --warmup-ms 300 --json "$OUT/layermap2_${m}_$rep.json" \
+            2> "$OUT/layermap2_${m}_$rep.log" || status=1
+          echo "layer shadow map $m ($rep):"; grep -E "ms$" "$OUT/layermap2_${m}_$rep.log" | tr -s ' ' | cut -d' ' -f3-6
+        done
+      done ;;
     shafts)  # 0.5.2: the light shafts' cost: the sim's pass times at 2560x1440 `high` over the default
              # scene with the cloud shadow map, with the shafts and without (CLOUDSKY_LIGHT_SHAFTS=off),
              # twice each, and the shadow tests on this card
