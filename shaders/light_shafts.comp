@@ -1,5 +1,5 @@
 #version 450
-// A view's light-shaft volume (0.5.2): per column of a screen grid (CSK_SHAFT_COLUMNS a side)
+// A view's light-shaft volume (0.5.2): per column of a screen grid (its size a side)
 // and slice of the aerial volume's depths (csk_aerial_distance), the fraction of the air from
 // the camera to that depth which the view's cloud shadow map lights. The cloud and temporal
 // passes take the haze's single-scattered sun down by the rest (csk_sky_pass.glsl). Made every
@@ -28,10 +28,11 @@ const uint CSK_SHAFT_SAMPLES_PER_SLICE = 2u;
 shared float lit_metres[2 * 2 * 32];
 
 void main() {
-    uvec2 column = gl_GlobalInvocationID.xy; // CSK_SHAFT_COLUMNS is a multiple of 2: all inside
+    uvec2 column = gl_GlobalInvocationID.xy; // the columns are a multiple of 2: all inside
+    float columns = float(imageSize(shaft_volume).x);
     uint k = gl_LocalInvocationID.z;
     uint lane = (gl_LocalInvocationID.y * 2u + gl_LocalInvocationID.x) * CSK_AERIAL_SIZE;
-    vec2 ndc = (vec2(column) + 0.5) / float(CSK_SHAFT_COLUMNS) * 2.0 - 1.0;
+    vec2 ndc = (vec2(column) + 0.5) / columns * 2.0 - 1.0;
     vec4 on_ray = u.world_from_clip * vec4(ndc, 0.5, 1.0);
     vec3 dir = normalize(on_ray.xyz / on_ray.w);
     float t0 = csk_aerial_distance(float(k) / float(CSK_AERIAL_SIZE), u.atmosphere.y);

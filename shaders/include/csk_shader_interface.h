@@ -66,9 +66,11 @@ CSK_CONST CSK_BINDING_SKY_SHAFTS = 16;
 CSK_CONST CSK_BINDING_SHADOW_MAP = 4;
 // The light-shaft pass (light_shafts.comp, 0.5.2) in the same layout: the frame parameters,
 // the map read (CSK_BINDING_CLOUD_SHADOW) and the volume written: storage image3D rgba16f,
-// CSK_SHAFT_COLUMNS^2 x CSK_AERIAL_SIZE.
+// columns^2 x CSK_AERIAL_SIZE, CSK_SHAFT_COLUMNS columns on GPUs, CSK_SHAFT_COLUMNS_CPU on CPU
+// implementations (lavapipe: 64 columns took 90-150 ms a frame, more than a small view's clouds).
 CSK_CONST CSK_BINDING_SHAFT_VOLUME = 8;
 CSK_CONST CSK_SHAFT_COLUMNS = 64;
+CSK_CONST CSK_SHAFT_COLUMNS_CPU = 16;
 CSK_CONST CSK_MAX_SHADOW_CASCADES = 4;
 // Volumetric cloud layers a frame marches at most (csk_settings: the first, layer2..layer4).
 CSK_CONST CSK_MAX_LAYERS = 4;

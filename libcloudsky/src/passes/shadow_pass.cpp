@@ -197,9 +197,11 @@ csk_result ShadowPass::create_view(const PassEnvironment& env, const ShadowConfi
                                     &out->map, VK_FORMAT_UNDEFINED, config.cascades);
     if (r == CSK_SUCCESS) r = create_frame_sets(env, set_layout_, 5, 2, "cloud shadow pass", &out->pool, out->sets);
     // A cloud shadow map shadows the air too: its light-shaft volume.
+    out->shaft_columns =
+        env.device.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? CSK_SHAFT_COLUMNS_CPU : CSK_SHAFT_COLUMNS;
     if (r == CSK_SUCCESS && !config.layer_depths)
         r = vk::create_image(env.device, VK_IMAGE_TYPE_3D, VK_FORMAT_R16G16B16A16_SFLOAT,
-                             {CSK_SHAFT_COLUMNS, CSK_SHAFT_COLUMNS, CSK_AERIAL_SIZE},
+                             {out->shaft_columns, out->shaft_columns, CSK_AERIAL_SIZE},
                              VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT, "light-shaft volume", &out->shafts);
     if (r == CSK_SUCCESS && !config.layer_depths)
         r = create_frame_sets(env, set_layout_, 5, 2, "light shafts", &out->shaft_pool, out->shaft_sets);
@@ -319,7 +321,7 @@ void ShadowPass::record_shafts(const PassEnvironment& env, VkCommandBuffer cmd, 
     const uint32_t dynamic_offset = uint32_t(offset);
     fn.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &view.shaft_sets[slot], 1,
                                &dynamic_offset);
-    fn.vkCmdDispatch(cmd, CSK_SHAFT_COLUMNS / 2, CSK_SHAFT_COLUMNS / 2, 1); // 2 x 2 columns a workgroup
+    fn.vkCmdDispatch(cmd, view.shaft_columns / 2, view.shaft_columns / 2, 1); // 2 x 2 columns a workgroup
     view.shafts_made = true;
     VkImageMemoryBarrier after = image_barrier(view.shafts.image, VK_ACCESS_SHADER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
                                                VK_IMAGE_LAYOUT_GENERAL, VK_IMAGE_LAYOUT_GENERAL);

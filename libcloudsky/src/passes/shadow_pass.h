@@ -95,9 +95,10 @@ struct ShadowViewState {
     // view used it; a frame on another content, or after frames without it, makes it whole.
     LayerShadowContent content;
     bool used_last_frame = false;
-    // A cloud shadow map's light-shaft volume (rgba16f 3D, CSK_SHAFT_COLUMNS^2 x
-    // CSK_AERIAL_SIZE, GENERAL), made every frame, with descriptor sets of its own.
+    // A cloud shadow map's light-shaft volume (rgba16f 3D, shaft_columns^2 x CSK_AERIAL_SIZE,
+    // GENERAL), made every frame, with descriptor sets of its own.
     vk::Image shafts;
+    uint32_t shaft_columns = CSK_SHAFT_COLUMNS;
     bool shafts_made = false; // a recorded frame has made it (and given it its layout)
     VkDescriptorPool shaft_pool = VK_NULL_HANDLE;
     VkDescriptorSet shaft_sets[kMaxFramesInFlight] = {};
