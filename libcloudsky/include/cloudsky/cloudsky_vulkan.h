@@ -375,8 +375,8 @@ CSK_API csk_result csk_vk_cmd_render(csk_context* context, VkCommandBuffer comma
  * the GPU has got. The frame's planet ground is then lit through the map, and since 0.5.2 its
  * air too: the aerial perspective in front of the ground, the host's scene and the clouds loses
  * the sun's single scattering in proportion to the part of its ray the map shadows (light
- * shafts under the clouds, from a volume of 64 x 64 screen columns x 32 depths made every
- * frame: 1 MB more; the sky behind no surface has none; CLOUDSKY_LIGHT_SHAFTS=off in the
+ * shafts under the clouds, from a volume of 64 x 64 screen columns (16 x 16 on CPU
+ * implementations) x 32 depths made every frame: 1 MB more; the sky behind no surface has none; CLOUDSKY_LIGHT_SHAFTS=off in the
  * environment when a context is created turns them off). Its time (the cascades of updating
  * frames and, since 0.5.2, the shafts of every frame) is the "cloud_shadow" entry of csk_timings
  * (since 0.5.2 with that of the view's layer shadow map, cloudsky's own, in frames that update
