@@ -43,10 +43,13 @@ emulator="env;LD_PRELOAD=$(IFS=:; echo "${preload[*]}")"
 start=$(date +%s)
 # Left out under ASan (they take 80 of the GPU suite's 230 s on lavapipe, 2.4 times that
 # instrumented): shader outputs compared across fetch orders, sky tiles, temporal staging and
-# march parts, and the 1000-frame random flight; their host code is the other tests'.
+# march parts, and the 1000-frame random flight; their host code is the other tests'. Also the
+# layer shadow map's image against the marched one and `reference` (three 64x36 renders, the
+# last with the reference preset): its host code is the other layer-map tests'.
 shader_only="Render.BatchedFetchesRenderTheSameImage:Render.SkyTilesRenderTheSameImage"
 shader_only="$shader_only:TemporalStaging.StagedSamplesRenderTheSameImage:MarchParts.CutRaysRenderTheWholeRaysImage"
 shader_only="$shader_only:Temporal.LongRandomFlightStaysFiniteAndBounded"
+shader_only="$shader_only:Layers.TheLayerShadowMapShadowsTheDecksBelowAsTheMarchDoes"
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCSK_SANITIZE=ON \
   -DCSK_BUILD_BENCH=OFF "-DCMAKE_CROSSCOMPILING_EMULATOR=$emulator" "-DCSK_GPU_TEST_EXCLUDE=$shader_only" >/dev/null
 # What the unit and gpu labels run (headers_compile builds its own objects).
