@@ -10,7 +10,7 @@
 // (0.5.2, cloudsky's own: render.cpp): lines parallel to the sun through a plane normal to it,
 // each texel holding every volumetric layer's optical depth along its line toward the sun,
 // layer k in channel k, so that the cloud pass reads the shadow of the other decks on a point
-// once (clouds.comp, other_layers_optical_depth) instead of marching them.
+// once (clouds.comp, mapped_other_layers) instead of marching them.
 #extension GL_GOOGLE_include_directive : require
 #include "csk_glsl_prelude.glsl"
 #include "csk_shader_interface.h"

@@ -7,7 +7,7 @@
 // The same pass makes each view's layer shadow map (0.5.2, cloudsky's own, not the host's):
 // with several layers, every volumetric layer's optical depth toward the sun on lines through
 // a plane normal to the sun, one layer a channel, which the cloud pass reads for the shadow of
-// the decks above a point instead of marching them (clouds.comp, other_layers_optical_depth).
+// the decks above a point instead of marching them (clouds.comp, mapped_other_layers).
 //
 // Shared: the pipeline per flags, the samplers, and a 1x1 stand-in bound in the cloud and
 // temporal passes of views without a map. Per view: the map, its descriptor sets and where
