@@ -2,6 +2,8 @@
 
 #include "weather_io.h"
 
+#include <cloudsky/cloudsky_reference.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -122,6 +124,20 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
         } else if (arg == "--reference-step" || arg == "--reference-light-step") {
             if (!number(0.05, 100, &v)) return bad(arg + " needs a step in 0.05..100 m");
             (arg == "--reference-step" ? o->reference_step_m : o->reference_light_step_m) = float(v);
+        } else if (arg == "--reference-terms") {
+            if (!need_value()) return bad("--reference-terms needs sun, ambient or all");
+            const std::string terms = value;
+            if (terms == "sun") o->reference_terms = CSK_REFERENCE_TERM_SUN;
+            else if (terms == "ambient") o->reference_terms = CSK_REFERENCE_TERM_AMBIENT;
+            else if (terms == "all") o->reference_terms = 0;
+            else return bad("--reference-terms needs sun, ambient or all, not '" + terms + "'");
+            ++i;
+        } else if (arg == "--reference-column-incidence") {
+            if (!number(0, 4, &v)) return bad("--reference-column-incidence needs an exponent in 0..4");
+            o->reference_column_incidence = float(v);
+        } else if (arg == "--reference-column-sky-dimming") {
+            if (!number(0, 10, &v)) return bad("--reference-column-sky-dimming needs a factor in 0..10");
+            o->reference_column_sky_dimming = float(v);
         } else if (arg == "--export-density") {
             if (!need_value() || !ends_with(value, ".vol")) return bad("--export-density needs a path ending in .vol");
             o->export_density = value;
@@ -324,6 +340,10 @@ std::string usage_text() {
            "  --threads N                 CPU threads for --reference (0 = all)\n"
            "  --reference-step M          --reference: view-ray step (default 8 m); --reference-light-step M\n"
            "                              its light-ray step (default 12 m)\n"
+           "  --reference-terms sun|ambient|all  --reference: the clouds scatter the sun's light alone,\n"
+           "                              the sky's and ground's alone, or both (default)\n"
+           "  --reference-column-incidence P, --reference-column-sky-dimming C  --reference: the lighting\n"
+           "                              models on trial (csk_reference_lighting; default 0, off)\n"
            "  --export-density PATH.vol   write the density field (extinction / absorption) of the last\n"
            "                              frame's world over --box X0,Y0,Z0,X1,Y1,Z1 (world, metres) at\n"
            "                              --voxel M (default 10) as a Mitsuba 3 grid volume; no image\n"

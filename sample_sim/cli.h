@@ -24,6 +24,11 @@ struct Options {
     uint32_t threads = 0;    // --threads: CPU threads of the reference renderer, 0 = all
     float reference_step_m = 0.0f;       // --reference-step: its view-ray step (0: the library's 8 m)
     float reference_light_step_m = 0.0f; // --reference-light-step: its light-ray step (0: 12 m)
+    // --reference-terms, --reference-column-incidence, --reference-column-sky-dimming: the
+    // reference's csk_reference_lighting (0: every term, no model on trial).
+    uint32_t reference_terms = 0;
+    float reference_column_incidence = 0.0f;
+    float reference_column_sky_dimming = 0.0f;
     // --export-density PATH.vol: the density field of the last frame's world over --box
     // (world space, metres: min x,y,z then max x,y,z) at --voxel metres, as a Mitsuba 3
     // grid volume, sampled by the CPU reference at voxel centres; no image is rendered.

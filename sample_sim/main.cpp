@@ -334,8 +334,10 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
 
 // The reference renderer's options of the command line, with the weather of --weather or
 // --metar (as the GPU run uploads it) in `host_weather`.
+// The lighting terms and models of --reference-terms and --reference-column-* go in `lighting`,
+// chained before the weather.
 csk_reference_options reference_options(const sim::Options& options, const std::vector<uint8_t>& weather_texels,
-                                        csk_reference_weather* host_weather) {
+                                        csk_reference_weather* host_weather, csk_reference_lighting* lighting) {
     csk_reference_options reference{};
     reference.threads = options.threads;
     reference.step_m = options.reference_step_m;
@@ -348,6 +350,13 @@ csk_reference_options reference_options(const sim::Options& options, const std::
         host_weather->drift = options.weather_drift;
         reference.next = host_weather;
     }
+    *lighting = csk_reference_lighting{};
+    lighting->type = CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING;
+    lighting->next = reference.next;
+    lighting->terms = options.reference_terms;
+    lighting->column_incidence = options.reference_column_incidence;
+    lighting->column_sky_dimming = options.reference_column_sky_dimming;
+    reference.next = lighting;
     return reference;
 }
 
@@ -375,7 +384,8 @@ int export_density(const sim::Options& options, const std::vector<uint8_t>& weat
     put_i32(1);
     for (double b : box) put_f32(float(b));
     csk_reference_weather host_weather{};
-    const csk_reference_options reference = reference_options(options, weather_texels, &host_weather);
+    csk_reference_lighting lighting{};
+    const csk_reference_options reference = reference_options(options, weather_texels, &host_weather, &lighting);
     std::vector<double> points(size_t(n[0] * n[1]) * 3);
     std::vector<float> density(size_t(n[0] * n[1]));
     double max_density = 0.0, sum = 0.0;
@@ -421,7 +431,8 @@ int render_reference(const sim::Options& options, const std::vector<uint8_t>& we
     result.color.resize(size_t(request.width) * request.height * 4);
     result.cloud.resize(result.color.size());
     csk_reference_weather host_weather{};
-    const csk_reference_options reference = reference_options(options, weather_texels, &host_weather);
+    csk_reference_lighting lighting{};
+    const csk_reference_options reference = reference_options(options, weather_texels, &host_weather, &lighting);
     const auto start = std::chrono::steady_clock::now();
     const csk_result r = csk_reference_render(&options.settings, &frame, request.width, request.height, &reference,
                                               result.color.data(), result.cloud.data());

@@ -183,13 +183,13 @@ def volume_box(path):
     return tuple(float(v) for v in np.frombuffer(header[24:48], np.float32))
 
 
-def cloud_layer(path):
-    """The EXR's cloud layer (rgb, opacity) at its 2x2 size, box-filtered to the truth's pixels."""
+def cloud_layer(path, scale=2):
+    """The EXR's cloud layer (rgb, opacity) at `scale` x `scale` the truth's size, box-filtered to its pixels."""
     import OpenEXR
     with OpenEXR.File(path) as f:
         c = np.asarray(f.channels()["cloud"].pixels, np.float32)
-    h, w = c.shape[0] // 2, c.shape[1] // 2
-    c = c.reshape(h, 2, w, 2, 4).mean(axis=(1, 3))
+    h, w = c.shape[0] // scale, c.shape[1] // scale
+    c = c.reshape(h, scale, w, scale, 4).mean(axis=(1, 3))
     return c[..., :3], c[..., 3]
 
 
@@ -238,7 +238,7 @@ class Runner:
         print(f"  mitsuba {kind}: {seconds:.1f} s", flush=True)
         return halves[0], halves[1], seconds
 
-    def ours(self, name, label, cmd_tail, render):
+    def ours(self, name, label, cmd_tail, render, scale=2):
         """A render of ours at 2x2 the truth's size, cached as EXR (seconds in a .json beside)."""
         path = self.path(f"{label}_{name}_{self.width}x{self.height}.exr")
         meta = path + ".json"
@@ -249,16 +249,20 @@ class Runner:
                 json.dump({"seconds": time.time() - start, "command": cmd_tail}, f)
         with open(meta) as f:
             seconds = json.load(f)["seconds"]
-        rgb, opacity = cloud_layer(path)
+        rgb, opacity = cloud_layer(path, scale)
         return rgb, opacity, seconds
 
     def reference(self, name, label, scene, weather, settings):
+        model = self.args.reference_model.split()
         def render(path):
-            cmd = [self.args.sim, "--reference", "--width", str(2 * self.width), "--height", str(2 * self.height),
+            k = self.args.reference_scale
+            cmd = [self.args.sim, "--reference", "--width", str(k * self.width), "--height", str(k * self.height),
                    "--out", path, "--reference-step", str(self.args.step), "--reference-light-step",
-                   str(self.args.light_step)] + T.sim_common(scene, weather, settings)
+                   str(self.args.light_step)] + model + T.sim_common(scene, weather, settings)
             subprocess.run(cmd, check=True, stdout=subprocess.PIPE)
-        return self.ours(name, label, settings, render)
+        if self.args.reference_label:
+            label = f"{label}_{self.args.reference_label}"
+        return self.ours(name, label, settings, render, self.args.reference_scale)
 
     def preset(self, name, label, scene, weather, settings, preset):
         def render(path):
@@ -350,6 +354,13 @@ def main():
     ap.add_argument("--variant", default="scalar_rgb")
     ap.add_argument("--step", type=float, default=4.0, help="our reference's view step (m)")
     ap.add_argument("--light-step", type=float, default=4.0, help="our reference's light step (m)")
+    ap.add_argument("--reference-model", default="",
+                    help="more cloudsky-sim flags for our reference renders: a lighting model on trial, e.g. "
+                         "'--reference-column-incidence 0.5' (csk_reference_lighting); give --reference-label too")
+    ap.add_argument("--reference-scale", type=int, default=2,
+                    help="our reference renders at this many times the truth's size a side, box-filtered (1: faster, "
+                         "for trying models)")
+    ap.add_argument("--reference-label", default="", help="cache label of those renders (default: the 0.5.2 model's)")
     ap.add_argument("--preset", default="high", help="a preset scored against the full truth on the GPU ('' none)")
     ap.add_argument("--frames", type=int, default=16, help="frames of a still camera for the preset")
     ap.add_argument("--json", default="", help="write the table here too (default DIR/truth_set.json)")

@@ -672,6 +672,109 @@ TEST(Lighting, AmbientMatchesMitsubaLitByTheSkyAndGroundAlone) { check_truth_ter
 
 TEST(Lighting, ReferenceMatchesMitsubaLitBySunSkyAndGround) { check_truth_term(kFull); }
 
+// csk_reference_lighting (0.5.3): the sun's and the ambient term alone sum to the image of
+// both, the column models darken what they should, and bad chains and values are refused.
+TEST(Lighting, ReferenceTermsAloneSumToBothAndTheColumnModelsDarkenDecks) {
+    Slab slab(0);
+    slab.settings.ambient = 1.0f;
+    slab.settings.aerial_perspective = CSK_TOGGLE_OFF; // else each image holds the haze in front
+    slab.sun_elevation_deg = 12.0;
+    const uint32_t n = 16;
+    const csk_frame above = slab.frame(slab.settings.layer_top_m + 300.0, 0.0, -60.0);
+    const csk_frame below = slab.frame(slab.settings.layer_bottom_m - 300.0, 0.0, 60.0);
+    csk_frame f = above;
+    auto render = [&](uint32_t terms, float incidence, float dimming, double* out_sum) {
+        csk_reference_lighting lighting{};
+        lighting.type = CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING;
+        lighting.next = &slab.host;
+        lighting.terms = terms;
+        lighting.column_incidence = incidence;
+        lighting.column_sky_dimming = dimming;
+        csk_reference_options options = slab.options;
+        options.next = &lighting;
+        std::vector<float> color(size_t(n) * n * 4), cloud(color.size());
+        const csk_result r = csk_reference_render(&slab.settings, &f, n, n, &options, color.data(), cloud.data());
+        EXPECT_EQ(r, CSK_SUCCESS) << csk_reference_last_error();
+        *out_sum = 0.0;
+        for (size_t i = 0; i < cloud.size(); i += 4) *out_sum += cloud[i] + cloud[i + 1] + cloud[i + 2];
+        return cloud;
+    };
+    double both = 0.0, sun = 0.0, ambient = 0.0, plain = 0.0;
+    const std::vector<float> image_both = render(0, 0.0f, 0.0f, &both);
+    const std::vector<float> image_sun = render(CSK_REFERENCE_TERM_SUN, 0.0f, 0.0f, &sun);
+    const std::vector<float> image_ambient = render(CSK_REFERENCE_TERM_AMBIENT, 0.0f, 0.0f, &ambient);
+    render(CSK_REFERENCE_TERM_SUN | CSK_REFERENCE_TERM_AMBIENT, 0.0f, 0.0f, &plain);
+    EXPECT_EQ(plain, both) << "both bits are every term, as 0 is";
+    ASSERT_GT(sun, 0.0);
+    ASSERT_GT(ambient, 0.0);
+    double worst = 0.0;
+    for (size_t i = 0; i < image_both.size(); ++i)
+        if (i % 4 != 3) worst = std::max(worst, double(std::fabs(image_sun[i] + image_ambient[i] - image_both[i])));
+    EXPECT_LT(worst, 1e-5 * both / double(n * n)) << "the render is linear in its terms";
+    // And without the chain the image is the one with every term (the models off).
+    std::vector<float> color(size_t(n) * n * 4), cloud(color.size());
+    ASSERT_EQ(csk_reference_render(&slab.settings, &f, n, n, &slab.options, color.data(), cloud.data()), CSK_SUCCESS);
+    EXPECT_EQ(cloud, image_both);
+
+    // A deck lit 12 degrees above the horizon receives sin 12 = 0.21 of the sun's flux per unit
+    // of its area: the column incidence takes the octaves' light down toward that, the single
+    // scattering it leaves; the sky dimming takes the ambient light inside the deck down.
+    double sun_incidence = 0.0, ambient_dimmed = 0.0, single = 0.0, ambient_below = 0.0;
+    render(CSK_REFERENCE_TERM_SUN, 1.0f, 0.0f, &sun_incidence);
+    f = below; // the deck's base, the whole column of the deck above it
+    render(CSK_REFERENCE_TERM_AMBIENT, 0.0f, 0.0f, &ambient_below);
+    render(CSK_REFERENCE_TERM_AMBIENT, 0.0f, 0.11f, &ambient_dimmed);
+    f = above;
+    {
+        csk_settings single_settings = slab.settings; // one octave, the ambient as before
+        single_settings.scattering_octaves = 1;
+        ASSERT_EQ(csk_reference_render(&single_settings, &f, n, n, &slab.options, color.data(), cloud.data()),
+                  CSK_SUCCESS);
+        for (size_t i = 0; i < cloud.size(); i += 4) single += cloud[i] + cloud[i + 1] + cloud[i + 2];
+        single -= ambient;
+    }
+    std::printf("[ terms     ] from above: sun %.4f, ambient %.4f, both %.4f; with column incidence 1 the sun "
+                "%.4f (single scattering %.4f); from below: the ambient %.4f, with sky dimming 0.11 %.4f\n",
+                sun, ambient, both, sun_incidence, single, ambient_below, ambient_dimmed);
+    EXPECT_LT(sun_incidence, 0.6 * sun);
+    EXPECT_GT(sun_incidence, single);
+    EXPECT_LT(ambient_dimmed, 0.9 * ambient_below);
+    EXPECT_GT(ambient_dimmed, 0.1 * ambient_below);
+
+    // Refusals: unknown bits, values out of range or NaN, two lighting structs, a lighting
+    // struct hung from the weather's chain (which holds layer maps only).
+    auto refused = [&](csk_reference_lighting lighting, const void* options_next, csk_result expected,
+                       const char* says) {
+        csk_reference_options options = slab.options;
+        options.next = options_next ? options_next : &lighting;
+        if (!options_next) lighting.next = &slab.host;
+        float sentinel = -7.0f;
+        color.assign(color.size(), sentinel);
+        EXPECT_EQ(csk_reference_render(&slab.settings, &f, n, n, &options, color.data(), nullptr), expected) << says;
+        EXPECT_NE(std::string(csk_reference_last_error()).find(says), std::string::npos) << csk_reference_last_error();
+        EXPECT_EQ(color[0], sentinel) << "nothing written on error";
+    };
+    csk_reference_lighting good{};
+    good.type = CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING;
+    csk_reference_lighting bad = good;
+    bad.terms = 4;
+    refused(bad, nullptr, CSK_ERROR_INVALID_ARGUMENT, "terms");
+    bad = good;
+    bad.column_incidence = NAN;
+    refused(bad, nullptr, CSK_ERROR_OUT_OF_RANGE, "column_incidence");
+    bad = good;
+    bad.column_sky_dimming = 11.0f;
+    refused(bad, nullptr, CSK_ERROR_OUT_OF_RANGE, "column_sky_dimming");
+    csk_reference_lighting second = good;
+    second.next = &slab.host;
+    csk_reference_lighting first = good;
+    first.next = &second;
+    refused(good, &first, CSK_ERROR_INVALID_ARGUMENT, "two csk_reference_lighting");
+    csk_reference_weather weather_first = slab.host;
+    weather_first.next = &good; // the weather's next holds layer maps only
+    refused(good, &weather_first, CSK_ERROR_INVALID_ARGUMENT, "only csk_reference_layer_weather");
+}
+
 TEST(Lighting, SampleDensityRefusesBadInput) {
     csk_settings s{};
     csk_settings_default(CSK_PRESET_HIGH, &s);

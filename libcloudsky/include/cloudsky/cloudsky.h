@@ -108,10 +108,13 @@ extern "C" {
  * 0.5.2 extends 0.5.1 (no struct changed): with several layers the real-time presets read the
  * decks above a point from a layer shadow map that each view makes (its time is part of the
  * "cloud_shadow" timing; CLOUDSKY_LAYER_SHADOW_MAP), and a view's cloud shadow map shadows
- * the aerial perspective too (light shafts; CLOUDSKY_LIGHT_SHAFTS; cloudsky_vulkan.h). */
+ * the aerial perspective too (light shafts; CLOUDSKY_LIGHT_SHAFTS; cloudsky_vulkan.h).
+ * 0.5.3 extends 0.5.2 (no struct changed): csk_reference_lighting (cloudsky_reference.h), which
+ * has the CPU reference draw the sun's or the ambient lighting term alone and try lighting
+ * models, CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
-#define CSK_HEADER_VERSION_PATCH 2
+#define CSK_HEADER_VERSION_PATCH 3
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -172,6 +175,8 @@ typedef enum csk_structure_type {
     CSK_STRUCTURE_TYPE_WEATHER_LAYER = 10,
     /* csk_reference_layer_weather, chained to csk_reference_weather.next (0.5.1) */
     CSK_STRUCTURE_TYPE_REFERENCE_LAYER_WEATHER = 11,
+    /* csk_reference_lighting (cloudsky_reference.h, 0.5.3) */
+    CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING = 12,
     CSK_STRUCTURE_TYPE_VK_CONTEXT_CREATE_INFO = 100,
     CSK_STRUCTURE_TYPE_VK_IMAGE = 101,
     CSK_STRUCTURE_TYPE_VK_SCENE = 102, /* csk_vk_scene, chained to csk_frame.next */

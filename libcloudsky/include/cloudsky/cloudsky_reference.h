@@ -24,7 +24,7 @@ extern "C" {
 
 typedef struct csk_reference_options {
     csk_structure_type type; /* 0 */
-    const void* next;        /* NULL, or a csk_reference_weather */
+    const void* next;        /* NULL, a csk_reference_weather, a csk_reference_lighting (0.5.3), or both */
     float step_m;            /* view-ray step inside the layer, 0.05..100 m; 0 = 8 m */
     float light_step_m;      /* light-ray step, 0.05..100 m; 0 = 12 m */
     uint32_t threads;        /* worker threads, 0 = all hardware threads */
@@ -60,6 +60,49 @@ typedef struct csk_reference_layer_weather {
 } csk_reference_layer_weather;
 
 /*
+ * Which of the clouds' lighting terms a reference render draws, and the lighting models on
+ * trial (0.5.3), chained to csk_reference_options.next (type CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING):
+ * the chain from options.next holds at most one csk_reference_weather (with its own
+ * csk_reference_layer_weather structs on its next) and at most one csk_reference_lighting, in
+ * either order (the lighting struct's next may be the weather; the weather's next holds layer
+ * maps only). Without it: every term, the models of the GPU presets.
+ *
+ * `terms` selects the source light the clouds scatter toward the camera (0 = all of it): the
+ * sun's (single scattering and the octaves) and the ambient (sky and ground) light. The
+ * render is linear in its terms, so the cloud images (out_cloud) of each term alone sum to
+ * the image of both when aerial_perspective is off (with it, each image holds the haze in
+ * front of the clouds); the background behind the clouds is drawn unchanged. Each term can so
+ * be scored against a path tracer lit by that light alone (bench/truth).
+ *
+ * The models on trial, each 0 = off (the presets' lighting, which the real-time passes
+ * implement too; these exist in the reference alone, to be judged against path tracing before
+ * any GPU code: docs/lighting.md). Both use the optical depth straight up from a sample through
+ * every layer above it (its column), marched at the light step:
+ *  - column_incidence: the octaves beyond the first times mu^column_incidence, where
+ *    mu = min(1, (column + 1) / (toward the sun + 1)) is the column's optical depth over the
+ *    sun's: for a horizontal deck the sine of the sun's elevation, the irradiance a deck's top
+ *    receives per unit of area, which the octaves (seeing a fraction of the optical depth
+ *    toward the sun) do not lower. 0..4.
+ *  - column_sky_dimming: the sky's share of the ambient light times
+ *    1 / (1 + column_sky_dimming x column): the diffuse transmission of the sky's light down
+ *    through the cloud above a sample (two-stream theory: 0.75 (1 - g) for a slab), which the
+ *    ambient levels (fitted under cumulus, lit around their sides) leave out under decks. 0..10.
+ */
+typedef enum csk_reference_term_bits {
+    CSK_REFERENCE_TERM_SUN = 0x1,     /* the sun's light the clouds scatter (every octave) */
+    CSK_REFERENCE_TERM_AMBIENT = 0x2, /* the sky's and the ground's light the clouds scatter */
+    CSK_REFERENCE_TERM_BITS_MAX_ENUM = 0x7FFFFFFF
+} csk_reference_term_bits;
+
+typedef struct csk_reference_lighting {
+    csk_structure_type type;  /* CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING (required) */
+    const void* next;         /* NULL, or the csk_reference_weather */
+    uint32_t terms;           /* csk_reference_term_bits; 0 = every term */
+    float column_incidence;   /* 0..4; 0 = off */
+    float column_sky_dimming; /* 0..10; 0 = off */
+} csk_reference_lighting;
+
+/*
  * Renders width x height pixels of `frame` (camera_position, view_matrix,
  * projection_matrix, sun_direction, time_s; frame->view and the images are ignored and may
  * be NULL) with `settings`. Writes RGBA per pixel, rows top to bottom:
@@ -69,12 +112,14 @@ typedef struct csk_reference_layer_weather {
  * Both arrays hold 4 * width * height floats. `options` may be NULL (defaults).
  * CSK_SUCCESS. On error it writes nothing and logs nothing (there is no context; see
  * csk_reference_last_error): CSK_ERROR_INVALID_ARGUMENT: settings, frame or out_color
- * NULL, the settings' wrong type or `next` chain, an options `next` other than one
- * csk_reference_weather (of its type, its own next NULL or csk_reference_layer_weather
- * structs of layers 1..4, each at most once), or its texels or a layer's NULL;
+ * NULL, the settings' wrong type or `next` chain, an options `next` chain other than one
+ * csk_reference_weather (its own next NULL or csk_reference_layer_weather structs of layers
+ * 1..4, each at most once) and one csk_reference_lighting (above), or its texels or a layer's
+ * NULL, or a csk_reference_lighting's terms with a bit that is not a csk_reference_term_bits;
  * CSK_ERROR_OUT_OF_RANGE: the bad frames and settings csk_vk_cmd_render refuses (NaN
  * camera, singular matrices, invalid settings...), options outside their ranges, or a
- * csk_reference_weather map_size or drift outside its values; CSK_ERROR_SIZE_MISMATCH: a size
+ * csk_reference_weather map_size or drift outside its values, a csk_reference_lighting model
+ * parameter outside its range or NaN; CSK_ERROR_SIZE_MISMATCH: a size
  * outside 1..16384.
  * Thread-safe; blocks until done.
  */

@@ -183,6 +183,11 @@ struct Renderer {
     const csk::ViewSkyTables& sky;           // this frame's sky-view LUT and aerial volume
     dvec4 ambient_top, ambient_bottom;       // csk_ambient_radiance's levels (FrameUniforms)
     double ground_sky_over_pi;               // FrameUniforms atmosphere.w
+    // csk_reference_lighting (its defaults filled in): the terms drawn, the models on trial,
+    // and the sky's share of the ambient levels (the column's sky dimming).
+    csk_reference_lighting lighting{};
+    dvec4 ambient_sky_top{0.0}, ambient_sky_bottom{0.0};
+    bool column_models = false;
 
     // The aerial perspective at `distance` along the ray through screen position uv, as
     // csk_sky_pass.glsl's aerial_at.
@@ -263,25 +268,37 @@ struct Renderer {
         return std::max(exit + 1e-6, t + 1e-3);
     }
 
-    // Optical depth of `layer` on the sun line from camera-relative point p: each of its
-    // crossings sampled in full at the light step (sun_transmittance, and the other layers
-    // of a light march).
-    double layer_optical_depth_toward_sun(const Layer& layer, dvec3 p) const {
+    // Optical depth of `layer` on the line from camera-relative point p along unit `dir`:
+    // each of its crossings sampled in full at the light step (toward the sun: the cloud
+    // shadow's truth and the other layers of a light march; up: a sample's column).
+    double layer_optical_depth_along(const Layer& layer, dvec3 p, dvec3 dir) const {
         double optical_depth = 0.0;
         dvec2 crossings[2];
-        const int count = m::csk_line_layer_segments(p, g.sun, g.rh, layer.delta_bottom, layer.delta_top,
+        const int count = m::csk_line_layer_segments(p, dir, g.rh, layer.delta_bottom, layer.delta_top,
                                                      crossings[0], crossings[1]);
         for (int k = 0; k < count; ++k) {
             const double length = crossings[k].y - crossings[k].x;
             const int steps = std::max(1, int(std::ceil(length / light_step_m)));
             const double ds = length / steps;
             for (int i = 0; i < steps; ++i) {
-                const dvec3 q = p + g.sun * (crossings[k].x + (i + 0.5) * ds);
+                const dvec3 q = p + dir * (crossings[k].x + (i + 0.5) * ds);
                 const double q_alt = m::csk_relative_altitude(q, g.rh);
                 optical_depth += density(layer, q, q_alt, height_fraction(layer, q_alt)) * ds;
             }
         }
         return double(s.absorption) * optical_depth;
+    }
+    double layer_optical_depth_toward_sun(const Layer& layer, dvec3 p) const {
+        return layer_optical_depth_along(layer, p, g.sun);
+    }
+
+    // The optical depth straight up from p through every layer (the models on trial of
+    // csk_reference_lighting).
+    double column_optical_depth(dvec3 p) const {
+        const dvec3 up = m::csk_local_up(p, g.rh);
+        double optical_depth = 0.0;
+        for (uint32_t l = 0; l < g.layer_count; ++l) optical_depth += layer_optical_depth_along(g.layers[l], p, up);
+        return optical_depth;
     }
 
     // Optical depth toward the sun through every layer but `own` (0.5.1: a deck above shadows
@@ -397,8 +414,12 @@ struct Renderer {
                         tables.base.sample(m::csk_cirrus_uvw(p.x, p.z, g.base_offset, g.base_frequency)),
                         g.cirrus_coverage);
                     if (opacity <= 0.0) continue;
-                    const dvec3 source = m::csk_cirrus_source(cos_sun, light.sky.sun_at_layer, ambient_top,
-                                                              ambient_bottom, double(s.ambient));
+                    const bool sun_term = (lighting.terms & CSK_REFERENCE_TERM_SUN) != 0;
+                    const bool ambient_term = (lighting.terms & CSK_REFERENCE_TERM_AMBIENT) != 0;
+                    const dvec3 source = m::csk_cirrus_source(
+                        cos_sun, sun_term ? light.sky.sun_at_layer : dvec3(0.0),
+                        ambient_term ? ambient_top : dvec4(0.0, 0.0, 0.0, ambient_top.w),
+                        ambient_term ? ambient_bottom : dvec4(0.0), ambient_term ? double(s.ambient) : 0.0);
                     radiance += transmittance * opacity * source;
                     depth_sum += transmittance * opacity * t;
                     transmittance *= 1.0 - opacity;
@@ -423,10 +444,26 @@ struct Renderer {
                         const double extinction = double(s.absorption) * rho;
                         const double buildup =
                             m::csk_octave_buildup(transmittance, transmittance * std::exp(-extinction * dt), coverage);
-                        const double sun_scattering =
-                            m::csk_sun_scattering(light_optical_depth(layer, p, rel_alt), cos_sun, double(s.phase_g), octaves, buildup);
-                        const dvec3 ambient_light =
-                            m::csk_ambient_radiance(rho, h, ambient_top, ambient_bottom, double(s.ambient));
+                        const double column = column_models ? column_optical_depth(p) : 0.0;
+                        double sun_scattering = 0.0;
+                        if (lighting.terms & CSK_REFERENCE_TERM_SUN) {
+                            const double toward_sun = light_optical_depth(layer, p, rel_alt);
+                            const dvec2 split = m::csk_sun_octaves(toward_sun, cos_sun, double(s.phase_g), octaves);
+                            double incidence = 1.0;
+                            if (lighting.column_incidence > 0.0f)
+                                incidence = std::pow(std::min(1.0, (column + 1.0) / (toward_sun + 1.0)),
+                                                     double(lighting.column_incidence));
+                            sun_scattering = split.x + split.y * buildup * incidence;
+                        }
+                        dvec3 ambient_light(0.0);
+                        if (lighting.terms & CSK_REFERENCE_TERM_AMBIENT) {
+                            ambient_light = m::csk_ambient_radiance(rho, h, ambient_top, ambient_bottom, double(s.ambient));
+                            if (lighting.column_sky_dimming > 0.0f && ambient_top.w != 0.0) {
+                                const dvec3 sky_part =
+                                    m::csk_ambient_radiance(rho, h, ambient_sky_top, ambient_sky_bottom, double(s.ambient));
+                                ambient_light -= sky_part * (1.0 - 1.0 / (1.0 + double(lighting.column_sky_dimming) * column));
+                            }
+                        }
                         const dvec3 source = m::csk_source_radiance(sun_scattering, light.sky.sun_at_layer, ambient_light);
                         const double before = transmittance;
                         m::csk_integrate_step(radiance, transmittance, extinction, source, dt, true);
@@ -465,6 +502,8 @@ struct Prepared {
     csk::FrameGeometry geometry;
     csk_reference_options options;
     const csk_reference_weather* host = nullptr;
+    bool has_lighting = false;
+    csk_reference_lighting lighting{}; // its defaults filled in (every term, no model on trial)
     const csk_reference_layer_weather* layer_maps[CSK_MAX_CLOUD_LAYERS] = {}; // a layer's own map, by number - 1
 };
 
@@ -495,14 +534,30 @@ csk_result prepare(const csk_settings* settings, const csk_frame* frame, uint32_
     csk_reference_options& o = out->options;
     o = csk_reference_options{};
     if (options) o = *options;
-    if (o.next) {
-        const auto* host = static_cast<const csk_reference_weather*>(o.next);
-        if (csk::raw_enum(host->type) != CSK_STRUCTURE_TYPE_REFERENCE_WEATHER)
+    // The chain: at most one csk_reference_weather (its own next: layer maps only) and at most
+    // one csk_reference_lighting (0.5.3), in either order.
+    for (const void* link = o.next; link;) {
+        const auto type = csk::raw_enum(static_cast<const csk_chain_header*>(link)->type);
+        if (type == CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING) {
+            if (out->has_lighting)
+                return fail(CSK_ERROR_INVALID_ARGUMENT, "options->next holds two csk_reference_lighting structs");
+            const auto* lighting = static_cast<const csk_reference_lighting*>(link);
+            out->has_lighting = true;
+            out->lighting = *lighting;
+            link = lighting->next;
+            continue;
+        }
+        if (type != CSK_STRUCTURE_TYPE_REFERENCE_WEATHER || out->host)
             return fail(CSK_ERROR_INVALID_ARGUMENT,
-                        "options->next must be NULL or one csk_reference_weather (its next NULL or "
-                        "csk_reference_layer_weather structs)");
-        for (const void* link = host->next; link; link = static_cast<const csk_chain_header*>(link)->next) {
-            const auto* layer = static_cast<const csk_reference_layer_weather*>(link);
+                        "options->next must be NULL or a chain of one csk_reference_weather (its next NULL or "
+                        "csk_reference_layer_weather structs) and one csk_reference_lighting; it holds " +
+                            std::string(out->host ? "a second struct after the csk_reference_weather"
+                                                  : "a struct of type " + std::to_string(type)));
+        const auto* host = static_cast<const csk_reference_weather*>(link);
+        link = nullptr; // the weather's next holds its layer maps
+        for (const void* layer_link = host->next; layer_link;
+             layer_link = static_cast<const csk_chain_header*>(layer_link)->next) {
+            const auto* layer = static_cast<const csk_reference_layer_weather*>(layer_link);
             if (csk::raw_enum(layer->type) != CSK_STRUCTURE_TYPE_REFERENCE_LAYER_WEATHER)
                 return fail(CSK_ERROR_INVALID_ARGUMENT, "csk_reference_weather.next holds a struct of type " +
                                                             std::to_string(csk::raw_enum(layer->type)) +
@@ -526,6 +581,17 @@ csk_result prepare(const csk_settings* settings, const csk_frame* frame, uint32_
             return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_weather.drift must be in 0..4");
         out->host = host;
     }
+    csk_reference_lighting& lighting = out->lighting;
+    const uint32_t all_terms = CSK_REFERENCE_TERM_SUN | CSK_REFERENCE_TERM_AMBIENT;
+    if (lighting.terms & ~all_terms)
+        return fail(CSK_ERROR_INVALID_ARGUMENT, "csk_reference_lighting.terms has bits " +
+                                                    std::to_string(lighting.terms & ~all_terms) +
+                                                    " that are not csk_reference_term_bits");
+    if (lighting.terms == 0) lighting.terms = all_terms;
+    if (!(lighting.column_incidence >= 0.0f && lighting.column_incidence <= 4.0f))
+        return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_lighting.column_incidence must be in 0..4");
+    if (!(lighting.column_sky_dimming >= 0.0f && lighting.column_sky_dimming <= 10.0f))
+        return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_lighting.column_sky_dimming must be in 0..10");
     if (o.step_m == 0.0f) o.step_m = 8.0f;
     if (o.light_step_m == 0.0f) o.light_step_m = 12.0f;
     if (!(o.step_m >= 0.05f && o.step_m <= 100.0f) || !(o.light_step_m >= 0.05f && o.light_step_m <= 100.0f))
@@ -570,9 +636,15 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
     csk::build_view_sky_tables(light.camera_radius, p.geometry.sun, p.geometry.world_from_clip, light.aerial_range, &sky);
     const dvec4 ambient_top(light.top, light.sky_model ? 1.0 : 0.0), ambient_bottom(light.bottom, 0.0);
     const dvec3 ground_sky = light.sky.sky_irradiance_ground / m::CSK_ATMO_PI;
+    dvec3 sky_top(0.0), sky_bottom(0.0); // the ambient levels without the ground's light
+    if (light.sky_model)
+        m::csk_ambient_levels(light.sky.sky_irradiance_layer, dvec3(0.0), double(p.settings.ground_albedo),
+                              double(p.settings.ambient), sky_top, sky_bottom);
     const Renderer renderer{p.settings, p.geometry, *tables, weather.of_layer,
                             double(p.options.step_m), double(p.options.light_step_m), light, csk::atmosphere_tables(),
-                            sky, ambient_top, ambient_bottom, (ground_sky.x + ground_sky.y + ground_sky.z) / 3.0};
+                            sky, ambient_top, ambient_bottom, (ground_sky.x + ground_sky.y + ground_sky.z) / 3.0,
+                            p.lighting, dvec4(sky_top, 1.0), dvec4(sky_bottom, 0.0),
+                            p.lighting.column_incidence > 0.0f || p.lighting.column_sky_dimming > 0.0f};
     parallel_for(int64_t(height), p.options.threads, [&](int64_t y) {
         for (uint32_t x = 0; x < width; ++x) renderer.pixel(x, uint32_t(y), width, height, out_color, out_cloud);
     });
@@ -608,7 +680,7 @@ csk_result evaluate_points(const csk_settings* settings, const csk_frame* frame,
     const csk::ViewSkyTables sky{};
     const Renderer renderer{p.settings, p.geometry, *tables, weather.of_layer,
                             double(p.options.step_m), double(p.options.light_step_m), light, csk::atmosphere_tables(),
-                            sky, dvec4(0.0), dvec4(0.0), 0.0};
+                            sky, dvec4(0.0), dvec4(0.0), 0.0, p.lighting, dvec4(0.0), dvec4(0.0), false};
     const dvec3 camera(frame->camera_position[0], frame->camera_position[1], frame->camera_position[2]);
     const int64_t chunk = 256;
     parallel_for((int64_t(count) + chunk - 1) / chunk, p.options.threads, [&](int64_t c) {
