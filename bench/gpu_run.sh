@@ -6,6 +6,11 @@
 #                     layermap|layermap2|shafts ...]
 #   (default: tests demo bench)
 set -uo pipefail
+# The device tool brings back at most 8 files: the steps write into a temporary folder,
+# packed into $OUT/gpu_results.tgz at the end (with the console output, gpu_run.log).
+RESULTS=$OUT
+OUT=$(mktemp -d)
+exec > >(tee "$OUT/gpu_run.log") 2>&1
 source .gl/activate.sh > "$OUT/nvidia-smi.txt" 2>&1
 cat "$OUT/nvidia-smi.txt"
 export LD_LIBRARY_PATH="$PWD/.devbin/lib"
@@ -344,4 +349,5 @@ for step in "${steps[@]}"; do
       tail -3 "$OUT/lighting_gpu.log" ;;
   esac
 done
+tar czf "$RESULTS/gpu_results.tgz" -C "$OUT" .
 exit $status

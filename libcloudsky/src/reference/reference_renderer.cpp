@@ -292,6 +292,27 @@ struct Renderer {
         return layer_optical_depth_along(layer, p, g.sun);
     }
 
+    // How much of the sky's light reaches p through the cloud around it: the mean over five
+    // directions of the upper hemisphere (up, whose optical depth is `column`, and four 30
+    // degrees above the horizon) of the diffuse transmission 1 / (1 + c tau) along each
+    // (csk_reference_lighting's column_sky_dimming c). Under a deck every path is long; inside
+    // a cumulus the sideways ones are short.
+    double sky_openness(dvec3 p, double column) const {
+        const double c = double(lighting.column_sky_dimming);
+        const dvec3 up = m::csk_local_up(p, g.rh);
+        const dvec3 east = glm::normalize(glm::cross(std::fabs(up.x) < 0.9 ? dvec3(1.0, 0.0, 0.0) : dvec3(0.0, 0.0, 1.0), up));
+        const dvec3 north = glm::cross(up, east);
+        double sum = 1.0 / (1.0 + c * column);
+        const double sin30 = 0.5, cos30 = 0.8660254037844386;
+        for (const dvec3& side : {east, north, -east, -north}) {
+            const dvec3 dir = glm::normalize(side * cos30 + up * sin30);
+            double optical_depth = 0.0;
+            for (uint32_t l = 0; l < g.layer_count; ++l) optical_depth += layer_optical_depth_along(g.layers[l], p, dir);
+            sum += 1.0 / (1.0 + c * optical_depth);
+        }
+        return sum / 5.0;
+    }
+
     // The optical depth straight up from p through every layer (the models on trial of
     // csk_reference_lighting).
     double column_optical_depth(dvec3 p) const {
@@ -449,11 +470,16 @@ struct Renderer {
                         if (lighting.terms & CSK_REFERENCE_TERM_SUN) {
                             const double toward_sun = light_optical_depth(layer, p, rel_alt);
                             const dvec2 split = m::csk_sun_octaves(toward_sun, cos_sun, double(s.phase_g), octaves);
-                            double incidence = 1.0;
-                            if (lighting.column_incidence > 0.0f)
-                                incidence = std::pow(std::min(1.0, (column + 1.0) / (toward_sun + 1.0)),
-                                                     double(lighting.column_incidence));
-                            sun_scattering = split.x + split.y * buildup * incidence;
+                            double higher = split.y;
+                            if (lighting.column_incidence > 0.0f) {
+                                // The light that scattered several times came in through the
+                                // nearer of the two: the sun's side or the column's top.
+                                const double entry = std::min(toward_sun, column);
+                                const double incidence = std::min(1.0, (column + 1.0) / (toward_sun + 1.0));
+                                higher = m::csk_sun_octaves(entry, cos_sun, double(s.phase_g), octaves).y *
+                                         std::pow(incidence, double(lighting.column_incidence));
+                            }
+                            sun_scattering = split.x + higher * buildup;
                         }
                         dvec3 ambient_light(0.0);
                         if (lighting.terms & CSK_REFERENCE_TERM_AMBIENT) {
@@ -461,7 +487,7 @@ struct Renderer {
                             if (lighting.column_sky_dimming > 0.0f && ambient_top.w != 0.0) {
                                 const dvec3 sky_part =
                                     m::csk_ambient_radiance(rho, h, ambient_sky_top, ambient_sky_bottom, double(s.ambient));
-                                ambient_light -= sky_part * (1.0 - 1.0 / (1.0 + double(lighting.column_sky_dimming) * column));
+                                ambient_light -= sky_part * (1.0 - sky_openness(p, column));
                             }
                         }
                         const dvec3 source = m::csk_source_radiance(sun_scattering, light.sky.sun_at_layer, ambient_light);
