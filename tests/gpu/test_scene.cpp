@@ -421,10 +421,10 @@ TEST_F(Scene, FlyingPastAMountainEdgeLeavesNoHalo) {
     const host::FrameResult temporal = render(request, CSK_PRESET_HIGH, CSK_TEMPORAL_PATTERN_SIXTEENTH, 1.5f);
     const host::FrameResult every_pixel = render(request, CSK_PRESET_HIGH, CSK_TEMPORAL_PATTERN_OFF, 1.5f);
     const double band_temporal = masked_error(temporal, band), band_full = masked_error(every_pixel, band);
-    const double away_temporal = masked_error(temporal, away);
+    const double away_temporal = masked_error(temporal, away), away_full = masked_error(every_pixel, away);
     std::printf("flight past a silhouette, %zu band pixels: cloud error in the band: 1/16 temporal %.2f%%, every "
-                "pixel %.2f%%; 1/16 temporal away from the band %.2f%%\n",
-                band_pixels, 100 * band_temporal, 100 * band_full, 100 * away_temporal);
+                "pixel %.2f%%; away from the band: 1/16 temporal %.2f%%, every pixel %.2f%%\n",
+                band_pixels, 100 * band_temporal, 100 * band_full, 100 * away_temporal, 100 * away_full);
     EXPECT_GT(band_pixels, size_t(200));
     // Measured on lavapipe: 13.8% in the band against 6.7% marching every pixel and 7.6% away
     // from it (15.3% with the depth tests of the reconstruction switched off): the pixels the

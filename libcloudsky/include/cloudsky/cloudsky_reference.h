@@ -77,16 +77,19 @@ typedef struct csk_reference_layer_weather {
  * The models on trial, each 0 = off (the presets' lighting, which the real-time passes
  * implement too; these exist in the reference alone, to be judged against path tracing before
  * any GPU code: docs/lighting.md). Both use the optical depth straight up from a sample through
- * every layer above it (its column), marched at the light step:
- *  - column_incidence: the octaves beyond the first times mu^column_incidence, where
- *    mu = min(1, (column + 1) / (toward the sun + 1)) is the column's optical depth over the
- *    sun's: for a horizontal deck the sine of the sun's elevation, the irradiance a deck's top
- *    receives per unit of area, which the octaves (seeing a fraction of the optical depth
- *    toward the sun) do not lower. 0..4.
- *  - column_sky_dimming: the sky's share of the ambient light times
- *    1 / (1 + column_sky_dimming x column): the diffuse transmission of the sky's light down
- *    through the cloud above a sample (two-stream theory: 0.75 (1 - g) for a slab), which the
- *    ambient levels (fitted under cumulus, lit around their sides) leave out under decks. 0..10.
+ * every layer (its column), marched at the light step:
+ *  - column_incidence p: the octaves beyond the first see the smaller of the optical depths
+ *    toward the sun and up the column (the light that scattered several times came in through
+ *    the nearer of the cloud's sunlit side and its top), times mu^p, where
+ *    mu = min(1, (column + 0.1) / (toward the sun + 0.1)): for a horizontal deck the sine of
+ *    the sun's elevation, the flux a deck's top receives per unit of area, which the octaves
+ *    (seeing a fraction of the optical depth toward the sun) leave out. 0..4.
+ *  - column_sky_dimming c: the sky's share of the ambient light times the mean over five
+ *    directions of the upper hemisphere (up, and four 30 degrees above the horizon) of
+ *    1 / (1 + c tau), tau the optical depth of the cloud along each, and the ground's share
+ *    times 1 / (1 + c tau_down) (straight down): the light of the sky and of the ground
+ *    diffusing through the cloud between them and the sample, which the ambient levels
+ *    (fitted on cumulus, lit around their sides) leave out under and inside decks. 0..10.
  */
 typedef enum csk_reference_term_bits {
     CSK_REFERENCE_TERM_SUN = 0x1,     /* the sun's light the clouds scatter (every octave) */

@@ -292,6 +292,10 @@ struct Renderer {
         return layer_optical_depth_along(layer, p, g.sun);
     }
 
+    // The optical depth below which the column incidence fades to 1 (its ratio of two optical
+    // depths is undefined at a cloud's surface).
+    static constexpr double kIncidenceFloor = 0.1;
+
     // How much of the sky's light reaches p through the cloud around it: the mean over five
     // directions of the upper hemisphere (up, whose optical depth is `column`, and four 30
     // degrees above the horizon) of the diffuse transmission 1 / (1 + c tau) along each
@@ -475,7 +479,7 @@ struct Renderer {
                                 // The light that scattered several times came in through the
                                 // nearer of the two: the sun's side or the column's top.
                                 const double entry = std::min(toward_sun, column);
-                                const double incidence = std::min(1.0, (column + 1.0) / (toward_sun + 1.0));
+                                const double incidence = std::min(1.0, (column + kIncidenceFloor) / (toward_sun + kIncidenceFloor));
                                 higher = m::csk_sun_octaves(entry, cos_sun, double(s.phase_g), octaves).y *
                                          std::pow(incidence, double(lighting.column_incidence));
                             }
@@ -485,9 +489,17 @@ struct Renderer {
                         if (lighting.terms & CSK_REFERENCE_TERM_AMBIENT) {
                             ambient_light = m::csk_ambient_radiance(rho, h, ambient_top, ambient_bottom, double(s.ambient));
                             if (lighting.column_sky_dimming > 0.0f && ambient_top.w != 0.0) {
+                                // The sky's light comes down through the cloud around and above
+                                // the sample, the ground's up through the cloud below it.
                                 const dvec3 sky_part =
                                     m::csk_ambient_radiance(rho, h, ambient_sky_top, ambient_sky_bottom, double(s.ambient));
-                                ambient_light -= sky_part * (1.0 - sky_openness(p, column));
+                                const dvec3 up = m::csk_local_up(p, g.rh);
+                                double below = 0.0;
+                                for (uint32_t l = 0; l < g.layer_count; ++l)
+                                    below += layer_optical_depth_along(g.layers[l], p, -up);
+                                const double c = double(lighting.column_sky_dimming);
+                                ambient_light = sky_part * sky_openness(p, column) +
+                                                (ambient_light - sky_part) * (1.0 / (1.0 + c * below));
                             }
                         }
                         const dvec3 source = m::csk_source_radiance(sun_scattering, light.sky.sun_at_layer, ambient_light);
