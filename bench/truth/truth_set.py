@@ -260,8 +260,11 @@ class Runner:
                    "--out", path, "--reference-step", str(self.args.step), "--reference-light-step",
                    str(self.args.light_step)] + model + T.sim_common(scene, weather, settings)
             subprocess.run(cmd, check=True, stdout=subprocess.PIPE)
-        if self.args.reference_label:
-            label = f"{label}_{self.args.reference_label}"
+        a = self.args
+        if (a.reference_scale, a.step, a.light_step) != (2, 4.0, 4.0):  # not the cached full form's renders
+            label = f"{label}_k{a.reference_scale}s{a.step:g}l{a.light_step:g}"
+        if a.reference_label:
+            label = f"{label}_{a.reference_label}"
         return self.ours(name, label, settings, render, self.args.reference_scale)
 
     def preset(self, name, label, scene, weather, settings, preset):
