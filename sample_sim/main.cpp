@@ -647,16 +647,19 @@ int main(int argc, char** argv) {
     std::printf("device: %s (%s)\n", props.deviceName, vulkan.driver_description().c_str());
     std::printf("frame: %ux%u, preset %s, %u frame(s)\n", result.width, result.height, options.preset_name.c_str(),
                 options.request.frames);
-    std::printf("GPU time per pass (GPU timestamps, median over the frames that ran the pass; and its time "
-                "summed over the timed frames / their count, for passes that do not run every frame):\n");
+    std::printf("GPU time per pass (GPU timestamps, median over the frames that ran the pass):\n");
     nlohmann::json passes = nlohmann::json::array();
     for (const auto& [name, stats] : result.passes) {
         const double ms = median(stats.gpu_ms);
         double sum = 0.0;
         for (double t : stats.gpu_ms) sum += t;
         const double per_frame = result.frame_gpu_ms.empty() ? 0.0 : sum / double(result.frame_gpu_ms.size());
-        std::printf("  %-8s %10.3f ms  (%zu frame%s; %.4f ms a timed frame)\n", name.c_str(), ms, stats.gpu_ms.size(),
-                    stats.gpu_ms.size() == 1 ? "" : "s", per_frame);
+        std::printf("  %-8s %10.3f ms  (%zu frame%s)\n", name.c_str(), ms, stats.gpu_ms.size(),
+                    stats.gpu_ms.size() == 1 ? "" : "s");
+        // A pass that skips frames (the cloud shadow map's cascades): its cost a frame.
+        if (stats.gpu_ms.size() > 1 && stats.gpu_ms.size() < result.frame_gpu_ms.size())
+            std::printf("  %-8s %10.4f ms  a timed frame on average (its %zu frames' sum over %zu)\n", name.c_str(),
+                        per_frame, stats.gpu_ms.size(), result.frame_gpu_ms.size());
         passes.push_back({{"name", name},
                           {"gpu_ms_median", ms},
                           {"gpu_ms_last", stats.gpu_ms.empty() ? 0.0 : stats.gpu_ms.back()},
