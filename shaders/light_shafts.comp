@@ -13,7 +13,7 @@
 // reads its slice's stretch of the ray; a scan along the depths then sums them from the camera.
 // (One invocation a column, marching its 32 slices in turn, left an H200 mostly idle with its
 // 4,096 invocations: "cloud_shadow" 0.078 ms a frame, median of 60 at 2560x1440, against
-// 0.047 for the cascades alone on the 30 frames that make them; this way, about 0.004 ms.)
+// 0.047 for the cascades alone on the 30 frames that make them; this way, 0.011 ms a frame.)
 layout(local_size_x = 2, local_size_y = 2, local_size_z = 32) in;
 
 layout(set = 0, binding = CSK_BINDING_CLOUD_SHADOW) uniform sampler2DArray cloud_shadow;
