@@ -333,9 +333,8 @@ bool run_window(sim::Window& window, host::HeadlessVulkan& vulkan, host::CloudSe
 }
 
 // The reference renderer's options of the command line, with the weather of --weather or
-// --metar (as the GPU run uploads it) in `host_weather`.
-// The lighting terms and models of --reference-terms and --reference-column-* go in `lighting`,
-// chained before the weather.
+// --metar (as the GPU run uploads it) in `host_weather`, and the lighting terms and models of
+// --reference-terms and --reference-column-* in `lighting`, chained before the weather.
 csk_reference_options reference_options(const sim::Options& options, const std::vector<uint8_t>& weather_texels,
                                         csk_reference_weather* host_weather, csk_reference_lighting* lighting) {
     csk_reference_options reference{};

@@ -288,8 +288,11 @@ struct Renderer {
         }
         return double(s.absorption) * optical_depth;
     }
-    double layer_optical_depth_toward_sun(const Layer& layer, dvec3 p) const {
-        return layer_optical_depth_along(layer, p, g.sun);
+    // The same through every layer.
+    double optical_depth_along(dvec3 p, dvec3 dir) const {
+        double optical_depth = 0.0;
+        for (uint32_t l = 0; l < g.layer_count; ++l) optical_depth += layer_optical_depth_along(g.layers[l], p, dir);
+        return optical_depth;
     }
 
     // The optical depth below which the column incidence fades to 1 (its ratio of two optical
@@ -301,29 +304,16 @@ struct Renderer {
     // degrees above the horizon) of the diffuse transmission 1 / (1 + c tau) along each
     // (csk_reference_lighting's column_sky_dimming c). Under a deck every path is long; inside
     // a cumulus the sideways ones are short.
-    double sky_openness(dvec3 p, double column) const {
+    double sky_openness(dvec3 p, dvec3 up, double column) const {
         const double c = double(lighting.column_sky_dimming);
-        const dvec3 up = m::csk_local_up(p, g.rh);
         const dvec3 east = glm::normalize(glm::cross(std::fabs(up.x) < 0.9 ? dvec3(1.0, 0.0, 0.0) : dvec3(0.0, 0.0, 1.0), up));
         const dvec3 north = glm::cross(up, east);
         double sum = 1.0 / (1.0 + c * column);
         const double sin30 = 0.5, cos30 = 0.8660254037844386;
         for (const dvec3& side : {east, north, -east, -north}) {
-            const dvec3 dir = glm::normalize(side * cos30 + up * sin30);
-            double optical_depth = 0.0;
-            for (uint32_t l = 0; l < g.layer_count; ++l) optical_depth += layer_optical_depth_along(g.layers[l], p, dir);
-            sum += 1.0 / (1.0 + c * optical_depth);
+            sum += 1.0 / (1.0 + c * optical_depth_along(p, glm::normalize(side * cos30 + up * sin30)));
         }
         return sum / 5.0;
-    }
-
-    // The optical depth straight up from p through every layer (the models on trial of
-    // csk_reference_lighting).
-    double column_optical_depth(dvec3 p) const {
-        const dvec3 up = m::csk_local_up(p, g.rh);
-        double optical_depth = 0.0;
-        for (uint32_t l = 0; l < g.layer_count; ++l) optical_depth += layer_optical_depth_along(g.layers[l], p, up);
-        return optical_depth;
     }
 
     // Optical depth toward the sun through every layer but `own` (0.5.1: a deck above shadows
@@ -331,7 +321,7 @@ struct Renderer {
     double other_layers_optical_depth(const Layer& own, dvec3 p) const {
         double optical_depth = 0.0;
         for (uint32_t l = 0; l < g.layer_count; ++l)
-            if (&g.layers[l] != &own) optical_depth += layer_optical_depth_toward_sun(g.layers[l], p);
+            if (&g.layers[l] != &own) optical_depth += layer_optical_depth_along(g.layers[l], p, g.sun);
         return optical_depth;
     }
 
@@ -377,9 +367,7 @@ struct Renderer {
         double t0 = 0.0, t1 = 0.0;
         if (mu < 0.0 && m::csk_sphere_crossings(mu, g.rh + rel_alt, g.delta_ground - rel_alt, t0, t1) && t0 > 0.0)
             return 0.0;
-        double optical_depth = 0.0;
-        for (uint32_t l = 0; l < g.layer_count; ++l) optical_depth += layer_optical_depth_toward_sun(g.layers[l], p);
-        return std::exp(-optical_depth - cirrus_optical_depth(p));
+        return std::exp(-optical_depth_along(p, g.sun) - cirrus_optical_depth(p));
     }
 
     void pixel(uint32_t x, uint32_t y, uint32_t width, uint32_t height, float* color, float* cloud) const {
@@ -469,7 +457,10 @@ struct Renderer {
                         const double extinction = double(s.absorption) * rho;
                         const double buildup =
                             m::csk_octave_buildup(transmittance, transmittance * std::exp(-extinction * dt), coverage);
-                        const double column = column_models ? column_optical_depth(p) : 0.0;
+                        // The models on trial of csk_reference_lighting: the optical depth
+                        // straight up from p through every layer.
+                        const dvec3 up = column_models ? m::csk_local_up(p, g.rh) : dvec3(0.0);
+                        const double column = column_models ? optical_depth_along(p, up) : 0.0;
                         double sun_scattering = 0.0;
                         if (lighting.terms & CSK_REFERENCE_TERM_SUN) {
                             const double toward_sun = light_optical_depth(layer, p, rel_alt);
@@ -493,12 +484,9 @@ struct Renderer {
                                 // the sample, the ground's up through the cloud below it.
                                 const dvec3 sky_part =
                                     m::csk_ambient_radiance(rho, h, ambient_sky_top, ambient_sky_bottom, double(s.ambient));
-                                const dvec3 up = m::csk_local_up(p, g.rh);
-                                double below = 0.0;
-                                for (uint32_t l = 0; l < g.layer_count; ++l)
-                                    below += layer_optical_depth_along(g.layers[l], p, -up);
+                                const double below = optical_depth_along(p, -up);
                                 const double c = double(lighting.column_sky_dimming);
-                                ambient_light = sky_part * sky_openness(p, column) +
+                                ambient_light = sky_part * sky_openness(p, up, column) +
                                                 (ambient_light - sky_part) * (1.0 / (1.0 + c * below));
                             }
                         }
