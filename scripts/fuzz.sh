@@ -39,16 +39,16 @@ echo "fuzz: build $(( $(date +%s) - start )) s"
 export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=0:detect_stack_use_after_return=1:strict_string_checks=1"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 
-failed=()
-summary=()
-for t in "${targets[@]}"; do
-  corpus="$build_dir/corpus/$t"
-  artifacts="$build_dir/artifacts/$t"
-  seeds="tests/fuzz/corpus/${t#fuzz_}"
+# One target's run: its line of the summary in $build_dir/fuzz-<target>.line, and on a
+# finding the end of its log on stderr and "FAILED" in that line.
+fuzz_one() {
+  local t="$1"
+  local corpus="$build_dir/corpus/$t" artifacts="$build_dir/artifacts/$t" seeds="tests/fuzz/corpus/${t#fuzz_}"
   mkdir -p "$corpus" "$artifacts"
-  log="$build_dir/fuzz-$t.log"
-  dirs=("$corpus")
+  local log="$build_dir/fuzz-$t.log"
+  local dirs=("$corpus")
   [[ -d "$seeds" ]] && dirs+=("$seeds")
+  local t_start rc execs rate units line
   t_start=$(date +%s)
   set +e
   # -print_final_stats prints stat::number_of_executed_units; -timeout: one input may take
@@ -64,13 +64,35 @@ for t in "${targets[@]}"; do
   units=$(find "$corpus" -type f | wc -l)
   line="$t: ${execs:-?} executions (${rate:-?}/s), corpus $units, $(( $(date +%s) - t_start )) s"
   if ((rc != 0)); then
-    failed+=("$t")
     line+=", FAILED (exit $rc)"
-    echo "---- $t: last lines of $log" >&2
-    grep -v -E '^#[0-9]+[[:space:]]+(NEW|REDUCE|pulse|RELOAD)' "$log" | tail -n 60 >&2
+    { echo "---- $t: last lines of $log"
+      grep -v -E '^#[0-9]+[[:space:]]+(NEW|REDUCE|pulse|RELOAD)' "$log" | tail -n 60; } >&2
   fi
   echo "fuzz: $line"
+  echo "$line" >"$build_dir/fuzz-$t.line"
+}
+
+# Each target is one process on one core: as many at a time as there are cores (the CI
+# machine's two run the seven in four rounds instead of seven).
+jobs_at_once=$(nproc)
+running=0
+for t in "${targets[@]}"; do
+  rm -f "$build_dir/fuzz-$t.line"
+  fuzz_one "$t" &
+  running=$((running + 1))
+  if ((running >= jobs_at_once)); then
+    wait -n || true
+    running=$((running - 1))
+  fi
+done
+wait || true
+
+failed=()
+summary=()
+for t in "${targets[@]}"; do
+  line=$(cat "$build_dir/fuzz-$t.line" 2>/dev/null || echo "$t: no result (the run itself failed)")
   summary+=("$line")
+  [[ "$line" == *FAILED* || "$line" == *"no result"* ]] && failed+=("$t")
 done
 
 echo "fuzz: summary (${seconds} s per target)"

@@ -33,8 +33,8 @@ add_executable(csk_unit_tests
 target_link_libraries(csk_unit_tests PRIVATE cloudsky_internal GTest::gtest_main csk_warnings)
 target_compile_definitions(csk_unit_tests PRIVATE CSK_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # The terms against Mitsuba's multiple scattering (issue 28: eight reference renders in
-# double, 125 s of CPU: about a minute on two idle cores) run as their own test, beside the
-# others under `ctest -j`.
+# double, 47 s of CPU: 24 s on two idle cores) run as their own test, beside the others under
+# `ctest -j`.
 set(csk_truth_terms
     "Lighting.OctavesMatchMitsubaMultipleScatteringOfTheSunAlone:Lighting.AmbientMatchesMitsubaLitByTheSkyAndGroundAlone:Lighting.ReferenceMatchesMitsubaLitBySunSkyAndGround")
 if(CSK_SANITIZE)
