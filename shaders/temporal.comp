@@ -287,6 +287,38 @@ vec4 history_at(vec2 uv) {
     return r / total;
 }
 
+// Near a silhouette the history of this pixel's surface alone (scene code `code`, as
+// samples_in keeps it): the bilinear mix of those of the 2x2 texels around `uv` that showed
+// it, and how many samples the nearest of them averages. The Catmull-Rom filter's taps reach two
+// texels across the edge, and the other side's cloud they mix in comes back every frame
+// (Scene.FlyingPastAMountainEdgeLeavesNoHalo on lavapipe: the band's error 8.74% that way,
+// 7.97% this way, 3.63% marching every pixel). False where none of the four showed this
+// surface.
+bool history_of_surface(vec2 uv, float code, out vec4 h, out float had) {
+    ivec2 size = textureSize(history_in, 0);
+    vec2 position = uv * vec2(size) - 0.5;
+    ivec2 base = ivec2(floor(position));
+    vec2 f = position - vec2(base);
+    h = vec4(0.0);
+    had = 0.0;
+    float total = 0.0, nearest = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        ivec2 texel = clamp(base + ivec2(i & 1, i >> 1), ivec2(0), size - 1);
+        vec4 kept = texelFetch(samples_in, texel, 0);
+        if (abs(kept.g - code) > 3.0 / 255.0) continue;
+        float weight = ((i & 1) != 0 ? f.x : 1.0 - f.x) * ((i >> 1) != 0 ? f.y : 1.0 - f.y);
+        h += weight * texelFetch(history_in, texel, 0);
+        total += weight;
+        if (weight >= nearest) {
+            nearest = weight;
+            had = floor(kept.r * 255.0 + 0.5);
+        }
+    }
+    if (!(total > 0.0)) return false;
+    h /= total;
+    return true;
+}
+
 // The host's cloud image, when it asked for one: the pixel's cloud, or the cost diagnostic.
 void store_cloud_output(ivec2 pixel, vec4 cloud) {
     if (has_flag(CSK_FLAG_MARCH_COST)) {
@@ -411,7 +443,24 @@ void main() {
         vec4 prev = u.prev_clip_from_world * vec4(dir * depth, 1.0);
         vec2 uv = prev.xy / prev.w * 0.5 + 0.5;
         if (prev.w > 0.0 && all(greaterThanEqual(uv, vec2(0.0))) && all(lessThanEqual(uv, vec2(1.0)))) {
-            vec4 h = history_at(uv);
+            // Near a silhouette (a sample around saw other geometry) only this surface's
+            // history; elsewhere the sharper filter, and the surface of the texel it lands on.
+            bool near_silhouette = has_flag(CSK_FLAG_SCENE) && usable_count < 9.0;
+            vec4 h;
+            float had;
+            bool same_surface = true;
+            if (near_silhouette) {
+                same_surface = history_of_surface(uv, csk_scene_code(t_scene), h, had);
+                if (!same_surface) h = vec4(0.0);
+            } else {
+                h = history_at(uv);
+                ivec2 texel = clamp(ivec2(uv * vec2(u.extent.xy)), ivec2(0), ivec2(u.extent.xy) - 1);
+                vec4 kept = texelFetch(samples_in, texel, 0);
+                had = floor(kept.r * 255.0 + 0.5);
+                // A history pixel of other geometry (the silhouette moved over it) is not this
+                // pixel's past: start again from this frame's samples.
+                same_surface = !has_flag(CSK_FLAG_SCENE) || abs(kept.g - csk_scene_code(t_scene)) <= 3.0 / 255.0;
+            }
             if (!any(isnan(h)) && !any(isinf(h))) {
                 // The clip box tightens with the parallax, the part of the motion that depends
                 // on the distance and so on an estimate (rotation reprojects exactly): a pixel
@@ -432,12 +481,6 @@ void main() {
                 // new sample only once per block cycle: the faster the image moves, the more
                 // of the new sample it takes, down to the still camera's averaging weight.
                 float moved = length(uv * vec2(u.extent.xy) - (vec2(pixel) + 0.5));
-                ivec2 texel = clamp(ivec2(uv * vec2(u.extent.xy)), ivec2(0), ivec2(u.extent.xy) - 1);
-                vec4 kept = texelFetch(samples_in, texel, 0);
-                float had = floor(kept.r * 255.0 + 0.5);
-                // A history pixel of other geometry (the silhouette moved over it) is not this
-                // pixel's past: start again from this frame's samples.
-                bool same_surface = !has_flag(CSK_FLAG_SCENE) || abs(kept.g - csk_scene_code(t_scene)) <= 3.0 / 255.0;
                 if (!same_surface) {
                     // keep this frame's estimate
                 } else if (fresh) {

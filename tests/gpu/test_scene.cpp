@@ -9,7 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <string>
+#include <utility>
 
 namespace {
 
@@ -57,6 +60,16 @@ std::vector<double> wall_distances(const host::FrameRequest& request, const Wall
             if (wall.hit(request.camera, host::pixel_ray(request, x, y), &d, &c)) t[size_t(y) * request.width + x] = d;
         }
     return t;
+}
+
+// An RGBA image of kWidth x kHeight as a colour PFM (RGB, rows bottom to top, little endian).
+void write_pfm(const std::string& path, const std::vector<float>& rgba) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    if (!f) return;
+    std::fprintf(f, "PF\n%u %u\n-1.0\n", kWidth, kHeight);
+    for (uint32_t y = kHeight; y-- > 0;)
+        for (uint32_t x = 0; x < kWidth; ++x) std::fwrite(&rgba[(size_t(y) * kWidth + x) * 4], sizeof(float), 3, f);
+    std::fclose(f);
 }
 
 class Scene : public ::testing::Test {
@@ -422,13 +435,31 @@ TEST_F(Scene, FlyingPastAMountainEdgeLeavesNoHalo) {
     const host::FrameResult every_pixel = render(request, CSK_PRESET_HIGH, CSK_TEMPORAL_PATTERN_OFF, 1.5f);
     const double band_temporal = masked_error(temporal, band), band_full = masked_error(every_pixel, band);
     const double away_temporal = masked_error(temporal, away), away_full = masked_error(every_pixel, away);
+    // CSK_TEST_DUMP_DIR=dir writes the three cloud images and the band (R: 1 where the test
+    // measures, G: the wall's distance, B: the depth the frame saw) as PFM (alpha dropped), to
+    // see where the error lies.
+    if (const char* dir = std::getenv("CSK_TEST_DUMP_DIR")) {
+        std::vector<float> band_image(band.size() * 4, 0.0f); // R: the band, G: the wall's distance (-1: none)
+        for (size_t i = 0; i < band.size(); ++i) {
+            band_image[i * 4] = band[i] ? 1.0f : 0.0f;
+            band_image[i * 4 + 1] = float(hits[i]);
+            band_image[i * 4 + 2] = temporal.depth.size() == band.size() ? std::min(temporal.depth[i], 1e30f) : 0.0f;
+        }
+        for (const auto& [name, pixels] :
+             {std::pair<const char*, const std::vector<float>*>{"halo_temporal", &temporal.cloud},
+              {"halo_every_pixel", &every_pixel.cloud}, {"halo_reference", &reference.cloud},
+              {"halo_band", &band_image}})
+            write_pfm(std::string(dir) + "/" + name + ".pfm", *pixels);
+    }
     std::printf("flight past a silhouette, %zu band pixels: cloud error in the band: 1/16 temporal %.2f%%, every "
                 "pixel %.2f%%; away from the band: 1/16 temporal %.2f%%, every pixel %.2f%%\n",
                 band_pixels, 100 * band_temporal, 100 * band_full, 100 * away_temporal, 100 * away_full);
     EXPECT_GT(band_pixels, size_t(200));
-    // Measured on lavapipe: 13.8% in the band against 6.7% marching every pixel and 7.6% away
-    // from it (15.3% with the depth tests of the reconstruction switched off): the pixels the
-    // edge uncovers restart from the 4x4-spaced samples around them.
+    // Measured on lavapipe (2026-12-24): 7.97% in the band against 3.63% marching every pixel
+    // and 5.82% away from it; 8.74% while the history was read through the Catmull-Rom filter
+    // across the silhouette (H200, then: 8.84% against 3.46%, failing). What is left is the
+    // first column of sky the edge uncovers (about three quarters of the band's error): it has
+    // no history of its own and restarts from the 4x4-spaced samples around it.
     EXPECT_LT(band_temporal, 2.5 * band_full) << "the reconstruction adds little error at the silhouette";
     EXPECT_LT(band_temporal, 2.5 * away_temporal) << "no worse at the silhouette than elsewhere, by much";
 }
