@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts ...]
+#                     layermap|layermap2|shafts|halo ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -297,6 +297,26 @@ for step in "${steps[@]}"; do
       done
       $B/csk_gpu_tests --gtest_filter='CloudShadow.*' > "$OUT/shafts_tests.log" 2>&1 || status=1
       grep -E "lit air|OK \]|FAILED  \]" "$OUT/shafts_tests.log" ;;
+    halo)  # 0.5.3: near a silhouette the history of the pixel's own surface: the mountain-edge test
+           # with this build and with .devbin/base's library (package-device.sh --base: the
+           # Catmull-Rom filter across the edge), its images (CSK_TEST_DUMP_DIR), and the sim's
+           # pass times over the default scene at 2560x1440 `high`, 60 frames, alternating, twice
+      for which in new base; do
+        lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
+        mkdir -p "$OUT/halo_$which"
+        LD_LIBRARY_PATH="$lib" CSK_TEST_DUMP_DIR="$OUT/halo_$which" $B/csk_gpu_tests \
+          --gtest_filter='Scene.FlyingPastAMountainEdgeLeavesNoHalo' > "$OUT/halo_$which.log" 2>&1 || status=1
+        echo "$which: $(grep -E 'flight past|OK \]|FAILED  \]' "$OUT/halo_$which.log" | tr '\n' ' ')"
+      done
+      for rep in 1 2; do
+        for which in new base; do
+          lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
+          LD_LIBRARY_PATH="$lib" $B/cloudsky-sim --headless --width 2560 --height 1440 --flight default --frames 60 \
+            --out "$OUT/halo_flight_$which.png" --stats "$OUT/halo_flight_${which}_$rep.json" \
+            > "$OUT/halo_flight_${which}_$rep.log" 2>&1 || status=1
+          echo "flight $which ($rep):"; grep -E "clouds |temporal|total" "$OUT/halo_flight_${which}_$rep.log"
+        done
+      done ;;
     cirrus2)  # the thin high layer's shadow on the clouds, read once a stretch (0.5.1): its cost over
               # `high`'s clouds at 1440p, and its error at 720p
       $B/cloudsky-bench --time-only --presets high --variant high_cirrus=high,cirrus_coverage=0.6 \
