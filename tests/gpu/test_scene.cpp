@@ -457,9 +457,9 @@ TEST_F(Scene, FlyingPastAMountainEdgeLeavesNoHalo) {
     EXPECT_GT(band_pixels, size_t(200));
     // Measured on lavapipe (2026-12-24): 7.97% in the band against 3.63% marching every pixel
     // and 5.82% away from it; 8.74% while the history was read through the Catmull-Rom filter
-    // across the silhouette (H200, then: 8.84% against 3.46%, failing). What is left is the
-    // first column of sky the edge uncovers (about three quarters of the band's error): it has
-    // no history of its own and restarts from the 4x4-spaced samples around it.
+    // across the silhouette (H100 and H200, then: 8.84% against 3.46%, failing; H100 now 7.92%).
+    // What is left lies mostly in the first column of sky beside the edge (three quarters of the
+    // band's error), where small clouds stand against open sky (docs/benchmarks.md, 0.5.3).
     EXPECT_LT(band_temporal, 2.5 * band_full) << "the reconstruction adds little error at the silhouette";
     EXPECT_LT(band_temporal, 2.5 * away_temporal) << "no worse at the silhouette than elsewhere, by much";
 }
