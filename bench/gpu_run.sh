@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo ...]
+#                     layermap|layermap2|shafts|halo|colinc ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -297,6 +297,20 @@ for step in "${steps[@]}"; do
       done
       $B/csk_gpu_tests --gtest_filter='CloudShadow.*' > "$OUT/shafts_tests.log" 2>&1 || status=1
       grep -E "lit air|OK \]|FAILED  \]" "$OUT/shafts_tests.log" ;;
+    colinc)  # 0.5.3: the column incidence on trial in the cloud pass (CLOUDSKY_COLUMN_INCIDENCE=on) against
+             # without it: `high` at 2560x1440 over every scenario, time only, alternating, twice (what it
+             # costs), and its test on this card
+      for rep in 1 2; do
+        for m in off on; do
+          CLOUDSKY_COLUMN_INCIDENCE=$m $B/cloudsky-bench --time-only --presets high --resolutions 2560x1440 \
+            --scenarios all --frames 20 --warmup 5 --warmup-ms 100 --json "$OUT/colinc_${m}_$rep.json" \
+            2> "$OUT/colinc_${m}_$rep.log" || status=1
+          echo "column incidence $m ($rep):"; grep -E "high" "$OUT/colinc_${m}_$rep.log" | tail -9
+        done
+      done
+      $B/csk_gpu_tests --gtest_filter='ReferenceMatch.ColumnIncidence*:ReferenceMatch.GpuReferencePreset*' \
+        > "$OUT/colinc_tests.log" 2>&1 || status=1
+      grep -E "overcast deck|OK \]|FAILED  \]" "$OUT/colinc_tests.log" ;;
     halo)  # 0.5.3: near a silhouette the history of the pixel's own surface: the mountain-edge test
            # with this build and with .devbin/base's library (package-device.sh --base: the
            # Catmull-Rom filter across the edge), its images (CSK_TEST_DUMP_DIR), and the sim's

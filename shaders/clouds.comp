@@ -313,6 +313,34 @@ float light_optical_depth(vec3 p, float rel_alt) {
     return u.medium.y * optical_depth * ds + others;
 }
 
+// With CSK_FLAG_COLUMN_INCIDENCE: the optical depth straight up from p to its layer's top, from
+// CSK_COLUMN_SAMPLES samples of the density (the reference crosses every layer at its light
+// step: the other layers are left out here).
+const uint CSK_COLUMN_SAMPLES = 4u;
+float column_optical_depth(vec3 p, float rel_alt) {
+    vec3 up = csk_local_up(p, u.geometry.x);
+    // Up to the top of the cloud type's profile at p, not the layer's: a stratus fills the
+    // layer's lowest fifth, and samples spread over the whole would miss it.
+    float top = g_layer_bottom + csk_height_gradient_top(layer_type(weather_at(weather_uv(p)))) * (g_layer_top - g_layer_bottom);
+    count_fetches(weather_reads());
+    float ds = max(top - rel_alt, 0.0) / float(CSK_COLUMN_SAMPLES);
+    float density = 0.0;
+    for (uint i = 0u; i < CSK_COLUMN_SAMPLES; ++i) {
+        vec3 q = p + up * ((float(i) + 0.5) * ds);
+        float q_alt = csk_relative_altitude(q, u.geometry.x);
+        float h = height_fraction(q_alt);
+        float base = base_density_at(q, q_alt, h);
+        if (base > 0.0) density += detailed_density_at(q, q_alt, h, base);
+    }
+    return u.medium.y * density * ds;
+}
+
+// The octaves at p (csk_sun_octaves), with the column incidence where it is on.
+vec2 sun_octaves_at(vec3 p, float rel_alt, float tau, float cos_sun) {
+    if (!has_flag(CSK_FLAG_COLUMN_INCIDENCE)) return csk_sun_octaves(tau, cos_sun, u.medium.w, u.octaves);
+    return csk_sun_octaves_column(tau, column_optical_depth(p, rel_alt), cos_sun, u.medium.w, u.octaves, 1.0);
+}
+
 // Marches [t_start, t_stop] of the ray, accumulating into radiance and transmittance.
 // Long steps cross empty space on the cheap density; the first long step that finds
 // density is taken again with short steps, and `empty_samples_to_long` consecutive empty
@@ -379,12 +407,13 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             float before = transmittance;
             if (!part_of_ray) {
                 float buildup = csk_octave_buildup(transmittance, transmittance * exp(-extinction * dt), coverage);
-                float sun_scattering = csk_sun_scattering(tau, cos_sun, u.medium.w, u.octaves, buildup);
+                vec2 octaves = sun_octaves_at(p, rel_alt, tau, cos_sun);
+                float sun_scattering = octaves.x + octaves.y * buildup;
                 vec3 source = csk_source_radiance(sun_scattering, u.sun_color.xyz, ambient);
                 csk_integrate_step(radiance, transmittance, extinction, source, dt, has_flag(CSK_FLAG_ANALYTIC));
             } else {
                 float step_transmittance = exp(-extinction * dt);
-                vec2 octaves = csk_sun_octaves(tau, cos_sun, u.medium.w, u.octaves);
+                vec2 octaves = sun_octaves_at(p, rel_alt, tau, cos_sun);
                 vec3 buildup = csk_octave_buildup_terms(before, before * step_transmittance, coverage);
                 vec3 source = csk_source_radiance(octaves.x + octaves.y * buildup.x, u.sun_color.xyz, ambient);
                 // The light a unit source adds over the step (csk_integrate_step's weights).

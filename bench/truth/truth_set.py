@@ -326,7 +326,8 @@ class Runner:
         if a.preset:
             # The preset's own light march (light_distance_m from the preset), as a host gets it.
             gpu_settings = {k: v for k, v in scene_settings(scene, ambient=1).items() if k != "light_distance_m"}
-            gpu_rgb, _, gpu_s = self.preset(name, f"gpu_{a.preset}", scene, weather, gpu_settings, a.preset)
+            preset_label = f"gpu_{a.preset}" + (f"_{a.preset_label}" if a.preset_label else "")
+            gpu_rgb, _, gpu_s = self.preset(name, preset_label, scene, weather, gpu_settings, a.preset)
             t_mean = 0.5 * (truths["full"][0] + truths["full"][1])
             terms[a.preset] = scores(gpu_rgb, t_mean, entry["mitsuba"]["noise"]["full"])
             terms[a.preset]["opacity_bins"] = binned(gpu_rgb, t_mean, opacity)
@@ -366,6 +367,9 @@ def main():
     ap.add_argument("--reference-label", default="", help="cache label of those renders (default: the 0.5.2 model's)")
     ap.add_argument("--preset", default="high", help="a preset scored against the full truth on the GPU ('' none)")
     ap.add_argument("--frames", type=int, default=16, help="frames of a still camera for the preset")
+    ap.add_argument("--preset-label", default="",
+                    help="cache label of the preset's renders too (a build or an environment variable on trial, "
+                         "e.g. CLOUDSKY_COLUMN_INCIDENCE=on)")
     ap.add_argument("--json", default="", help="write the table here too (default DIR/truth_set.json)")
     ap.add_argument("--export-test-data", default="",
                     help="DIR: write the cached truths of --scenes (the sun alone, white; the sky alone) as the raw "

@@ -132,7 +132,8 @@ csk_result create_context(const csk_vk_context_create_info& info, const WeatherM
     for (auto [name, value] : {std::pair<const char*, bool*>{"CLOUDSKY_TEMPORAL_STAGING", &c->staged_temporal},
                                std::pair<const char*, bool*>{"CLOUDSKY_MARCH_PARTS", &c->march_parts},
                                std::pair<const char*, bool*>{"CLOUDSKY_LAYER_SHADOW_MAP", &c->layer_shadow_map},
-                               std::pair<const char*, bool*>{"CLOUDSKY_LIGHT_SHAFTS", &c->light_shafts}}) {
+                               std::pair<const char*, bool*>{"CLOUDSKY_LIGHT_SHAFTS", &c->light_shafts},
+                               std::pair<const char*, bool*>{"CLOUDSKY_COLUMN_INCIDENCE", &c->column_incidence}}) {
         const char* setting = std::getenv(name);
         if (!setting) continue;
         const bool on = std::strcmp(setting, "on") == 0;

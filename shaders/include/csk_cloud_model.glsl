@@ -22,12 +22,23 @@ real csk_profile(real h, real rise0, real rise1, real fall0, real fall1) {
 
 // Vertical density gradient of a cloud type (0 stratus, 0.5 stratocumulus, 1 cumulus)
 // at height fraction h in [0, 1] of the cloud layer.
+// Each profile ends at its last argument: the type's cloud top (csk_height_gradient_top).
+const real CSK_STRATUS_TOP = 0.22;
+const real CSK_STRATOCUMULUS_TOP = 0.55;
+const real CSK_CUMULUS_TOP = 0.95;
 real csk_height_gradient(real h, real type) {
-    real stratus = csk_profile(h, 0.0, 0.07, 0.12, 0.22);
-    real stratocumulus = csk_profile(h, 0.0, 0.15, 0.30, 0.55);
-    real cumulus = csk_profile(h, 0.0, 0.12, 0.60, 0.95);
+    real stratus = csk_profile(h, 0.0, 0.07, 0.12, CSK_STRATUS_TOP);
+    real stratocumulus = csk_profile(h, 0.0, 0.15, 0.30, CSK_STRATOCUMULUS_TOP);
+    real cumulus = csk_profile(h, 0.0, 0.12, 0.60, CSK_CUMULUS_TOP);
     real t = csk_saturate(type);
     return t < 0.5 ? mix(stratus, stratocumulus, t * 2.0) : mix(stratocumulus, cumulus, t * 2.0 - 1.0);
+}
+
+// The height fraction above which a cloud of `type` has no density (the higher of the two
+// profiles csk_height_gradient mixes).
+real csk_height_gradient_top(real type) {
+    real t = csk_saturate(type);
+    return t <= 0.0 ? CSK_STRATUS_TOP : t <= 0.5 ? CSK_STRATOCUMULUS_TOP : CSK_CUMULUS_TOP;
 }
 
 // The cheap density (paper section 3.3): the base noise's Perlin-Worley remapped by its
@@ -87,6 +98,22 @@ vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
         c *= octaves.z;
     }
     return vec2(first, higher);
+}
+
+// The octaves with the column incidence (a model on trial, 0.5.3: csk_reference_lighting's
+// column_incidence in the reference, CLOUDSKY_COLUMN_INCIDENCE in the real-time passes), for a
+// point whose optical depth straight up through the cloud is `column`: the first octave as
+// csk_sun_octaves; the others came in through the nearer of the sun's side and the column's
+// top, and a deck's top receives the sun's light per unit area in proportion to the sine of
+// its elevation, which the optical depth toward the sun alone leaves out: they see
+// min(tau, column), times mu^p, mu = min(1, (column + floor) / (tau + floor)) (the floor: the
+// ratio of two optical depths is undefined at a cloud's surface, where it fades to 1).
+const real CSK_INCIDENCE_FLOOR = 0.1;
+vec2 csk_sun_octaves_column(real tau, real column, real cos_theta, real g, vec4 octaves, real p) {
+    vec2 toward_sun = csk_sun_octaves(tau, cos_theta, g, octaves);
+    real entry = min(tau, column);
+    real incidence = min(1.0, (column + CSK_INCIDENCE_FLOOR) / (tau + CSK_INCIDENCE_FLOOR));
+    return vec2(toward_sun.x, csk_sun_octaves(entry, cos_theta, g, octaves).y * pow(incidence, p));
 }
 
 // The same light with the octaves beyond the first weighted by `buildup`

@@ -12,6 +12,7 @@
 #include <cloudsky/cloudsky_vulkan.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 
 namespace {
@@ -190,6 +191,89 @@ TEST(ReferenceMatch, HostWeatherMatchesOnGpuAndCpu) {
     host_weather.map_size = n;
     host_weather.type = CSK_STRUCTURE_TYPE_FRAME;
     EXPECT_EQ(csk_reference_render(&settings, &frame, 1, 1, &options, c.data(), a.data()), CSK_ERROR_INVALID_ARGUMENT);
+}
+
+// The column incidence on trial (0.5.3, issue 28): CLOUDSKY_COLUMN_INCIDENCE=on has the cloud
+// pass's octaves beyond the first see the column of cloud above a sample, estimated from four
+// reads of the cheap density up to the layer's top, as the CPU reference does exactly with
+// csk_reference_lighting.column_incidence = 1. An overcast deck seen from above with the sun
+// at 12 degrees, where the octaves without it are 2.3 times too bright against path tracing
+// (docs/lighting.md): both sides darken it alike, and the GPU without it still matches the CPU.
+TEST(ReferenceMatch, ColumnIncidenceDarkensADeckFromAboveOnGpuAsOnCpu) {
+    gpu::ValidationCheck validation;
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &settings);
+    settings.ambient = 0.0f; // the sun's term alone: the model acts on it
+    settings.aerial_perspective = CSK_TOGGLE_OFF;
+    const uint32_t n = 512;
+    std::vector<uint8_t> texels(size_t(n) * n * 4);
+    for (size_t i = 0; i < size_t(n) * n; ++i) {
+        texels[i * 4 + 0] = 255; // full coverage
+        texels[i * 4 + 2] = 0;   // stratus
+        texels[i * 4 + 3] = 255;
+    }
+    auto request = gpu::small_request(32, 18);
+    request.camera = {2000.0, 6000.0, -3000.0};
+    request.pose.yaw_deg = 90.0;
+    request.pose.pitch_deg = -60.0;
+    request.pose.fov_y_deg = 30.0;
+    request.sun_azimuth_deg = 90.0;
+    request.sun_elevation_deg = 12.0;
+    std::array<double, 3> camera{};
+    const csk_frame frame = host::describe_frame(request, 0, &camera);
+    auto mean_radiance = [](const std::vector<float>& cloud) {
+        double sum = 0.0;
+        for (size_t i = 0; i < cloud.size(); i += 4) sum += cloud[i] + cloud[i + 1] + cloud[i + 2];
+        return sum / double(cloud.size() / 4);
+    };
+    double gpu[2] = {}, cpu[2] = {};
+    for (int on = 0; on < 2; ++on) {
+        if (on) setenv("CLOUDSKY_COLUMN_INCIDENCE", "on", 1);
+        host::CloudSession session(gpu::vulkan());
+        std::string error;
+        const csk_result init = session.init(settings, 1, &error);
+        unsetenv("CLOUDSKY_COLUMN_INCIDENCE");
+        ASSERT_EQ(init, CSK_SUCCESS) << error;
+        csk_weather_update update{};
+        update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
+        update.width = update.height = n;
+        update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
+        update.texels = texels.data();
+        update.data_bytes = texels.size();
+        ASSERT_EQ(csk_update_weather(session.context(), &update), CSK_SUCCESS);
+        host::FrameResult result;
+        ASSERT_EQ(session.render(request, &result, &error), CSK_SUCCESS) << error;
+        gpu[on] = mean_radiance(result.cloud);
+
+        csk_reference_weather host_weather{};
+        host_weather.type = CSK_STRUCTURE_TYPE_REFERENCE_WEATHER;
+        host_weather.map_size = n;
+        host_weather.texels = texels.data();
+        csk_reference_lighting lighting{};
+        lighting.type = CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING;
+        lighting.next = &host_weather;
+        lighting.column_incidence = on ? 1.0f : 0.0f;
+        csk_reference_options options{};
+        options.next = &lighting;
+        std::vector<float> color(result.color.size()), cloud(result.cloud.size());
+        ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, &options, color.data(),
+                                       cloud.data()),
+                  CSK_SUCCESS)
+            << csk_reference_last_error();
+        cpu[on] = mean_radiance(cloud);
+        if (!on) {
+            const Errors e = compare(result.color, result.cloud, color, cloud);
+            EXPECT_LT(e.cloud_rel_rmse, 0.01) << "without the model the GPU matches the CPU";
+        }
+    }
+    std::printf("overcast deck from above, sun at 12 degrees, the sun's term: column incidence takes the GPU from "
+                "%.4f to %.4f (%.3f), the CPU reference from %.4f to %.4f (%.3f)\n",
+                gpu[0], gpu[1], gpu[1] / gpu[0], cpu[0], cpu[1], cpu[1] / cpu[0]);
+    ASSERT_GT(gpu[0], 0.0);
+    ASSERT_GT(cpu[0], 0.0);
+    EXPECT_LT(cpu[1] / cpu[0], 0.8) << "the model darkens a deck's top under a low sun";
+    EXPECT_LT(gpu[1] / gpu[0], 0.8);
+    EXPECT_NEAR(gpu[1] / cpu[1], 1.0, 0.1) << "the GPU's column estimate follows the reference's column";
 }
 
 // Three layers and the thin high layer (0.5): a stratocumulus deck under the first layer's

@@ -111,7 +111,9 @@ extern "C" {
  * the aerial perspective too (light shafts; CLOUDSKY_LIGHT_SHAFTS; cloudsky_vulkan.h).
  * 0.5.3 extends 0.5.2 (no struct changed): csk_reference_lighting (cloudsky_reference.h), which
  * has the CPU reference draw the sun's or the ambient lighting term alone and try lighting
- * models, CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING. */
+ * models, CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING; CLOUDSKY_COLUMN_INCIDENCE=on in the
+ * environment (read when a context is created; off by default) has the cloud pass try the
+ * first of them, the column incidence (docs/lighting.md). */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
 #define CSK_HEADER_VERSION_PATCH 3

@@ -295,9 +295,6 @@ struct Renderer {
         return optical_depth;
     }
 
-    // The optical depth below which the column incidence fades to 1 (its ratio of two optical
-    // depths is undefined at a cloud's surface).
-    static constexpr double kIncidenceFloor = 0.1;
 
     // How much of the sky's light reaches p through the cloud around it: the mean over five
     // directions of the upper hemisphere (up, whose optical depth is `column`, and four 30
@@ -464,17 +461,14 @@ struct Renderer {
                         double sun_scattering = 0.0;
                         if (lighting.terms & CSK_REFERENCE_TERM_SUN) {
                             const double toward_sun = light_optical_depth(layer, p, rel_alt);
-                            const dvec2 split = m::csk_sun_octaves(toward_sun, cos_sun, double(s.phase_g), octaves);
-                            double higher = split.y;
-                            if (lighting.column_incidence > 0.0f) {
-                                // The light that scattered several times came in through the
-                                // nearer of the two: the sun's side or the column's top.
-                                const double entry = std::min(toward_sun, column);
-                                const double incidence = std::min(1.0, (column + kIncidenceFloor) / (toward_sun + kIncidenceFloor));
-                                higher = m::csk_sun_octaves(entry, cos_sun, double(s.phase_g), octaves).y *
-                                         std::pow(incidence, double(lighting.column_incidence));
-                            }
-                            sun_scattering = split.x + higher * buildup;
+                            // The light that scattered several times came in through the nearer
+                            // of the two with the column incidence: the sun's side or the column's top.
+                            const dvec2 split =
+                                lighting.column_incidence > 0.0f
+                                    ? m::csk_sun_octaves_column(toward_sun, column, cos_sun, double(s.phase_g), octaves,
+                                                                double(lighting.column_incidence))
+                                    : m::csk_sun_octaves(toward_sun, cos_sun, double(s.phase_g), octaves);
+                            sun_scattering = split.x + split.y * buildup;
                         }
                         dvec3 ambient_light(0.0);
                         if (lighting.terms & CSK_REFERENCE_TERM_AMBIENT) {
