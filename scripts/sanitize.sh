@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer build of cloudsky (build-asan/, -DCSK_SANITIZE=ON),
-# then the unit and GPU tests under it (less five shader-output comparisons). Exits non-zero on any test failure or sanitizer
+# then the unit and GPU tests under it (less the shader-output comparisons and image-quality
+# figures listed below). Exits non-zero on any test failure or sanitizer
 # finding (ASan, LSan and UBSan all stop the test with a non-zero status).
 #   scripts/sanitize.sh                      gcc (the default compiler)
 #   CC=clang CXX=clang++ scripts/sanitize.sh
@@ -45,11 +46,21 @@ start=$(date +%s)
 # instrumented): shader outputs compared across fetch orders, sky tiles, temporal staging and
 # march parts, and the 1000-frame random flight; their host code is the other tests'. Also the
 # layer shadow map's image against the marched one and `reference` (three 64x36 renders, the
-# last with the reference preset): its host code is the other layer-map tests'.
+# last with the reference preset): its host code is the other layer-map tests'. And the image
+# quality figures of the temporal pass, the scene's haze and silhouettes and the adaptive
+# steps, and the ground's shadow against the reference with the sun high (the CPU reference's
+# transmittance in double, 25 times slower instrumented: 47 of the suite's 535 s; the low sun's
+# case runs the same code): 130 s more, whose host code the API, determinism and camera-cut
+# tests run.
 shader_only="Render.BatchedFetchesRenderTheSameImage:Render.SkyTilesRenderTheSameImage"
 shader_only="$shader_only:TemporalStaging.StagedSamplesRenderTheSameImage:MarchParts.CutRaysRenderTheWholeRaysImage"
 shader_only="$shader_only:Temporal.LongRandomFlightStaysFiniteAndBounded"
 shader_only="$shader_only:Layers.TheLayerShadowMapShadowsTheDecksBelowAsTheMarchDoes"
+shader_only="$shader_only:Temporal.StillCameraConverges:Temporal.ResolutionPatternsRefreshEveryPixelEveryFrame"
+shader_only="$shader_only:Temporal.RotatingCameraLeavesNoSmearAtTheHorizon:Temporal.LateralFlightStaysCloseToReference"
+shader_only="$shader_only:Scene.AerialPerspectiveHazesDistantGeometry:Scene.FlyingPastAMountainEdgeLeavesNoHalo"
+shader_only="$shader_only:Scene.OccludedPixelsCostLittle:MarchParts.AdaptiveStepsStayAsCloseToTheReference"
+shader_only="$shader_only:CloudShadow.GroundTransmittanceMatchesTheReferenceSunHigh"
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCSK_SANITIZE=ON \
   -DCSK_BUILD_BENCH=OFF "-DCMAKE_CROSSCOMPILING_EMULATOR=$emulator" "-DCSK_GPU_TEST_EXCLUDE=$shader_only" >/dev/null
 # What the unit and gpu labels run (headers_compile builds its own objects).

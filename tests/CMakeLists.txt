@@ -38,11 +38,13 @@ target_compile_definitions(csk_unit_tests PRIVATE CSK_TEST_DATA_DIR="${CMAKE_CUR
 set(csk_truth_terms
     "Lighting.OctavesMatchMitsubaMultipleScatteringOfTheSunAlone:Lighting.AmbientMatchesMitsubaLitByTheSkyAndGroundAlone:Lighting.ReferenceMatchesMitsubaLitBySunSkyAndGround")
 if(CSK_SANITIZE)
-  # The long numeric checks (the reference against Mitsuba, the slab's energy: reference
-  # renders in double) take minutes under the sanitizers; the plain build runs them, and the
-  # code they run is exercised here by the other reference tests.
+  # The long numeric checks (the reference against Mitsuba, the slab's energy, the lighting
+  # terms and models: reference renders in double, 30 times slower instrumented; the METAR
+  # coverage table against the model's density) take minutes under the sanitizers; the plain
+  # build runs them, and the code they run is exercised here by the other reference and
+  # METAR tests (the lighting chain's refusals by a test of their own).
   add_test(NAME unit COMMAND csk_unit_tests
-           --gtest_filter=-Lighting.ReferenceMatchesMitsubaSingleScattering:Lighting.SlabConservesEnergyWithinTheApproximationsBound:${csk_truth_terms})
+           --gtest_filter=-Lighting.ReferenceMatchesMitsubaSingleScattering:Lighting.SlabConservesEnergyWithinTheApproximationsBound:Lighting.ReferenceTermsAloneSumToBothAndTheColumnModelsDarkenDecks:Metar.CoverageTableMatchesTheCloudModel:${csk_truth_terms})
 else()
   add_test(NAME unit COMMAND csk_unit_tests --gtest_filter=-${csk_truth_terms})
   add_test(NAME unit_mitsuba_terms COMMAND csk_unit_tests --gtest_filter=${csk_truth_terms})

@@ -675,7 +675,7 @@ TEST(Lighting, AmbientMatchesMitsubaLitByTheSkyAndGroundAlone) { check_truth_ter
 TEST(Lighting, ReferenceMatchesMitsubaLitBySunSkyAndGround) { check_truth_term(kFull); }
 
 // csk_reference_lighting (0.5.3): the sun's and the ambient term alone sum to the image of
-// both, the column models darken what they should, and bad chains and values are refused.
+// both, and the column models darken what they should.
 TEST(Lighting, ReferenceTermsAloneSumToBothAndTheColumnModelsDarkenDecks) {
     Slab slab(0);
     slab.settings.ambient = 1.0f;
@@ -742,8 +742,16 @@ TEST(Lighting, ReferenceTermsAloneSumToBothAndTheColumnModelsDarkenDecks) {
     EXPECT_GT(sun_incidence, single);
     EXPECT_LT(ambient_dimmed, 0.9 * ambient_below);
     EXPECT_GT(ambient_dimmed, 0.1 * ambient_below);
+}
 
-    // Refusals: unknown bits, values out of range or NaN, two lighting structs, a lighting
+// csk_reference_lighting's refusals (a test of its own: cheap, so that the sanitizer build
+// runs it while it leaves the renders above out).
+TEST(Lighting, ReferenceLightingRefusesBadChainsAndValues) {
+    Slab slab(0);
+    const uint32_t n = 16;
+    const csk_frame f = slab.frame(slab.settings.layer_top_m + 300.0, 0.0, -60.0);
+    std::vector<float> color(size_t(n) * n * 4);
+    // Unknown bits, values out of range or NaN, two lighting structs, a lighting
     // struct hung from the weather's chain (which holds layer maps only).
     auto refused = [&](csk_reference_lighting lighting, const void* options_next, csk_result expected,
                        const char* says) {
