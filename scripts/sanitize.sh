@@ -62,7 +62,7 @@ shader_only="$shader_only:Scene.AerialPerspectiveHazesDistantGeometry:Scene.Flyi
 shader_only="$shader_only:Scene.OccludedPixelsCostLittle:MarchParts.AdaptiveStepsStayAsCloseToTheReference"
 shader_only="$shader_only:CloudShadow.GroundTransmittanceMatchesTheReferenceSunHigh"
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCSK_SANITIZE=ON \
-  -DCSK_BUILD_BENCH=OFF "-DCMAKE_CROSSCOMPILING_EMULATOR=$emulator" "-DCSK_GPU_TEST_EXCLUDE=$shader_only" >/dev/null
+  -DCSK_BUILD_BENCH=OFF "-DCMAKE_CROSSCOMPILING_EMULATOR=$emulator" "-DCSK_GPU_TEST_EXCLUDE=$shader_only" -DCSK_GPU_TEST_SHARDS=2 >/dev/null
 # What the unit and gpu labels run (headers_compile builds its own objects).
 cmake --build "$build_dir" --parallel "$(nproc)" --target csk_unit_tests csk_cli_unit_tests csk_gltf_tests csk_gpu_tests \
   csk_thread_tests csk_c_host

@@ -99,8 +99,21 @@ if(CSK_GPU_TEST_EXCLUDE)
 else()
   set(csk_gpu_filter "-ReferenceMatch.*")
 endif()
-add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=${csk_gpu_filter})
-set_tests_properties(gpu PROPERTIES LABELS gpu TIMEOUT 1200)
+# CSK_GPU_TEST_SHARDS: the `gpu` test as that many CTest tests (gtest's sharding), so that
+# `ctest -j` runs them side by side; scripts/sanitize.sh takes 2 (instrumented host code is
+# single-threaded, and the GPU tests were its critical path).
+set(CSK_GPU_TEST_SHARDS 1 CACHE STRING "CTest tests the `gpu` test is split into (gtest shards)")
+if(CSK_GPU_TEST_SHARDS GREATER 1)
+  math(EXPR csk_last_shard "${CSK_GPU_TEST_SHARDS} - 1")
+  foreach(shard RANGE ${csk_last_shard})
+    add_test(NAME gpu_shard_${shard} COMMAND csk_gpu_tests --gtest_filter=${csk_gpu_filter})
+    set_tests_properties(gpu_shard_${shard} PROPERTIES LABELS gpu TIMEOUT 1200
+                         ENVIRONMENT "GTEST_TOTAL_SHARDS=${CSK_GPU_TEST_SHARDS};GTEST_SHARD_INDEX=${shard}")
+  endforeach()
+else()
+  add_test(NAME gpu COMMAND csk_gpu_tests --gtest_filter=${csk_gpu_filter})
+  set_tests_properties(gpu PROPERTIES LABELS gpu TIMEOUT 1200)
+endif()
 # The GPU-versus-CPU accuracy validation runs as its own test, in parallel with the others.
 add_test(NAME gpu_reference_match COMMAND csk_gpu_tests --gtest_filter=ReferenceMatch.*)
 set_tests_properties(gpu_reference_match PROPERTIES LABELS gpu TIMEOUT 1200)

@@ -114,7 +114,7 @@ double driver_growth_kib_per_frame(host::CloudSession& session, const host::Fram
 }
 
 TEST(Soak, RandomWalkOfCameraSunAndSettings) {
-    uint32_t frames = 2000;
+    uint32_t frames = 1500; // twice: 3,000 frames (the CI suite's time: 2 x 2,000 took 230-300 s of it)
     if (const char* env = std::getenv("CSK_SOAK_FRAMES")) frames = uint32_t(std::strtoul(env, nullptr, 10));
     gpu::ValidationCheck validation;
     host::CloudSession session(gpu::vulkan());
