@@ -313,9 +313,9 @@ float light_optical_depth(vec3 p, float rel_alt) {
     return u.medium.y * optical_depth * ds + others;
 }
 
-// With CSK_FLAG_COLUMN_INCIDENCE: the optical depth straight up from p to its layer's top, from
-// CSK_COLUMN_SAMPLES samples of the density (the reference crosses every layer at its light
-// step: the other layers are left out here).
+// With CSK_FLAG_COLUMN_INCIDENCE: the optical depth straight up from p to the top of its cloud
+// type's profile, from CSK_COLUMN_SAMPLES samples of the density (the reference crosses every
+// layer at its light step: the other layers are left out here).
 const uint CSK_COLUMN_SAMPLES = 4u;
 float column_optical_depth(vec3 p, float rel_alt) {
     vec3 up = csk_local_up(p, u.geometry.x);

@@ -287,6 +287,15 @@ vec4 history_at(vec2 uv) {
     return r / total;
 }
 
+// What samples_in keeps beside a history pixel: how many of its own samples its value averages
+// (R), and whether the surface it showed (G, csk_scene_code) is the one with scene code `code`.
+float samples_kept(vec4 kept) {
+    return floor(kept.r * 255.0 + 0.5);
+}
+bool kept_surface_is(vec4 kept, float code) {
+    return abs(kept.g - code) <= 3.0 / 255.0;
+}
+
 // Near a silhouette the history of this pixel's surface alone (scene code `code`, as
 // samples_in keeps it): the bilinear mix of those of the 2x2 texels around `uv` that showed
 // it, and how many samples the nearest of them averages. The Catmull-Rom filter's taps reach two
@@ -305,13 +314,13 @@ bool history_of_surface(vec2 uv, float code, out vec4 h, out float had) {
     for (int i = 0; i < 4; ++i) {
         ivec2 texel = clamp(base + ivec2(i & 1, i >> 1), ivec2(0), size - 1);
         vec4 kept = texelFetch(samples_in, texel, 0);
-        if (abs(kept.g - code) > 3.0 / 255.0) continue;
+        if (!kept_surface_is(kept, code)) continue;
         float weight = ((i & 1) != 0 ? f.x : 1.0 - f.x) * ((i >> 1) != 0 ? f.y : 1.0 - f.y);
         h += weight * texelFetch(history_in, texel, 0);
         total += weight;
         if (weight >= nearest) {
             nearest = weight;
-            had = floor(kept.r * 255.0 + 0.5);
+            had = samples_kept(kept);
         }
     }
     if (!(total > 0.0)) return false;
@@ -456,10 +465,10 @@ void main() {
                 h = history_at(uv);
                 ivec2 texel = clamp(ivec2(uv * vec2(u.extent.xy)), ivec2(0), ivec2(u.extent.xy) - 1);
                 vec4 kept = texelFetch(samples_in, texel, 0);
-                had = floor(kept.r * 255.0 + 0.5);
+                had = samples_kept(kept);
                 // A history pixel of other geometry (the silhouette moved over it) is not this
                 // pixel's past: start again from this frame's samples.
-                same_surface = !has_flag(CSK_FLAG_SCENE) || abs(kept.g - csk_scene_code(t_scene)) <= 3.0 / 255.0;
+                same_surface = !has_flag(CSK_FLAG_SCENE) || kept_surface_is(kept, csk_scene_code(t_scene));
             }
             if (!any(isnan(h)) && !any(isinf(h))) {
                 // The clip box tightens with the parallax, the part of the motion that depends

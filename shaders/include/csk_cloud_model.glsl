@@ -20,12 +20,13 @@ real csk_profile(real h, real rise0, real rise1, real fall0, real fall1) {
     return smoothstep(rise0, rise1, h) * (1.0 - smoothstep(fall0, fall1, h));
 }
 
-// Vertical density gradient of a cloud type (0 stratus, 0.5 stratocumulus, 1 cumulus)
-// at height fraction h in [0, 1] of the cloud layer.
-// Each profile ends at its last argument: the type's cloud top (csk_height_gradient_top).
+// The height fractions at which the types' profiles end: their cloud tops.
 const real CSK_STRATUS_TOP = 0.22;
 const real CSK_STRATOCUMULUS_TOP = 0.55;
 const real CSK_CUMULUS_TOP = 0.95;
+
+// Vertical density gradient of a cloud type (0 stratus, 0.5 stratocumulus, 1 cumulus)
+// at height fraction h in [0, 1] of the cloud layer.
 real csk_height_gradient(real h, real type) {
     real stratus = csk_profile(h, 0.0, 0.07, 0.12, CSK_STRATUS_TOP);
     real stratocumulus = csk_profile(h, 0.0, 0.15, 0.30, CSK_STRATOCUMULUS_TOP);

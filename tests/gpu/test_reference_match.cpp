@@ -235,13 +235,7 @@ TEST(ReferenceMatch, ColumnIncidenceDarkensADeckFromAboveOnGpuAsOnCpu) {
         const csk_result init = session.init(settings, 1, &error);
         unsetenv("CLOUDSKY_COLUMN_INCIDENCE");
         ASSERT_EQ(init, CSK_SUCCESS) << error;
-        csk_weather_update update{};
-        update.type = CSK_STRUCTURE_TYPE_WEATHER_UPDATE;
-        update.width = update.height = n;
-        update.format = CSK_WEATHER_FORMAT_RGBA8_UNORM;
-        update.texels = texels.data();
-        update.data_bytes = texels.size();
-        ASSERT_EQ(csk_update_weather(session.context(), &update), CSK_SUCCESS);
+        gpu::upload_weather(session, texels, n);
         host::FrameResult result;
         ASSERT_EQ(session.render(request, &result, &error), CSK_SUCCESS) << error;
         gpu[on] = mean_radiance(result.cloud);

@@ -295,7 +295,6 @@ struct Renderer {
         return optical_depth;
     }
 
-
     // How much of the sky's light reaches p through the cloud around it: the mean over five
     // directions of the upper hemisphere (up, whose optical depth is `column`, and four 30
     // degrees above the horizon) of the diffuse transmission 1 / (1 + c tau) along each
