@@ -81,12 +81,14 @@ uint weather_reads() {
 
 // The cheap density at camera-relative point p: weather map and base noise, the noise read
 // only where the weather allows cloud (work-efficient order, for CPU implementations).
-// `coverage` gets the weather's coverage there (0 outside the layer).
-float base_density_at(vec3 p, float rel_alt, float h, out float coverage) {
+// `coverage` and `type` get the weather's coverage (0 outside the layer) and cloud type there.
+float base_density_at(vec3 p, float rel_alt, float h, out float coverage, out float type) {
     coverage = 0.0;
+    type = 0.0;
     if (h <= 0.0 || h >= 1.0) return 0.0;
     vec4 weather = weather_at(weather_uv(p));
     coverage = layer_coverage(weather);
+    type = layer_type(weather);
     count_fetches(coverage > 0.0 ? weather_reads() + reads_3d() : weather_reads());
     count_rounds(coverage > 0.0 ? 2u : 1u); // the base noise is read once the weather is known
     if (coverage <= 0.0) return 0.0;
@@ -94,7 +96,8 @@ float base_density_at(vec3 p, float rel_alt, float h, out float coverage) {
 }
 float base_density_at(vec3 p, float rel_alt, float h) {
     float coverage;
-    return base_density_at(p, rel_alt, h, coverage);
+    float type;
+    return base_density_at(p, rel_alt, h, coverage, type);
 }
 
 // The detailed density, given the cheap one at the same point.
@@ -313,32 +316,14 @@ float light_optical_depth(vec3 p, float rel_alt) {
     return u.medium.y * optical_depth * ds + others;
 }
 
-// With CSK_FLAG_COLUMN_INCIDENCE: the optical depth straight up from p to the top of its cloud
-// type's profile, from CSK_COLUMN_SAMPLES samples of the density (the reference crosses every
-// layer at its light step: the other layers are left out here).
-const uint CSK_COLUMN_SAMPLES = 4u;
-float column_optical_depth(vec3 p, float rel_alt) {
-    vec3 up = csk_local_up(p, u.geometry.x);
-    // Up to the top of the cloud type's profile at p, not the layer's: a stratus fills the
-    // layer's lowest fifth, and samples spread over the whole would miss it.
-    float top = g_layer_bottom + csk_height_gradient_top(layer_type(weather_at(weather_uv(p)))) * (g_layer_top - g_layer_bottom);
-    count_fetches(weather_reads());
-    float ds = max(top - rel_alt, 0.0) / float(CSK_COLUMN_SAMPLES);
-    float density = 0.0;
-    for (uint i = 0u; i < CSK_COLUMN_SAMPLES; ++i) {
-        vec3 q = p + up * ((float(i) + 0.5) * ds);
-        float q_alt = csk_relative_altitude(q, u.geometry.x);
-        float h = height_fraction(q_alt);
-        float base = base_density_at(q, q_alt, h);
-        if (base > 0.0) density += detailed_density_at(q, q_alt, h, base);
-    }
-    return u.medium.y * density * ds;
-}
-
-// The octaves at p (csk_sun_octaves), with the column incidence where it is on.
-vec2 sun_octaves_at(vec3 p, float rel_alt, float tau, float cos_sun) {
+// The octaves (csk_sun_octaves), with the column incidence where it is on
+// (CSK_FLAG_COLUMN_INCIDENCE): the column straight up is the sample's own, from its cheap
+// density, coverage and type at height fraction h (csk_profile_column: no texture read).
+vec2 sun_octaves_at(float tau, float cos_sun, float base_density, float coverage, float type, float h) {
     if (!has_flag(CSK_FLAG_COLUMN_INCIDENCE)) return csk_sun_octaves(tau, cos_sun, u.medium.w, u.octaves);
-    return csk_sun_octaves_column(tau, column_optical_depth(p, rel_alt), cos_sun, u.medium.w, u.octaves, 1.0);
+    float column = u.medium.y * (g_layer_top - g_layer_bottom) *
+                   csk_profile_column(base_density, coverage, type, h, u.light.y);
+    return csk_sun_octaves_column(tau, column, cos_sun, u.medium.w, u.octaves, 1.0);
 }
 
 // Marches [t_start, t_stop] of the ray, accumulating into radiance and transmittance.
@@ -374,6 +359,7 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
         float h = height_fraction(rel_alt);
         float density;
         float coverage; // the weather's, for the octaves' build-up
+        float type;     // and for the column incidence's profile
         vec4 detail = vec4(0.0);
         if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
             // All of this sample's reads at once (see light_optical_depth).
@@ -384,8 +370,9 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             count_rounds(1u);
             density = base_density_from(weather, base, h);
             coverage = layer_coverage(weather);
+            type = layer_type(weather);
         } else {
-            density = base_density_at(p, rel_alt, h, coverage);
+            density = base_density_at(p, rel_alt, h, coverage, type);
         }
         if (!short_mode) {
             if (density > 0.0) {
@@ -397,6 +384,7 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             first_fraction = 1.0;
             continue;
         }
+        float base_density = density;
         if (density > 0.0 || !has_flag(CSK_FLAG_CHEAP_FIRST))
             density = has_flag(CSK_FLAG_BATCHED_FETCH) ? csk_detailed_density(density, detail, h, u.light.y)
                                                        : detailed_density_at(p, rel_alt, h, density);
@@ -407,13 +395,13 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
             float before = transmittance;
             if (!part_of_ray) {
                 float buildup = csk_octave_buildup(transmittance, transmittance * exp(-extinction * dt), coverage);
-                vec2 octaves = sun_octaves_at(p, rel_alt, tau, cos_sun);
+                vec2 octaves = sun_octaves_at(tau, cos_sun, base_density, coverage, type, h);
                 float sun_scattering = octaves.x + octaves.y * buildup;
                 vec3 source = csk_source_radiance(sun_scattering, u.sun_color.xyz, ambient);
                 csk_integrate_step(radiance, transmittance, extinction, source, dt, has_flag(CSK_FLAG_ANALYTIC));
             } else {
                 float step_transmittance = exp(-extinction * dt);
-                vec2 octaves = sun_octaves_at(p, rel_alt, tau, cos_sun);
+                vec2 octaves = sun_octaves_at(tau, cos_sun, base_density, coverage, type, h);
                 vec3 buildup = csk_octave_buildup_terms(before, before * step_transmittance, coverage);
                 vec3 source = csk_source_radiance(octaves.x + octaves.y * buildup.x, u.sun_color.xyz, ambient);
                 // The light a unit source adds over the step (csk_integrate_step's weights).

@@ -26,13 +26,20 @@ const real CSK_STRATOCUMULUS_TOP = 0.55;
 const real CSK_CUMULUS_TOP = 0.95;
 
 // Vertical density gradient of a cloud type (0 stratus, 0.5 stratocumulus, 1 cumulus)
-// at height fraction h in [0, 1] of the cloud layer.
+// at height fraction h in [0, 1] of the cloud layer: the mix of the two types' profiles the
+// type lies between (their (rise0, rise1, fall0, fall1) chosen without a branch: the type is
+// the weather map's, different between neighbouring rays).
+const vec4 CSK_STRATUS_PROFILE = vec4(0.0, 0.07, 0.12, CSK_STRATUS_TOP);
+const vec4 CSK_STRATOCUMULUS_PROFILE = vec4(0.0, 0.15, 0.30, CSK_STRATOCUMULUS_TOP);
+const vec4 CSK_CUMULUS_PROFILE = vec4(0.0, 0.12, 0.60, CSK_CUMULUS_TOP);
 real csk_height_gradient(real h, real type) {
-    real stratus = csk_profile(h, 0.0, 0.07, 0.12, CSK_STRATUS_TOP);
-    real stratocumulus = csk_profile(h, 0.0, 0.15, 0.30, CSK_STRATOCUMULUS_TOP);
-    real cumulus = csk_profile(h, 0.0, 0.12, 0.60, CSK_CUMULUS_TOP);
     real t = csk_saturate(type);
-    return t < 0.5 ? mix(stratus, stratocumulus, t * 2.0) : mix(stratocumulus, cumulus, t * 2.0 - 1.0);
+    bool lower = t < 0.5;
+    vec4 a = lower ? CSK_STRATUS_PROFILE : CSK_STRATOCUMULUS_PROFILE;
+    vec4 b = lower ? CSK_STRATOCUMULUS_PROFILE : CSK_CUMULUS_PROFILE;
+    real from = csk_profile(h, a.x, a.y, a.z, a.w);
+    real to = csk_profile(h, b.x, b.y, b.z, b.w);
+    return lower ? mix(from, to, t * 2.0) : mix(from, to, t * 2.0 - 1.0);
 }
 
 // The height fraction above which a cloud of `type` has no density (the higher of the two
@@ -40,6 +47,33 @@ real csk_height_gradient(real h, real type) {
 real csk_height_gradient_top(real type) {
     real t = csk_saturate(type);
     return t <= 0.0 ? CSK_STRATUS_TOP : t <= 0.5 ? CSK_STRATOCUMULUS_TOP : CSK_CUMULUS_TOP;
+}
+
+// The column of a sample from its own density (the column incidence's real-time form, 0.5.3):
+// the detailed density integrated straight up from height fraction h to the top of the type's
+// profile, in units of the layer's thickness, for a point whose cheap density is
+// `base_density` under `coverage` (csk_base_density). The base noise changes little over a
+// cloud's depth, so the column keeps the point's own shape (its density before the height
+// gradient) and follows the gradient up, in CSK_PROFILE_COLUMN_SAMPLES evaluations of the
+// profile and no texture read; the detail noise's erosion is taken at its mean
+// (CSK_DETAIL_FBM_MEAN). A point at a cloud's edge gets the column of a cloud of its own
+// faint shape, which ends where the gradient makes the shape fall below the coverage's cut.
+const int CSK_PROFILE_COLUMN_SAMPLES = 4;
+const real CSK_DETAIL_FBM_MEAN = 0.5;
+real csk_profile_column(real base_density, real coverage, real type, real h, real erosion) {
+    real c = min(coverage, 1.0);
+    real top = csk_height_gradient_top(type);
+    real gradient = csk_height_gradient(h, type);
+    if (base_density <= 0.0 || gradient <= 0.0 || h >= top) return 0.0;
+    real shape = min((base_density + 1.0 - c) / gradient, 1.0);
+    real threshold = min(CSK_DETAIL_FBM_MEAN * erosion, 0.999);
+    real dh = (top - h) / real(CSK_PROFILE_COLUMN_SAMPLES);
+    real sum = 0.0;
+    for (int i = 0; i < CSK_PROFILE_COLUMN_SAMPLES; ++i) { // the midpoint rule
+        real rho = max(shape * csk_height_gradient(h + (real(i) + 0.5) * dh, type) + c - 1.0, 0.0);
+        sum += max((rho - threshold) / (1.0 - threshold), 0.0);
+    }
+    return sum * dh;
 }
 
 // The cheap density (paper section 3.3): the base noise's Perlin-Worley remapped by its
@@ -111,10 +145,27 @@ vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
 // ratio of two optical depths is undefined at a cloud's surface, where it fades to 1).
 const real CSK_INCIDENCE_FLOOR = 0.1;
 vec2 csk_sun_octaves_column(real tau, real column, real cos_theta, real g, vec4 octaves, real p) {
-    vec2 toward_sun = csk_sun_octaves(tau, cos_theta, g, octaves);
     real entry = min(tau, column);
     real incidence = min(1.0, (column + CSK_INCIDENCE_FLOOR) / (tau + CSK_INCIDENCE_FLOOR));
-    return vec2(toward_sun.x, csk_sun_octaves(entry, cos_theta, g, octaves).y * pow(incidence, p));
+    // csk_sun_octaves' loop, the first octave toward the sun and the others from the entry.
+    real first = 0.0;
+    real higher = 0.0;
+    real a = 1.0;
+    real b = 1.0;
+    real c = 1.0;
+    int count = int(octaves.w);
+    for (int i = 0; i < count; ++i) {
+        real phase = csk_phase_hg(cos_theta, g * c);
+        if (i == 0) {
+            first = a * phase * exp(-b * tau);
+        } else {
+            higher += a * phase * exp(-b * entry);
+        }
+        a *= octaves.x;
+        b *= octaves.y;
+        c *= octaves.z;
+    }
+    return vec2(first, higher * pow(incidence, p));
 }
 
 // The same light with the octaves beyond the first weighted by `buildup`

@@ -113,6 +113,45 @@ TEST(Lighting, PartsOfARayCompleteTheirLightOnceTheTransmittanceInFrontIsKnown) 
     }
 }
 
+// The column incidence's real-time column (csk_profile_column, 0.5.3) from one sample's
+// density: under base noise that does not change with height (what the profile column
+// assumes) it is the detailed density integrated up to the type's top, for every type,
+// coverage and height, within its four midpoint evaluations' error (8%, or 0.003 of the layer's
+// thickness where a thin sample's column ends between two of them); none above the top.
+TEST(Lighting, ProfileColumnIsTheDensityIntegratedUpToTheTypesTop) {
+    const double erosion = 0.4;
+    const m::vec4 mean_detail(m::CSK_DETAIL_FBM_MEAN, m::CSK_DETAIL_FBM_MEAN, m::CSK_DETAIL_FBM_MEAN, 0.0);
+    const m::vec4 noise(0.8, 0.3, 0.4, 0.5);
+    auto density = [&](double coverage, double type, double h) {
+        const double base = m::csk_base_density(noise, coverage, type, h);
+        return base > 0.0 ? m::csk_detailed_density(base, mean_detail, h, erosion) : 0.0;
+    };
+    int compared = 0;
+    for (double type : {0.0, 0.5, 1.0})
+        for (double coverage : {0.6, 0.9, 1.0})
+            for (double h : {0.05, 0.1, 0.2, 0.4, 0.7}) {
+                const double base = m::csk_base_density(noise, coverage, type, h);
+                const double column = m::csk_profile_column(base, coverage, type, h, erosion);
+                const double top = m::csk_height_gradient_top(type);
+                if (base <= 0.0 || h >= top) {
+                    EXPECT_EQ(column, 0.0) << "type " << type << ", coverage " << coverage << ", h " << h;
+                    continue;
+                }
+                double exact = 0.0;
+                const int n = 4000;
+                for (int i = 0; i < n; ++i) exact += density(coverage, type, h + (i + 0.5) * (top - h) / n) * (top - h) / n;
+                EXPECT_NEAR(column, exact, 0.08 * exact + 0.003)
+                    << "type " << type << ", coverage " << coverage << ", h " << h;
+                ++compared;
+            }
+    EXPECT_GT(compared, 20);
+    // A denser sample (a lower fBm threshold) has the larger column; at the top, none.
+    const double thin = m::csk_profile_column(m::csk_base_density(m::vec4(0.5, 0.3, 0.4, 0.5), 1.0, 0.0, 0.1), 1.0, 0.0, 0.1, erosion);
+    const double dense = m::csk_profile_column(m::csk_base_density(noise, 1.0, 0.0, 0.1), 1.0, 0.0, 0.1, erosion);
+    EXPECT_GT(dense, thin);
+    EXPECT_EQ(m::csk_profile_column(0.5, 1.0, 0.0, m::CSK_STRATUS_TOP, erosion), 0.0);
+}
+
 TEST(Lighting, AmbientModelSkyIsFiniteFromNoonToNight) {
     for (double sun_y = -1.0; sun_y <= 1.0; sun_y += 0.05) {
         m::vec3 top, bottom;
