@@ -298,14 +298,23 @@ for step in "${steps[@]}"; do
       $B/csk_gpu_tests --gtest_filter='CloudShadow.*' > "$OUT/shafts_tests.log" 2>&1 || status=1
       grep -E "lit air|OK \]|FAILED  \]" "$OUT/shafts_tests.log" ;;
     colinc)  # 0.5.3: the column incidence on trial in the cloud pass (CLOUDSKY_COLUMN_INCIDENCE=on) against
-             # without it: `high` at 2560x1440 over every scenario, time only, alternating, twice (what it
-             # costs), and its test on this card
+             # without it, and with package-device.sh --base the base build's library too: `high`
+             # at 2560x1440 over every scenario, time only, alternating, twice (what it costs), with
+             # `high` lit as 0.2 was (single scattering: the issue's lighting budget is counted
+             # over it), and its test on this card
       for rep in 1 2; do
-        for m in off on; do
-          CLOUDSKY_COLUMN_INCIDENCE=$m $B/cloudsky-bench --time-only --presets high --resolutions 2560x1440 \
+        for m in base off on; do
+          lib="$PWD/.devbin/lib"
+          if [ "$m" = base ]; then
+            [ -d "$PWD/.devbin/base/lib" ] || continue
+            lib="$PWD/.devbin/base/lib:$lib"
+          fi
+          LD_LIBRARY_PATH="$lib" CLOUDSKY_COLUMN_INCIDENCE=$([ "$m" = on ] && echo on || echo off) \
+            $B/cloudsky-bench --time-only --presets high --resolutions 2560x1440 \
+            --variant high_0_2_lighting=high,scattering_octaves=1,ambient_model=1,ambient=1.2,aerial_perspective=1 \
             --scenarios all --frames 20 --warmup 5 --warmup-ms 100 --json "$OUT/colinc_${m}_$rep.json" \
             2> "$OUT/colinc_${m}_$rep.log" || status=1
-          echo "column incidence $m ($rep):"; grep -E "high" "$OUT/colinc_${m}_$rep.log" | tail -9
+          echo "column incidence $m ($rep):"; grep -E "high " "$OUT/colinc_${m}_$rep.log" | tail -9
         done
       done
       $B/csk_gpu_tests --gtest_filter='ReferenceMatch.ColumnIncidence*:ReferenceMatch.GpuReferencePreset*' \

@@ -100,9 +100,9 @@ struct Context {
     bool light_shafts = true;
     // The column incidence, a lighting model on trial (0.5.3, issue 28; csk_sun_octaves_column):
     // off unless CLOUDSKY_COLUMN_INCIDENCE=on. The cloud pass's octaves beyond the first see the
-    // optical depth straight up to the top of the cloud type's profile too (four more density
-    // samples a lit sample: weather, base and detail noise), as the reference does with
-    // csk_reference_lighting.column_incidence = 1.
+    // optical depth straight up to the top of the cloud type's profile too (from the lit
+    // sample's own density: csk_profile_column, no texture read), as the reference does with
+    // csk_reference_lighting.column_incidence = 1 (there the column is marched).
     bool column_incidence = false;
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }

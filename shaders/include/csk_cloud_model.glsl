@@ -106,6 +106,29 @@ real csk_phase_hg(real cos_theta, real g) {
     return (1.0 - g2) / (4.0 * CSK_PI * denom * sqrt(denom));
 }
 
+// The octaves' loop (csk_sun_octaves, csk_sun_octaves_column): the first octave sees the
+// optical depth `tau_first`, the others `tau_higher`.
+vec2 csk_octaves_through(real tau_first, real tau_higher, real cos_theta, real g, vec4 octaves) {
+    real first = 0.0;
+    real higher = 0.0;
+    real a = 1.0;
+    real b = 1.0;
+    real c = 1.0;
+    int count = int(octaves.w);
+    for (int i = 0; i < count; ++i) {
+        real phase = csk_phase_hg(cos_theta, g * c);
+        if (i == 0) {
+            first = a * phase * exp(-b * tau_first);
+        } else {
+            higher += a * phase * exp(-b * tau_higher);
+        }
+        a *= octaves.x;
+        b *= octaves.y;
+        c *= octaves.z;
+    }
+    return vec2(first, higher);
+}
+
 // The sun's light scattered toward the viewer, per unit of sun radiance, at a point whose
 // optical depth toward the sun is `tau`, for the cosine `cos_theta` between the view ray's
 // direction and the sun's, its octaves apart: x the first (single scattering), y the sum of
@@ -115,24 +138,7 @@ real csk_phase_hg(real cos_theta, real g) {
 // optical depth and scatters with anisotropy g c^i, where `octaves` = (a, b, c, count); a
 // count of 1 is single scattering alone.
 vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
-    real first = 0.0;
-    real higher = 0.0;
-    real a = 1.0;
-    real b = 1.0;
-    real c = 1.0;
-    int count = int(octaves.w);
-    for (int i = 0; i < count; ++i) {
-        real term = a * csk_phase_hg(cos_theta, g * c) * exp(-b * tau);
-        if (i == 0) {
-            first = term;
-        } else {
-            higher += term;
-        }
-        a *= octaves.x;
-        b *= octaves.y;
-        c *= octaves.z;
-    }
-    return vec2(first, higher);
+    return csk_octaves_through(tau, tau, cos_theta, g, octaves);
 }
 
 // The octaves with the column incidence (a model on trial, 0.5.3: csk_reference_lighting's
@@ -145,27 +151,9 @@ vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
 // ratio of two optical depths is undefined at a cloud's surface, where it fades to 1).
 const real CSK_INCIDENCE_FLOOR = 0.1;
 vec2 csk_sun_octaves_column(real tau, real column, real cos_theta, real g, vec4 octaves, real p) {
-    real entry = min(tau, column);
     real incidence = min(1.0, (column + CSK_INCIDENCE_FLOOR) / (tau + CSK_INCIDENCE_FLOOR));
-    // csk_sun_octaves' loop, the first octave toward the sun and the others from the entry.
-    real first = 0.0;
-    real higher = 0.0;
-    real a = 1.0;
-    real b = 1.0;
-    real c = 1.0;
-    int count = int(octaves.w);
-    for (int i = 0; i < count; ++i) {
-        real phase = csk_phase_hg(cos_theta, g * c);
-        if (i == 0) {
-            first = a * phase * exp(-b * tau);
-        } else {
-            higher += a * phase * exp(-b * entry);
-        }
-        a *= octaves.x;
-        b *= octaves.y;
-        c *= octaves.z;
-    }
-    return vec2(first, higher * pow(incidence, p));
+    vec2 split = csk_octaves_through(tau, min(tau, column), cos_theta, g, octaves);
+    return vec2(split.x, split.y * pow(incidence, p));
 }
 
 // The same light with the octaves beyond the first weighted by `buildup`

@@ -194,10 +194,11 @@ TEST(ReferenceMatch, HostWeatherMatchesOnGpuAndCpu) {
 }
 
 // The column incidence on trial (0.5.3, issue 28): CLOUDSKY_COLUMN_INCIDENCE=on has the cloud
-// pass's octaves beyond the first see the column of cloud above a sample, estimated from four
-// samples of the density up to the top of the cloud type's profile, as the CPU reference does
-// exactly with csk_reference_lighting.column_incidence = 1 (lavapipe: 0.371 of the deck's light
-// left on the GPU, 0.372 on the CPU; with two samples 0.366, one 0.322). An overcast deck seen from above with the sun
+// pass's octaves beyond the first see the column of cloud above a sample, estimated from the
+// sample's own density followed up its type's profile (csk_profile_column), as the CPU reference
+// does exactly with csk_reference_lighting.column_incidence = 1 (lavapipe and H100: 0.368 of the
+// deck's light left on the GPU, 0.372 on the CPU; four density samples up the column gave 0.371,
+// two 0.366, one 0.322). An overcast deck seen from above with the sun
 // at 12 degrees, where the octaves without it are 2.3 times too bright against path tracing
 // (docs/lighting.md): both sides darken it alike, and the GPU without it still matches the CPU.
 TEST(ReferenceMatch, ColumnIncidenceDarkensADeckFromAboveOnGpuAsOnCpu) {
