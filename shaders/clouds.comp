@@ -318,7 +318,8 @@ float light_optical_depth(vec3 p, float rel_alt) {
 
 // The octaves (csk_sun_octaves), with the column incidence where it is on
 // (CSK_FLAG_COLUMN_INCIDENCE): the column straight up is the sample's own, from its cheap
-// density, coverage and type at height fraction h (csk_profile_column: no texture read).
+// density, coverage and type at height fraction h (csk_profile_column: no texture read), its
+// own layer's cloud only (the reference's column crosses every layer).
 vec2 sun_octaves_at(float tau, float cos_sun, float base_density, float coverage, float type, float h) {
     if (!has_flag(CSK_FLAG_COLUMN_INCIDENCE)) return csk_sun_octaves(tau, cos_sun, u.medium.w, u.octaves);
     float column = u.medium.y * (g_layer_top - g_layer_bottom) *
