@@ -39,7 +39,7 @@ real csk_height_gradient(real h, real type) {
     vec4 b = lower ? CSK_STRATOCUMULUS_PROFILE : CSK_CUMULUS_PROFILE;
     real from = csk_profile(h, a.x, a.y, a.z, a.w);
     real to = csk_profile(h, b.x, b.y, b.z, b.w);
-    return lower ? mix(from, to, t * 2.0) : mix(from, to, t * 2.0 - 1.0);
+    return mix(from, to, lower ? t * 2.0 : t * 2.0 - 1.0);
 }
 
 // The height fraction above which a cloud of `type` has no density (the higher of the two
