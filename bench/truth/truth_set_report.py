@@ -140,44 +140,76 @@ def plot(summ, path):
     fig.savefig(path, dpi=100)
 
 
+def to_pixels(img, exposure):
+    """A linear radiance image as 8-bit sRGB at `exposure`."""
+    x = np.clip(img * exposure, 0, None)
+    srgb = np.where(x <= 0.0031308, 12.92 * x, 1.055 * np.power(np.clip(x, 0.0031308, None), 1 / 2.4) - 0.055)
+    return (np.clip(srgb, 0, 1) * 255 + 0.5).astype(np.uint8)
+
+
+def mitsuba_terms(report, cache, name):
+    """Mitsuba's sun-alone and sky-alone images of a scene, in the library's units."""
+    e = report["scenes"][name]
+    tag = f"{name}_{report['width']}x{report['height']}"
+    spp = e["mitsuba"]["spp"]
+    ms = np.load(os.path.join(cache, f"mitsuba_ms_{tag}_{spp}spp.npz"))
+    sky = np.load(os.path.join(cache, f"mitsuba_skyonly_{tag}_{spp}spp.npz"))
+    scale_rgb = np.array(e["sun_at_layer_rgb"]) / 20.0
+    return 0.5 * (ms["a"] + ms["b"]) * scale_rgb, 0.5 * (sky["a"] + sky["b"])
+
+
+def grid(rows, path, scale=3, label_h=14):
+    """A PNG of rows of (label, [(image, exposure, caption)...]) cells."""
+    from PIL import Image, ImageDraw
+    cell_h, cell_w = (dim * scale for dim in rows[0][1][0][0].shape[:2])
+    image = Image.new("RGB", (cell_w * max(len(r[1]) for r in rows), len(rows) * (cell_h + label_h)), (10, 10, 10))
+    draw = ImageDraw.Draw(image)
+    for r, (label, cells) in enumerate(rows):
+        y = r * (cell_h + label_h)
+        for i, (img, exposure, caption) in enumerate(cells):
+            px = Image.fromarray(to_pixels(img, exposure)).resize((cell_w, cell_h), Image.NEAREST)
+            image.paste(px, (i * cell_w, y + label_h))
+            draw.text((i * cell_w + 3, y + 1), f"{label} {caption}" if i == 0 else caption, fill=(230, 230, 230))
+    image.save(path)
+
+
 def pictures(report, cache, names, path):
     """Rows of scenes: ours (octaves | ambient | full | high) above Mitsuba's (the same terms)."""
-    from PIL import Image, ImageDraw
     import truth_set as TS
-    w, h = report["width"], report["height"]
-    scale = 3
     cols = {"ours": ["octaves", "ambient", "reference", "high (lavapipe)"],
             "Mitsuba": ["sun alone", "sky + ground alone", "sun + sky + ground", "sun + sky + ground"]}
-    label_h = 14
-    cell_w, cell_h = w * scale, h * scale
-    image = Image.new("RGB", (cell_w * 4, len(names) * 2 * (cell_h + label_h)), (10, 10, 10))
-    draw = ImageDraw.Draw(image)
-    for row, name in enumerate(names):
-        e = report["scenes"][name]
-        tag = f"{name}_{w}x{h}"
+    rows = []
+    for name in names:
+        tag = f"{name}_{report['width']}x{report['height']}"
         sun, _ = TS.cloud_layer(os.path.join(cache, f"ref_sun_{tag}.exr"))
         full, _ = TS.cloud_layer(os.path.join(cache, f"ref_full_{tag}.exr"))
         high, _ = TS.cloud_layer(os.path.join(cache, f"gpu_high_{tag}.exr"))
-        spp = e["mitsuba"]["spp"]
-        ms = np.load(os.path.join(cache, f"mitsuba_ms_{tag}_{spp}spp.npz"))
-        sky = np.load(os.path.join(cache, f"mitsuba_skyonly_{tag}_{spp}spp.npz"))
-        scale_rgb = np.array(e["sun_at_layer_rgb"]) / 20.0
-        t_sun = 0.5 * (ms["a"] + ms["b"]) * scale_rgb
-        t_sky = 0.5 * (sky["a"] + sky["b"])
-        ours = [sun, full - sun, full, high]
-        truths = [t_sun, t_sky, t_sun + t_sky, t_sun + t_sky]
+        t_sun, t_sky = mitsuba_terms(report, cache, name)
         exposure = 0.8 / max(float(np.percentile(t_sun + t_sky, 99.5)), 1e-6)  # one a scene, from the truth
-        for k, (picture, label) in enumerate(((ours, "ours"), (truths, "Mitsuba"))):
-            y = (2 * row + k) * (cell_h + label_h)
-            for i, img in enumerate(picture):
-                x = np.clip(img * exposure, 0, None)
-                srgb = np.where(x <= 0.0031308, 12.92 * x,
-                                1.055 * np.power(np.clip(x, 0.0031308, None), 1 / 2.4) - 0.055)
-                px = (np.clip(srgb, 0, 1) * 255 + 0.5).astype(np.uint8)
-                image.paste(Image.fromarray(px).resize((cell_w, cell_h), Image.NEAREST), (i * cell_w, y + label_h))
-                text = f"{label}: {cols[label][i]}"
-                draw.text((i * cell_w + 3, y + 1), f"{name} {text}" if i == 0 else text, fill=(230, 230, 230))
-    image.save(path)
+        for label, picture in (("ours", [sun, full - sun, full, high]),
+                               ("Mitsuba", [t_sun, t_sky, t_sun + t_sky, t_sun + t_sky])):
+            rows.append((name, [(img, exposure, f"{label}: {cols[label][i]}") for i, img in enumerate(picture)]))
+    grid(rows, path)
+
+
+def high_pictures(report, cache, names, labels, path):
+    """A row a scene: Mitsuba's full truth, then `high` of each of truth_set.py's --preset-label
+    `labels` (label, caption, run: the cached renders gpu_high_LABEL_SCENE, an empty label the
+    unlabelled one), captioned with the mean ratio and RMSE from that run's JSON."""
+    import truth_set as TS
+    rows = []
+    for name in names:
+        tag = f"{name}_{report['width']}x{report['height']}"
+        t_sun, t_sky = mitsuba_terms(report, cache, name)
+        truth = t_sun + t_sky
+        exposure = 0.8 / max(float(np.percentile(truth, 99.5)), 1e-6)
+        cells = [(truth, exposure, "Mitsuba")]
+        for label, caption, run in labels:
+            img, _ = TS.cloud_layer(os.path.join(cache, f"gpu_high_{label + '_' if label else ''}{tag}.exr"))
+            sc = run["scenes"][name]["terms"]["high"]
+            cells.append((img, exposure, f"{caption}: {sc['mean_ratio']:.2f} / {100 * sc['rel_rmse_less_noise']:.0f}%"))
+        rows.append((name, cells))
+    grid(rows, path)
 
 
 def main():
@@ -189,6 +221,10 @@ def main():
     ap.add_argument("--pictures", default="", help="side-by-side PNG of --picture-scenes")
     ap.add_argument("--picture-scenes", default="")
     ap.add_argument("--cache", default="", help="the run's directory (for --pictures)")
+    ap.add_argument("--high-pictures", default="",
+                    help="PNG of --picture-scenes: Mitsuba's full truth beside `high` of each --high-runs")
+    ap.add_argument("--high-runs", default="",
+                    help="LABEL[:CAPTION]=RUN.json,...: truth_set.py --preset high runs and their --preset-label")
     args = ap.parse_args()
     with open(args.run) as f:
         report = json.load(f)
@@ -206,6 +242,15 @@ def main():
         plot(report["summary"], args.plot)
     if args.pictures:
         pictures(report, args.cache or os.path.dirname(args.run), args.picture_scenes.split(","), args.pictures)
+    if args.high_pictures:
+        labels = []
+        for item in args.high_runs.split(","):
+            label, run = item.split("=", 1)
+            label, _, caption = label.partition(":")
+            with open(run) as f:
+                labels.append((label, caption or label or "high", json.load(f)))
+        high_pictures(report, args.cache or os.path.dirname(args.run), args.picture_scenes.split(","), labels,
+                      args.high_pictures)
 
 
 if __name__ == "__main__":
