@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo|colinc ...]
+#                     layermap|layermap2|shafts|halo|colinc|deckerr ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -320,6 +320,29 @@ for step in "${steps[@]}"; do
       $B/csk_gpu_tests --gtest_filter='ReferenceMatch.ColumnIncidence*:ReferenceMatch.GpuReferencePreset*' \
         > "$OUT/colinc_tests.log" 2>&1 || status=1
       grep -E "overcast deck|OK \]|FAILED  \]" "$OUT/colinc_tests.log" ;;
+    deckerr)  # where the three decks' error against `reference` comes from: each of `high`'s
+              # approximations replaced by the reference's in turn (steps, light steps, the
+              # vertical rays' longer steps), for the three decks and the single layer, errors at
+              # 1280x720 and time at 2560x1440 (time only)
+      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      FINE="short_step_m=10,long_step_m=10,long_short_steps=1,max_steps=40000"
+      V=""
+      for look in "1=high" "3=high,$L3"; do
+        n=${look%%=*}; a=${look#*=}
+        V="$V --variant d${n}=$a --variant d${n}_fine=$a,$FINE --variant d${n}_light12=$a,light_steps=12"
+        V="$V --variant d${n}_light48=$a,light_steps=48 --variant d${n}_angle1=$a,step_angle_scale=1"
+        V="$V --variant d${n}_short30=$a,short_step_m=30 --variant d${n}_fine_light48=$a,$FINE,light_steps=48"
+        V="$V --variant d${n}_ultra=ultra${a#high}"
+      done
+      timeout 300 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
+        --json "$OUT/deckerr_720.json" 2> "$OUT/deckerr_720.log" || status=1
+      grep -E "err" "$OUT/deckerr_720.log" | tail -68
+      $B/cloudsky-bench --time-only --presets high $V --resolutions 2560x1440 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/deckerr_1440.json" 2> "$OUT/deckerr_1440.log" || status=1
+      grep -E " ms" "$OUT/deckerr_1440.log" | tail -68 ;;
     halo)  # 0.5.3: near a silhouette the history of the pixel's own surface: the mountain-edge test
            # with this build and with .devbin/base's library (package-device.sh --base: the
            # Catmull-Rom filter across the edge), its images (CSK_TEST_DUMP_DIR), and the sim's
