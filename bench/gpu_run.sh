@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo|colinc|deckerr ...]
+#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -343,6 +343,30 @@ for step in "${steps[@]}"; do
         --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/deckerr_1440.json" 2> "$OUT/deckerr_1440.log" || status=1
       grep -E " ms" "$OUT/deckerr_1440.log" | tail -68 ;;
+    layerangle)  # 0.5.4: a thin layer's vertical steps lengthened less (the angle scale in proportion
+                 # to its thickness under 2.5 km): this build against .devbin/base's library
+                 # (package-device.sh --base), three decks and the single layer: 1440p time over
+                 # every scenario (alternating, twice), 720p errors, and the layer tests
+      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      for rep in 1 2; do
+        for which in base new; do
+          lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
+          LD_LIBRARY_PATH="$lib" $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
+            --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+            --json "$OUT/layerangle_${which}_$rep.json" 2> "$OUT/layerangle_${which}_$rep.log" || status=1
+          echo "$which ($rep):"; grep -E " ms" "$OUT/layerangle_${which}_$rep.log" | tail -20
+        done
+      done
+      for which in base new; do
+        lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
+        LD_LIBRARY_PATH="$lib" timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" \
+          --resolutions 1280x720 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
+          --frames 20 --warmup 5 --json "$OUT/layerangle_error_$which.json" 2> "$OUT/layerangle_error_$which.log" || status=1
+        echo "$which, 720p:"; grep -E "err" "$OUT/layerangle_error_$which.log" | tail -12
+      done
+      $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*' > "$OUT/layerangle_tests.log" 2>&1 || status=1
+      grep -E "OK \]|FAILED  \]|PASSED|validation" "$OUT/layerangle_tests.log" | tail -30 ;;
     halo)  # 0.5.3: near a silhouette the history of the pixel's own surface: the mountain-edge test
            # with this build and with .devbin/base's library (package-device.sh --base: the
            # Catmull-Rom filter across the edge), its images (CSK_TEST_DUMP_DIR), and the sim's

@@ -327,6 +327,21 @@ vec2 sun_octaves_at(float tau, float cos_sun, float base_density, float coverage
     return csk_sun_octaves_column(tau, column, cos_sun, u.medium.w, u.octaves, 1.0);
 }
 
+// How much longer than a horizontal ray's the steps of a ray of vertical direction component
+// dir_y are in layer k: `step_angle_scale` (u.march.w) for a layer at least
+// CSK_ANGLE_SCALE_THICKNESS thick, less in a thinner one, in proportion to its thickness. A
+// vertical ray crosses a layer in few steps, which the presets' scales were chosen for with
+// their 2.5 km layer; a thin deck's cloud (its height gradient spans the deck) would get one or
+// two samples (0.5.4: three decks of 360-1850 m, an H100 at 1280x720: `high`'s error 1.18 /
+// 3.52 / 0.87 / 1.52% with the full scale in every deck, against the single layer's 0.96 / 1.75
+// / 0.28 / 0.52%; the scale 1 everywhere 1.08 / 2.24 / 0.76 / 1.04%; docs/benchmarks.md).
+const float CSK_ANGLE_SCALE_THICKNESS = 2500.0;
+float layer_step_scale(uint k, float dir_y) {
+    float thickness = u.layers[k].y - u.layers[k].x;
+    float angle_scale = 1.0 + (u.march.w - 1.0) * min(thickness / CSK_ANGLE_SCALE_THICKNESS, 1.0);
+    return mix(1.0, angle_scale, abs(dir_y));
+}
+
 // Marches [t_start, t_stop] of the ray, accumulating into radiance and transmittance.
 // Long steps cross empty space on the cheap density; the first long step that finds
 // density is taken again with short steps, and `empty_samples_to_long` consecutive empty
@@ -587,7 +602,7 @@ void shade(uvec2 target) {
         vec2 seg1 = count > 1u ? stretches[1].xy : vec2(0.0);
         if (segments > 0) {
             layer_middle = 0.5 * (seg0.x + seg0.y);
-            float step_scale = mix(1.0, u.march.w, abs(dir.y));
+            float step_scale = layer_step_scale(0u, dir.y);
             float jitter = 1.0;
             if (has_flag(CSK_FLAG_TEMPORAL_MARCH)) {
                 // One offset per workgroup, moving each frame along a low-discrepancy sequence:
@@ -626,6 +641,7 @@ void shade(uvec2 target) {
                         continue;
                     }
                     select_layer(layer);
+                    step_scale = layer_step_scale(layer, dir.y);
                     if (u.cirrus.y > 0.0 && has_flag(CSK_FLAG_LONG_SHORT)) {
                         g_stretch_cirrus = cirrus_optical_depth_toward(dir * (0.5 * (stretches[i].x + stretches[i].y)), sun);
                         count_fetches(reads_3d());

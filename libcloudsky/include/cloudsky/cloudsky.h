@@ -429,7 +429,9 @@ typedef struct csk_settings {
     float long_step_m;             /* step length through empty space, 0.1..1e5 m */
     csk_toggle long_short_steps;   /* off: every step is a short step */
     uint32_t empty_samples_to_long; /* consecutive empty short samples before long steps, 1..1e6 */
-    float step_angle_scale;        /* vertical rays step this many times longer, 1..64 */
+    float step_angle_scale;        /* vertical rays step this many times longer, 1..64, in a layer
+                                      at least 2.5 km thick; in a thinner one 1 + (scale - 1) x
+                                      thickness / 2.5 km (a thin deck's cloud spans its depth) */
     csk_toggle cheap_sample_first; /* off: always evaluate the detailed density */
     float min_transmittance;       /* a ray stops below this transmittance, 1e-9..0.5 */
     uint32_t max_steps;            /* steps per ray at most, 1..1e6 */
