@@ -591,3 +591,33 @@ TEST(Layers, TheLayerShadowMapIsMadeAgainWhenTheCloudsChangeOnly) {
 }
 
 } // namespace
+
+// A layer thinner than 2.5 km lengthens its vertical rays' steps less (step_angle_scale in
+// proportion to its thickness): a 360 m deck seen steeply from the ground, where `high`'s full
+// scale (3) left one or two samples a crossing, renders near `reference` as with no scale at
+// all (lavapipe: 0.060 relative RMSE, 0.043 with step_angle_scale 1, 0.206 with the full scale
+// in every layer as before).
+TEST(Layers, AThinDeckLengthensItsVerticalStepsLess) {
+    gpu::ValidationCheck validation;
+    host::FrameRequest request = gpu::small_request(48, 27);
+    request.camera = {0.0, 0.0, 0.0};
+    request.pose = {0.0, 65.0, 50.0};
+    csk_settings deck = high();
+    deck.jitter = CSK_TOGGLE_OFF; // one frame: each sample where its step's middle is
+    deck.layer_bottom_m = 400.0f;
+    deck.layer_top_m = 760.0f;
+    csk_settings reference{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &reference);
+    reference.layer_bottom_m = deck.layer_bottom_m;
+    reference.layer_top_m = deck.layer_top_m;
+    csk_settings unscaled = deck;
+    unscaled.step_angle_scale = 1.0f;
+    const host::FrameResult truth = render(reference, request, 150), a = render(deck, request, 150),
+                            b = render(unscaled, request, 150);
+    const double error = cloud_rel_rmse(a, truth), error_unscaled = cloud_rel_rmse(b, truth);
+    std::printf("a 360 m deck from below: `high` %.4f, with step_angle_scale 1 %.4f relative RMSE from `reference`\n",
+                error, error_unscaled);
+    EXPECT_GT(cloud_light(truth), 0.0) << "the view shows the deck";
+    EXPECT_LT(error, 0.10);
+    EXPECT_LT(error, 2.0 * error_unscaled) << "the thin deck's vertical steps are as long as the preset's";
+}
