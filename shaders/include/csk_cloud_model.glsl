@@ -225,17 +225,17 @@ vec3 csk_source_radiance(real sun_scattering, vec3 sun_color, vec3 ambient) {
 // sees the sky above and the cloud below, which sends back most of the sky's light: top =
 // k_top E_sky / pi. At its base the cloud above lets little sky light through, and the ground
 // sends up its reflection: bottom = k_base E_sky / pi + k_ground albedo E_ground / pi.
-// `scale` is the `ambient` setting. The k are fitted to Mitsuba 3 lit by the same sky
-// (docs/lighting.md).
+// `scale` is the `ambient` setting. The k are fitted to Mitsuba 3 lit by the same sky alone
+// (docs/lighting.md, "The ambient levels refitted"): least squares of the ambient term's
+// relative error over the truth set's fitting half (the term is linear in the three k), judged
+// on its checking half: there the ambient term met its target on 5 of 9 scenes (2 with 0.3's
+// 1.597 / 0.532 / 0.887, fitted to the total of four views with the octaves: the sky's light
+// came out up to 1.5x too bright there).
 void csk_ambient_levels(vec3 sky_irradiance, vec3 ground_irradiance, real ground_albedo, real scale,
                         CSK_INOUT(vec3) top, CSK_INOUT(vec3) bottom) {
-    // 0.9, 0.3 and 0.5 (a half-sky reasoning: the sky above and the cloud's reflection of it
-    // below) scaled by 1.77, the factor fitted with the octaves' build-up that keeps all four
-    // truth views nearest their targets (docs/lighting.md); the sky light that scatters more
-    // than once inside the cloud is not modelled otherwise.
-    const real k_top = 1.597;
-    const real k_base = 0.532;
-    const real k_ground = 0.887;
+    const real k_top = 1.448;
+    const real k_base = 0.461;
+    const real k_ground = 0.621;
     vec3 sky = sky_irradiance * (1.0 / CSK_PI);
     vec3 ground = ground_irradiance * (ground_albedo / CSK_PI);
     top = sky * (k_top * scale);

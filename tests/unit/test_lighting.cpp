@@ -599,20 +599,24 @@ std::vector<float> read_truth_file(const std::string& file, size_t floats) {
 // The scenes' bounds: the error measured (2026-12-24, this CPU machine; the reference as
 // truth_set.py renders it: 128x80 box-filtered to 64x40, 4 m steps; against the committed
 // truth, Mitsuba's noise of 0.8-1.7% left in) plus 1% in the mean and 1.5% in the RMSE,
-// rounded up to 0.5%. MEASURED: the mean ratio / relative RMSE then.
+// rounded up to 0.5%; the ambient and full terms measured again (2026-12-25, 8 m steps) with
+// the ambient levels refitted on the fitting half (csk_ambient_levels): the ambient term within
+// 10% in the mean on three of the four, the full image darker where the octaves are too dark
+// (cu1800_behind30), which the too-bright sky light hid before. MEASURED: the mean ratio /
+// relative RMSE then.
 const TruthScene kTruthScenes[] = {
-    // Fitting half. MEASURED: octaves 0.998 / 15.8%, ambient 1.118 / 16.1%, full 1.032 / 13.2%.
+    // Fitting half. MEASURED: octaves 0.998 / 15.8%, ambient 0.907 / 12.6%, full 0.973 / 12.5%.
     {"cu900_side30", {false, 0.8, 900.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 34.0, 90.0, 30.0, 6000.0,
-     {0.015, 0.13, 0.045}, {0.175, 0.18, 0.15}},
-    // MEASURED: octaves 0.992 / 13.9%, ambient 1.124 / 17.2%, full 1.035 / 12.6%.
+     {0.015, 0.105, 0.04}, {0.175, 0.145, 0.14}},
+    // MEASURED: octaves 0.992 / 13.9%, ambient 0.909 / 12.0%, full 0.965 / 9.8%.
     {"wisps_side30", {false, 0.6, 1200.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 40.0, 90.0, 30.0, 6000.0,
-     {0.02, 0.135, 0.045}, {0.155, 0.19, 0.145}},
-    // Checking half. MEASURED: octaves 0.762 / 29.2%, ambient 1.153 / 19.6%, full 0.863 / 19.9%.
+     {0.02, 0.105, 0.045}, {0.155, 0.14, 0.115}},
+    // Checking half. MEASURED: octaves 0.762 / 29.2%, ambient 0.936 / 11.1%, full 0.807 / 23.7%.
     {"cu1800_behind30", {false, 0.8, 1800.0, 1.0}, {0.0, 2400.0, 4500.0}, 0.0, 3.0, 40.0, 180.0, 30.0, 6000.0,
-     {0.25, 0.165, 0.15}, {0.31, 0.215, 0.215}},
-    // MEASURED: octaves 0.930 / 9.4%, ambient 0.963 / 20.6%, full 0.932 / 9.6%.
+     {0.25, 0.075, 0.205}, {0.31, 0.13, 0.255}},
+    // MEASURED: octaves 0.930 / 9.4%, ambient 0.836 / 23.0%, full 0.923 / 9.9%.
     {"wisps_toward3", {false, 0.6, 1200.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 40.0, 0.0, 3.0, 12000.0,
-     {0.085, 0.05, 0.08}, {0.11, 0.225, 0.115}},
+     {0.085, 0.175, 0.09}, {0.11, 0.25, 0.115}},
 };
 
 constexpr uint32_t kTruthW = 64, kTruthH = 40;
