@@ -343,7 +343,7 @@ for step in "${steps[@]}"; do
         --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/deckerr_1440.json" 2> "$OUT/deckerr_1440.log" || status=1
       grep -E " ms" "$OUT/deckerr_1440.log" | tail -68 ;;
-    layerangle)  # 0.5.4: a thin layer's vertical steps lengthened less (the angle scale in proportion
+    layerangle)  # 2026-12-25: a thin layer's vertical steps lengthened less (the angle scale in proportion
                  # to its thickness under 2.5 km): this build against .devbin/base's library
                  # (package-device.sh --base), three decks and the single layer: 1440p time over
                  # every scenario (alternating, twice), 720p errors, and the layer tests

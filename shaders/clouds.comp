@@ -332,7 +332,7 @@ vec2 sun_octaves_at(float tau, float cos_sun, float base_density, float coverage
 // CSK_ANGLE_SCALE_THICKNESS thick, less in a thinner one, in proportion to its thickness. A
 // vertical ray crosses a layer in few steps, which the presets' scales were chosen for with
 // their 2.5 km layer; a thin deck's cloud (its height gradient spans the deck) would get one or
-// two samples (0.5.4: three decks of 360-1850 m, an H100 at 1280x720: `high`'s error 1.18 /
+// two samples (2026-12-25: three decks of 360-1850 m, an H100 at 1280x720: `high`'s error 1.18 /
 // 3.52 / 0.87 / 1.52% with the full scale in every deck, against the single layer's 0.96 / 1.75
 // / 0.28 / 0.52%; the scale 1 everywhere 1.08 / 2.24 / 0.76 / 1.04%; docs/benchmarks.md).
 const float CSK_ANGLE_SCALE_THICKNESS = 2500.0;
