@@ -16,6 +16,10 @@ cat "$OUT/nvidia-smi.txt"
 export LD_LIBRARY_PATH="$PWD/.devbin/lib"
 export VK_LAYER_PATH="$PWD/.devbin/layers"
 B=.devbin
+# The three decks of the METAR FEW012 SCT025 BKN080 (400-760 m cumulus, 800-2050 m cumulus,
+# 2450-4300 m stratocumulus) as cloudsky-bench variant fields, for the layer steps
+L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
+L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
 steps=("$@")
 [ ${#steps[@]} -eq 0 ] && steps=(tests demo bench)
 status=0
@@ -171,8 +175,6 @@ for step in "${steps[@]}"; do
       grep -E "sun |ground pixels|OK \]|FAILED  \]" "$OUT/shadow_tests.log" ;;
     layers)  # several layers (0.5): three decks (the METAR FEW012 SCT025 BKN080's altitudes)
              # against the single layer, and a single layer with two empty ones configured
-      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
-      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       LE="layer2_bottom_m=6000,layer2_top_m=7000,layer3_bottom_m=8000,layer3_top_m=9000"
       $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
         --variant "high_empty_layers=high,$LE" --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 \
@@ -181,8 +183,6 @@ for step in "${steps[@]}"; do
     decks)  # three decks at equal error (issue 26): 1280x720 with errors against each variant's own
             # reference (more steps for the decks), then 2560x1440 time only; and `high`'s four
             # parts against whole rays (0.5 made whole rays the default, measured on an H200 only)
-      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
-      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       V="--variant high_3_layers=high,$L3 --variant high_3_layers_steps768=high,$L3,max_steps=768"
       V="$V --variant high_3_layers_short45=high,$L3,short_step_m=45 --variant high_3_layers_light8=high,$L3,light_steps=8"
       V="$V --variant high_3_layers_empty6=high,$L3,empty_samples_to_long=6"
@@ -199,17 +199,17 @@ for step in "${steps[@]}"; do
              # time now that each deck shadows the ones below, the thin high layer's shadow, the
              # layer and shadow tests on this card, and paper_view_level alone twice (its 4 ms
              # rows of the first run: a slow GPU state, or the view?)
-      L1="layer_bottom_m=400,layer_top_m=760"
-      L2="layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1,layer2_type=1"
-      L3="layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
-      V="--variant high_3_layers=high,$L1,$L2,$L3 --variant high_deck1=high,$L1"
-      V="$V --variant high_deck2=high,coverage=0,$L2 --variant high_deck3=high,coverage=0,$L3"
+      DECK1="layer_bottom_m=400,layer_top_m=760"
+      DECK2="layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1,layer2_type=1"
+      DECK3="layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      V="--variant high_3_layers=high,$DECK1,$DECK2,$DECK3 --variant high_deck1=high,$DECK1"
+      V="$V --variant high_deck2=high,coverage=0,$DECK2 --variant high_deck3=high,coverage=0,$DECK3"
       timeout 300 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
         --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
         --json "$OUT/decks2_error.json" 2> "$OUT/decks2_error.log" || status=1
       tail -21 "$OUT/decks2_error.log"
-      $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L1,$L2,$L3" \
-        --variant "high_3_layers_cirrus=high,$L1,$L2,$L3,cirrus_coverage=0.6" --variant high_cirrus=high,cirrus_coverage=0.6 \
+      $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$DECK1,$DECK2,$DECK3" \
+        --variant "high_3_layers_cirrus=high,$DECK1,$DECK2,$DECK3,cirrus_coverage=0.6" --variant high_cirrus=high,cirrus_coverage=0.6 \
         --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/decks2_1440.json" 2> "$OUT/decks2_1440.log" || status=1
       tail -2 "$OUT/decks2_1440.log"
@@ -223,8 +223,6 @@ for step in "${steps[@]}"; do
       grep -E "octave|own maps|3 layers|cirrus|OK \]|FAILED  \]" "$OUT/decks2_tests.log" ;;
     decks3)  # the three decks' time with the other layers' light reads batched (0.5.1), 1440p, and
              # their error at 720p, against `high`'s single layer
-      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
-      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" --resolutions 2560x1440 \
         --scenarios all --frames 20 --warmup 5 --warmup-ms 100 --json "$OUT/decks3_1440.json" \
         2> "$OUT/decks3_1440.log" || status=1
@@ -235,8 +233,6 @@ for step in "${steps[@]}"; do
       tail -9 "$OUT/decks3_error.log" ;;
     decks4)  # what the decks' light costs on the GPU: the three decks against one, each with fewer
              # light steps and without the light march's detail (1440p, time only)
-      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
-      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       V="--variant high_3_layers=high,$L3 --variant high_3_layers_light3=high,$L3,light_steps=3"
       V="$V --variant high_3_layers_nodetail=high,$L3,light_detail=1 --variant high_light3=high,light_steps=3"
       V="$V --variant high_nodetail=high,light_detail=1"
@@ -249,21 +245,21 @@ for step in "${steps[@]}"; do
                # each against `high`'s single layer of its own run: 1440p time (with the cost
                # model's figures, and the passes: the map is in "cloud_shadow"), 720p errors; each
                # deck alone at 1440p (what the decks cost without one another); the layer tests
-      L1="layer_bottom_m=400,layer_top_m=760"
-      L2="layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1,layer2_type=1"
-      L3="layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+      DECK1="layer_bottom_m=400,layer_top_m=760"
+      DECK2="layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1,layer2_type=1"
+      DECK3="layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       for m in on off; do
         CLOUDSKY_LAYER_SHADOW_MAP=$m $B/cloudsky-bench --time-only --cost-model --presets high \
-          --variant "high_3_layers=high,$L1,$L2,$L3" --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 \
+          --variant "high_3_layers=high,$DECK1,$DECK2,$DECK3" --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 \
           --warmup-ms 100 --json "$OUT/layermap_${m}_1440.json" 2> "$OUT/layermap_${m}_1440.log" || status=1
         echo "layer shadow map $m:"; grep -E "high_3_layers" "$OUT/layermap_${m}_1440.log" | tail -10
-        CLOUDSKY_LAYER_SHADOW_MAP=$m timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L1,$L2,$L3" \
+        CLOUDSKY_LAYER_SHADOW_MAP=$m timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$DECK1,$DECK2,$DECK3" \
           --resolutions 1280x720 --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise --frames 20 --warmup 5 \
           --json "$OUT/layermap_${m}_error.json" 2> "$OUT/layermap_${m}_error.log" || status=1
         grep -E "err" "$OUT/layermap_${m}_error.log" | tail -8
       done
-      $B/cloudsky-bench --time-only --presets high --variant high_deck1=high,$L1 \
-        --variant high_deck2=high,coverage=0,$L2 --variant high_deck3=high,coverage=0,$L3 \
+      $B/cloudsky-bench --time-only --presets high --variant high_deck1=high,$DECK1 \
+        --variant high_deck2=high,coverage=0,$DECK2 --variant high_deck3=high,coverage=0,$DECK3 \
         --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/layermap_decks_1440.json" 2> "$OUT/layermap_decks_1440.log" || status=1
       tail -1 "$OUT/layermap_decks_1440.log"
@@ -273,8 +269,6 @@ for step in "${steps[@]}"; do
     layermap2)  # the layer shadow map again, time only, 6 scenarios at 1440p, map on and off in turn,
                 # twice (the first layermap run's map rows met the card's slow state: 2.7 ms for
                 # the single layer's overcast_stratus)
-      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
-      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       for rep in 1 2; do
         for m in on off; do
           CLOUDSKY_LAYER_SHADOW_MAP=$m $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
@@ -324,8 +318,6 @@ for step in "${steps[@]}"; do
               # approximations replaced by the reference's in turn (steps, light steps, the
               # vertical rays' longer steps), for the three decks and the single layer, errors at
               # 1280x720 and time at 2560x1440 (time only)
-      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
-      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       FINE="short_step_m=10,long_step_m=10,long_short_steps=1,max_steps=40000"
       V=""
       for look in "1=high" "3=high,$L3"; do
@@ -347,8 +339,6 @@ for step in "${steps[@]}"; do
                  # to its thickness under 2.5 km): this build against .devbin/base's library
                  # (package-device.sh --base), three decks and the single layer: 1440p time over
                  # every scenario (alternating, twice), 720p errors, and the layer tests
-      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
-      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       for rep in 1 2; do
         for which in base new; do
           lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
@@ -400,8 +390,6 @@ for step in "${steps[@]}"; do
     cirrus)  # the thin high layer (0.5): its cost over the empty sky and over `high`'s clouds, and
              # three decks' error against their own reference (1280x720, `high`)
       C="cirrus_coverage=0.6"
-      L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
-      L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
       $B/cloudsky-bench --time-only --presets high --variant "high_cirrus=high,$C" --resolutions 2560x1440 \
         --scenarios empty_sky,cumulus_ground,sunset_above,cruise --frames 20 --warmup 5 --warmup-ms 100 \
         --json "$OUT/cirrus.json" 2> "$OUT/cirrus.log" || status=1
