@@ -590,13 +590,11 @@ TEST(Layers, TheLayerShadowMapIsMadeAgainWhenTheCloudsChangeOnly) {
     EXPECT_TRUE(only_override_logged(session)) << session.log_messages().back().second;
 }
 
-} // namespace
-
 // A layer thinner than 2.5 km lengthens its vertical rays' steps less (step_angle_scale in
 // proportion to its thickness): a 360 m deck seen steeply from the ground, where `high`'s full
 // scale (3) left one or two samples a crossing, renders near `reference` as with no scale at
-// all (lavapipe: 0.060 relative RMSE, 0.043 with step_angle_scale 1, 0.206 with the full scale
-// in every layer as before).
+// all (lavapipe: 0.062 relative RMSE, 0.044 with step_angle_scale 1; with the full scale in
+// every layer, as before, 0.206, measured with 0.3's ambient levels).
 TEST(Layers, AThinDeckLengthensItsVerticalStepsLess) {
     gpu::ValidationCheck validation;
     host::FrameRequest request = gpu::small_request(48, 27);
@@ -621,3 +619,5 @@ TEST(Layers, AThinDeckLengthensItsVerticalStepsLess) {
     EXPECT_LT(error, 0.10);
     EXPECT_LT(error, 2.0 * error_unscaled) << "the thin deck's vertical steps are as long as the preset's";
 }
+
+} // namespace
