@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle ...]
+#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -357,6 +357,26 @@ for step in "${steps[@]}"; do
       done
       $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*' > "$OUT/layerangle_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|validation" "$OUT/layerangle_tests.log" | tail -30 ;;
+    incdefault)  # 0.5.4: the column incidence on by default (CLOUDSKY_COLUMN_INCIDENCE=off draws 0.5.3's
+                 # images, the same shader otherwise): `high`, one layer and the three decks, 1440p
+                 # time over every scenario (alternating, twice), 720p errors against each one's own
+                 # `reference`, and the GPU tests the lighting touches
+      for rep in 1 2; do
+        for m in off on; do
+          CLOUDSKY_COLUMN_INCIDENCE=$m $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
+            --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+            --json "$OUT/incdefault_${m}_$rep.json" 2> "$OUT/incdefault_${m}_$rep.log" || status=1
+          echo "incidence $m ($rep):"; grep -E " ms" "$OUT/incdefault_${m}_$rep.log" | tail -20
+        done
+      done
+      for m in off on; do
+        CLOUDSKY_COLUMN_INCIDENCE=$m timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" \
+          --resolutions 1280x720 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
+          --frames 20 --warmup 5 --json "$OUT/incdefault_error_$m.json" 2> "$OUT/incdefault_error_$m.log" || status=1
+        echo "incidence $m, 720p:"; grep -E "err" "$OUT/incdefault_error_$m.log" | tail -12
+      done
+      $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*:CloudShadow.*' > "$OUT/incdefault_tests.log" 2>&1 || status=1
+      grep -E "OK \]|FAILED  \]|PASSED|validation|incidence takes" "$OUT/incdefault_tests.log" | tail -40 ;;
     halo)  # 0.5.3: near a silhouette the history of the pixel's own surface: the mountain-edge test
            # with this build and with .devbin/base's library (package-device.sh --base: the
            # Catmull-Rom filter across the edge), its images (CSK_TEST_DUMP_DIR), and the sim's

@@ -133,8 +133,14 @@ ParseStatus parse_command_line(int argc, const char* const* argv, Options* o, st
             else return bad("--reference-terms needs sun, ambient or all, not '" + terms + "'");
             ++i;
         } else if (arg == "--reference-column-incidence") {
-            if (!number(0, 4, &v)) return bad("--reference-column-incidence needs an exponent in 0..4");
-            o->reference_column_incidence = float(v);
+            if (has_value && std::strcmp(value, "off") == 0) {
+                o->reference_column_incidence = CSK_REFERENCE_COLUMN_INCIDENCE_OFF;
+                ++i;
+            } else if (!number(0, 4, &v)) {
+                return bad("--reference-column-incidence needs an exponent in 0..4 or off");
+            } else {
+                o->reference_column_incidence = float(v);
+            }
         } else if (arg == "--reference-column-sky-dimming") {
             if (!number(0, 10, &v)) return bad("--reference-column-sky-dimming needs a factor in 0..10");
             o->reference_column_sky_dimming = float(v);
@@ -342,8 +348,9 @@ std::string usage_text() {
            "                              its light-ray step (default 12 m)\n"
            "  --reference-terms sun|ambient|all  --reference: the clouds scatter the sun's light alone,\n"
            "                              the sky's and ground's alone, or both (default)\n"
-           "  --reference-column-incidence P, --reference-column-sky-dimming C  --reference: the lighting\n"
-           "                              models on trial (csk_reference_lighting; default 0, off)\n"
+           "  --reference-column-incidence P|off, --reference-column-sky-dimming C  --reference: the\n"
+           "                              lighting models (csk_reference_lighting; default 0: the\n"
+           "                              presets' incidence, P > 0 its column marched; no dimming)\n"
            "  --export-density PATH.vol   write the density field (extinction / absorption) of the last\n"
            "                              frame's world over --box X0,Y0,Z0,X1,Y1,Z1 (world, metres) at\n"
            "                              --voxel M (default 10) as a Mitsuba 3 grid volume; no image\n"

@@ -25,7 +25,7 @@ struct Options {
     float reference_step_m = 0.0f;       // --reference-step: its view-ray step (0: the library's 8 m)
     float reference_light_step_m = 0.0f; // --reference-light-step: its light-ray step (0: 12 m)
     // --reference-terms, --reference-column-incidence, --reference-column-sky-dimming: the
-    // reference's csk_reference_lighting (0: every term, no model on trial).
+    // reference's csk_reference_lighting (0: every term, the presets' models).
     uint32_t reference_terms = 0;
     float reference_column_incidence = 0.0f;
     float reference_column_sky_dimming = 0.0f;

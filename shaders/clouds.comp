@@ -228,11 +228,12 @@ float marched_other_layers(vec3 p) {
     return u.medium.y * optical_depth;
 }
 
-// Optical depth from camera-relative point p toward the sun: the planet's shadow (a depth
-// no light crosses), then `light_steps` midpoint samples over the light distance, stopping
-// where the light ray leaves the layer, and with several layers the other layers' crossings
-// (mapped_other_layers, marched_other_layers), and the thin high layer's where the light ray
-// crosses it.
+// Optical depth from camera-relative point p toward the sun, as x the sample's own layer's and
+// y what lies beyond it: x from `light_steps` midpoint samples over the light distance,
+// stopping where the light ray leaves the layer; y the planet's shadow (a depth no light
+// crosses), with several layers the other layers' crossings (mapped_other_layers,
+// marched_other_layers), and the thin high layer's where the light ray crosses it. The column
+// incidence (sun_octaves_at) compares the own layer's part alone with the sample's column.
 //
 // With CSK_FLAG_BATCHED_FETCH the samples are taken CSK_LIGHT_BATCH at a time (4, or 8 with
 // CSK_FLAG_LIGHT_BATCH_8), and every texture read of a batch (weather, base and detail noise
@@ -243,14 +244,14 @@ float marched_other_layers(vec3 p) {
 
 const float CSK_PLANET_SHADOW_DEPTH = 1e20;
 
-float light_optical_depth(vec3 p, float rel_alt) {
+vec2 light_optical_depth(vec3 p, float rel_alt) {
     vec3 sun = u.sun.xyz;
     float rh_point = u.geometry.x + rel_alt;
     float mu = dot(csk_local_up(p, u.geometry.x), sun);
     float t0 = 0.0;
     float t1 = 0.0;
     if (mu < 0.0 && csk_sphere_crossings(mu, rh_point, u.geometry.w - rel_alt, t0, t1) && t0 > 0.0)
-        return CSK_PLANET_SHADOW_DEPTH;
+        return vec2(0.0, CSK_PLANET_SHADOW_DEPTH);
     uint steps = u.counts.z;
     float ds = u.light.x / float(steps);
     float optical_depth = 0.0;
@@ -313,18 +314,20 @@ float light_optical_depth(vec3 p, float rel_alt) {
         }
     }
     if (counting()) g_light_fetches += g_fetches - fetches_before;
-    return u.medium.y * optical_depth * ds + others;
+    return vec2(u.medium.y * optical_depth * ds, others);
 }
 
-// The octaves (csk_sun_octaves), with the column incidence where it is on
-// (CSK_FLAG_COLUMN_INCIDENCE): the column straight up is the sample's own, from its cheap
-// density, coverage and type at height fraction h (csk_profile_column: no texture read), its
-// own layer's cloud only (the reference's column crosses every layer).
-vec2 sun_octaves_at(float tau, float cos_sun, float base_density, float coverage, float type, float h) {
-    if (!has_flag(CSK_FLAG_COLUMN_INCIDENCE)) return csk_sun_octaves(tau, cos_sun, u.medium.w, u.octaves);
+// The octaves of a sample whose optical depth toward the sun is tau (x its own layer's, y what
+// lies beyond: light_optical_depth), with the column incidence (csk_sun_octaves_column; on
+// unless CLOUDSKY_COLUMN_INCIDENCE=off): the column straight up is the sample's own, from its
+// cheap density, coverage and type at height fraction h (csk_profile_column: no texture read),
+// its own layer's cloud only, as the reference's is.
+vec2 sun_octaves_at(vec2 tau, float cos_sun, float base_density, float coverage, float type, float h) {
+    if (!has_flag(CSK_FLAG_COLUMN_INCIDENCE)) return csk_sun_octaves(tau.x + tau.y, cos_sun, u.medium.w, u.octaves);
     float column = u.medium.y * (g_layer_top - g_layer_bottom) *
                    csk_profile_column(base_density, coverage, type, h, u.light.y);
-    return csk_sun_octaves_column(tau, column, cos_sun, u.medium.w, u.octaves, 1.0);
+    return csk_sun_octaves_column(tau.x, tau.y, column, cos_sun, u.medium.w, u.octaves,
+                                  CSK_COLUMN_INCIDENCE_EXPONENT);
 }
 
 // How much longer than a horizontal ray's the steps of a ray of vertical direction component
@@ -406,7 +409,7 @@ void march_segment(vec3 dir, float t_start, float t_stop, float step_scale, floa
                                                        : detailed_density_at(p, rel_alt, h, density);
         if (density > 0.0) {
             float extinction = u.medium.y * density;
-            float tau = light_optical_depth(p, rel_alt);
+            vec2 tau = light_optical_depth(p, rel_alt);
             vec3 ambient = csk_ambient_radiance(density, h, u.ambient_top, u.ambient_bottom, u.medium.z);
             float before = transmittance;
             if (!part_of_ray) {

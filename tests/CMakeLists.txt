@@ -160,13 +160,10 @@ set_tests_properties(stress_matrix soak PROPERTIES LABELS stress TIMEOUT 1500)
 # checked by synchronization validation too. (The soak marches: its walk changes the density's
 # settings most frames, and each change makes the map whole again, 0.2-0.3 s a frame here.)
 set_tests_properties(stress_matrix PROPERTIES ENVIRONMENT CLOUDSKY_LAYER_SHADOW_MAP=on)
-# The column incidence on trial (CLOUDSKY_COLUMN_INCIDENCE, off by default) through the same
-# matrix: its column comes from each sample's density (csk_profile_column), which the extreme
-# settings stress. The radiance bound holds with it: the octaves it changes still see an
-# optical depth of at least zero and are scaled by at most 1.
-add_test(NAME stress_matrix_column_incidence COMMAND csk_stress_tests --gtest_filter=Stress.Matrix)
-set_tests_properties(stress_matrix_column_incidence PROPERTIES LABELS stress TIMEOUT 600
-                     ENVIRONMENT "CLOUDSKY_LAYER_SHADOW_MAP=on;CLOUDSKY_COLUMN_INCIDENCE=on")
+# The column incidence (0.5.4's lighting) is in both: its column comes from each sample's
+# density (csk_profile_column), which the extreme settings stress. The radiance bound holds
+# with it: the octaves it changes still see an optical depth of at least zero and are scaled by
+# at most 1.
 
 # The benchmark harness runs and writes the JSON its contract promises (never rots).
 if(CSK_BUILD_BENCH)

@@ -98,12 +98,12 @@ struct Context {
     // perspective loses the sun's single scattering where the map shadows the ray (light
     // shafts). CLOUDSKY_LIGHT_SHAFTS=off leaves the air unshadowed (0.5.1's haze).
     bool light_shafts = true;
-    // The column incidence, a lighting model on trial (0.5.3, issue 28; csk_sun_octaves_column):
-    // off unless CLOUDSKY_COLUMN_INCIDENCE=on. The cloud pass's octaves beyond the first see the
-    // optical depth straight up to the top of the cloud type's profile too (from the lit
-    // sample's own density: csk_profile_column, no texture read), as the reference does with
-    // csk_reference_lighting.column_incidence = 1 (there the column is marched).
-    bool column_incidence = false;
+    // The column incidence (0.5.4's lighting; on trial in 0.5.3, issue 28; csk_sun_octaves_column):
+    // the cloud pass's octaves beyond the first see the optical depth straight up to the top of
+    // the cloud type's profile too (from the lit sample's own density: csk_profile_column, no
+    // texture read), as the reference does (there the column is marched).
+    // CLOUDSKY_COLUMN_INCIDENCE=off draws 0.5.3's octaves.
+    bool column_incidence = true;
     VkPipelineCache pipeline_cache = VK_NULL_HANDLE; // internally synchronized by Vulkan
     PassEnvironment env() { return {device, pipeline_cache, host, frames_in_flight, frame_params_in_storage_buffer}; }
 

@@ -149,7 +149,11 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         const uint32_t layer_map_needs = CSK_FLAG_CLOUDS | CSK_FLAG_SEVERAL_LAYERS | CSK_FLAG_LONG_SHORT;
         if ((c.layer_shadow_map || march_cost) && (plan->setup.flags & layer_map_needs) == layer_map_needs)
             plan->setup.flags |= CSK_FLAG_LAYER_MAP;
-        if (c.column_incidence && (plan->setup.flags & CSK_FLAG_CLOUDS)) plan->setup.flags |= CSK_FLAG_COLUMN_INCIDENCE;
+        // The column incidence acts on the octaves beyond the first: with one octave (`paper`,
+        // single scattering) its column would be computed for nothing (an H200, 2026-12-25:
+        // +4-6% of the cloud pass).
+        if (c.column_incidence && (plan->setup.flags & CSK_FLAG_CLOUDS) && settings.scattering_octaves > 1)
+            plan->setup.flags |= CSK_FLAG_COLUMN_INCIDENCE;
         if (!(plan->setup.flags & CSK_FLAG_CLOUDS) && !march_cost) plan->setup.flags |= sky_tile_flag(c.sky_tile);
         // Before anything of the view changes (its temporal images below).
         if ((frame.flags & CSK_FRAME_AFTER_PREPARE) && c.init.last_prepare_cmd != cmd)

@@ -141,18 +141,24 @@ vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
     return csk_octaves_through(tau, tau, cos_theta, g, octaves);
 }
 
-// The octaves with the column incidence (a model on trial, 0.5.3: csk_reference_lighting's
-// column_incidence in the reference, CLOUDSKY_COLUMN_INCIDENCE in the real-time passes), for a
-// point whose optical depth straight up through the cloud is `column`: the first octave as
-// csk_sun_octaves; the others came in through the nearer of the sun's side and the column's
-// top, and a deck's top receives the sun's light per unit area in proportion to the sine of
-// its elevation, which the optical depth toward the sun alone leaves out: they see
-// min(tau, column), times mu^p, mu = min(1, (column + floor) / (tau + floor)) (the floor: the
-// ratio of two optical depths is undefined at a cloud's surface, where it fades to 1).
+// The octaves with the column incidence (0.5.4's default; a model on trial in 0.5.3:
+// csk_reference_lighting's column_incidence in the reference, CLOUDSKY_COLUMN_INCIDENCE in the
+// real-time passes), for a point whose optical depth toward the sun is tau_own within its own
+// layer and tau_beyond past it (other decks, the thin high layer), and whose own layer's
+// optical depth straight up is `column`: the first octave as csk_sun_octaves through both;
+// the others came into the layer through the nearer of its sunlit side and its top, and a
+// deck's top receives the sun's light per unit area in proportion to the sine of its
+// elevation, which the optical depth toward the sun alone leaves out: they see
+// min(tau_own, column) + tau_beyond, times mu^p, mu = min(1, (column + floor) / (tau_own +
+// floor)) (the floor: the ratio of two optical depths is undefined at a cloud's surface,
+// where it fades to 1). The decks above dim the light a deck receives as a filter does; they
+// do not change where it enters the deck.
 const real CSK_INCIDENCE_FLOOR = 0.1;
-vec2 csk_sun_octaves_column(real tau, real column, real cos_theta, real g, vec4 octaves, real p) {
-    real incidence = min(1.0, (column + CSK_INCIDENCE_FLOOR) / (tau + CSK_INCIDENCE_FLOOR));
-    vec2 split = csk_octaves_through(tau, min(tau, column), cos_theta, g, octaves);
+// The exponent p of the presets (the cloud pass's, and the reference's unless told otherwise).
+const real CSK_COLUMN_INCIDENCE_EXPONENT = 1.0;
+vec2 csk_sun_octaves_column(real tau_own, real tau_beyond, real column, real cos_theta, real g, vec4 octaves, real p) {
+    real incidence = min(1.0, (column + CSK_INCIDENCE_FLOOR) / (tau_own + CSK_INCIDENCE_FLOOR));
+    vec2 split = csk_octaves_through(tau_own + tau_beyond, min(tau_own, column) + tau_beyond, cos_theta, g, octaves);
     return vec2(split.x, split.y * pow(incidence, p));
 }
 

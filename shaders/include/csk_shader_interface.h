@@ -130,7 +130,7 @@ CSK_CONST CSK_FLAG_LAYER_DEPTHS = 1u << 21u;
 // CSK_FLAG_SEVERAL_LAYERS; 0.5.2): a pipeline of its own, without the code that marches them
 // (which, merely present, made the whole march 20-30% slower on an H200).
 CSK_CONST CSK_FLAG_LAYER_MAP = 1u << 22u;
-// The column incidence (a model on trial, 0.5.3; CLOUDSKY_COLUMN_INCIDENCE=on): the octaves
+// The column incidence (0.5.4's lighting; CLOUDSKY_COLUMN_INCIDENCE=off turns it off): the octaves
 // beyond the first from the optical depth straight up too (csk_sun_octaves_column).
 CSK_CONST CSK_FLAG_COLUMN_INCIDENCE = 1u << 23u;
 

@@ -193,12 +193,14 @@ TEST(ReferenceMatch, HostWeatherMatchesOnGpuAndCpu) {
     EXPECT_EQ(csk_reference_render(&settings, &frame, 1, 1, &options, c.data(), a.data()), CSK_ERROR_INVALID_ARGUMENT);
 }
 
-// The column incidence on trial (0.5.3, issue 28): CLOUDSKY_COLUMN_INCIDENCE=on has the cloud
-// pass's octaves beyond the first see the column of cloud above a sample, estimated from the
-// sample's own density followed up its type's profile (csk_profile_column), as the CPU reference
-// does exactly with csk_reference_lighting.column_incidence = 1 (lavapipe and H100: 0.368 of the
-// deck's light left on the GPU, 0.372 on the CPU; four density samples up the column gave 0.371,
-// two 0.366, one 0.322). An overcast deck seen from above with the sun
+// The column incidence (0.5.4's default; on trial in 0.5.3, issue 28): the cloud pass's octaves
+// beyond the first see the column of cloud above a sample, estimated from the sample's own
+// density followed up its type's profile (csk_profile_column), as the CPU reference does by
+// default (column_incidence 0: the presets' model); the CPU reference marches the column
+// exactly with an exponent given (1). Off is CLOUDSKY_COLUMN_INCIDENCE=off and
+// CSK_REFERENCE_COLUMN_INCIDENCE_OFF (lavapipe and H100: 0.368 of the deck's light left on the
+// GPU and the CPU, 0.372 with the column marched; four density samples up the column gave
+// 0.371, two 0.366, one 0.322). An overcast deck seen from above with the sun
 // at 12 degrees, where the octaves without it are 2.3 times too bright against path tracing
 // (docs/lighting.md): both sides darken it alike, and the GPU without it still matches the CPU.
 TEST(ReferenceMatch, ColumnIncidenceDarkensADeckFromAboveOnGpuAsOnCpu) {
@@ -228,9 +230,9 @@ TEST(ReferenceMatch, ColumnIncidenceDarkensADeckFromAboveOnGpuAsOnCpu) {
         for (size_t i = 0; i < cloud.size(); i += 4) sum += cloud[i] + cloud[i + 1] + cloud[i + 2];
         return sum / double(cloud.size() / 4);
     };
-    double gpu[2] = {}, cpu[2] = {};
+    double gpu[2] = {}, cpu[2] = {}, cpu_marched = 0.0;
     for (int on = 0; on < 2; ++on) {
-        if (on) setenv("CLOUDSKY_COLUMN_INCIDENCE", "on", 1);
+        if (!on) setenv("CLOUDSKY_COLUMN_INCIDENCE", "off", 1); // on: the library's default
         host::CloudSession session(gpu::vulkan());
         std::string error;
         const csk_result init = session.init(settings, 1, &error);
@@ -248,7 +250,7 @@ TEST(ReferenceMatch, ColumnIncidenceDarkensADeckFromAboveOnGpuAsOnCpu) {
         csk_reference_lighting lighting{};
         lighting.type = CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING;
         lighting.next = &host_weather;
-        lighting.column_incidence = on ? 1.0f : 0.0f;
+        lighting.column_incidence = on ? 0.0f : CSK_REFERENCE_COLUMN_INCIDENCE_OFF; // 0: the presets'
         csk_reference_options options{};
         options.next = &lighting;
         std::vector<float> color(result.color.size()), cloud(result.cloud.size());
@@ -257,19 +259,25 @@ TEST(ReferenceMatch, ColumnIncidenceDarkensADeckFromAboveOnGpuAsOnCpu) {
                   CSK_SUCCESS)
             << csk_reference_last_error();
         cpu[on] = mean_radiance(cloud);
-        if (!on) {
-            const Errors e = compare(result.color, result.cloud, color, cloud);
-            EXPECT_LT(e.cloud_rel_rmse, 0.01) << "without the model the GPU matches the CPU";
+        const Errors e = compare(result.color, result.cloud, color, cloud);
+        EXPECT_LT(e.cloud_rel_rmse, 0.01) << "the GPU matches the CPU " << (on ? "with" : "without") << " the model";
+        if (on) {
+            lighting.column_incidence = 1.0f; // the column marched
+            ASSERT_EQ(csk_reference_render(&settings, &frame, request.width, request.height, &options, color.data(),
+                                           cloud.data()),
+                      CSK_SUCCESS)
+                << csk_reference_last_error();
+            cpu_marched = mean_radiance(cloud);
         }
     }
     std::printf("overcast deck from above, sun at 12 degrees, the sun's term: column incidence takes the GPU from "
-                "%.4f to %.4f (%.3f), the CPU reference from %.4f to %.4f (%.3f)\n",
-                gpu[0], gpu[1], gpu[1] / gpu[0], cpu[0], cpu[1], cpu[1] / cpu[0]);
+                "%.4f to %.4f (%.3f), the CPU reference from %.4f to %.4f (%.3f), %.4f (%.3f) with the column marched\n",
+                gpu[0], gpu[1], gpu[1] / gpu[0], cpu[0], cpu[1], cpu[1] / cpu[0], cpu_marched, cpu_marched / cpu[0]);
     ASSERT_GT(gpu[0], 0.0);
     ASSERT_GT(cpu[0], 0.0);
     EXPECT_LT(cpu[1] / cpu[0], 0.8) << "the model darkens a deck's top under a low sun";
     EXPECT_LT(gpu[1] / gpu[0], 0.8);
-    EXPECT_NEAR(gpu[1] / cpu[1], 1.0, 0.1) << "the GPU's column estimate follows the reference's column";
+    EXPECT_NEAR(gpu[1] / cpu_marched, 1.0, 0.1) << "the sample's column estimate follows the column marched";
 }
 
 // Three layers and the thin high layer (0.5): a stratocumulus deck under the first layer's

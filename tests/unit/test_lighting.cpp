@@ -152,6 +152,30 @@ TEST(Lighting, ProfileColumnIsTheDensityIntegratedUpToTheTypesTop) {
     EXPECT_EQ(m::csk_profile_column(0.5, 1.0, 0.0, m::CSK_STRATUS_TOP, erosion), 0.0);
 }
 
+// The column incidence of a deck under other decks (0.5.4): the decks above dim the light that
+// reaches it, as a filter of their optical depth, and do not change where it enters the deck.
+// At a lower deck's top (no cloud of its own toward the sun or above) every octave is the one of
+// that optical depth alone; 0.5.3's form took the incidence from the whole optical depth toward
+// the sun and so left almost none of the higher octaves there (mu = 0.1 / 3.1 under 3 of
+// optical depth).
+TEST(Lighting, ColumnIncidenceOfADeckUnderOthersIsItsOwnLayers) {
+    const m::vec4 octaves(1.0, 0.15, 0.35, 4.0);
+    for (double cos_theta : {-0.5, 0.2, 0.9})
+        for (double beyond : {0.0, 0.5, 3.0, 20.0}) {
+            const m::vec2 top = m::csk_sun_octaves_column(0.0, beyond, 0.0, cos_theta, 0.5, octaves, 1.0);
+            const m::vec2 plain = m::csk_sun_octaves(beyond, cos_theta, 0.5, octaves);
+            EXPECT_NEAR(top.x, plain.x, 1e-12 * plain.x) << "beyond " << beyond;
+            EXPECT_NEAR(top.y, plain.y, 1e-12 * plain.y) << "beyond " << beyond;
+            // Inside the deck (3 of its own optical depth toward a low sun, 0.6 up its column):
+            // the decks above scale each octave by its own share of their optical depth.
+            const m::vec2 inside = m::csk_sun_octaves_column(3.0, beyond, 0.6, cos_theta, 0.5, octaves, 1.0);
+            const m::vec2 alone = m::csk_sun_octaves_column(3.0, 0.0, 0.6, cos_theta, 0.5, octaves, 1.0);
+            EXPECT_NEAR(inside.x, alone.x * std::exp(-beyond), 1e-12 * alone.x);
+            EXPECT_LE(inside.y, alone.y * std::exp(-0.15 * 0.15 * 0.15 * beyond) * (1.0 + 1e-12));
+            EXPECT_GE(inside.y, alone.y * std::exp(-0.15 * beyond) * (1.0 - 1e-12));
+        }
+}
+
 TEST(Lighting, AmbientModelSkyIsFiniteFromNoonToNight) {
     for (double sun_y = -1.0; sun_y <= 1.0; sun_y += 0.05) {
         m::vec3 top, bottom;
@@ -531,11 +555,11 @@ TEST(Lighting, ReferenceMatchesMitsubaSingleScattering) {
 
 // --- each lighting term against its own path-traced truth (issue 28) --------------------
 //
-// tests/data/mitsuba also holds, for four scenes of bench/truth/truth_set.py's truth set (two
-// of its fitting half, two of its checking half), Mitsuba's full multiple scattering of the
+// tests/data/mitsuba also holds, for five scenes of bench/truth/truth_set.py's truth set (two
+// of its fitting half, three of its checking half), Mitsuba's full multiple scattering of the
 // sun alone (white, sun_intensity; mitsuba_ms_*) and of the sky and ground alone (cloudsky's
 // sky as an environment, the ground below the horizon; mitsuba_sky_*), 8192 samples per
-// pixel at 64x40 (box-filtered pixels; Mitsuba's noise 0.8-1.7%). The terms are checked one
+// pixel at 64x40 (2048 for the overcast deck; box-filtered pixels; Mitsuba's noise 0.8-3.4%). The terms are checked one
 // by one, so that no term's error hides another's: the octaves (the reference with ambient
 // 0) against the sun alone, the ambient (the reference with ambient 1 less the one with
 // ambient 0: the image is linear in its source terms, and no setting turns the sun's term
@@ -557,6 +581,10 @@ struct TruthScene {
     // The present errors' bounds, per term (octaves, ambient, full): |mean ratio - 1| and
     // the relative RMSE against the committed (noisy) truth.
     double mean_bound[3], rmse_bound[3];
+    // The reference's pixels per truth pixel along each axis, box-filtered: 2 as truth_set.py
+    // renders, or 1 as its fast form does (the overcast deck, whose light marches cross
+    // kilometres of cloud: 4x the time at 2).
+    uint32_t supersample = 2;
 };
 
 // truth_set.py's weather_image at x = 0, z = -3000 m on the 512^2 map of a 65536 m period,
@@ -596,32 +624,38 @@ std::vector<float> read_truth_file(const std::string& file, size_t floats) {
     return data;
 }
 
-// The scenes' bounds: the error measured (2026-12-24, this CPU machine; the reference as
-// truth_set.py renders it: 128x80 box-filtered to 64x40, 4 m steps; against the committed
-// truth, Mitsuba's noise of 0.8-1.7% left in) plus 1% in the mean and 1.5% in the RMSE,
-// rounded up to 0.5%; the ambient and full terms measured again (2026-12-25, 8 m steps) with
-// the ambient levels refitted on the fitting half (csk_ambient_levels): the ambient term within
-// 10% in the mean on three of the four, the full image darker where the octaves are too dark
-// (cu1800_behind30), which the too-bright sky light hid before. MEASURED: the mean ratio /
-// relative RMSE then.
+// The scenes' bounds: the error measured (this CPU machine; the reference as truth_set.py
+// renders it, at 8 m steps: the same figures as its 4 m to the fourth digit; against the
+// committed truth, Mitsuba's noise of 0.8-3.4% left in) plus 1% in the mean and 1.5% in the
+// RMSE, rounded up to 0.5%. Measured 2026-12-25 with 0.5.4's lighting: the ambient levels
+// refitted on the fitting half (csk_ambient_levels) and the column incidence on (its column
+// from each sample's own density, as the cloud pass), which takes the overcast deck seen from
+// above from 2.06x the truth to 0.88 and costs the cumulus' octaves 5-8% (docs/lighting.md).
+// MEASURED: the mean ratio / relative RMSE then.
 const TruthScene kTruthScenes[] = {
-    // Fitting half. MEASURED: octaves 0.998 / 15.8%, ambient 0.907 / 12.6%, full 0.973 / 12.5%.
+    // Fitting half. MEASURED: octaves 0.921 / 15.4%, ambient 0.907 / 12.6%, full 0.917 / 12.8%.
     {"cu900_side30", {false, 0.8, 900.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 34.0, 90.0, 30.0, 6000.0,
-     {0.015, 0.105, 0.04}, {0.175, 0.145, 0.14}},
-    // MEASURED: octaves 0.992 / 13.9%, ambient 0.909 / 12.0%, full 0.965 / 9.8%.
+     {0.09, 0.105, 0.095}, {0.17, 0.145, 0.145}},
+    // MEASURED: octaves 0.916 / 17.1%, ambient 0.909 / 12.0%, full 0.914 / 12.9%.
     {"wisps_side30", {false, 0.6, 1200.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 40.0, 90.0, 30.0, 6000.0,
-     {0.02, 0.105, 0.045}, {0.155, 0.14, 0.115}},
-    // Checking half. MEASURED: octaves 0.762 / 29.2%, ambient 0.936 / 11.1%, full 0.807 / 23.7%.
+     {0.095, 0.105, 0.1}, {0.19, 0.14, 0.145}},
+    // Checking half. MEASURED: octaves 0.727 / 31.3%, ambient 0.936 / 11.1%, full 0.781 / 25.3%.
     {"cu1800_behind30", {false, 0.8, 1800.0, 1.0}, {0.0, 2400.0, 4500.0}, 0.0, 3.0, 40.0, 180.0, 30.0, 6000.0,
-     {0.25, 0.075, 0.205}, {0.31, 0.13, 0.255}},
-    // MEASURED: octaves 0.930 / 9.4%, ambient 0.836 / 23.0%, full 0.923 / 9.9%.
+     {0.285, 0.075, 0.23}, {0.33, 0.13, 0.27}},
+    // MEASURED: octaves 0.915 / 11.1%, ambient 0.836 / 23.0%, full 0.909 / 11.4%.
     {"wisps_toward3", {false, 0.6, 1200.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 40.0, 0.0, 3.0, 12000.0,
-     {0.085, 0.175, 0.09}, {0.11, 0.25, 0.115}},
+     {0.095, 0.175, 0.105}, {0.13, 0.25, 0.13}},
+    // The overcast deck from above, sun 12 degrees to the side (2048 samples a pixel, noise
+    // 3.4% / 1.4%; 64x40 rendered as is). Without the column incidence the octaves were 2.35x
+    // Mitsuba's and the full image 2.06x (105.7% RMSE). MEASURED: octaves 0.839 / 17.7%,
+    // ambient 1.003 / 10.6%, full 0.882 / 13.9%.
+    {"st_above_side12", {true, 1.0, 2500.0, 0.0}, {0.0, 2700.0, -500.0}, 0.0, -30.0, 40.0, 90.0, 12.0, 10000.0,
+     {0.175, 0.015, 0.13}, {0.195, 0.125, 0.155}, 1},
 };
 
 constexpr uint32_t kTruthW = 64, kTruthH = 40;
 
-// The reference's cloud image of a scene, box-filtered from 2x2 the size: rgb rows.
+// The reference's cloud image of a scene, box-filtered from its supersample: rgb rows.
 std::vector<double> render_truth_scene(const TruthScene& v, float ambient) {
     const std::vector<uint8_t> weather = truth_weather(v.weather);
     csk_reference_weather host{};
@@ -648,7 +682,7 @@ std::vector<double> render_truth_scene(const TruthScene& v, float ambient) {
     std::memcpy(f.projection_matrix, projection.data(), sizeof f.projection_matrix);
     const auto sun = host::direction_from_angles(v.sun_azimuth_deg, v.sun_elevation_deg);
     for (int i = 0; i < 3; ++i) f.sun_direction[i] = float(sun[size_t(i)]);
-    const uint32_t w = 2 * kTruthW, h = 2 * kTruthH;
+    const uint32_t k = v.supersample, w = k * kTruthW, h = k * kTruthH;
     std::vector<float> color(size_t(w) * h * 4), cloud(color.size());
     EXPECT_EQ(csk_reference_render(&s, &f, w, h, &options, color.data(), cloud.data()), CSK_SUCCESS)
         << csk_reference_last_error();
@@ -657,9 +691,9 @@ std::vector<double> render_truth_scene(const TruthScene& v, float ambient) {
         for (uint32_t x = 0; x < kTruthW; ++x)
             for (int c = 0; c < 3; ++c) {
                 double sum = 0.0;
-                for (uint32_t k = 0; k < 4; ++k)
-                    sum += cloud[((size_t(2 * y + k / 2) * w) + 2 * x + k % 2) * 4 + size_t(c)];
-                out[(size_t(y) * kTruthW + x) * 3 + size_t(c)] = 0.25 * sum;
+                for (uint32_t j = 0; j < k * k; ++j)
+                    sum += cloud[((size_t(k * y + j / k) * w) + k * x + j % k) * 4 + size_t(c)];
+                out[(size_t(y) * kTruthW + x) * 3 + size_t(c)] = sum / double(k * k);
             }
     return out;
 }
@@ -718,7 +752,7 @@ TEST(Lighting, AmbientMatchesMitsubaLitByTheSkyAndGroundAlone) { check_truth_ter
 TEST(Lighting, ReferenceMatchesMitsubaLitBySunSkyAndGround) { check_truth_term(kFull); }
 
 // csk_reference_lighting (0.5.3): the sun's and the ambient term alone sum to the image of
-// both, and the column models darken what they should.
+// both, and the column models darken what they should (the incidence on by default, 0.5.4).
 TEST(Lighting, ReferenceTermsAloneSumToBothAndTheColumnModelsDarkenDecks) {
     Slab slab(0);
     slab.settings.ambient = 1.0f;
@@ -756,7 +790,7 @@ TEST(Lighting, ReferenceTermsAloneSumToBothAndTheColumnModelsDarkenDecks) {
     for (size_t i = 0; i < image_both.size(); ++i)
         if (i % 4 != 3) worst = std::max(worst, double(std::fabs(image_sun[i] + image_ambient[i] - image_both[i])));
     EXPECT_LT(worst, 1e-5 * both / double(n * n)) << "the render is linear in its terms";
-    // And without the chain the image is the one with every term (the models off).
+    // And without the chain the image is the one with every term (the presets' models).
     std::vector<float> color(size_t(n) * n * 4), cloud(color.size());
     ASSERT_EQ(csk_reference_render(&slab.settings, &f, n, n, &slab.options, color.data(), cloud.data()), CSK_SUCCESS);
     EXPECT_EQ(cloud, image_both);
@@ -764,8 +798,10 @@ TEST(Lighting, ReferenceTermsAloneSumToBothAndTheColumnModelsDarkenDecks) {
     // A deck lit 12 degrees above the horizon receives sin 12 = 0.21 of the sun's flux per unit
     // of its area: the column incidence takes the octaves' light down toward that, the single
     // scattering it leaves; the sky dimming takes the ambient light inside the deck down.
-    double sun_incidence = 0.0, ambient_dimmed = 0.0, single = 0.0, ambient_below = 0.0;
-    render(CSK_REFERENCE_TERM_SUN, 1.0f, 0.0f, &sun_incidence);
+    // The presets' column (0: from each sample's own density) against the column marched.
+    double sun_off = 0.0, sun_marched = 0.0, ambient_dimmed = 0.0, single = 0.0, ambient_below = 0.0;
+    render(CSK_REFERENCE_TERM_SUN, CSK_REFERENCE_COLUMN_INCIDENCE_OFF, 0.0f, &sun_off);
+    render(CSK_REFERENCE_TERM_SUN, 1.0f, 0.0f, &sun_marched);
     f = below; // the deck's base, the whole column of the deck above it
     render(CSK_REFERENCE_TERM_AMBIENT, 0.0f, 0.0f, &ambient_below);
     render(CSK_REFERENCE_TERM_AMBIENT, 0.0f, 0.11f, &ambient_dimmed);
@@ -778,11 +814,13 @@ TEST(Lighting, ReferenceTermsAloneSumToBothAndTheColumnModelsDarkenDecks) {
         for (size_t i = 0; i < cloud.size(); i += 4) single += cloud[i] + cloud[i + 1] + cloud[i + 2];
         single -= ambient;
     }
-    std::printf("[ terms     ] from above: sun %.4f, ambient %.4f, both %.4f; with column incidence 1 the sun "
-                "%.4f (single scattering %.4f); from below: the ambient %.4f, with sky dimming 0.11 %.4f\n",
-                sun, ambient, both, sun_incidence, single, ambient_below, ambient_dimmed);
-    EXPECT_LT(sun_incidence, 0.6 * sun);
-    EXPECT_GT(sun_incidence, single);
+    std::printf("[ terms     ] from above: sun %.4f, ambient %.4f, both %.4f; without the column incidence the "
+                "sun %.4f, with the column marched %.4f (single scattering %.4f); from below: the ambient %.4f, "
+                "with sky dimming 0.11 %.4f\n",
+                sun, ambient, both, sun_off, sun_marched, single, ambient_below, ambient_dimmed);
+    EXPECT_LT(sun, 0.6 * sun_off);
+    EXPECT_GT(sun, single);
+    EXPECT_NEAR(sun_marched / sun, 1.0, 0.1) << "the sample's column follows the marched column";
     EXPECT_LT(ambient_dimmed, 0.9 * ambient_below);
     EXPECT_GT(ambient_dimmed, 0.1 * ambient_below);
 }
@@ -814,6 +852,8 @@ TEST(Lighting, ReferenceLightingRefusesBadChainsAndValues) {
     refused(bad, nullptr, CSK_ERROR_INVALID_ARGUMENT, "terms");
     bad = good;
     bad.column_incidence = NAN;
+    refused(bad, nullptr, CSK_ERROR_OUT_OF_RANGE, "column_incidence");
+    bad.column_incidence = -0.5f; // negative but not CSK_REFERENCE_COLUMN_INCIDENCE_OFF
     refused(bad, nullptr, CSK_ERROR_OUT_OF_RANGE, "column_incidence");
     bad = good;
     bad.column_sky_dimming = 11.0f;

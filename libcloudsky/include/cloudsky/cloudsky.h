@@ -113,10 +113,14 @@ extern "C" {
  * has the CPU reference draw the sun's or the ambient lighting term alone and try lighting
  * models, CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING; CLOUDSKY_COLUMN_INCIDENCE=on in the
  * environment (read when a context is created; off by default) has the cloud pass try the
- * first of them, the column incidence (docs/lighting.md). */
+ * first of them, the column incidence (docs/lighting.md).
+ * 0.5.4 extends 0.5.3 (no struct changed): the column incidence is the presets' lighting, in
+ * the cloud pass and the reference alike (CLOUDSKY_COLUMN_INCIDENCE=off and
+ * CSK_REFERENCE_COLUMN_INCIDENCE_OFF draw 0.5.3's octaves): an overcast deck seen from above
+ * under a low sun is no longer 2-3x too bright (docs/lighting.md). Images change; no call does. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
-#define CSK_HEADER_VERSION_PATCH 3
+#define CSK_HEADER_VERSION_PATCH 4
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -462,8 +466,13 @@ typedef struct csk_settings {
      * octave_eccentricity^i; the octaves after the first are weighted by how far they have
      * built up: the square of the cloud's opacity in front of the point, plus the weather's
      * coverage there to the fourth power times that opacity (none on the surface the viewer
-     * sees). 1 octave is single scattering alone (the paper's model). The presets' values (4 octaves, 1.0, 0.15, 0.35) are fitted to a path
-     * tracer's multiple scattering (docs/lighting.md). */
+     * sees). Since 0.5.4 they came into the point's layer through the nearer of its sunlit
+     * side and its top (the column incidence): they see the smaller of the optical depths
+     * toward the sun and straight up through the layer, times the share of the sun's flux a
+     * deck's top receives per unit of area (about the sine of the sun's elevation inside a
+     * wide deck; CLOUDSKY_COLUMN_INCIDENCE=off in the environment leaves it out, as 0.5.3 did).
+     * 1 octave is single scattering alone (the paper's model). The presets' values (4 octaves,
+     * 1.0, 0.15, 0.35) are fitted to a path tracer's multiple scattering (docs/lighting.md). */
     uint32_t scattering_octaves; /* 1..8 */
     float octave_attenuation;    /* 0.001..1 */
     float octave_extinction;     /* 0.001..1 */

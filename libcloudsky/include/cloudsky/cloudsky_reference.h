@@ -60,8 +60,8 @@ typedef struct csk_reference_layer_weather {
 } csk_reference_layer_weather;
 
 /*
- * Which of the clouds' lighting terms a reference render draws, and the lighting models on
- * trial (0.5.3), chained to csk_reference_options.next (type CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING):
+ * Which of the clouds' lighting terms a reference render draws, and its lighting models
+ * (0.5.3), chained to csk_reference_options.next (type CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING):
  * the chain from options.next holds at most one csk_reference_weather (with its own
  * csk_reference_layer_weather structs on its next) and at most one csk_reference_lighting, in
  * either order (the lighting struct's next may be the weather; the weather's next holds layer
@@ -74,22 +74,29 @@ typedef struct csk_reference_layer_weather {
  * front of the clouds); the background behind the clouds is drawn unchanged. Each term can so
  * be scored against a path tracer lit by that light alone (bench/truth).
  *
- * The models on trial, each 0 = off (the presets' lighting, which the real-time passes
- * implement too; these exist in the reference alone, to be judged against path tracing before
- * any GPU code: docs/lighting.md). Both use the optical depth straight up from a sample through
- * every layer (its column), marched at the light step:
- *  - column_incidence p: the octaves beyond the first see the smaller of the optical depths
- *    toward the sun and up the column (the light that scattered several times came in through
- *    the nearer of the cloud's sunlit side and its top), times mu^p, where
- *    mu = min(1, (column + 0.1) / (toward the sun + 0.1)): for a horizontal deck the sine of
- *    the sun's elevation, the flux a deck's top receives per unit of area, which the octaves
- *    (seeing a fraction of the optical depth toward the sun) leave out. 0..4.
- *  - column_sky_dimming c: the sky's share of the ambient light times the mean over five
- *    directions of the upper hemisphere (up, and four 30 degrees above the horizon) of
- *    1 / (1 + c tau), tau the optical depth of the cloud along each, and the ground's share
- *    times 1 / (1 + c tau_down) (straight down): the light of the sky and of the ground
- *    diffusing through the cloud between them and the sample, which the ambient levels
- *    (fitted on cumulus, lit around their sides) leave out under and inside decks. 0..10.
+ * The lighting models. Both use the optical depth straight up from a sample (its column):
+ *  - column_incidence p (0.5.4: on in the presets, the real-time passes and here). 0 = the
+ *    presets' model: p = 1 and the column as the cloud pass estimates it, from the lit
+ *    sample's own cheap density, coverage and cloud type followed up the type's height profile
+ *    (so that the `reference` preset and this reference draw the same model);
+ *    CSK_REFERENCE_COLUMN_INCIDENCE_OFF = off, the lighting of 0.5.3 and earlier; p in (0, 4]
+ *    = the column marched through the layer at the light step, with exponent p (the model as
+ *    tried in 0.5.3). The octaves beyond the first see the smaller of the optical depths
+ *    toward the sun within the sample's own layer and up its column through that layer (the
+ *    light that scattered several times came into the layer through the nearer of its sunlit
+ *    side and its top), plus the optical depth beyond the layer toward the sun (other decks,
+ *    the thin high layer), times mu^p, where mu = min(1, (column + 0.1) / (toward the sun
+ *    within the layer + 0.1)): for a horizontal deck the sine of the sun's elevation, the flux
+ *    a deck's top receives per unit of area, which the octaves (seeing a fraction of the
+ *    optical depth toward the sun) leave out.
+ *  - column_sky_dimming c (on trial, in this reference alone: 0 = off, 0..10; docs/lighting.md;
+ *    its columns marched at the light step):
+ *    the sky's share of the ambient light times the mean over five directions of the upper
+ *    hemisphere (up, and four 30 degrees above the horizon) of 1 / (1 + c tau), tau the
+ *    optical depth of the cloud along each through every layer, and the ground's share times
+ *    1 / (1 + c tau_down) (straight down): the light of the sky and of the ground diffusing
+ *    through the cloud between them and the sample, which the ambient levels (fitted on
+ *    cumulus, lit around their sides) leave out under and inside decks.
  */
 typedef enum csk_reference_term_bits {
     CSK_REFERENCE_TERM_SUN = 0x1,     /* the sun's light the clouds scatter (every octave) */
@@ -97,11 +104,14 @@ typedef enum csk_reference_term_bits {
     CSK_REFERENCE_TERM_BITS_MAX_ENUM = 0x7FFFFFFF
 } csk_reference_term_bits;
 
+/* csk_reference_lighting.column_incidence: the octaves without the column incidence (0.5.4). */
+#define CSK_REFERENCE_COLUMN_INCIDENCE_OFF (-1.0f)
+
 typedef struct csk_reference_lighting {
     csk_structure_type type;  /* CSK_STRUCTURE_TYPE_REFERENCE_LIGHTING (required) */
     const void* next;         /* NULL, or the csk_reference_weather */
     uint32_t terms;           /* csk_reference_term_bits; 0 = every term */
-    float column_incidence;   /* 0..4; 0 = off */
+    float column_incidence;   /* 0 = the presets'; (0, 4] marched; CSK_REFERENCE_COLUMN_INCIDENCE_OFF */
     float column_sky_dimming; /* 0..10; 0 = off */
 } csk_reference_lighting;
 

@@ -171,6 +171,11 @@ std::shared_ptr<const NoiseTables> tables_for(uint32_t seed, uint32_t threads) {
     return built;
 }
 
+// csk_reference_lighting's column incidence: off, the presets' (the column from the lit
+// sample's own density, csk_profile_column, as the cloud pass), or the column marched at the
+// light step (an exponent given: the model as tried in 0.5.3).
+enum class ColumnIncidence { Off, Profile, Marched };
+
 struct Renderer {
     const csk_settings& s;
     const FrameGeometry& g;
@@ -187,7 +192,8 @@ struct Renderer {
     // and the sky's share of the ambient levels (the column's sky dimming).
     csk_reference_lighting lighting{};
     dvec4 ambient_sky_top{0.0}, ambient_sky_bottom{0.0};
-    bool column_models = false;
+    bool column_models = false; // the column marched (an up vector needed)
+    ColumnIncidence column_incidence = ColumnIncidence::Profile;
 
     // The aerial perspective at `distance` along the ray through screen position uv, as
     // csk_sky_pass.glsl's aerial_at.
@@ -212,8 +218,10 @@ struct Renderer {
     }
 
     // `coverage`, when given, gets the weather's coverage at p (0 outside the layer).
-    double base_density(const Layer& layer, dvec3 p, double rel_alt, double h, double* coverage = nullptr) const {
+    double base_density(const Layer& layer, dvec3 p, double rel_alt, double h, double* coverage = nullptr,
+                        double* type = nullptr) const {
         if (coverage) *coverage = 0.0;
+        if (type) *type = 0.0;
         if (h <= 0.0 || h >= 1.0) return 0.0;
         const dvec4 w = weather_of(layer).map.sample(
             dvec3((dvec2(p.x, p.z) + layer.weather_offset) * g.weather_frequency, 0.0));
@@ -221,11 +229,17 @@ struct Renderer {
         if (coverage) *coverage = c;
         if (c <= 0.0) return 0.0;
         const dvec4 b = tables.base.sample((dvec3(p.x, rel_alt, p.z) + g.base_offset) * g.base_frequency);
-        return m::csk_base_density(b, c, layer.type < 0.0 ? w.z : layer.type, h);
+        const double cloud_type = layer.type < 0.0 ? w.z : layer.type;
+        if (type) *type = cloud_type;
+        return m::csk_base_density(b, c, cloud_type, h);
     }
 
-    double density(const Layer& layer, dvec3 p, double rel_alt, double h, double* coverage = nullptr) const {
-        const double base = base_density(layer, p, rel_alt, h, coverage);
+    // The detailed density at p, and where asked its cheap density (`base`), coverage and
+    // cloud type.
+    double density(const Layer& layer, dvec3 p, double rel_alt, double h, double* coverage = nullptr,
+                   double* base_out = nullptr, double* type = nullptr) const {
+        const double base = base_density(layer, p, rel_alt, h, coverage, type);
+        if (base_out) *base_out = base;
         if (base <= 0.0) return 0.0;
         const dvec4 d = tables.detail.sample((dvec3(p.x, rel_alt, p.z) + g.detail_offset) * g.detail_frequency);
         return m::csk_detailed_density(base, d, h, double(s.erosion));
@@ -333,13 +347,13 @@ struct Renderer {
         return -std::log(1.0 - opacity);
     }
 
-    // Optical depth toward the sun within `layer` (as clouds.comp's light_optical_depth), and
-    // through the other layers and the thin high layer.
-    double light_optical_depth(const Layer& layer, dvec3 p, double rel_alt) const {
+    // Optical depth toward the sun as clouds.comp's light_optical_depth gives it: x within
+    // `layer`, y beyond it (the planet's shadow, the other layers and the thin high layer).
+    dvec2 light_optical_depth(const Layer& layer, dvec3 p, double rel_alt) const {
         const double mu = glm::dot(m::csk_local_up(p, g.rh), g.sun);
         double t0 = 0.0, t1 = 0.0;
         if (mu < 0.0 && m::csk_sphere_crossings(mu, g.rh + rel_alt, g.delta_ground - rel_alt, t0, t1) && t0 > 0.0)
-            return 1e20;
+            return dvec2(0.0, 1e20);
         const double distance = s.light_distance_m;
         const int steps = std::max(1, int(std::ceil(distance / light_step_m)));
         const double ds = distance / steps;
@@ -351,8 +365,8 @@ struct Renderer {
             if (h <= 0.0 || h >= 1.0) break; // the light ray left the layer
             optical_depth += density(layer, q, q_alt, h);
         }
-        return double(s.absorption) * optical_depth * ds + (g.layer_count > 1 ? other_layers_optical_depth(layer, p) : 0.0) +
-               cirrus_optical_depth(p);
+        return dvec2(double(s.absorption) * optical_depth * ds,
+                     (g.layer_count > 1 ? other_layers_optical_depth(layer, p) : 0.0) + cirrus_optical_depth(p));
     }
 
     // The sun's transmittance through the whole cloud shell from camera-relative point p
@@ -447,26 +461,36 @@ struct Renderer {
                     const dvec3 p = dir * (t + 0.5 * dt);
                     const double rel_alt = m::csk_relative_altitude(p, g.rh);
                     const double h = height_fraction(layer, rel_alt);
-                    double coverage = 0.0;
-                    const double rho = density(layer, p, rel_alt, h, &coverage);
+                    double coverage = 0.0, base = 0.0, type = 0.0;
+                    const double rho = density(layer, p, rel_alt, h, &coverage, &base, &type);
                     if (rho > 0.0) {
                         const double extinction = double(s.absorption) * rho;
                         const double buildup =
                             m::csk_octave_buildup(transmittance, transmittance * std::exp(-extinction * dt), coverage);
-                        // The models on trial of csk_reference_lighting: the optical depth
-                        // straight up from p through every layer.
+                        // The lighting models of csk_reference_lighting use the optical depth
+                        // straight up from p: through its own layer (the column incidence's)
+                        // and through every layer (the sky's dimming).
                         const dvec3 up = column_models ? m::csk_local_up(p, g.rh) : dvec3(0.0);
-                        const double column = column_models ? optical_depth_along(p, up) : 0.0;
                         double sun_scattering = 0.0;
                         if (lighting.terms & CSK_REFERENCE_TERM_SUN) {
-                            const double toward_sun = light_optical_depth(layer, p, rel_alt);
-                            // The light that scattered several times came in through the nearer
-                            // of the two with the column incidence: the sun's side or the column's top.
-                            const dvec2 split =
-                                lighting.column_incidence > 0.0f
-                                    ? m::csk_sun_octaves_column(toward_sun, column, cos_sun, double(s.phase_g), octaves,
-                                                                double(lighting.column_incidence))
-                                    : m::csk_sun_octaves(toward_sun, cos_sun, double(s.phase_g), octaves);
+                            const dvec2 toward_sun = light_optical_depth(layer, p, rel_alt);
+                            // The light that scattered several times came into the layer through
+                            // the nearer of its sunlit side and its top with the column incidence:
+                            // the presets' column from the sample's own density (as the cloud
+                            // pass), or the column marched (an exponent given).
+                            dvec2 split;
+                            if (column_incidence == ColumnIncidence::Off) {
+                                split = m::csk_sun_octaves(toward_sun.x + toward_sun.y, cos_sun, double(s.phase_g), octaves);
+                            } else {
+                                const double column =
+                                    column_incidence == ColumnIncidence::Profile
+                                        ? double(s.absorption) * (layer.delta_top - layer.delta_bottom) *
+                                              m::csk_profile_column(base, coverage, type, h, double(s.erosion))
+                                        : layer_optical_depth_along(layer, p, up);
+                                split = m::csk_sun_octaves_column(toward_sun.x, toward_sun.y, column, cos_sun,
+                                                                  double(s.phase_g), octaves,
+                                                                  double(lighting.column_incidence));
+                            }
                             sun_scattering = split.x + split.y * buildup;
                         }
                         dvec3 ambient_light(0.0);
@@ -479,7 +503,7 @@ struct Renderer {
                                     m::csk_ambient_radiance(rho, h, ambient_sky_top, ambient_sky_bottom, double(s.ambient));
                                 const double below = optical_depth_along(p, -up);
                                 const double c = double(lighting.column_sky_dimming);
-                                ambient_light = sky_part * sky_openness(p, up, column) +
+                                ambient_light = sky_part * sky_openness(p, up, optical_depth_along(p, up)) +
                                                 (ambient_light - sky_part) * (1.0 / (1.0 + c * below));
                             }
                         }
@@ -522,7 +546,8 @@ struct Prepared {
     csk_reference_options options;
     const csk_reference_weather* host = nullptr;
     bool has_lighting = false;
-    csk_reference_lighting lighting{}; // its defaults filled in (every term, no model on trial)
+    csk_reference_lighting lighting{}; // its defaults filled in (every term, the presets' models)
+    ColumnIncidence column_incidence = ColumnIncidence::Profile;
     const csk_reference_layer_weather* layer_maps[CSK_MAX_CLOUD_LAYERS] = {}; // a layer's own map, by number - 1
 };
 
@@ -607,8 +632,17 @@ csk_result prepare(const csk_settings* settings, const csk_frame* frame, uint32_
                                                     std::to_string(lighting.terms & ~all_terms) +
                                                     " that are not csk_reference_term_bits");
     if (lighting.terms == 0) lighting.terms = all_terms;
-    if (!(lighting.column_incidence >= 0.0f && lighting.column_incidence <= 4.0f))
-        return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_lighting.column_incidence must be in 0..4");
+    if (lighting.column_incidence == CSK_REFERENCE_COLUMN_INCIDENCE_OFF) {
+        out->column_incidence = ColumnIncidence::Off;
+    } else if (!(lighting.column_incidence >= 0.0f && lighting.column_incidence <= 4.0f)) {
+        return fail(CSK_ERROR_OUT_OF_RANGE,
+                    "csk_reference_lighting.column_incidence must be in 0..4 or CSK_REFERENCE_COLUMN_INCIDENCE_OFF");
+    } else if (lighting.column_incidence == 0.0f) { // the cloud pass's (0.5.4)
+        out->column_incidence = ColumnIncidence::Profile;
+        lighting.column_incidence = float(m::CSK_COLUMN_INCIDENCE_EXPONENT);
+    } else {
+        out->column_incidence = ColumnIncidence::Marched;
+    }
     if (!(lighting.column_sky_dimming >= 0.0f && lighting.column_sky_dimming <= 10.0f))
         return fail(CSK_ERROR_OUT_OF_RANGE, "csk_reference_lighting.column_sky_dimming must be in 0..10");
     if (o.step_m == 0.0f) o.step_m = 8.0f;
@@ -663,7 +697,8 @@ CSK_API csk_result csk_reference_render(const csk_settings* settings, const csk_
                             double(p.options.step_m), double(p.options.light_step_m), light, csk::atmosphere_tables(),
                             sky, ambient_top, ambient_bottom, (ground_sky.x + ground_sky.y + ground_sky.z) / 3.0,
                             p.lighting, dvec4(sky_top, 1.0), dvec4(sky_bottom, 0.0),
-                            p.lighting.column_incidence > 0.0f || p.lighting.column_sky_dimming > 0.0f};
+                            p.column_incidence == ColumnIncidence::Marched || p.lighting.column_sky_dimming > 0.0f,
+                            p.column_incidence};
     parallel_for(int64_t(height), p.options.threads, [&](int64_t y) {
         for (uint32_t x = 0; x < width; ++x) renderer.pixel(x, uint32_t(y), width, height, out_color, out_cloud);
     });
