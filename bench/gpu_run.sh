@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault ...]
+#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|slowrow ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -377,6 +377,22 @@ for step in "${steps[@]}"; do
       done
       $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*:CloudShadow.*' > "$OUT/incdefault_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|validation|incidence takes" "$OUT/incdefault_tests.log" | tail -40 ;;
+    slowrow)  # paper_view_level's slow row after cumulus_mostly_occluded (docs/benchmarks.md): the host
+              # scene there is drawn on the CPU each frame (3.7M pixels), so the GPU idles between
+              # frames; if it drops its clocks, the next scenario's short warm-up (100 ms) would not
+              # bring them back. The pair with 100 ms and with 2000 ms of warm-up, and the
+              # scenario alone, twice each
+      for rep in 1 2; do
+        for w in 100 2000; do
+          $B/cloudsky-bench --time-only --presets high --resolutions 2560x1440 \
+            --scenarios cumulus_mostly_occluded,paper_view_level,cumulus_ground --frames 20 --warmup 5 --warmup-ms $w \
+            --json "$OUT/slowrow_${w}_$rep.json" 2> "$OUT/slowrow_${w}_$rep.log" || status=1
+          echo "after the host scene, warm-up $w ms ($rep):"; grep -E " ms" "$OUT/slowrow_${w}_$rep.log" | tail -3
+        done
+        $B/cloudsky-bench --time-only --presets high --resolutions 2560x1440 --scenarios paper_view_level \
+          --frames 20 --warmup 5 --warmup-ms 100 --json "$OUT/slowrow_alone_$rep.json" 2> "$OUT/slowrow_alone_$rep.log" || status=1
+        echo "alone ($rep):"; grep -E " ms" "$OUT/slowrow_alone_$rep.log" | tail -1
+      done ;;
     halo)  # 0.5.3: near a silhouette the history of the pixel's own surface: the mountain-edge test
            # with this build and with .devbin/base's library (package-device.sh --base: the
            # Catmull-Rom filter across the edge), its images (CSK_TEST_DUMP_DIR), and the sim's

@@ -229,8 +229,9 @@ float marched_other_layers(vec3 p) {
 }
 
 // Optical depth from camera-relative point p toward the sun, as x the sample's own layer's and
-// y what lies beyond it: x from `light_steps` midpoint samples over the light distance,
-// stopping where the light ray leaves the layer; y the planet's shadow (a depth no light
+// y what lies beyond it: x from `light_steps` midpoint samples over the light distance (the
+// real-time presets' steps growing away from the point), stopping where the light ray leaves
+// the layer; y the planet's shadow (a depth no light
 // crosses), with several layers the other layers' crossings (mapped_other_layers,
 // marched_other_layers), and the thin high layer's where the light ray crosses it. The column
 // incidence (sun_octaves_at) compares the own layer's part alone with the sample's column.
@@ -253,7 +254,13 @@ vec2 light_optical_depth(vec3 p, float rel_alt) {
     if (mu < 0.0 && csk_sphere_crossings(mu, rh_point, u.geometry.w - rel_alt, t0, t1) && t0 > 0.0)
         return vec2(0.0, CSK_PLANET_SHADOW_DEPTH);
     uint steps = u.counts.z;
-    float ds = u.light.x / float(steps);
+    // Each step u.light.w times longer than the one before (frame_setup.cpp's
+    // light_step_growth: the real-time presets' few samples closer to the point; 1: uniform),
+    // the steps summing to the light distance; each sample at its step's middle.
+    float growth = u.light.w;
+    float step_length = growth > 1.0 ? u.light.x * (growth - 1.0) / (pow(growth, float(steps)) - 1.0)
+                                     : u.light.x / float(steps);
+    float step_start = 0.0;
     float optical_depth = 0.0;
     uint fetches_before = g_fetches;
     if (has_flag(CSK_FLAG_BATCHED_FETCH)) {
@@ -264,8 +271,12 @@ vec2 light_optical_depth(vec3 p, float rel_alt) {
             vec4 weather[CSK_LIGHT_BATCH];
             vec4 base[CSK_LIGHT_BATCH];
             vec4 detail[CSK_LIGHT_BATCH];
+            float ds[CSK_LIGHT_BATCH];
             [[unroll]] for (uint k = 0u; k < CSK_LIGHT_BATCH; ++k) {
-                vec3 q = p + sun * ((float(first + k) + 0.5) * ds);
+                ds[k] = step_length;
+                vec3 q = p + sun * (step_start + 0.5 * step_length);
+                step_start += step_length;
+                step_length *= growth;
                 float q_alt = csk_relative_altitude(q, u.geometry.x);
                 h[k] = height_fraction(q_alt);
                 weather[k] = vec4(0.0);
@@ -285,19 +296,22 @@ vec2 light_optical_depth(vec3 p, float rel_alt) {
                 float density = base_density_from(weather[k], base[k], h[k]);
                 if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0)
                     density = csk_detailed_density(density, detail[k], h[k], u.light.y);
-                optical_depth += density;
+                optical_depth += density * ds[k];
             }
         }
     } else {
         for (uint i = 0u; i < steps; ++i) {
-            vec3 q = p + sun * ((float(i) + 0.5) * ds);
+            float ds = step_length;
+            vec3 q = p + sun * (step_start + 0.5 * ds);
+            step_start += ds;
+            step_length *= growth;
             float q_alt = csk_relative_altitude(q, u.geometry.x);
             float h = height_fraction(q_alt);
             if (h <= 0.0 || h >= 1.0) break;
             if (counting()) g_light_samples += 1u;
             float density = base_density_at(q, q_alt, h);
             if (has_flag(CSK_FLAG_LIGHT_DETAIL) && density > 0.0) density = detailed_density_at(q, q_alt, h, density);
-            optical_depth += density;
+            optical_depth += density * ds;
         }
     }
     float others = 0.0;
@@ -314,7 +328,7 @@ vec2 light_optical_depth(vec3 p, float rel_alt) {
         }
     }
     if (counting()) g_light_fetches += g_fetches - fetches_before;
-    return vec2(u.medium.y * optical_depth * ds, others);
+    return vec2(u.medium.y * optical_depth, others);
 }
 
 // The octaves of a sample whose optical depth toward the sun is tau (x its own layer's, y what

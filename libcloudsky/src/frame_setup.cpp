@@ -17,6 +17,22 @@ namespace csk {
 constexpr double kDefaultCirrusAltitude = 9000.0;
 namespace {
 
+// How much longer each step of the light march is than the one before (FrameUniforms
+// light.w; clouds.comp's light_optical_depth): CSK_LIGHT_STEP_GROWTH for a march of at most
+// CSK_LIGHT_STEP_GROWTH_MAX_STEPS samples (the real-time presets' 4-8), uniform steps for more
+// (`reference`'s 48) and for the paper's integrator (its shader's uniform march). Few samples
+// close to the point find the optical depth to the top of a deck, which the column incidence's
+// ratio (column / toward the sun) is linear in: with 6 uniform 200 m steps `high`'s error
+// against `reference` grew from 1.77% to 5.89% on overcast_stratus at 160x90 (lavapipe); with
+// steps growing by 1.3 it is 1.50% (docs/lighting.md).
+constexpr float CSK_LIGHT_STEP_GROWTH = 1.3f;
+constexpr uint32_t CSK_LIGHT_STEP_GROWTH_MAX_STEPS = 8;
+float light_step_growth(const csk_settings& s) {
+    return s.light_steps <= CSK_LIGHT_STEP_GROWTH_MAX_STEPS && s.integrator != CSK_INTEGRATOR_PAPER
+               ? CSK_LIGHT_STEP_GROWTH
+               : 1.0f;
+}
+
 constexpr double kPi = 3.14159265358979323846;
 
 bool all_finite(const float* values, int count) {
@@ -233,7 +249,7 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
     u.detail_noise = glm::vec4(glm::vec3(g.detail_offset), float(g.detail_frequency));
     u.weather = glm::vec4(float(g.weather_offset.x), float(g.weather_offset.y), float(g.weather_frequency), s.coverage);
     u.march = glm::vec4(s.short_step_m, s.long_step_m, s.min_transmittance, s.step_angle_scale);
-    u.light = glm::vec4(s.light_distance_m, s.erosion, 0.0f, 0.0f);
+    u.light = glm::vec4(s.light_distance_m, s.erosion, 0.0f, light_step_growth(s));
     u.octaves = glm::vec4(s.octave_attenuation, s.octave_extinction, s.octave_eccentricity, float(s.scattering_octaves));
     const FrameLight light = frame_light(g, s);
     u.ambient_top = glm::vec4(glm::vec3(light.top), light.sky_model ? 1.0f : 0.0f);

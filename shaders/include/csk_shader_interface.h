@@ -207,7 +207,8 @@ layout(std140, set = 0, binding = CSK_BINDING_FRAME_UNIFORMS) uniform FrameUnifo
     // x: short step (m); y: long step (m); z: min transmittance; w: step angle scale.
     vec4 march;
     // x: light march distance (m); y: erosion; z: the blend of a running weather
-    // transition toward its target map (0: the weather map alone); w: unused.
+    // transition toward its target map (0: the weather map alone); w: how much longer each
+    // light step is than the one before (1: uniform; frame_setup.cpp's light_step_growth).
     vec4 light;
     // x: max steps; y: empty samples before long steps; z: light steps; w: jitter seed.
     uvec4 counts;

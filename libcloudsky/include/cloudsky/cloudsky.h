@@ -439,7 +439,9 @@ typedef struct csk_settings {
     csk_toggle cheap_sample_first; /* off: always evaluate the detailed density */
     float min_transmittance;       /* a ray stops below this transmittance, 1e-9..0.5 */
     uint32_t max_steps;            /* steps per ray at most, 1..1e6 */
-    uint32_t light_steps;          /* samples of the light march, 1..1024 */
+    uint32_t light_steps;          /* samples of the light march, 1..1024 (0.5.4: at most 8 of
+                                    * them, each step 1.3x the one before, else uniform; the
+                                    * paper integrator's uniform) */
     csk_toggle light_detail;       /* on: the light march uses the detailed density */
     csk_toggle jitter;             /* on: per-pixel random start offset of the march */
     csk_toggle exact_filtering;    /* on: trilinear filtering in the shader at full float
