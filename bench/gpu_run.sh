@@ -357,23 +357,25 @@ for step in "${steps[@]}"; do
       done
       $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*' > "$OUT/layerangle_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|validation" "$OUT/layerangle_tests.log" | tail -30 ;;
-    incdefault)  # 0.5.4: the column incidence on by default (CLOUDSKY_COLUMN_INCIDENCE=off draws 0.5.3's
-                 # images, the same shader otherwise): `high`, one layer and the three decks, 1440p
-                 # time over every scenario (alternating, twice), 720p errors against each one's own
-                 # `reference`, and the GPU tests the lighting touches
+    incdefault)  # 0.5.4: the column incidence on by default and the light steps growing by 1.3, against
+                 # .devbin/base's library (package-device.sh --base, 0.5.3): `high`, one layer and
+                 # the three decks, 1440p time over every scenario (alternating, twice), 720p errors
+                 # against each build's own `reference`, and the GPU tests the lighting touches
       for rep in 1 2; do
-        for m in off on; do
-          CLOUDSKY_COLUMN_INCIDENCE=$m $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
+        for which in base new; do
+          lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
+          LD_LIBRARY_PATH="$lib" $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
             --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
-            --json "$OUT/incdefault_${m}_$rep.json" 2> "$OUT/incdefault_${m}_$rep.log" || status=1
-          echo "incidence $m ($rep):"; grep -E " ms" "$OUT/incdefault_${m}_$rep.log" | tail -20
+            --json "$OUT/incdefault_${which}_$rep.json" 2> "$OUT/incdefault_${which}_$rep.log" || status=1
+          echo "$which ($rep):"; grep -E " ms" "$OUT/incdefault_${which}_$rep.log" | tail -20
         done
       done
-      for m in off on; do
-        CLOUDSKY_COLUMN_INCIDENCE=$m timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" \
+      for which in base new; do
+        lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
+        LD_LIBRARY_PATH="$lib" timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" \
           --resolutions 1280x720 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
-          --frames 20 --warmup 5 --json "$OUT/incdefault_error_$m.json" 2> "$OUT/incdefault_error_$m.log" || status=1
-        echo "incidence $m, 720p:"; grep -E "err" "$OUT/incdefault_error_$m.log" | tail -12
+          --frames 20 --warmup 5 --json "$OUT/incdefault_error_$which.json" 2> "$OUT/incdefault_error_$which.log" || status=1
+        echo "$which, 720p:"; grep -E "err" "$OUT/incdefault_error_$which.log" | tail -12
       done
       $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*:CloudShadow.*' > "$OUT/incdefault_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|validation|incidence takes" "$OUT/incdefault_tests.log" | tail -40 ;;

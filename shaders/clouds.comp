@@ -229,9 +229,9 @@ float marched_other_layers(vec3 p) {
 }
 
 // Optical depth from camera-relative point p toward the sun, as x the sample's own layer's and
-// y what lies beyond it: x from `light_steps` midpoint samples over the light distance (the
-// real-time presets' steps growing away from the point), stopping where the light ray leaves
-// the layer; y the planet's shadow (a depth no light
+// y what lies beyond it: x from `light_steps` midpoint samples over the light distance or to
+// where the light ray leaves the layer if that is nearer (light_march_distance; the real-time
+// presets' steps growing away from the point); y the planet's shadow (a depth no light
 // crosses), with several layers the other layers' crossings (mapped_other_layers,
 // marched_other_layers), and the thin high layer's where the light ray crosses it. The column
 // incidence (sun_octaves_at) compares the own layer's part alone with the sample's column.
@@ -244,6 +244,20 @@ float marched_other_layers(vec3 p) {
 // is the same: a sample beyond the layer's exit is read but not counted.
 
 const float CSK_PLANET_SHADOW_DEPTH = 1e20;
+
+// The light march's length from p inside the current layer: the light distance, or less
+// where the light ray leaves the layer before it, so that a thin deck's few samples all fall
+// inside it (0.5.4: three decks of 360-1850 m at 160x90 on lavapipe, `high` against
+// `reference`: 1.26 / 3.28 / 1.82 / 3.85 / 2.87 / 1.48% on cumulus_ground, overcast_stratus,
+// flight_through_layer, sunset_above, paper_view_20, cruise, against 1.33 / 4.65 / 1.99 / 3.85
+// / 2.97 / 1.50% over the whole light distance; the 2.5 km layer's figures within 0.01%).
+float light_march_distance(vec3 p) {
+    vec2 crossing[2];
+    int count = csk_line_layer_segments(p, u.sun.xyz, u.geometry.x, g_layer_bottom, g_layer_top, crossing[0],
+                                        crossing[1]);
+    if (count == 0 || crossing[0].x > 1.0) return u.light.x;
+    return clamp(crossing[0].y, 1.0, u.light.x);
+}
 
 vec2 light_optical_depth(vec3 p, float rel_alt) {
     vec3 sun = u.sun.xyz;
@@ -258,8 +272,9 @@ vec2 light_optical_depth(vec3 p, float rel_alt) {
     // light_step_growth: the real-time presets' few samples closer to the point; 1: uniform),
     // the steps summing to the light distance; each sample at its step's middle.
     float growth = u.light.w;
-    float step_length = growth > 1.0 ? u.light.x * (growth - 1.0) / (pow(growth, float(steps)) - 1.0)
-                                     : u.light.x / float(steps);
+    float distance = light_march_distance(p);
+    float step_length = growth > 1.0 ? distance * (growth - 1.0) / (pow(growth, float(steps)) - 1.0)
+                                     : distance / float(steps);
     float step_start = 0.0;
     float optical_depth = 0.0;
     uint fetches_before = g_fetches;
