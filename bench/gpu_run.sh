@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|slowrow ...]
+#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|inctime|slowrow ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -20,6 +20,31 @@ B=.devbin
 # 2450-4300 m stratocumulus) as cloudsky-bench variant fields, for the layer steps
 L3="layer_bottom_m=400,layer_top_m=760,layer2_bottom_m=800,layer2_top_m=2050,layer2_coverage=1"
 L3="$L3,layer2_type=1,layer3_bottom_m=2450,layer3_top_m=4300,layer3_coverage=1,layer3_type=0.5"
+# This build against .devbin/base's library (package-device.sh --base), `high` and the three
+# decks: 1440p time over every scenario, the builds alternating, REPS times; and 720p errors
+# against each build's own `reference`. Files NAME_{base,new}_REP.json, NAME_error_{base,new}.json.
+time_against_base() {  # NAME REPS
+  local rep which lib
+  for rep in $(seq 1 "$2"); do
+    for which in base new; do
+      lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
+      LD_LIBRARY_PATH="$lib" $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
+        --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
+        --json "$OUT/$1_${which}_$rep.json" 2> "$OUT/$1_${which}_$rep.log" || status=1
+      echo "$which ($rep):"; grep -E " ms" "$OUT/$1_${which}_$rep.log" | tail -20
+    done
+  done
+}
+errors_against_base() {  # NAME
+  local which lib
+  for which in base new; do
+    lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
+    LD_LIBRARY_PATH="$lib" timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" \
+      --resolutions 1280x720 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
+      --frames 20 --warmup 5 --json "$OUT/$1_error_$which.json" 2> "$OUT/$1_error_$which.log" || status=1
+    echo "$which, 720p:"; grep -E "err" "$OUT/$1_error_$which.log" | tail -12
+  done
+}
 steps=("$@")
 [ ${#steps[@]} -eq 0 ] && steps=(tests demo bench)
 status=0
@@ -339,46 +364,20 @@ for step in "${steps[@]}"; do
                  # to its thickness under 2.5 km): this build against .devbin/base's library
                  # (package-device.sh --base), three decks and the single layer: 1440p time over
                  # every scenario (alternating, twice), 720p errors, and the layer tests
-      for rep in 1 2; do
-        for which in base new; do
-          lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
-          LD_LIBRARY_PATH="$lib" $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
-            --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
-            --json "$OUT/layerangle_${which}_$rep.json" 2> "$OUT/layerangle_${which}_$rep.log" || status=1
-          echo "$which ($rep):"; grep -E " ms" "$OUT/layerangle_${which}_$rep.log" | tail -20
-        done
-      done
-      for which in base new; do
-        lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
-        LD_LIBRARY_PATH="$lib" timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" \
-          --resolutions 1280x720 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
-          --frames 20 --warmup 5 --json "$OUT/layerangle_error_$which.json" 2> "$OUT/layerangle_error_$which.log" || status=1
-        echo "$which, 720p:"; grep -E "err" "$OUT/layerangle_error_$which.log" | tail -12
-      done
+      time_against_base layerangle 2
+      errors_against_base layerangle
       $B/csk_gpu_tests --gtest_filter='Layers.*:CloudShadow.*' > "$OUT/layerangle_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|validation" "$OUT/layerangle_tests.log" | tail -30 ;;
     incdefault)  # 0.5.4: the column incidence on by default and the light steps growing by 1.3, against
                  # .devbin/base's library (package-device.sh --base, 0.5.3): `high`, one layer and
                  # the three decks, 1440p time over every scenario (alternating, twice), 720p errors
                  # against each build's own `reference`, and the GPU tests the lighting touches
-      for rep in 1 2; do
-        for which in base new; do
-          lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
-          LD_LIBRARY_PATH="$lib" $B/cloudsky-bench --time-only --presets high --variant "high_3_layers=high,$L3" \
-            --resolutions 2560x1440 --scenarios all --frames 20 --warmup 5 --warmup-ms 100 \
-            --json "$OUT/incdefault_${which}_$rep.json" 2> "$OUT/incdefault_${which}_$rep.log" || status=1
-          echo "$which ($rep):"; grep -E " ms" "$OUT/incdefault_${which}_$rep.log" | tail -20
-        done
-      done
-      for which in base new; do
-        lib="$PWD/.devbin/lib"; [ "$which" = base ] && lib="$PWD/.devbin/base/lib:$lib"
-        LD_LIBRARY_PATH="$lib" timeout 200 $B/cloudsky-bench --presets high --variant "high_3_layers=high,$L3" \
-          --resolutions 1280x720 --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
-          --frames 20 --warmup 5 --json "$OUT/incdefault_error_$which.json" 2> "$OUT/incdefault_error_$which.log" || status=1
-        echo "$which, 720p:"; grep -E "err" "$OUT/incdefault_error_$which.log" | tail -12
-      done
+      time_against_base incdefault 2
+      errors_against_base incdefault
       $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*:CloudShadow.*' > "$OUT/incdefault_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|validation|incidence takes" "$OUT/incdefault_tests.log" | tail -40 ;;
+    inctime)  # incdefault's 1440p time alone, once (a short lease)
+      time_against_base inctime 1 ;;
     slowrow)  # paper_view_level's slow row after cumulus_mostly_occluded (docs/benchmarks.md): the host
               # scene there is drawn on the CPU each frame (3.7M pixels), so the GPU idles between
               # frames; if it drops its clocks, the next scenario's short warm-up (100 ms) would not

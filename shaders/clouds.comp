@@ -251,12 +251,14 @@ const float CSK_PLANET_SHADOW_DEPTH = 1e20;
 // `reference`: 1.26 / 3.28 / 1.82 / 3.85 / 2.87 / 1.48% on cumulus_ground, overcast_stratus,
 // flight_through_layer, sunset_above, paper_view_20, cruise, against 1.33 / 4.65 / 1.99 / 3.85
 // / 2.97 / 1.50% over the whole light distance; the 2.5 km layer's figures within 0.01%).
-float light_march_distance(vec3 p) {
-    vec2 crossing[2];
-    int count = csk_line_layer_segments(p, u.sun.xyz, u.geometry.x, g_layer_bottom, g_layer_top, crossing[0],
-                                        crossing[1]);
-    if (count == 0 || crossing[0].x > 1.0) return u.light.x;
-    return clamp(crossing[0].y, 1.0, u.light.x);
+// The exit is taken along the local vertical (mu: the sun's cosine with p's up): over the at
+// most few kilometres of a light march the sphere departs from that plane by d^2 / 2R (0.1 m
+// at 1.2 km), and one division is what it costs (an exact crossing of both spheres made the
+// cloud pass 5-7% slower on an H100).
+float light_march_distance(float rel_alt, float mu) {
+    float to_boundary = mu > 0.0 ? g_layer_top - rel_alt : g_layer_bottom - rel_alt;
+    float exit = abs(mu) > 1e-6 ? to_boundary / mu : u.light.x;
+    return clamp(exit, 1.0, u.light.x);
 }
 
 vec2 light_optical_depth(vec3 p, float rel_alt) {
@@ -272,7 +274,7 @@ vec2 light_optical_depth(vec3 p, float rel_alt) {
     // light_step_growth: the real-time presets' few samples closer to the point; 1: uniform),
     // the steps summing to the light distance; each sample at its step's middle.
     float growth = u.light.w;
-    float distance = light_march_distance(p);
+    float distance = light_march_distance(rel_alt, mu);
     float step_length = growth > 1.0 ? distance * (growth - 1.0) / (pow(growth, float(steps)) - 1.0)
                                      : distance / float(steps);
     float step_start = 0.0;
