@@ -117,7 +117,10 @@ extern "C" {
  * 0.5.4 extends 0.5.3 (no struct changed): the column incidence is the presets' lighting, in
  * the cloud pass and the reference alike (CLOUDSKY_COLUMN_INCIDENCE=off and
  * CSK_REFERENCE_COLUMN_INCIDENCE_OFF draw 0.5.3's octaves): an overcast deck seen from above
- * under a low sun is no longer 2-3x too bright (docs/lighting.md). Images change; no call does. */
+ * under a low sun is no longer 2-3x too bright (docs/lighting.md); the light march ends where
+ * its ray leaves the layer, and with at most 8 samples (the real-time presets) its steps grow
+ * 1.3x each, so that the presets keep their error against `reference`. Images change; no call
+ * does. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
 #define CSK_HEADER_VERSION_PATCH 4
@@ -439,9 +442,10 @@ typedef struct csk_settings {
     csk_toggle cheap_sample_first; /* off: always evaluate the detailed density */
     float min_transmittance;       /* a ray stops below this transmittance, 1e-9..0.5 */
     uint32_t max_steps;            /* steps per ray at most, 1..1e6 */
-    uint32_t light_steps;          /* samples of the light march, 1..1024 (0.5.4: at most 8 of
-                                    * them, each step 1.3x the one before, else uniform; the
-                                    * paper integrator's uniform) */
+    uint32_t light_steps;          /* samples of the light march, 1..1024 (0.5.4: over
+                                    * light_distance_m or to where the light ray leaves the
+                                    * layer if nearer; with at most 8 of them each step 1.3x the
+                                    * one before, else uniform; the paper integrator's uniform) */
     csk_toggle light_detail;       /* on: the light march uses the detailed density */
     csk_toggle jitter;             /* on: per-pixel random start offset of the march */
     csk_toggle exact_filtering;    /* on: trilinear filtering in the shader at full float
