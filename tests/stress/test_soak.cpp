@@ -140,6 +140,19 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
     host::FrameRequest request = gpu::small_request(12, 8);
     request.camera = {0.0, 2000.0, 0.0};
     const uint32_t seed_field_changes_every = 500; // a new seed regenerates the noise (seconds on a CPU)
+    // The toggles and enumerations (long/short steps, jitter, the integrator...) pick the
+    // march's pipeline variant: changing them every frame made the first pass compile a new
+    // variant every few frames (57 frames of the first 400 took 0.4-0.8 s, the others 30 ms),
+    // and the soak took 534 s on lavapipe (2 cores), 106 s now. A host switches them seldom;
+    // here one of them changes every 25th frame, the other fields every frame.
+    const uint32_t mode_field_changes_every = 25;
+    std::vector<uint32_t> mode_fields;
+    for (uint32_t i = 0; i < csk_param_count(); ++i) {
+        csk_param_info info{};
+        csk_param_get_info(i, &info);
+        if (info.kind == CSK_PARAM_KIND_ENUM) mode_fields.push_back(i);
+    }
+    ASSERT_FALSE(mode_fields.empty());
     uint32_t seed_index = 0;
     csk_param_find("seed", &seed_index);
 
@@ -176,9 +189,16 @@ TEST(Soak, RandomWalkOfCameraSunAndSettings) {
                 if (index == seed_index && frame % seed_field_changes_every != 0) continue;
                 csk_param_info info{};
                 csk_param_get_info(index, &info);
+                if (info.kind == CSK_PARAM_KIND_ENUM) continue;
                 csk_param_set(&next, index, random_value(info, rng));
             }
             if (frame % seed_field_changes_every == 0) csk_param_set(&next, seed_index, double(rng() % 1000));
+            if (frame % mode_field_changes_every == 0) {
+                const uint32_t index = mode_fields[rng() % mode_fields.size()];
+                csk_param_info info{};
+                csk_param_get_info(index, &info);
+                csk_param_set(&next, index, random_value(info, rng));
+            }
             if (csk_set_settings(session.context(), &next) == CSK_SUCCESS) {
                 settings = next;
             } else {
