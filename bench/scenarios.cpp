@@ -71,12 +71,12 @@ const std::vector<Scenario>& all_scenarios() {
 
         Scenario empty;
         empty.name = "empty_sky";
-        empty.description = "coverage 0: nothing to march";
+        empty.description = "coverage 0 in every layer: nothing to march";
         empty.camera = {0.0, 350.0, 0.0};
         empty.pose = {0.0, 20.0, 60.0};
         empty.sun_azimuth_deg = 35.0;
         empty.sun_elevation_deg = 25.0;
-        empty.look = {{"coverage", 0.0}};
+        empty.forced = {{"coverage", 0.0}, {"layer2_coverage", 0.0}, {"layer3_coverage", 0.0}, {"layer4_coverage", 0.0}};
         s.push_back(empty);
 
         Scenario down;
@@ -187,6 +187,8 @@ bool make_settings(const Configuration& configuration, const Scenario& scenario,
     for (const auto& [name, value] : scenario.look)
         if (!apply(name, value)) return false;
     for (const auto& [name, value] : configuration.overrides)
+        if (!apply(name, value)) return false;
+    for (const auto& [name, value] : scenario.forced)
         if (!apply(name, value)) return false;
     s.coverage = float(double(s.coverage) * coverage_scale);
     const char* message = nullptr;

@@ -21,8 +21,12 @@ struct Scenario {
     std::array<double, 3> velocity{0.0, 0.0, 0.0};
     host::CameraPose pose;
     double sun_azimuth_deg = 0.0, sun_elevation_deg = 45.0;
-    // Fields of the look this scenario sets (applied to every configuration).
+    // Fields of the look this scenario sets (applied to every configuration, before the
+    // configuration's own overrides).
     std::vector<std::pair<std::string, double>> look;
+    // Fields the scenario holds whatever the configuration sets (applied after its overrides):
+    // empty_sky's coverage 0 in every layer, also a variant's own layers.
+    std::vector<std::pair<std::string, double>> forced;
     // Host geometry in front of the clouds (host::FrameRequest::scene), or none.
     decltype(host::FrameRequest::scene) scene;
     // A scripted flight (--flight: host::FrameRequest::path), or none.

@@ -14,7 +14,10 @@ def main():
     bench = sys.argv[1]
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "bench.json"
-        subprocess.run([bench, "--presets", "high,low", "--resolutions", "32x18", "--scenarios",
+        # A variant with a second layer of its own coverage: empty_sky must be empty in it too.
+        subprocess.run([bench, "--presets", "high,low", "--variant",
+                        "low_two_layers=low,layer2_bottom_m=5000,layer2_top_m=6000,layer2_coverage=1",
+                        "--resolutions", "32x18", "--scenarios",
                         "cumulus_ground,empty_sky", "--frames", "3", "--warmup", "1", "--warmup-ms", "0",
                         "--fetch-counts", "--validation", "--json", str(out)], check=True)
         doc = json.loads(out.read_text())
@@ -33,8 +36,8 @@ def main():
     if not doc.get("complete"):
         problems.append("run not marked complete")
     rows = doc.get("rows", [])
-    if len(rows) != 4:
-        problems.append(f"expected 4 rows (2 presets x 2 scenarios), got {len(rows)}")
+    if len(rows) != 6:
+        problems.append(f"expected 6 rows (2 presets and a variant x 2 scenarios), got {len(rows)}")
     for i, row in enumerate(rows):
         where = f"row {i} ({row.get('preset')}/{row.get('scenario')})"
         for key in ("preset", "scenario", "width", "height", "device", "driver", "gpu_ms_median", "gpu_ms_p95",
