@@ -1,6 +1,6 @@
 // Soak (CTest label `stress`): thousands of frames at a tiny resolution with a random walk
-// of the camera, the sun and the settings (every field; a few change every frame), with a
-// cloud shadow map. No NaN,
+// of the camera, the sun and the settings (every field: a few change every frame, one of the
+// toggles and enumerations every 25th), with a cloud shadow map. No NaN,
 // no growth of the library's host or GPU memory, no validation message, and no more growth
 // of the process than the driver shows on its own.
 // CSK_SOAK_FRAMES overrides the frame count (the CI run uses the default).
