@@ -358,7 +358,7 @@ vec2 sun_octaves_at(vec2 tau, float cos_sun, float base_density, float coverage,
     float column = u.medium.y * (g_layer_top - g_layer_bottom) *
                    csk_profile_column(base_density, coverage, type, h, u.light.y);
     return csk_sun_octaves_column(tau.x, tau.y, column, cos_sun, u.medium.w, u.octaves,
-                                  CSK_COLUMN_INCIDENCE_EXPONENT);
+                                  csk_incidence_exponent(coverage));
 }
 
 // How much longer than a horizontal ray's the steps of a ray of vertical direction component

@@ -154,8 +154,19 @@ vec2 csk_sun_octaves(real tau, real cos_theta, real g, vec4 octaves) {
 // where it fades to 1). The decks above dim the light a deck receives as a filter does; they
 // do not change where it enters the deck.
 const real CSK_INCIDENCE_FLOOR = 0.1;
-// The exponent p of the presets (the cloud pass's, and the reference's unless told otherwise).
+// The exponent p of the presets (the cloud pass's, and the reference's unless told otherwise)
+// for a cloud of coverage 1.
 const real CSK_COLUMN_INCIDENCE_EXPONENT = 1.0;
+// The presets' exponent at a point of weather coverage c (0.5.5): p c^3. Only a horizontally
+// continuous deck (coverage 1) takes the sun through a flat top alone; broken cloud lets it in
+// through its gaps and the sides of its cells, which the incidence leaves out (0.5.4's p = 1
+// at every coverage made the broken stratocumulus deck of the truth set 0.74-0.85 of its
+// truth, where 0.5.3 without the incidence had it 1.13-1.19). The power 3 was chosen on the
+// truth set's fitting half among 0, 3, 4 and 8 (docs/lighting.md, "The incidence by coverage").
+real csk_incidence_exponent(real coverage) {
+    real c = csk_saturate(coverage);
+    return CSK_COLUMN_INCIDENCE_EXPONENT * (c * c * c);
+}
 vec2 csk_sun_octaves_column(real tau_own, real tau_beyond, real column, real cos_theta, real g, vec4 octaves, real p) {
     real incidence = min(1.0, (column + CSK_INCIDENCE_FLOOR) / (tau_own + CSK_INCIDENCE_FLOOR));
     vec2 split = csk_octaves_through(tau_own + tau_beyond, min(tau_own, column) + tau_beyond, cos_theta, g, octaves);

@@ -627,24 +627,25 @@ std::vector<float> read_truth_file(const std::string& file, size_t floats) {
 // The scenes' bounds: the error measured (this CPU machine; the reference as truth_set.py
 // renders it, at 8 m steps: the same figures as its 4 m to the fourth digit; against the
 // committed truth, Mitsuba's noise of 0.8-3.4% left in) plus 1% in the mean and 1.5% in the
-// RMSE, rounded up to 0.5%. Measured 2026-12-25 with 0.5.4's lighting: the ambient levels
+// RMSE, rounded up to 0.5%. Measured 2026-12-25 with 0.5.5's lighting: the ambient levels
 // refitted on the fitting half (csk_ambient_levels) and the column incidence on (its column
-// from each sample's own density, as the cloud pass), which takes the overcast deck seen from
-// above from 2.06x the truth to 0.88 and costs the cumulus' octaves 5-8% (docs/lighting.md).
-// MEASURED: the mean ratio / relative RMSE then.
+// from each sample's own density, as the cloud pass; its exponent p c^3 by the coverage c,
+// csk_incidence_exponent), which takes the overcast deck seen from above from 2.06x the truth
+// to 0.88 and costs the cumulus' octaves 0.5-3% (0.5.4's p = 1 at every coverage: 1-8%;
+// docs/lighting.md). MEASURED: the mean ratio / relative RMSE then.
 const TruthScene kTruthScenes[] = {
-    // Fitting half. MEASURED: octaves 0.921 / 15.4%, ambient 0.907 / 12.6%, full 0.917 / 12.8%.
+    // Fitting half. MEASURED: octaves 0.973 / 14.7%, ambient 0.907 / 12.6%, full 0.954 / 11.9%.
     {"cu900_side30", {false, 0.8, 900.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 34.0, 90.0, 30.0, 6000.0,
-     {0.09, 0.105, 0.095}, {0.17, 0.145, 0.145}},
-    // MEASURED: octaves 0.916 / 17.1%, ambient 0.909 / 12.0%, full 0.914 / 12.9%.
+     {0.04, 0.105, 0.06}, {0.165, 0.145, 0.135}},
+    // MEASURED: octaves 0.978 / 13.7%, ambient 0.909 / 12.0%, full 0.956 / 9.9%.
     {"wisps_side30", {false, 0.6, 1200.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 40.0, 90.0, 30.0, 6000.0,
-     {0.095, 0.105, 0.1}, {0.19, 0.14, 0.145}},
-    // Checking half. MEASURED: octaves 0.727 / 31.3%, ambient 0.936 / 11.1%, full 0.781 / 25.3%.
+     {0.035, 0.105, 0.055}, {0.155, 0.14, 0.115}},
+    // Checking half. MEASURED: octaves 0.750 / 29.9%, ambient 0.936 / 11.1%, full 0.798 / 24.2%.
     {"cu1800_behind30", {false, 0.8, 1800.0, 1.0}, {0.0, 2400.0, 4500.0}, 0.0, 3.0, 40.0, 180.0, 30.0, 6000.0,
-     {0.285, 0.075, 0.23}, {0.33, 0.13, 0.27}},
-    // MEASURED: octaves 0.915 / 11.1%, ambient 0.836 / 23.0%, full 0.909 / 11.4%.
+     {0.265, 0.075, 0.215}, {0.315, 0.13, 0.26}},
+    // MEASURED: octaves 0.927 / 9.7%, ambient 0.836 / 23.0%, full 0.920 / 10.1%.
     {"wisps_toward3", {false, 0.6, 1200.0, 1.0}, {0.0, 2200.0, 1500.0}, 0.0, 2.0, 40.0, 0.0, 3.0, 12000.0,
-     {0.095, 0.175, 0.105}, {0.13, 0.25, 0.13}},
+     {0.085, 0.175, 0.09}, {0.115, 0.25, 0.12}},
     // The overcast deck from above, sun 12 degrees to the side (2048 samples a pixel, noise
     // 3.4% / 1.4%; 64x40 rendered as is). Without the column incidence the octaves were 2.35x
     // Mitsuba's and the full image 2.06x (105.7% RMSE). MEASURED: octaves 0.839 / 17.7%,

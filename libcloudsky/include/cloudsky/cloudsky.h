@@ -120,10 +120,14 @@ extern "C" {
  * under a low sun is no longer 2-3x too bright (docs/lighting.md); the light march ends where
  * its ray leaves the layer, and with at most 8 samples (the real-time presets) its steps grow
  * 1.3x each, so that the presets keep their error against `reference`. Images change; no call
- * does. */
+ * does.
+ * 0.5.5 extends 0.5.4 (no struct changed): the column incidence's exponent follows the weather
+ * coverage, p c^3 (a broken deck takes the sun through its gaps and its cells' sides too, not
+ * through a flat top alone): the truth set's broken stratocumulus deck 0.74-0.85 of its truth
+ * in 0.5.4, 0.95-1.06 now (docs/lighting.md). Images change; no call does. */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
-#define CSK_HEADER_VERSION_PATCH 4
+#define CSK_HEADER_VERSION_PATCH 5
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -476,7 +480,9 @@ typedef struct csk_settings {
      * side and its top (the column incidence): they see the smaller of the optical depths
      * toward the sun and straight up through the layer, times the share of the sun's flux a
      * deck's top receives per unit of area (about the sine of the sun's elevation inside a
-     * wide deck; CLOUDSKY_COLUMN_INCIDENCE=off in the environment leaves it out, as 0.5.3 did).
+     * wide deck), to the power c^3 for weather coverage c (since 0.5.5: broken cloud takes the
+     * sun in through its gaps too; CLOUDSKY_COLUMN_INCIDENCE=off in the environment leaves the
+     * incidence out, as 0.5.3 did).
      * 1 octave is single scattering alone (the paper's model). The presets' values (4 octaves,
      * 1.0, 0.15, 0.35) are fitted to a path tracer's multiple scattering (docs/lighting.md). */
     uint32_t scattering_octaves; /* 1..8 */

@@ -76,9 +76,10 @@ typedef struct csk_reference_layer_weather {
  *
  * The lighting models. Both use the optical depth straight up from a sample (its column):
  *  - column_incidence p (0.5.4: on in the presets, the real-time passes and here). 0 = the
- *    presets' model: p = 1 and the column as the cloud pass estimates it, from the lit
- *    sample's own cheap density, coverage and cloud type followed up the type's height profile
- *    (so that the `reference` preset and this reference draw the same model);
+ *    presets' model: p = c^3 at weather coverage c (0.5.5; 0.5.4: p = 1) and the column as
+ *    the cloud pass estimates it, from the lit sample's own cheap density, coverage and cloud
+ *    type followed up the type's height profile (so that the `reference` preset and this
+ *    reference draw the same model);
  *    CSK_REFERENCE_COLUMN_INCIDENCE_OFF = off, the lighting of 0.5.3 and earlier; p in (0, 4]
  *    = the column marched through the layer at the light step, with exponent p (the model as
  *    tried in 0.5.3). The octaves beyond the first see the smaller of the optical depths

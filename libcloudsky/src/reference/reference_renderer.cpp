@@ -487,9 +487,12 @@ struct Renderer {
                                         ? double(s.absorption) * (layer.delta_top - layer.delta_bottom) *
                                               m::csk_profile_column(base, coverage, type, h, double(s.erosion))
                                         : layer_optical_depth_along(layer, p, up);
+                                // The presets' exponent follows the coverage; one given is used as it is.
+                                const double exponent = column_incidence == ColumnIncidence::Profile
+                                                            ? m::csk_incidence_exponent(coverage)
+                                                            : double(lighting.column_incidence);
                                 split = m::csk_sun_octaves_column(toward_sun.x, toward_sun.y, column, cos_sun,
-                                                                  double(s.phase_g), octaves,
-                                                                  double(lighting.column_incidence));
+                                                                  double(s.phase_g), octaves, exponent);
                             }
                             sun_scattering = split.x + split.y * buildup;
                         }
