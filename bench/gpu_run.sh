@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|inctime|slowrow ...]
+#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|inctime|slowrow|deckspan|covinc ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -376,6 +376,25 @@ for step in "${steps[@]}"; do
       errors_against_base incdefault
       $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*:CloudShadow.*' > "$OUT/incdefault_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|validation|incidence takes" "$OUT/incdefault_tests.log" | tail -40 ;;
+    deckspan)  # issue 26: the three decks against one layer over the decks' whole span (400-4300 m),
+               # which holds as much cloud depth as they do and more, and against `high`'s 2.5 km
+               # layer: 1440p time (after 1 s of warm-up), 720p errors against each variant's own
+               # `reference`
+      V="--variant high_3_layers=high,$L3 --variant high_span=high,layer_bottom_m=400,layer_top_m=4300"
+      timeout 150 $B/cloudsky-bench --time-only --presets high $V --resolutions 2560x1440 --scenarios all \
+        --frames 20 --warmup 5 --warmup-ms 1000 --json "$OUT/deckspan_1440.json" 2> "$OUT/deckspan_1440.log" || status=1
+      grep -E " ms" "$OUT/deckspan_1440.log" | tail -30
+      timeout 200 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise \
+        --frames 20 --warmup 5 --json "$OUT/deckspan_720_error.json" 2> "$OUT/deckspan_720_error.log" || status=1
+      grep -E "err" "$OUT/deckspan_720_error.log" | tail -12 ;;
+    covinc)  # 0.5.5: the column incidence's exponent by the coverage (p c^3), against .devbin/base's
+             # library (0.5.4 as committed): `high` and the three decks, 1440p time (alternating,
+             # twice), 720p errors against each build's own `reference`, the lighting's GPU tests
+      time_against_base covinc 2
+      errors_against_base covinc
+      $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*' > "$OUT/covinc_tests.log" 2>&1 || status=1
+      grep -E "OK \]|FAILED  \]|PASSED|incidence takes" "$OUT/covinc_tests.log" | tail -30 ;;
     inctime)  # incdefault's 1440p time alone, once (a short lease)
       time_against_base inctime 1 ;;
     slowrow)  # paper_view_level's slow row after cumulus_mostly_occluded (docs/benchmarks.md): the host
