@@ -359,7 +359,7 @@ TEST_F(Scene, OccludedPixelsCostLittle) {
     // A wall 300 m ahead covering all but the top of the view, against open sky.
     const Wall big{-300.0, -5000.0, 5000.0, 0.0, 520.0, {0.3f, 0.3f, 0.3f, 1.0f}};
     host::FrameRequest request = request_with(big);
-    request.frames = 6;
+    request.frames = 12;
     request.read_back = true;
     double covered_ms = 0.0, open_ms = 0.0, covered_fraction = 0.0;
     for (csk_temporal_pattern pattern : {CSK_TEMPORAL_PATTERN_OFF, CSK_TEMPORAL_PATTERN_SIXTEENTH}) {
@@ -370,18 +370,17 @@ TEST_F(Scene, OccludedPixelsCostLittle) {
         size_t n = 0;
         for (double d : wall_distances(request, big)) n += d > 0.0;
         covered_fraction = double(n) / double(covered.depth.size());
-        auto median = [](std::vector<double> v) {
-            std::sort(v.begin(), v.end());
-            return v[v.size() / 2];
-        };
-        // The march (the pass the geometry spares), median over the frames: the temporal
-        // pass still visits every pixel, and whole-frame times on a loaded CPU are noise.
-        covered_ms = median(covered.passes.at("clouds").gpu_ms);
-        open_ms = median(sky.passes.at("clouds").gpu_ms);
+        auto fastest = [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); };
+        // The march (the pass the geometry spares), its fastest frame: the temporal pass still
+        // visits every pixel, and on lavapipe a pass's time is its work plus whatever else the
+        // loaded CPU ran meanwhile (under `ctest -j 2` the median of 6 frames of pattern 3's
+        // 1 ms march once read 4.9 ms against the open sky's 8.8; alone 1.1 against 6.3).
+        covered_ms = fastest(covered.passes.at("clouds").gpu_ms);
+        open_ms = fastest(sky.passes.at("clouds").gpu_ms);
         std::printf("pattern %d, %ux%u: geometry over %.0f%% of the view: march %.2f ms (frame %.2f), open sky "
-                    "march %.2f ms (frame %.2f); median of %zu frames, GPU timestamps\n",
-                    int(pattern), kWidth, kHeight, 100.0 * covered_fraction, covered_ms, median(covered.frame_gpu_ms),
-                    open_ms, median(sky.frame_gpu_ms), covered.frame_gpu_ms.size());
+                    "march %.2f ms (frame %.2f); fastest of %zu frames, GPU timestamps\n",
+                    int(pattern), kWidth, kHeight, 100.0 * covered_fraction, covered_ms, fastest(covered.frame_gpu_ms),
+                    open_ms, fastest(sky.frame_gpu_ms), covered.frame_gpu_ms.size());
         EXPECT_GT(covered_fraction, 0.75);
         EXPECT_LT(covered_ms, 0.5 * open_ms);
     }
