@@ -264,7 +264,7 @@ csk_result setup_frame(const csk_frame& frame, const csk_settings& s, uint32_t w
         glm::uvec3(s.seed, uint32_t(frame.frame_index), uint32_t(frame.frame_index >> 32)));
     u.counts = glm::uvec4(s.max_steps, s.empty_samples_to_long, s.light_steps, seed_hash.x);
     u.extent = glm::uvec4(width, height, 0, 0);
-    u.speed = glm::vec4(1.0f / s.far_step_distance_m, 1.0f, 0.0f, 0.0f);
+    u.speed = glm::vec4(1.0f / s.far_step_distance_m, 0.0f, 0.0f, 0.0f);
 
     // Values beyond single precision (a camera 1e39 m up, a degenerate projection) would
     // reach the GPU as infinities: refuse them here.
