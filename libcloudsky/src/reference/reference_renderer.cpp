@@ -640,9 +640,8 @@ csk_result prepare(const csk_settings* settings, const csk_frame* frame, uint32_
     } else if (!(lighting.column_incidence >= 0.0f && lighting.column_incidence <= 4.0f)) {
         return fail(CSK_ERROR_OUT_OF_RANGE,
                     "csk_reference_lighting.column_incidence must be in 0..4 or CSK_REFERENCE_COLUMN_INCIDENCE_OFF");
-    } else if (lighting.column_incidence == 0.0f) { // the cloud pass's (0.5.4)
+    } else if (lighting.column_incidence == 0.0f) { // the cloud pass's (its exponent by the coverage)
         out->column_incidence = ColumnIncidence::Profile;
-        lighting.column_incidence = float(m::CSK_COLUMN_INCIDENCE_EXPONENT);
     } else {
         out->column_incidence = ColumnIncidence::Marched;
     }
