@@ -3,7 +3,7 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|inctime|slowrow|deckspan|covinc ...]
+#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|inctime|slowrow|deckspan|covinc|deckdiag ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -388,6 +388,19 @@ for step in "${steps[@]}"; do
         --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise \
         --frames 20 --warmup 5 --json "$OUT/deckspan_720_error.json" 2> "$OUT/deckspan_720_error.log" || status=1
       grep -E "err" "$OUT/deckspan_720_error.log" | tail -12 ;;
+    deckdiag)  # issue 26: which of the march's settings closes the three decks' error against the span
+               # layer's (lavapipe's own `reference` cuts long rays short, docs/validation.md): 1440p
+               # time (1 s of warm-up), 720p errors against each look's own `reference`
+      V="--variant d3=high,$L3 --variant d3_light12=high,$L3,light_steps=12 --variant d3_short30=high,$L3,short_step_m=30"
+      V="$V --variant d3_angle1=high,$L3,step_angle_scale=1 --variant d3_s30_a1=high,$L3,short_step_m=30,step_angle_scale=1"
+      V="$V --variant span=high,layer_bottom_m=400,layer_top_m=4300"
+      timeout 200 $B/cloudsky-bench --time-only --presets high $V --resolutions 2560x1440 --scenarios all \
+        --frames 20 --warmup 5 --warmup-ms 1000 --json "$OUT/deckdiag_1440.json" 2> "$OUT/deckdiag_1440.log" || status=1
+      grep -E " ms" "$OUT/deckdiag_1440.log" | tail -70
+      timeout 330 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
+        --frames 20 --warmup 5 --json "$OUT/deckdiag_720_error.json" 2> "$OUT/deckdiag_720_error.log" || status=1
+      grep -E "err" "$OUT/deckdiag_720_error.log" | tail -42 ;;
     covinc)  # 0.5.5: the column incidence's exponent by the coverage (p c^3), against .devbin/base's
              # library (0.5.4 as committed): `high` and the three decks, 1440p time (alternating,
              # twice), 720p errors against each build's own `reference`, the lighting's GPU tests
