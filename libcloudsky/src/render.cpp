@@ -55,6 +55,23 @@ uint32_t pattern_block(const csk_settings& s) {
     }
 }
 
+// llvmpipe (lavapipe, the CPU implementation the tests and the cost model run on) ends every
+// loop of a shader invocation once the invocation has taken 65,535 loop iterations in all, its
+// loops and the lanes it runs together counted as one (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS):
+// such a ray comes back with what it had gathered by then, less cloud or none.
+constexpr uint64_t kCpuLoopIterationCap = 65535;
+
+// The most loop iterations one ray of the cloud pass can take: max_steps view steps, each with a
+// light march of light_steps samples, `batch` samples to an iteration (CSK_FLAG_BATCHED_FETCH),
+// and with several layers, marched (no layer shadow map), two crossings of each other layer at
+// as many. `high` takes at most 384 x 7 with one layer and 384 x 31 with three; the `reference`
+// preset 40,000 x 49 and 40,000 x 241 unbatched, 40,000 x 7 and 40,000 x 31 batched by 8.
+uint64_t march_loop_iterations_bound(const csk_settings& s, uint32_t layers, bool layer_map, uint32_t batch) {
+    const uint64_t light = (uint64_t(s.light_steps) + batch - 1) / batch;
+    const uint64_t others = layers > 1 && !layer_map ? 2ull * (layers - 1) * light : 0;
+    return uint64_t(s.max_steps) * (1 + light + others);
+}
+
 csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, View** out_view, FramePlan* plan) {
     const Logger& log = c.logger;
     if (!has_type(frame, CSK_STRUCTURE_TYPE_FRAME))
@@ -138,17 +155,26 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         // every pixel.
         if ((plan->setup.flags & CSK_FLAG_CLOUDS) && !fetch_counts && !cloud_distance) block = pattern_block(settings);
         if (march_cost) plan->setup.flags |= CSK_FLAG_MARCH_COST;
-        // The cost diagnostic counts the march as a GPU runs it, on any device.
-        const bool batched = c.fetch_batching == Context::FetchBatching::On ||
-                             (c.fetch_batching == Context::FetchBatching::Auto && (c.batching_device || march_cost) &&
-                              block > 1);
-        if (batched) plan->setup.flags |= CSK_FLAG_BATCHED_FETCH | (c.light_batch == 8 ? CSK_FLAG_LIGHT_BATCH_8 : 0u);
         // The decks above a point from the layer shadow map: the real-time presets (the
         // `reference` preset, without long and short steps, marches them), on the devices that
         // gain from it (the cost diagnostic counts the march as a GPU runs it).
         const uint32_t layer_map_needs = CSK_FLAG_CLOUDS | CSK_FLAG_SEVERAL_LAYERS | CSK_FLAG_LONG_SHORT;
         if ((c.layer_shadow_map || march_cost) && (plan->setup.flags & layer_map_needs) == layer_map_needs)
             plan->setup.flags |= CSK_FLAG_LAYER_MAP;
+        // The cost diagnostic counts the march as a GPU runs it, on any device. A CPU
+        // implementation batches a march that could pass its loop cap (the `reference` preset):
+        // the same result in a fifth to an eighth of the loop iterations, so that the rays that
+        // came back short on lavapipe (three decks toward the horizon: opaque cloud missing)
+        // run to their end. One still longer than the cap allows comes back short.
+        const uint32_t layers = plan->setup.uniforms.layer_count.x;
+        const bool layer_map = (plan->setup.flags & CSK_FLAG_LAYER_MAP) != 0;
+        const bool loop_capped = !c.batching_device && (plan->setup.flags & CSK_FLAG_CLOUDS) &&
+                                 march_loop_iterations_bound(settings, layers, layer_map, 1) > kCpuLoopIterationCap;
+        const bool batched = c.fetch_batching == Context::FetchBatching::On ||
+                             (c.fetch_batching == Context::FetchBatching::Auto &&
+                              (((c.batching_device || march_cost) && block > 1) || loop_capped));
+        if (batched)
+            plan->setup.flags |= CSK_FLAG_BATCHED_FETCH | (c.light_batch == 8 || loop_capped ? CSK_FLAG_LIGHT_BATCH_8 : 0u);
         // The column incidence acts on the octaves beyond the first: with one octave (`paper`,
         // single scattering) its column would be computed for nothing (an H200, 2026-12-25:
         // +4-6% of the cloud pass).

@@ -321,6 +321,52 @@ TEST(ReferenceMatch, ThreeLayersMatchOnGpuAndCpu) {
     }
 }
 
+// The three decks of the METAR FEW012 SCT025 BKN080 (bench's high_3_layers) from 300 m toward
+// the horizon, where the rays run for tens of kilometres through the decks and every in-cloud
+// sample marches the decks above it too. Unbatched, lavapipe's rays there passed its loop cap
+// (the top of this file): the rows at the horizon came back with no cloud where the CPU has
+// opaque cloud (rel_rmse 0.050, cloud rel_rmse 0.215, opacity max 1.0, mean 0.055). Batched
+// (render.cpp's march_loop_iterations_bound) they come to 0.0125, 0.058, 0.42 and 0.008 on
+// lavapipe: a few horizon pixels, 30-100 km away, stay less opaque on the GPU than on the CPU.
+// That residual is not the cap (a per-lane count of the loop iterations stayed under 16k with
+// batches of 8) and batches of 16 or 48 leave it at 5%; the bounds sit between the two.
+TEST(ReferenceMatch, ThreeDecksTowardTheHorizonMatchOnGpuAndCpu) {
+    gpu::ValidationCheck validation;
+    csk_settings settings{};
+    csk_settings_default(CSK_PRESET_REFERENCE, &settings);
+    settings.coverage = 3.0f;
+    settings.layer_bottom_m = 400.0f;
+    settings.layer_top_m = 760.0f;
+    settings.layer2_bottom_m = 800.0f;
+    settings.layer2_top_m = 2050.0f;
+    settings.layer2_coverage = 1.0f;
+    settings.layer2_type = 1.0f;
+    settings.layer3_bottom_m = 2450.0f;
+    settings.layer3_top_m = 4300.0f;
+    settings.layer3_coverage = 1.0f;
+    settings.layer3_type = 0.5f;
+    host::CloudSession session(gpu::vulkan());
+    std::string error;
+    ASSERT_EQ(session.init(settings, 1, &error), CSK_SUCCESS) << error;
+    auto request = gpu::small_request(32, 8);
+    request.camera = {0.0, 300.0, 0.0};
+    request.pose.yaw_deg = 120.0;
+    request.pose.pitch_deg = 0.6;
+    request.pose.fov_y_deg = 2.7;
+    request.sun_azimuth_deg = 200.0;
+    request.sun_elevation_deg = 40.0;
+    double mean_opacity = 0.0;
+    const Errors e = gpu_against_cpu(session, settings, request, nullptr, &mean_opacity);
+    std::printf("3 decks toward the horizon: rel_rmse %.4f  cloud rel_rmse %.4f  opacity max %.4f mean %.5f (mean "
+                "opacity %.3f)\n",
+                e.rel_rmse, e.cloud_rel_rmse, e.opacity_max, e.opacity_mean, mean_opacity);
+    EXPECT_GT(mean_opacity, 0.3) << "the view shows the decks";
+    EXPECT_LT(e.rel_rmse, 0.02);
+    EXPECT_LT(e.cloud_rel_rmse, 0.10);
+    EXPECT_LT(e.opacity_max, 0.6) << "no horizon pixel lost its cloud";
+    EXPECT_LT(e.opacity_mean, 0.02);
+}
+
 // Layers with weather maps of their own (0.5.1): the GPU with a shared map and layers 2 and
 // 3 given their own, against the CPU given the same maps (csk_reference_layer_weather).
 TEST(ReferenceMatch, LayersWithMapsOfTheirOwnMatchOnGpuAndCpu) {
