@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.20)
-project(cloudsky VERSION 0.5.5 LANGUAGES C CXX)
+project(cloudsky VERSION 0.5.6 LANGUAGES C CXX)
 
 # Tests, the sample host and the benchmark are on by default only when cloudsky is the
 # top-level project, so an engine that adds us with add_subdirectory() gets just the library.

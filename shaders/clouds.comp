@@ -363,16 +363,22 @@ vec2 sun_octaves_at(vec2 tau, float cos_sun, float base_density, float coverage,
 
 // How much longer than a horizontal ray's the steps of a ray of vertical direction component
 // dir_y are in layer k: `step_angle_scale` (u.march.w) for a layer at least
-// CSK_ANGLE_SCALE_THICKNESS thick, less in a thinner one, in proportion to its thickness. A
-// vertical ray crosses a layer in few steps, which the presets' scales were chosen for with
-// their 2.5 km layer; a thin deck's cloud (its height gradient spans the deck) would get one or
-// two samples (2026-12-25: three decks of 360-1850 m, an H100 at 1280x720: `high`'s error 1.18 /
-// 3.52 / 0.87 / 1.52% with the full scale in every deck, against the single layer's 0.96 / 1.75
-// / 0.28 / 0.52%; the scale 1 everywhere 1.08 / 2.24 / 0.76 / 1.04%; docs/benchmarks.md).
+// CSK_ANGLE_SCALE_THICKNESS thick, none (1) in one CSK_ANGLE_SCALE_RAMP thinner or more, in
+// between in proportion. A vertical ray crosses a layer in few steps, which the presets' scales
+// were chosen for with their 2.5 km layer; in a thinner deck (its height gradient spans the
+// deck) they leave a steep ray too few samples. 0.5.6, the three decks of METAR FEW012 SCT025
+// BKN080 (360, 1250 and 1850 m), `high` on an H200 at 1280x720 against `reference`
+// (cumulus_ground / overcast_stratus / flight_through_layer / sunset_above / paper_view_20 /
+// cruise): 1.04 / 2.30 / 0.98 / 0.81 / 0.85 / 0.95% with the scale in proportion to the
+// thickness (0.5.4-0.5.5), 0.94 / 1.29 / 0.82 / 0.76 / 0.76 / 0.83% with none, for 1-14%
+// more time at 2560x1440 (docs/benchmarks.md). Earlier (2026-12-25, an H100): the full scale in
+// every deck 1.18 / 3.52 / 0.87 / 1.52% (cumulus_ground, overcast_stratus, sunset_above, cruise).
 const float CSK_ANGLE_SCALE_THICKNESS = 2500.0;
+const float CSK_ANGLE_SCALE_RAMP = 500.0;
 float layer_step_scale(uint k, float dir_y) {
     float thickness = u.layers[k].y - u.layers[k].x;
-    float angle_scale = 1.0 + (u.march.w - 1.0) * min(thickness / CSK_ANGLE_SCALE_THICKNESS, 1.0);
+    float share = clamp((thickness - (CSK_ANGLE_SCALE_THICKNESS - CSK_ANGLE_SCALE_RAMP)) / CSK_ANGLE_SCALE_RAMP, 0.0, 1.0);
+    float angle_scale = 1.0 + (u.march.w - 1.0) * share;
     return mix(1.0, angle_scale, abs(dir_y));
 }
 

@@ -590,11 +590,12 @@ TEST(Layers, TheLayerShadowMapIsMadeAgainWhenTheCloudsChangeOnly) {
     EXPECT_TRUE(only_override_logged(session)) << session.log_messages().back().second;
 }
 
-// A layer thinner than 2.5 km lengthens its vertical rays' steps less (step_angle_scale in
-// proportion to its thickness): a 360 m deck seen steeply from the ground, where `high`'s full
-// scale (3) left one or two samples a crossing, renders near `reference` as with no scale at
-// all (lavapipe: 0.062 relative RMSE, 0.044 with step_angle_scale 1; with the full scale in
-// every layer, as before, 0.206, measured with 0.3's ambient levels).
+// A layer thinner than 2.5 km lengthens its vertical rays' steps less (step_angle_scale), one
+// under 2 km not at all (0.5.6): a 360 m deck seen steeply from the ground, where `high`'s full
+// scale (3) left one or two samples a crossing, renders as with step_angle_scale 1 (lavapipe:
+// 0.0403 relative RMSE from `reference` both; 0.062 with the scale in proportion to the
+// thickness, 0.5.4-0.5.5; 0.206 with the full scale, measured with 0.3's ambient levels),
+// while a 2.5 km layer keeps the preset's full scale (its image differs from the unscaled one).
 TEST(Layers, AThinDeckLengthensItsVerticalStepsLess) {
     gpu::ValidationCheck validation;
     host::FrameRequest request = gpu::small_request(48, 27);
@@ -617,7 +618,17 @@ TEST(Layers, AThinDeckLengthensItsVerticalStepsLess) {
                 error, error_unscaled);
     EXPECT_GT(cloud_light(truth), 0.0) << "the view shows the deck";
     EXPECT_LT(error, 0.10);
-    EXPECT_LT(error, 2.0 * error_unscaled) << "the thin deck's vertical steps are as long as the preset's";
+    EXPECT_LT(cloud_rel_rmse(a, b), 1e-4) << "the thin deck's vertical steps were lengthened";
+
+    csk_settings thick = high();
+    thick.jitter = CSK_TOGGLE_OFF;
+    thick.layer_bottom_m = 400.0f;
+    thick.layer_top_m = 2900.0f;
+    csk_settings thick_unscaled = thick;
+    thick_unscaled.step_angle_scale = 1.0f;
+    const double thick_change = cloud_rel_rmse(render(thick, request, 150), render(thick_unscaled, request, 150));
+    std::printf("a 2.5 km layer from below: %.4f relative RMSE between `high` and step_angle_scale 1\n", thick_change);
+    EXPECT_GT(thick_change, 1e-3) << "a 2.5 km layer's vertical steps lost the preset's scale";
 }
 
 } // namespace

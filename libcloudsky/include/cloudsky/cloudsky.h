@@ -124,10 +124,16 @@ extern "C" {
  * 0.5.5 extends 0.5.4 (no struct changed): the column incidence's exponent follows the weather
  * coverage, p c^3 (a broken deck takes the sun through its gaps and its cells' sides too, not
  * through a flat top alone): the truth set's broken stratocumulus deck 0.74-0.85 of its truth
- * in 0.5.4, 0.95-1.06 now (docs/lighting.md). Images change; no call does. */
+ * in 0.5.4, 0.95-1.06 now (docs/lighting.md). Images change; no call does.
+ * 0.5.6 extends 0.5.5 (no struct changed): a layer under 2 km thick does not lengthen its steep
+ * rays' steps (step_angle_scale below; 2-2.5 km in proportion): three thin decks' error against
+ * `reference` falls to about the single layer's (docs/benchmarks.md). Images change for layers
+ * under 2.5 km thick; no call changes. On a CPU device (lavapipe) a march that could pass the
+ * implementation's loop cap (the `reference` preset) is batched, so that its long rays are no
+ * longer cut short (docs/validation.md). */
 #define CSK_HEADER_VERSION_MAJOR 0
 #define CSK_HEADER_VERSION_MINOR 5
-#define CSK_HEADER_VERSION_PATCH 5
+#define CSK_HEADER_VERSION_PATCH 6
 /* The version of the headers the host compiled against; pass it at context creation. */
 #define CSK_HEADER_VERSION                                                                          \
     CSK_MAKE_VERSION(CSK_HEADER_VERSION_MAJOR, CSK_HEADER_VERSION_MINOR, CSK_HEADER_VERSION_PATCH)
@@ -441,8 +447,9 @@ typedef struct csk_settings {
     csk_toggle long_short_steps;   /* off: every step is a short step */
     uint32_t empty_samples_to_long; /* consecutive empty short samples before long steps, 1..1e6 */
     float step_angle_scale;        /* vertical rays step this many times longer, 1..64, in a layer
-                                      at least 2.5 km thick; in a thinner one 1 + (scale - 1) x
-                                      thickness / 2.5 km (a thin deck's cloud spans its depth) */
+                                      at least 2.5 km thick; in one under 2 km not at all (a thin
+                                      deck's cloud spans its depth), in between in proportion:
+                                      1 + (scale - 1) x (thickness - 2 km) / 0.5 km (0.5.6) */
     csk_toggle cheap_sample_first; /* off: always evaluate the detailed density */
     float min_transmittance;       /* a ray stops below this transmittance, 1e-9..0.5 */
     uint32_t max_steps;            /* steps per ray at most, 1..1e6 */
