@@ -3,7 +3,8 @@
 # carried (scripts/package-device.sh). Writes everything to $OUT.
 #   bench/gpu_run.sh [tests|api|demo|bench|temporal|filtering|profile|batching|formats|sky|weather|flight|lighting|
 #                     costmodel|farfield|targets|speed|speedmin|late|shadow|layers|cirrus|decks|decks2|decks3|decks4|cirrus2|
-#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|inctime|slowrow|deckspan|covinc|deckdiag ...]
+#                     layermap|layermap2|shafts|halo|colinc|deckerr|layerangle|incdefault|inctime|slowrow|deckspan|covinc|deckdiag|
+#                     thinangle ...]
 #   (default: tests demo bench)
 set -uo pipefail
 # The device tool brings back at most 8 files: the steps write into a temporary folder,
@@ -388,6 +389,23 @@ for step in "${steps[@]}"; do
         --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise \
         --frames 20 --warmup 5 --json "$OUT/deckspan_720_error.json" 2> "$OUT/deckspan_720_error.log" || status=1
       grep -E "err" "$OUT/deckspan_720_error.log" | tail -12 ;;
+    thinangle)  # 0.5.6: no angle scale in a layer under 2 km, against .devbin/base's library (0.5.5 as
+                # committed): `high` (its 2.5 km layer unchanged) and the three decks, 1440p time
+                # (alternating, twice), 720p errors against each build's own `reference`; the span
+                # layer once more (raw files of deckspan/deckdiag); the layers' GPU tests, with the
+                # three decks toward the horizon that lavapipe's loop cap cut short
+      time_against_base thinangle 2
+      errors_against_base thinangle
+      V="--variant span=high,layer_bottom_m=400,layer_top_m=4300"
+      timeout 120 $B/cloudsky-bench --time-only --presets high $V --resolutions 2560x1440 --scenarios all \
+        --frames 20 --warmup 5 --warmup-ms 1000 --json "$OUT/thinangle_span_1440.json" 2> "$OUT/thinangle_span_1440.log" || status=1
+      grep -E " ms" "$OUT/thinangle_span_1440.log" | tail -22
+      timeout 150 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
+        --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
+        --frames 20 --warmup 5 --json "$OUT/thinangle_span_720_error.json" 2> "$OUT/thinangle_span_720_error.log" || status=1
+      grep -E "err" "$OUT/thinangle_span_720_error.log" | tail -14
+      $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*' > "$OUT/thinangle_tests.log" 2>&1 || status=1
+      grep -E "OK \]|FAILED  \]|PASSED|toward the horizon|360 m deck|2.5 km layer" "$OUT/thinangle_tests.log" | tail -30 ;;
     deckdiag)  # issue 26: which of the march's settings closes the three decks' error against the span
                # layer's (lavapipe's own `reference` cuts long rays short, docs/validation.md): 1440p
                # time (1 s of warm-up), 720p errors against each look's own `reference`
