@@ -404,7 +404,7 @@ for step in "${steps[@]}"; do
         --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
         --frames 20 --warmup 5 --json "$OUT/thinangle_span_720_error.json" 2> "$OUT/thinangle_span_720_error.log" || status=1
       grep -E "err" "$OUT/thinangle_span_720_error.log" | tail -14
-      $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*' > "$OUT/thinangle_tests.log" 2>&1 || status=1
+      timeout 150 $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*' > "$OUT/thinangle_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|toward the horizon|360 m deck|2.5 km layer" "$OUT/thinangle_tests.log" | tail -30 ;;
     deckdiag)  # issue 26: which of the march's settings closes the three decks' error against the span
                # layer's (lavapipe's own `reference` cuts long rays short, docs/validation.md): 1440p
