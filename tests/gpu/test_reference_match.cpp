@@ -328,8 +328,9 @@ TEST(ReferenceMatch, ThreeLayersMatchOnGpuAndCpu) {
 // opaque cloud (rel_rmse 0.050, cloud rel_rmse 0.215, opacity max 1.0, mean 0.055). Batched
 // (render.cpp's march_loop_iterations_bound) they come to 0.0125, 0.058, 0.42 and 0.008 on
 // lavapipe: a few horizon pixels, 30-100 km away, stay less opaque on the GPU than on the CPU.
-// That residual is not the cap (a per-lane count of the loop iterations stayed under 16k with
-// batches of 8) and batches of 16 or 48 leave it at 5%; the bounds sit between the two.
+// That residual is lavapipe's (an NVIDIA H200, 2026-12-25: 0.0008, 0.0007, 0.0005, 0.00007)
+// but not its cap (a per-lane count of the loop iterations stayed under 16k with batches of 8,
+// and batches of 16 or 48 leave it at 5%); the bounds sit between the two.
 TEST(ReferenceMatch, ThreeDecksTowardTheHorizonMatchOnGpuAndCpu) {
     gpu::ValidationCheck validation;
     csk_settings settings{};
