@@ -46,6 +46,19 @@ errors_against_base() {  # NAME
     echo "$which, 720p:"; grep -E "err" "$OUT/$1_error_$which.log" | tail -12
   done
 }
+# Variants of `high` (VARIANTS: --variant arguments) in this build: 1440p time over every
+# scenario after 1 s of warm-up (within TIME_LIMIT s), 720p errors on the comma-separated
+# ERROR_SCENARIOS against each variant's own `reference` (within ERROR_LIMIT s). Files
+# NAME_1440.json and NAME_720_error.json.
+variants_time_and_error() {  # NAME TIME_LIMIT ERROR_LIMIT ERROR_SCENARIOS VARIANTS
+  timeout "$2" $B/cloudsky-bench --time-only --presets high $5 --resolutions 2560x1440 --scenarios all \
+    --frames 20 --warmup 5 --warmup-ms 1000 --json "$OUT/$1_1440.json" 2> "$OUT/$1_1440.log" || status=1
+  grep -E " ms" "$OUT/$1_1440.log" | tail -70
+  timeout "$3" $B/cloudsky-bench --presets high $5 --resolutions 1280x720 --scenarios "$4" \
+    --frames 20 --warmup 5 --json "$OUT/$1_720_error.json" 2> "$OUT/$1_720_error.log" || status=1
+  grep -E "err" "$OUT/$1_720_error.log" | tail -42
+}
+SIX="cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise"
 steps=("$@")
 [ ${#steps[@]} -eq 0 ] && steps=(tests demo bench)
 status=0
@@ -381,14 +394,8 @@ for step in "${steps[@]}"; do
                # which holds as much cloud depth as they do and more, and against `high`'s 2.5 km
                # layer: 1440p time (after 1 s of warm-up), 720p errors against each variant's own
                # `reference`
-      V="--variant high_3_layers=high,$L3 --variant high_span=high,layer_bottom_m=400,layer_top_m=4300"
-      timeout 150 $B/cloudsky-bench --time-only --presets high $V --resolutions 2560x1440 --scenarios all \
-        --frames 20 --warmup 5 --warmup-ms 1000 --json "$OUT/deckspan_1440.json" 2> "$OUT/deckspan_1440.log" || status=1
-      grep -E " ms" "$OUT/deckspan_1440.log" | tail -30
-      timeout 200 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
-        --scenarios cumulus_ground,overcast_stratus,sunset_above,cruise \
-        --frames 20 --warmup 5 --json "$OUT/deckspan_720_error.json" 2> "$OUT/deckspan_720_error.log" || status=1
-      grep -E "err" "$OUT/deckspan_720_error.log" | tail -12 ;;
+      variants_time_and_error deckspan 150 200 cumulus_ground,overcast_stratus,sunset_above,cruise \
+        "--variant high_3_layers=high,$L3 --variant high_span=high,layer_bottom_m=400,layer_top_m=4300" ;;
     thinangle)  # 0.5.6: no angle scale in a layer under 2 km, against .devbin/base's library (0.5.5 as
                 # committed): `high` (its 2.5 km layer unchanged) and the three decks, 1440p time
                 # (alternating, twice), 720p errors against each build's own `reference`; the span
@@ -396,14 +403,7 @@ for step in "${steps[@]}"; do
                 # three decks toward the horizon that lavapipe's loop cap cut short
       time_against_base thinangle 2
       errors_against_base thinangle
-      V="--variant span=high,layer_bottom_m=400,layer_top_m=4300"
-      timeout 120 $B/cloudsky-bench --time-only --presets high $V --resolutions 2560x1440 --scenarios all \
-        --frames 20 --warmup 5 --warmup-ms 1000 --json "$OUT/thinangle_span_1440.json" 2> "$OUT/thinangle_span_1440.log" || status=1
-      grep -E " ms" "$OUT/thinangle_span_1440.log" | tail -22
-      timeout 150 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
-        --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
-        --frames 20 --warmup 5 --json "$OUT/thinangle_span_720_error.json" 2> "$OUT/thinangle_span_720_error.log" || status=1
-      grep -E "err" "$OUT/thinangle_span_720_error.log" | tail -14
+      variants_time_and_error thinangle_span 120 150 "$SIX" "--variant span=high,layer_bottom_m=400,layer_top_m=4300"
       timeout 150 $B/csk_gpu_tests --gtest_filter='ReferenceMatch.*:Layers.*' > "$OUT/thinangle_tests.log" 2>&1 || status=1
       grep -E "OK \]|FAILED  \]|PASSED|toward the horizon|360 m deck|2.5 km layer" "$OUT/thinangle_tests.log" | tail -30 ;;
     deckdiag)  # issue 26: which of the march's settings closes the three decks' error against the span
@@ -412,13 +412,7 @@ for step in "${steps[@]}"; do
       V="--variant d3=high,$L3 --variant d3_light12=high,$L3,light_steps=12 --variant d3_short30=high,$L3,short_step_m=30"
       V="$V --variant d3_angle1=high,$L3,step_angle_scale=1 --variant d3_s30_a1=high,$L3,short_step_m=30,step_angle_scale=1"
       V="$V --variant span=high,layer_bottom_m=400,layer_top_m=4300"
-      timeout 200 $B/cloudsky-bench --time-only --presets high $V --resolutions 2560x1440 --scenarios all \
-        --frames 20 --warmup 5 --warmup-ms 1000 --json "$OUT/deckdiag_1440.json" 2> "$OUT/deckdiag_1440.log" || status=1
-      grep -E " ms" "$OUT/deckdiag_1440.log" | tail -70
-      timeout 330 $B/cloudsky-bench --presets high $V --resolutions 1280x720 \
-        --scenarios cumulus_ground,overcast_stratus,flight_through_layer,sunset_above,paper_view_20,cruise \
-        --frames 20 --warmup 5 --json "$OUT/deckdiag_720_error.json" 2> "$OUT/deckdiag_720_error.log" || status=1
-      grep -E "err" "$OUT/deckdiag_720_error.log" | tail -42 ;;
+      variants_time_and_error deckdiag 200 330 "$SIX" "$V" ;;
     covinc)  # 0.5.5: the column incidence's exponent by the coverage (p c^3), against .devbin/base's
              # library (0.5.4 as committed): `high` and the three decks, 1440p time (alternating,
              # twice), 720p errors against each build's own `reference`, the lighting's GPU tests

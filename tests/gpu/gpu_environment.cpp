@@ -89,6 +89,19 @@ host::FrameRequest small_request(uint32_t width, uint32_t height) {
     return r;
 }
 
+void metar_three_decks(csk_settings* s) {
+    s->layer_bottom_m = 400.0f;
+    s->layer_top_m = 760.0f;
+    s->layer2_bottom_m = 800.0f;
+    s->layer2_top_m = 2050.0f;
+    s->layer2_coverage = 1.0f;
+    s->layer2_type = 1.0f;
+    s->layer3_bottom_m = 2450.0f;
+    s->layer3_top_m = 4300.0f;
+    s->layer3_coverage = 1.0f;
+    s->layer3_type = 0.5f;
+}
+
 } // namespace gpu
 
 int main(int argc, char** argv) {

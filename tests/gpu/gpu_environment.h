@@ -50,4 +50,9 @@ void upload_weather(host::CloudSession& session, const std::vector<uint8_t>& tex
 // A small default frame request (the sim's default view at a test resolution).
 host::FrameRequest small_request(uint32_t width = 96, uint32_t height = 54);
 
+// The three decks of the METAR FEW012 SCT025 BKN080 as bench's high_3_layers has them (400-760 m
+// cumulus as the first layer, 800-2050 m cumulus, 2450-4300 m stratocumulus), into `s`'s layer
+// fields; its other fields are left as they are.
+void metar_three_decks(csk_settings* s);
+
 } // namespace gpu

@@ -472,28 +472,14 @@ TEST(Layers, TheLayerShadowMapShadowsTheDecksBelowAsTheMarchDoes) {
 
     // Three decks (the METAR FEW012 SCT025 BKN080's altitudes) between the lower and the upper.
     csk_settings three = high();
-    three.layer_bottom_m = 400.0f;
-    three.layer_top_m = 760.0f;
-    three.layer2_bottom_m = 800.0f;
-    three.layer2_top_m = 2050.0f;
-    three.layer2_coverage = 1.0f;
-    three.layer2_type = 1.0f;
-    three.layer3_bottom_m = 2450.0f;
-    three.layer3_top_m = 4300.0f;
-    three.layer3_coverage = 1.0f;
-    three.layer3_type = 0.5f;
+    gpu::metar_three_decks(&three);
     host::FrameRequest between = gpu::small_request(64, 36);
     between.camera = {0.0, 2250.0, 0.0};
     between.pose.pitch_deg = -20.0;
     csk_settings truth{};
     csk_settings_default(CSK_PRESET_REFERENCE, &truth);
     truth.temporal_pattern = CSK_TEMPORAL_PATTERN_OFF;
-    for (float csk_settings::*field :
-         {&csk_settings::layer_bottom_m, &csk_settings::layer_top_m, &csk_settings::layer2_bottom_m,
-          &csk_settings::layer2_top_m, &csk_settings::layer2_coverage, &csk_settings::layer2_type,
-          &csk_settings::layer3_bottom_m, &csk_settings::layer3_top_m, &csk_settings::layer3_coverage,
-          &csk_settings::layer3_type})
-        truth.*field = three.*field;
+    gpu::metar_three_decks(&truth);
     const host::FrameResult reference = render(truth, between, 140); // marched in full, every sample
     const host::FrameResult marched = render_layer_map(false, three, between, 140);
     const host::FrameResult mapped = render_layer_map(true, three, between, 140);

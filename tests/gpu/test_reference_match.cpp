@@ -336,16 +336,7 @@ TEST(ReferenceMatch, ThreeDecksTowardTheHorizonMatchOnGpuAndCpu) {
     csk_settings settings{};
     csk_settings_default(CSK_PRESET_REFERENCE, &settings);
     settings.coverage = 3.0f;
-    settings.layer_bottom_m = 400.0f;
-    settings.layer_top_m = 760.0f;
-    settings.layer2_bottom_m = 800.0f;
-    settings.layer2_top_m = 2050.0f;
-    settings.layer2_coverage = 1.0f;
-    settings.layer2_type = 1.0f;
-    settings.layer3_bottom_m = 2450.0f;
-    settings.layer3_top_m = 4300.0f;
-    settings.layer3_coverage = 1.0f;
-    settings.layer3_type = 0.5f;
+    gpu::metar_three_decks(&settings);
     host::CloudSession session(gpu::vulkan());
     std::string error;
     ASSERT_EQ(session.init(settings, 1, &error), CSK_SUCCESS) << error;
