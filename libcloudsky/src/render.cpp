@@ -61,13 +61,14 @@ uint32_t pattern_block(const csk_settings& s) {
 // such a ray comes back with what it had gathered by then, less cloud or none.
 constexpr uint64_t kCpuLoopIterationCap = 65535;
 
-// The most loop iterations one ray of the cloud pass can take: max_steps view steps, each with a
-// light march of light_steps samples, `batch` samples to an iteration (CSK_FLAG_BATCHED_FETCH),
-// and with several layers, marched (no layer shadow map), two crossings of each other layer at
-// as many. `high` takes at most 384 x 7 with one layer and 384 x 31 with three; the `reference`
-// preset 40,000 x 49 and 40,000 x 241 unbatched, 40,000 x 7 and 40,000 x 31 batched by 8.
-uint64_t march_loop_iterations_bound(const csk_settings& s, uint32_t layers, bool layer_map, uint32_t batch) {
-    const uint64_t light = (uint64_t(s.light_steps) + batch - 1) / batch;
+// The most loop iterations one ray of the cloud pass can take unbatched: max_steps view steps,
+// each with a light march of light_steps samples and, with several layers marched (no layer
+// shadow map), two crossings of each other layer at as many. `high` takes at most 384 x 7 with
+// one layer and 384 x 31 with three; the `reference` preset 40,000 x 49 and 40,000 x 241, and
+// batched by 8 (CSK_FLAG_BATCHED_FETCH, a batch of samples to an iteration) 40,000 x 7 and
+// 40,000 x 31.
+uint64_t march_loop_iterations_bound(const csk_settings& s, uint32_t layers, bool layer_map) {
+    const uint64_t light = s.light_steps;
     const uint64_t others = layers > 1 && !layer_map ? 2ull * (layers - 1) * light : 0;
     return uint64_t(s.max_steps) * (1 + light + others);
 }
@@ -169,7 +170,7 @@ csk_result check_frame(Context& c, VkCommandBuffer cmd, const csk_frame& frame, 
         const uint32_t layers = plan->setup.uniforms.layer_count.x;
         const bool layer_map = (plan->setup.flags & CSK_FLAG_LAYER_MAP) != 0;
         const bool loop_capped = !c.batching_device && (plan->setup.flags & CSK_FLAG_CLOUDS) &&
-                                 march_loop_iterations_bound(settings, layers, layer_map, 1) > kCpuLoopIterationCap;
+                                 march_loop_iterations_bound(settings, layers, layer_map) > kCpuLoopIterationCap;
         const bool batched = c.fetch_batching == Context::FetchBatching::On ||
                              (c.fetch_batching == Context::FetchBatching::Auto &&
                               (((c.batching_device || march_cost) && block > 1) || loop_capped));
